@@ -1,0 +1,7 @@
+# DQNRS: the gdrs recipe's config with the DQN loss.
+defaults:
+  - gdrs
+  - override loss: dqn
+  - _self_
+
+exp_name: dqnrs

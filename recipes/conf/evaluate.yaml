@@ -1,0 +1,20 @@
+# Evaluate a trained agent (policy=checkpoint checkpoint=PATH) or a fixed reference policy
+# (policy=random: uniform random actions; policy=hover: hover at the start, offload all at full power)
+# on deterministic episodes; writes metrics.json and trajectory.png to the run directory.
+defaults:
+  - env: default
+  - _self_
+
+policy: checkpoint
+checkpoint: null
+seed: 0               # env seed: the training layout for env.layout=fixed (use the training seed)
+episodes: 4           # evaluation copies, stepped together
+layout_seed: 100000   # held-out layouts when the scenario has layout=random
+deterministic: true
+device: cpu
+
+hydra:
+  run:
+    dir: runs/evaluate/${now:%Y-%m-%d_%H-%M-%S}
+  job:
+    chdir: false

@@ -1,0 +1,45 @@
+# GDRS: discrete SAC with the diffusion actor on the default scenario, the paper's hyperparameters.
+# Swap the agent from the command line: loss=dqn, loss=ppo, actor=mlp (SAC ablation).
+# GDRS-Random / GDFD / GDNO: env.decoding=random / env.access=fdma / env.access=noma.
+defaults:
+  - env: default
+  - actor: diffusion
+  - loss: sac
+  - _self_
+
+exp_name: ${loss.name}-${actor.name}
+seed: 0
+device: cpu
+episodes: 500          # training episodes in total (over all num_envs copies)
+num_envs: 1            # copies of the scenario stepped together by the collector
+collector:
+  steps_per_batch: 1   # env steps (per copy) between two rounds of updates
+  init_random_steps: 0 # env steps (per copy) of uniform random actions before learning
+replay:
+  size: 100000
+  batch_size: 64
+optim:
+  lr_actor: 5.0e-4
+  lr_critic: 5.0e-4
+  gamma: 0.95
+  updates_per_transition: 1.0
+eval:
+  every_episodes: 50
+  episodes: 4          # evaluation copies; held-out layouts from layout_seed when env.layout=random
+  layout_seed: 100000
+logger:
+  mode: offline        # offline | online | disabled (CSV is always written)
+  project: rsma-torchrl
+  log_interval: 100    # updates between two logged means of the update scalars
+checkpoint:
+  every_episodes: 50
+resume: null           # path of a checkpoint.pt to continue from
+
+hydra:
+  run:
+    dir: runs/${exp_name}/${now:%Y-%m-%d_%H-%M-%S}
+  sweep:
+    dir: multirun/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra:job.num}
+  job:
+    chdir: false

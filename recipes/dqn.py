@@ -1,0 +1,24 @@
+"""Train DQNRS (TorchRL's DQNLoss, branch-decomposed Q-values, epsilon-greedy) with the off-policy loop.
+
+    python recipes/dqn.py [loss.double_dqn=true] [env.num_gts=5 ...]
+
+The same loop as recipes/gdrs.py, on conf/dqn.yaml (= gdrs.yaml with loss=dqn).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import hydra
+from gdrs import train_off_policy
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig
+
+
+@hydra.main(config_path="conf", config_name="dqn", version_base=None)
+def main(cfg: DictConfig) -> None:
+    train_off_policy(cfg, Path(HydraConfig.get().runtime.output_dir))
+
+
+if __name__ == "__main__":
+    main()

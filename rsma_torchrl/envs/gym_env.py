@@ -1,0 +1,70 @@
+"""A gymnasium front (``RsmaMec-v0``) for other stacks, on the same pure physics as RsmaMecEnv."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from rsma_torchrl.envs.action_space import ActionLayout
+from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.layout import draw_layout
+from rsma_torchrl.envs.observation import observation, observation_size
+from rsma_torchrl.envs.physics.slot import build_tables, initial_state, step_slot, uav_position
+
+
+class RsmaMecGymEnv(gym.Env):
+    """One scenario copy with a ``MultiDiscrete(nvec)`` action and a ``Box(0, 1)`` observation.
+
+    ``reset(seed=s)`` re-seeds the env's generator and, for layout='fixed', redraws the layout
+    from it, as ``RsmaMecEnv.set_seed`` does. The slot metrics are returned in ``info``.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, config: ScenarioConfig | None = None, seed: int = 0, **overrides: Any) -> None:
+        base = config if config is not None else ScenarioConfig()
+        self.config = base.replace(**overrides) if overrides else base
+        self.action_layout = ActionLayout.from_config(self.config)
+        self.action_space = gym.spaces.MultiDiscrete(np.array(self.action_layout.nvec, dtype=np.int64))
+        self.observation_space = gym.spaces.Box(0.0, 1.0, shape=(observation_size(self.config),), dtype=np.float32)
+        self._tables = build_tables(self.config)
+        self._generator = torch.Generator()
+        self._seed(seed)
+
+    def _seed(self, seed: int) -> None:
+        self._generator.manual_seed(seed)
+        self._layout = draw_layout(self.config, torch.Size([]), self._generator, "cpu")
+
+    def _obs(self) -> np.ndarray:
+        obs = observation(self.config, self._tables, self._layout, self._state)
+        return obs.clamp(0.0, 1.0).numpy()
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if seed is not None:
+            self._seed(seed)
+        elif self.config.layout == "random":
+            self._layout = draw_layout(self.config, torch.Size([]), self._generator, "cpu")
+        self._state = initial_state(self.config, torch.Size([]), "cpu")
+        return self._obs(), {}
+
+    def step(self, action):
+        index = torch.as_tensor(np.asarray(action), dtype=torch.long)
+        self.action_layout.check_index(index)
+        if index.dim() != 1:
+            raise ValueError(f"action has shape {tuple(index.shape)}, expected ({self.action_layout.num_branches},)")
+        self._state, out = step_slot(self.config, self._tables, self._layout, self._state, index, self._generator)
+        info = {
+            "energy": float(out.energy),
+            "duration": float(out.duration),
+            "rate": out.rate.numpy(),
+            "processed": out.processed.numpy(),
+            "efficiency": float(out.efficiency),
+            "violation": bool(out.violation),
+            "boundary": bool(out.boundary),
+            "uav_position": uav_position(self.config, self._tables, self._state.cell, self._state.altitude).numpy(),
+        }
+        return self._obs(), float(out.reward), bool(out.terminated), False, info

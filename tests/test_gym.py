@@ -1,0 +1,45 @@
+"""The gymnasium front: registration, the env checker, and agreement with RsmaMecEnv."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+from gymnasium.utils.env_checker import check_env
+
+from rsma_torchrl import RsmaMecEnv, ScenarioConfig
+from rsma_torchrl.envs import GYM_ID
+
+
+def test_registered_and_passes_env_checker():
+    env = gym.make(GYM_ID, num_slots=5)
+    assert isinstance(env.action_space, gym.spaces.MultiDiscrete)
+    assert list(env.action_space.nvec) == [5, 3, 5, 2, 2, 2, 15, 15, 15]
+    check_env(env.unwrapped)
+
+
+def test_same_numbers_as_the_torchrl_env():
+    cfg = ScenarioConfig(num_slots=8)
+    genv = gym.make(GYM_ID, config=cfg, seed=4).unwrapped
+    tenv = RsmaMecEnv(cfg, batch_size=1, seed=4)
+    obs, _ = genv.reset()
+    td = tenv.reset()
+    np.testing.assert_allclose(obs, td["observation"][0].numpy())
+    rng = np.random.default_rng(0)
+    for _ in range(8):
+        action = rng.integers(0, genv.action_space.nvec)
+        obs, reward, terminated, truncated, info = genv.step(action)
+        td["action"] = tenv.action_layout.encode(torch.as_tensor(action)[None])
+        td = tenv.step(td)["next"]
+        np.testing.assert_allclose(obs, td["observation"][0].numpy(), rtol=1e-6)
+        assert reward == pytest.approx(float(td["reward"]), rel=1e-6)
+        assert info["energy"] == pytest.approx(float(td["energy"]), rel=1e-6)
+    assert terminated and not truncated
+
+
+def test_bad_gym_action_is_rejected():
+    env = gym.make(GYM_ID).unwrapped
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="out of range"):
+        env.step(np.array([5, 0, 0, 0, 0, 0, 0, 0, 0]))
+    with pytest.raises(ValueError, match="last dim 3"):
+        env.step(np.array([0, 0, 0]))
