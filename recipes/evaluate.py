@@ -1,6 +1,6 @@
 """Evaluate a checkpoint, or a reference policy, on deterministic episodes; write metrics.json and trajectory.png.
 
-    python recipes/evaluate.py checkpoint=runs/sac-diffusion/<date>/checkpoint.pt
+    python recipes/evaluate.py checkpoint=runs/gdrs/<date>/checkpoint.pt
     python recipes/evaluate.py policy=random          # uniform random policy on the default scenario
     python recipes/evaluate.py policy=hover env.num_gts=5
 

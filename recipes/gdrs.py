@@ -51,7 +51,8 @@ def train_off_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     if cfg.resume:
         counters = load_checkpoint(read_checkpoint(cfg.resume), agent, env, buffer)
     config = OmegaConf.to_container(cfg, resolve=True)
-    logger = RunLogger(run_dir, cfg.exp_name, cfg.logger.mode, cfg.logger.project, config)
+    exp_name = cfg.exp_name or agent.name
+    logger = RunLogger(run_dir, exp_name, cfg.logger.mode, cfg.logger.project, config)
 
     total_frames = cfg.episodes * env.config.num_slots
     frames_per_batch = cfg.collector.steps_per_batch * cfg.num_envs
@@ -64,7 +65,7 @@ def train_off_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
         auto_register_policy_transforms=False,
     )
     tracker = EpisodeTracker(cfg.num_envs)
-    progress = tqdm(total=cfg.episodes, initial=counters["episodes"], desc=cfg.exp_name, unit="ep")
+    progress = tqdm(total=cfg.episodes, initial=counters["episodes"], desc=exp_name, unit="ep")
     pending_updates, update_sums, update_count = 0.0, {}, 0
     last_eval, last_ckpt, start = counters["episodes"], counters["episodes"], time.perf_counter()
     start_frames, start_updates, metrics = counters["frames"], counters["updates"], {}

@@ -52,15 +52,15 @@ def train_on_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     if cfg.resume:
         counters = load_checkpoint(read_checkpoint(cfg.resume), agent, env)
     config = OmegaConf.to_container(cfg, resolve=True)
-    logger = RunLogger(run_dir, cfg.exp_name, cfg.logger.mode, cfg.logger.project, config)
+    exp_name = cfg.exp_name or agent.name
+    logger = RunLogger(run_dir, exp_name, cfg.logger.mode, cfg.logger.project, config)
 
     total_frames = cfg.episodes * env.config.num_slots
     collector = Collector(env, agent.collect_policy, frames_per_batch=frames_per_batch,
                           total_frames=max(total_frames - counters["frames"], frames_per_batch),
                           auto_register_policy_transforms=False)
     tracker = EpisodeTracker(cfg.num_envs)
-    progress = tqdm(total=cfg.episodes, initial=counters["episodes"], desc=cfg.exp_name, unit="ep")
-    params = list(agent.loss.parameters())
+    progress = tqdm(total=cfg.episodes, initial=counters["episodes"], desc=exp_name, unit="ep")
     last_eval, last_ckpt, start = counters["episodes"], counters["episodes"], time.perf_counter()
     start_frames, start_updates, metrics = counters["frames"], counters["updates"], {}
 
@@ -78,17 +78,11 @@ def train_on_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
             buffer.empty()
             buffer.extend(batch.reshape(-1))
             for minibatch in buffer:
-                loss_td = agent.loss(minibatch)
-                total = loss_td["loss_objective"] + loss_td["loss_critic"] + loss_td["loss_entropy"]
-                agent.optimizers["actor_critic"].zero_grad(set_to_none=True)
-                total.backward()
-                torch.nn.utils.clip_grad_norm_(params, cfg.loss.max_grad_norm)
-                agent.optimizers["actor_critic"].step()
+                scalars = agent.step_optimizers(agent.loss(minibatch), cfg.loss.max_grad_norm)
                 counters["updates"] += 1
                 update_count += 1
-                for key, value in loss_td.items():
-                    if value.numel() == 1:
-                        update_sums[key] = update_sums.get(key, 0.0) + float(value.detach())
+                for key, value in scalars.items():
+                    update_sums[key] = update_sums.get(key, 0.0) + value
         elapsed = time.perf_counter() - start
         logger.log({f"update/{k}": v / update_count for k, v in update_sums.items()}
                    | {"speed/env_steps_per_s": (counters["frames"] - start_frames) / elapsed,

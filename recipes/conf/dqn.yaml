@@ -3,5 +3,3 @@ defaults:
   - gdrs
   - override loss: dqn
   - _self_
-
-exp_name: dqnrs

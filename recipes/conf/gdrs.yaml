@@ -7,7 +7,7 @@ defaults:
   - loss: sac
   - _self_
 
-exp_name: ${loss.name}-${actor.name}
+exp_name: null         # name of the CSV / wandb run; null: the agent's name (gdrs-diffusion, gdrs-mlp, dqnrs, ppors)
 seed: 0
 device: cpu
 episodes: 500          # training episodes in total (over all num_envs copies)
@@ -37,7 +37,7 @@ resume: null           # path of a checkpoint.pt to continue from
 
 hydra:
   run:
-    dir: runs/${exp_name}/${now:%Y-%m-%d_%H-%M-%S}
+    dir: runs/${hydra:job.name}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:
     dir: multirun/${now:%Y-%m-%d_%H-%M-%S}
     subdir: ${hydra:job.num}

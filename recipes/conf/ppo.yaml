@@ -4,5 +4,3 @@ defaults:
   - override loss: ppo
   - override actor: mlp
   - _self_
-
-exp_name: ppors

@@ -28,13 +28,15 @@ class Agent:
     exploration: TensorDictModuleBase | None = None
     extras: dict = field(default_factory=dict)
 
-    def step_optimizers(self, loss_td) -> dict[str, float]:
-        """Backward the sum of every ``loss_*`` entry, step every optimiser; returns the scalars logged."""
-        losses = {k: v for k, v in loss_td.items() if k.startswith("loss_")}
-        total = sum(losses.values())
+    def step_optimizers(self, loss_td, max_grad_norm: float | None = None) -> dict[str, float]:
+        """Backward the sum of the ``loss``/``loss_*`` entries, clip the gradient norm if asked, step every
+        optimiser and the target updater; returns the scalar entries, for logging."""
+        total = sum(v for k, v in loss_td.items() if k == "loss" or k.startswith("loss_"))
         for opt in self.optimizers.values():
             opt.zero_grad(set_to_none=True)
         total.backward()
+        if max_grad_norm is not None:
+            torch.nn.utils.clip_grad_norm_(list(self.loss.parameters()), max_grad_norm)
         for opt in self.optimizers.values():
             opt.step()
         if self.target_updater is not None:

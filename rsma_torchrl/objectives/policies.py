@@ -14,7 +14,7 @@ ACTORS = ("diffusion", "mlp")
 
 
 def make_policy(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 20, beta_min: float = 0.1,
-                beta_max: float = 10.0, eval_seed: int = 0) -> ProbabilisticActor:
+                beta_max: float = 10.0, eval_seed: int = 0, return_log_prob: bool = False) -> ProbabilisticActor:
     """ProbabilisticActor: logits from the DiffusionActor (GDRS) or an MLP, then FactorizedCategorical."""
     obs_dim = env.observation_spec["observation"].shape[-1]
     nvec = env.action_layout.nvec
@@ -34,4 +34,5 @@ def make_policy(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int 
         distribution_class=FactorizedCategorical,
         distribution_kwargs={"nvec": nvec},
         default_interaction_type=ExplorationType.RANDOM,
+        return_log_prob=return_log_prob,
     ).to(env.device)

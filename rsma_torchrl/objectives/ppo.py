@@ -17,7 +17,7 @@ def make_ppo(env: RsmaMecEnv, lr: float = 5e-4, gamma: float = 0.95, gae_lambda:
     """Clipped PPO; the GAE module is returned in ``extras['advantage']`` for the recipe to apply per batch."""
     if not lr > 0:
         raise ValueError(f"optim.lr_actor={lr} is invalid: must be > 0")
-    policy = make_policy(env, "mlp")
+    policy = make_policy(env, "mlp", return_log_prob=True)
     value = state_value(env.observation_spec["observation"].shape[-1]).to(env.device)
     loss = ClipPPOLoss(policy, value, clip_epsilon=clip_epsilon, entropy_coeff=entropy_coeff,
                        critic_coeff=critic_coeff, normalize_advantage=True, loss_critic_type="l2")

@@ -1,0 +1,134 @@
+"""The factorised distribution, the VP schedule and the diffusion actor's reverse chain."""
+
+import math
+
+import pytest
+import torch
+from torch.distributions import Categorical
+from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+from rsma_torchrl import RsmaMecEnv, ScenarioConfig
+from rsma_torchrl.modules.diffusion import DiffusionActor, ReverseDiffusion, vp_schedule
+from rsma_torchrl.modules.distribution import FactorizedCategorical
+from rsma_torchrl.objectives import make_dqn, make_gdrs, make_ppo
+
+NVEC = (5, 3, 4, 2, 7)
+
+
+def branches(logits):
+    return [Categorical(logits=p) for p in logits.split(NVEC, dim=-1)]
+
+
+def test_distribution_matches_product_of_categoricals():
+    g = torch.Generator().manual_seed(0)
+    logits = torch.randn(6, sum(NVEC), generator=g)
+    dist = FactorizedCategorical(logits, NVEC)
+    cats = branches(logits)
+    index = torch.stack([torch.randint(n, (6,), generator=g) for n in NVEC], -1)
+    onehot = torch.cat([torch.nn.functional.one_hot(index[:, b], n) for b, n in enumerate(NVEC)], -1)
+    expected_lp = sum(c.log_prob(index[:, b]) for b, c in enumerate(cats))
+    assert torch.allclose(dist.log_prob(onehot), expected_lp, atol=1e-6)
+    assert torch.allclose(dist.entropy(), sum(c.entropy() for c in cats), atol=1e-6)
+    assert torch.allclose(dist.probs, torch.cat([c.probs for c in cats], -1), atol=1e-6)
+    assert torch.allclose(dist.logits, torch.cat([c.logits for c in cats], -1), atol=1e-6)
+    mode = torch.cat([torch.nn.functional.one_hot(c.probs.argmax(-1), n) for c, n in zip(cats, NVEC)], -1)
+    assert torch.equal(dist.mode, mode.bool()) and torch.equal(dist.deterministic_sample, mode.bool())
+
+
+def test_sample_frequencies_match_branch_probabilities():
+    torch.manual_seed(0)
+    logits = torch.randn(sum(NVEC))
+    samples = FactorizedCategorical(logits, NVEC).sample((20000,))
+    assert samples.shape == (20000, sum(NVEC))
+    assert (samples.split(NVEC, -1)[0].sum(-1) == 1).all()
+    freq = samples.float().mean(0)
+    probs = torch.cat([c.probs for c in branches(logits)])
+    assert torch.allclose(freq, probs, atol=0.015)
+
+
+def test_vp_schedule_is_the_paper_formula():
+    T = 20
+    s = vp_schedule(T, 0.1, 10.0)
+    for t in (1, 7, 20):
+        phi = 1 - math.exp(-0.1 / T - (2 * t - 1) / (2 * T**2) * (10.0 - 0.1))
+        assert float(s["phi"][t - 1]) == pytest.approx(phi, rel=1e-6)
+    nu_bar = torch.cumprod(1 - s["phi"].double(), 0)
+    assert torch.allclose(s["nu_bar"].double(), nu_bar, rtol=1e-6)
+    assert float(s["phi_tilde"][0]) == 0.0
+    t = 5
+    expected = (1 - float(nu_bar[t - 2])) / (1 - float(nu_bar[t - 1])) * float(s["phi"][t - 1])
+    assert float(s["phi_tilde"][t - 1]) == pytest.approx(expected, rel=1e-5)
+    with pytest.raises(ValueError, match="T=0"):
+        vp_schedule(0)
+
+
+@pytest.mark.parametrize("steps", [10, 20, 30])
+def test_reverse_chain_shape_and_gradient_reaches_every_parameter(steps):
+    torch.manual_seed(0)
+    chain = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=steps)
+    obs = torch.rand(8, 14)
+    z0 = chain(obs)
+    assert z0.shape == (8, sum(NVEC)) and torch.isfinite(z0).all()
+    FactorizedCategorical(z0, NVEC).entropy().sum().backward()
+    for name, p in chain.named_parameters():
+        assert p.grad is not None and p.grad.abs().sum() > 0, name
+
+
+def test_chain_step_equals_plain_denoiser():
+    chain = ReverseDiffusion(obs_dim=14, z_dim=21, steps=10)
+    obs, z = torch.rand(4, 14), torch.randn(4, 21)
+    obs_part, time_part = chain.denoiser.condition(obs, 10)
+    plain = chain.denoiser(z, torch.tensor([4.0]), obs)
+    assert torch.allclose(chain.denoiser.step(z, obs_part, time_part[3]), plain, atol=1e-5)
+
+
+def test_deterministic_mode_is_reproducible_and_random_mode_is_not():
+    actor = DiffusionActor(14, NVEC, steps=10, eval_seed=3)
+    obs = torch.rand(5, 14)
+    with set_exploration_type(ExplorationType.DETERMINISTIC):
+        a, b = actor.module(obs), actor.module(obs)
+    assert torch.equal(a, b)
+    with set_exploration_type(ExplorationType.RANDOM):
+        c, d = actor.module(obs), actor.module(obs)
+    assert not torch.equal(c, d)
+
+
+def test_actor_loss_gradient_flows_through_the_whole_chain():
+    torch.manual_seed(0)
+    env = RsmaMecEnv(ScenarioConfig(num_slots=4), batch_size=16)
+    agent = make_gdrs(env, denoising_steps=10)
+    batch = env.rollout(4, agent.collect_policy).reshape(-1)
+    loss = agent.loss(batch)
+    loss["loss_actor"].backward()
+    params = {k: p for k, p in agent.loss.actor_network_params.flatten_keys().items() if p.requires_grad}
+    assert len(params) == 10 and all(".denoiser." in k for k in params)
+    for name, p in params.items():
+        assert p.grad is not None and p.grad.abs().sum() > 0, name
+
+
+@pytest.mark.parametrize("builder", [make_gdrs, make_dqn, make_ppo])
+def test_every_agent_acts_in_the_env_and_its_loss_is_finite(builder):
+    torch.manual_seed(0)
+    env = RsmaMecEnv(ScenarioConfig(num_slots=3), batch_size=8)
+    agent = builder(env)
+    with torch.no_grad():
+        rollout = env.rollout(3, agent.collect_policy)
+    assert rollout["action"].shape == (8, 3, 64)
+    if "advantage" in agent.extras:
+        agent.extras["advantage"](rollout)
+    out = agent.loss(rollout.reshape(-1))
+    assert all(torch.isfinite(v).all() for k, v in out.items() if k.startswith("loss_"))
+    before = [p.detach().clone() for p in agent.loss.parameters() if p.requires_grad]
+    agent.step_optimizers(out)
+    after = [p.detach() for p in agent.loss.parameters() if p.requires_grad]
+    assert any(not torch.equal(a, b) for a, b in zip(before, after))
+
+
+def test_hover_policy_action():
+    from rsma_torchrl.modules import HoverFullPowerPolicy
+
+    env = RsmaMecEnv(ScenarioConfig(), batch_size=2)
+    td = env.rollout(100, HoverFullPowerPolicy(env))
+    assert (td["next", "uav_position"] == torch.tensor([0.0, 0.0, 200.0])).all()
+    assert (td["next", "boundary"] == 0).all()
+    assert (td["next", "rate"] > 0).all() and not td["next", "violation"].any()

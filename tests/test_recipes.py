@@ -1,0 +1,114 @@
+"""The recipes end to end, run as a user runs them (subprocess), on tiny budgets."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+from torchrl.collectors import RandomPolicy
+
+from rsma_torchrl import RsmaMecEnv, ScenarioConfig
+from rsma_torchrl.envs.metrics import episode_metrics
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = ["env.num_slots=5", "episodes=2", "eval.every_episodes=1", "eval.episodes=2", "checkpoint.every_episodes=1",
+        "replay.batch_size=8", "++actor.denoising_steps=3", "logger.log_interval=2"]
+
+
+def run(recipe: str, run_dir: Path, *overrides: str, check: bool = True) -> subprocess.CompletedProcess:
+    env = {**os.environ, "WANDB_SILENT": "true", "PYTHONUNBUFFERED": "1"}
+    cmd = [sys.executable, str(ROOT / "recipes" / recipe), f"hydra.run.dir={run_dir}", *overrides]
+    proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+    if check:
+        assert proc.returncode == 0, proc.stderr[-3000:]
+    return proc
+
+
+def assert_run_artefacts(run_dir: Path, exp_name: str) -> dict:
+    assert (run_dir / "checkpoint.pt").is_file()
+    scalars = run_dir / exp_name / "scalars"
+    assert (scalars / "train" / "eta.csv").is_file() and (scalars / "eval" / "return.csv").is_file()
+    assert list((run_dir / "wandb").glob("offline-run-*")), "no offline wandb run"
+    return json.loads((run_dir / "eval.json").read_text())
+
+
+@pytest.mark.parametrize(
+    "recipe, overrides, exp_name, agent",
+    [
+        ("gdrs.py", [], "gdrs-diffusion", "gdrs-diffusion"),
+        ("gdrs.py", ["actor=mlp", "env.decoding=random"], "gdrs-mlp", "gdrs-mlp"),
+        ("dqn.py", ["loss.double_dqn=true"], "dqnrs", "dqnrs"),
+        ("ppo.py", ["loss.steps_per_batch=5", "loss.epochs=2", "loss.minibatch_size=5"], "ppors", "ppors"),
+        ("gdrs.py", ["loss=ppo", "loss.steps_per_batch=5", "loss.epochs=1", "loss.minibatch_size=5",
+                     "env.access=fdma"], "ppors", "ppors"),
+    ],
+)
+def test_recipe_runs_end_to_end(tmp_path, recipe, overrides, exp_name, agent):
+    run(recipe, tmp_path, *TINY, *overrides)
+    result = assert_run_artefacts(tmp_path, exp_name)
+    assert result["agent"] == agent and result["episodes"] == 2 and result["frames"] == 10
+    assert result["updates"] > 0 and "eta" in result
+
+
+def test_update_scalars_are_logged(tmp_path):
+    run("gdrs.py", tmp_path, *TINY, "loss.learn_alpha=true")
+    update = tmp_path / "gdrs-diffusion" / "scalars" / "update"
+    for name in ("loss_actor", "loss_qvalue", "loss_alpha", "alpha", "entropy"):
+        assert (update / f"{name}.csv").is_file(), name
+    assert (tmp_path / "gdrs-diffusion" / "scalars" / "speed" / "updates_per_s.csv").is_file()
+
+
+def test_resume_continues_counters_and_evaluate_writes_json_and_png(tmp_path):
+    first, second, evaluation = tmp_path / "first", tmp_path / "second", tmp_path / "eval"
+    one = run("gdrs.py", first, *TINY, "actor=mlp")
+    assert one.returncode == 0
+    saved = torch.load(first / "checkpoint.pt", weights_only=False)
+    run("gdrs.py", second, *TINY, "actor=mlp", "episodes=4", f"resume={first / 'checkpoint.pt'}")
+    resumed = json.loads((second / "eval.json").read_text())
+    assert resumed["episodes"] == 4 and resumed["frames"] == 20
+    assert resumed["updates"] > saved["counters"]["updates"]
+    episodes_logged = (second / "gdrs-mlp" / "scalars" / "train" / "return.csv").read_text().split()
+    assert [int(line.split(",")[0]) for line in episodes_logged] == [3, 4]
+    run("evaluate.py", evaluation, f"checkpoint={second / 'checkpoint.pt'}", "episodes=2")
+    report = json.loads((evaluation / "metrics.json").read_text())
+    assert report["policy"] == "gdrs-mlp" and len(report["trajectory"]["uav_position"]) == 6
+    assert (evaluation / "trajectory.png").stat().st_size > 10_000
+
+
+def test_evaluate_reference_policies(tmp_path):
+    run("evaluate.py", tmp_path, "policy=hover", "env.num_slots=3")
+    report = json.loads((tmp_path / "metrics.json").read_text())
+    assert report["metrics"]["violations"] > 0  # 3 slots cannot finish the tasks (C2)
+    assert all(p == [0.0, 0.0, 200.0] for p in report["trajectory"]["uav_position"])
+
+
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        (["loss=foo"], "loss"),
+        (["actor=foo"], "actor"),
+        (["optim.lr_actor=-1"], "optim.lr_actor=-1"),
+        (["actor.denoising_steps=0"], "actor.denoising_steps=0"),
+        (["env.num_gts=0"], "ScenarioConfig.num_gts=0"),
+        (["logger.mode=cloud"], "logger.mode='cloud'"),
+        (["episodes=0"], "episodes=0"),
+    ],
+)
+def test_bad_recipe_input_fails_at_start_naming_the_field(tmp_path, overrides, message):
+    proc = run("gdrs.py", tmp_path, *overrides, check=False)
+    assert proc.returncode != 0
+    assert message in proc.stderr, proc.stderr[-2000:]
+
+
+def test_gdrs_learns_on_a_small_scenario(tmp_path):
+    """K = 2, N = 20, 30 episodes (about 30 s): GDRS's deterministic evaluation beats the random policy."""
+    run("gdrs.py", tmp_path, "env.num_gts=2", "env.num_slots=20", "episodes=30", "eval.every_episodes=100",
+        "logger.mode=disabled", "seed=0")
+    gdrs = json.loads((tmp_path / "eval.json").read_text())["return"]
+    env = RsmaMecEnv(ScenarioConfig(num_gts=2, num_slots=20), batch_size=64, seed=0)
+    torch.manual_seed(0)
+    random_returns = episode_metrics(env.rollout(20, RandomPolicy(env.action_spec)))["return"]
+    assert gdrs > float(random_returns.mean()) + 3 * float(random_returns.std()), (gdrs, random_returns.mean())
