@@ -1,0 +1,120 @@
+"""Reference solvers: the DP against brute force, its replay in the env, and the heuristics below it."""
+
+import json
+import subprocess
+import sys
+from itertools import product
+from pathlib import Path
+
+import pytest
+import torch
+from torchrl.collectors import RandomPolicy
+
+from rsma_torchrl import RsmaMecEnv, ScenarioConfig
+from rsma_torchrl.modules import HoverFullPowerPolicy
+from rsma_torchrl.objectives import make_gdrs
+from rsma_torchrl.solvers import (
+    CentroidPolicy,
+    TablePolicy,
+    allocation_table,
+    decoding_study,
+    follow,
+    greedy_policy,
+    solve,
+    start_state,
+)
+from rsma_torchrl.trainers.evaluation import evaluate
+
+TINY = ScenarioConfig(num_gts=1, num_slots=2, area_x=20.0, area_y=20.0, h_max=110.0, start_h=110.0, t_max=2.0,
+                      n_duration=2, num_submessages=1, split_ratios=(1.0,), power_levels=(0.0, 1.0),
+                      layout="explicit", gt_positions=((15.0, 5.0),), task_cycles=(2000.0,), task_data=(0.001,))
+SMALL = ScenarioConfig(area_x=100.0, area_y=100.0, num_slots=15)
+
+
+def solved(cfg, seed=0):
+    env = RsmaMecEnv(cfg, batch_size=1, seed=seed)
+    lay = env.layout
+    table = allocation_table(cfg, lay.gt_position[0], lay.task_cycles[0], lay.task_data[0])
+    return env, table, solve(cfg, table)
+
+
+def test_dp_equals_brute_force_over_every_action_sequence():
+    env, table, solution = solved(TINY)
+    nvec = env.action_layout.nvec
+    singles = torch.tensor(list(product(*[range(n) for n in nvec])))
+    n = len(singles)
+    first, second = singles.repeat_interleave(n, 0), singles.repeat(n, 1)
+    brute = RsmaMecEnv(TINY, batch_size=n * n)
+    td = brute.reset()
+    total = torch.zeros(n * n)
+    for actions in (first, second):
+        td["action"] = brute.action_layout.encode(actions)
+        td = brute.step(td)["next"]
+        total += td["reward"].squeeze(-1)
+    optimum = float(solution.values[0, start_state(TINY)])
+    assert float(total.max()) == pytest.approx(optimum, rel=1e-5)
+    assert float(follow(TINY, table, solution)["rewards"].sum()) == pytest.approx(optimum, rel=1e-5)
+
+
+def test_replaying_the_dp_policy_gives_the_dp_return():
+    env, table, solution = solved(SMALL)
+    metrics, _ = evaluate(TablePolicy(SMALL, table, solution.model, solution.policy), env)
+    assert metrics["c2_satisfied"] == 1.0
+    assert metrics["return"] == pytest.approx(float(solution.values[0, start_state(SMALL)]), rel=1e-5)
+
+
+def test_heuristics_and_agents_are_at_most_the_dp_optimum():
+    env, table, solution = solved(SMALL)
+    optimum = float(solution.values[0, start_state(SMALL)])
+    torch.manual_seed(0)
+    others = {
+        "greedy": TablePolicy(SMALL, table, solution.model, greedy_policy(solution.model)),
+        "centroid": CentroidPolicy(SMALL),
+        "hover": HoverFullPowerPolicy(env),
+        "random": RandomPolicy(env.action_spec),
+        "gdrs_untrained": make_gdrs(env, denoising_steps=5).eval_policy,
+    }
+    returns = {name: evaluate(policy, env)[0]["return"] for name, policy in others.items()}
+    assert all(value <= optimum * (1 + 1e-6) for value in returns.values()), (optimum, returns)
+    assert returns["greedy"] > returns["random"]
+
+
+def test_discount_and_decoding_are_checked():
+    env, table, _ = solved(SMALL)
+    with pytest.raises(ValueError, match="discount"):
+        solve(SMALL, table, discount=1.5)
+    with pytest.raises(ValueError, match="decoding"):
+        allocation_table(SMALL.replace(decoding="random"), env.layout.gt_position[0], env.layout.task_cycles[0],
+                         env.layout.task_data[0])
+
+
+def test_large_k_uses_labelled_coordinate_ascent():
+    cfg = ScenarioConfig(num_gts=5, area_x=20.0, area_y=20.0, num_slots=3)
+    env = RsmaMecEnv(cfg, batch_size=1)
+    table = allocation_table(cfg, env.layout.gt_position[0], env.layout.task_cycles[0], env.layout.task_data[0])
+    assert not table.exact and torch.isfinite(table.rate_all).all()
+    small = allocation_table(SMALL, RsmaMecEnv(SMALL, batch_size=1).layout.gt_position[0],
+                             torch.full((3,), 1500.0), torch.full((3,), 1200.0))
+    assert small.exact
+
+
+def test_decoding_study_rows():
+    rows = {r["policy"]: r for r in decoding_study(ScenarioConfig(), samples=300)}
+    assert rows["optimal"]["optimal_share"] == 1.0 and rows["optimal"]["worst_loss_pct"] == 0.0
+    assert rows["priority"]["mean_loss_pct"] == pytest.approx(rows["gain"]["mean_loss_pct"])  # equal mu
+    assert all(0 <= r["mean_loss_pct"] <= r["worst_loss_pct"] for r in rows.values())
+    assert rows["random"]["mean_loss_pct"] > rows["priority"]["mean_loss_pct"]
+
+
+def test_reference_recipe_writes_its_outputs(tmp_path):
+    root = Path(__file__).resolve().parents[1]
+    cmd = [sys.executable, str(root / "recipes" / "reference.py"), "env.area_x=50", "env.area_y=50",
+           "env.num_slots=5", "study.samples=100", f"out_dir={tmp_path}", f"hydra.run.dir={tmp_path / 'hydra'}"]
+    proc = subprocess.run(cmd, cwd=root, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    report = json.loads((tmp_path / "reference.json").read_text())
+    names = [p["policy"] for p in report["policies"]]
+    assert names == ["dp_optimal", "greedy", "centroid"]
+    assert report["policies"][0]["return"] >= max(p["return"] for p in report["policies"]) - 1e-4
+    for name in ("reference.csv", "decoding_order.csv", "dp_trajectory.png", "decoding_order.png"):
+        assert (tmp_path / name).stat().st_size > 0
