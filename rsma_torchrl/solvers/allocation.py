@@ -43,12 +43,16 @@ def _check(cfg: ScenarioConfig) -> None:
 
 def choice_rates(cfg: ScenarioConfig, gain: torch.Tensor, choices: torch.Tensor, cycles: torch.Tensor,
                  data: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """A (kbit/s) and the C10 flag of every choice [C, 2K] at every position's gains [P, K]: [P, C] each."""
+    """A (kbit/s) and the C10 flag of every choice at every position's gains [P, K]: [P, C] each.
+
+    ``choices`` (offload_k, power_k) is [C, 2K], shared by all positions, or [P, C, 2K].
+    """
     k = cfg.num_gts
+    choices = choices.expand(gain.shape[0], *choices.shape[-2:])
     fractions_table = torch.tensor(ActionLayout.from_config(cfg).power_fractions, dtype=gain.dtype)
-    offload = (choices[:, :k] == 1)[None].expand(gain.shape[0], -1, -1)
-    fractions = fractions_table[choices[:, k:]][None].expand(gain.shape[0], -1, -1, -1)
-    g = gain[:, None, :].expand(-1, choices.shape[0], -1)
+    offload = choices[..., :k] == 1
+    fractions = fractions_table[choices[..., k:]]
+    g = gain[:, None, :].expand(-1, choices.shape[1], -1)
     rate = uplink_rates(g, offload, fractions, cfg, weights=priority_weights(cfg))
     one = torch.ones(1, dtype=gain.dtype)
     processed = processed_data(offload, rate / cfg.rate_unit, cycles, data, one, cfg.f_uav, cfg.f_gt)
@@ -89,29 +93,15 @@ def _coordinate_ascent(cfg, gain, cycles, data, sweeps: int = 4):
             for gt in range(k):
                 cand = current[:, None, :].repeat(1, len(options), 1)
                 cand[:, :, gt], cand[:, :, k + gt] = options[:, 0], options[:, 1]
-                rate, c10 = _rates_per_row(cfg, gain, cand, cycles, data)
+                rate, c10 = choice_rates(cfg, gain, cand, cycles, data)
                 score = torch.where(c10, torch.full_like(rate, -float("inf")), rate) if compliant else rate
                 pick = score.argmax(-1)
                 current = cand[torch.arange(gain.shape[0]), pick]
-        rate, c10 = _rates_per_row(cfg, gain, current[:, None], cycles, data)
+        rate, c10 = choice_rates(cfg, gain, current[:, None], cycles, data)
         value = torch.where(c10, torch.full_like(rate, -float("inf")), rate) if compliant else rate
         results.append((value[:, 0], current))
     (rate_ok, choice_ok), (rate_all, choice_all) = results
     return rate_ok, rate_all, choice_ok, choice_all
-
-
-def _rates_per_row(cfg, gain, cand, cycles, data):
-    """choice_rates with a different candidate set per position: cand [P, C, 2K]."""
-    k = cfg.num_gts
-    fractions_table = torch.tensor(ActionLayout.from_config(cfg).power_fractions, dtype=gain.dtype)
-    offload = cand[..., :k] == 1
-    fractions = fractions_table[cand[..., k:]]
-    g = gain[:, None, :].expand(-1, cand.shape[1], -1)
-    rate = uplink_rates(g, offload, fractions, cfg, weights=priority_weights(cfg))
-    one = torch.ones(1, dtype=gain.dtype)
-    processed = processed_data(offload, rate / cfg.rate_unit, cycles, data, one, cfg.f_uav, cfg.f_gt)
-    c10 = (offload & (rate / cfg.bandwidth_hz < cfg.r_min)).any(-1)
-    return cfg.reward_scale * processed.sum(-1), c10
 
 
 def position_grid(cfg: ScenarioConfig) -> torch.Tensor:

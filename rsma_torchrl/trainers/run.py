@@ -1,0 +1,100 @@
+"""The bookkeeping every recipe shares: counters, logs, progress bar, periodic evaluation, checkpoints."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+from tensordict import TensorDictBase
+from torchrl.data import ReplayBuffer
+from tqdm import tqdm
+
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.objectives.agent import Agent
+from rsma_torchrl.trainers.builders import make_eval_env
+from rsma_torchrl.trainers.checkpoint import load_checkpoint, read_checkpoint, save_checkpoint
+from rsma_torchrl.trainers.episodes import EpisodeTracker
+from rsma_torchrl.trainers.evaluation import evaluate
+from rsma_torchrl.trainers.loggers import RunLogger
+
+
+class TrainingRun:
+    """One recipe run: restores a checkpoint (``resume``), logs episodes, updates and speeds, evaluates and
+    checkpoints every ``eval.every_episodes`` / ``checkpoint.every_episodes``, and writes eval.json."""
+
+    def __init__(self, cfg: DictConfig, run_dir: Path, agent: Agent, env: RsmaMecEnv,
+                 buffer: ReplayBuffer | None = None) -> None:
+        self.cfg, self.run_dir, self.agent, self.env, self.buffer = cfg, run_dir, agent, env, buffer
+        self.counters = {"frames": 0, "updates": 0, "episodes": 0}
+        if cfg.resume:
+            self.counters = load_checkpoint(read_checkpoint(cfg.resume), agent, env, buffer)
+        self.config = OmegaConf.to_container(cfg, resolve=True)
+        self.name = cfg.exp_name or agent.name
+        self.logger = RunLogger(run_dir, self.name, cfg.logger.mode, cfg.logger.project, self.config)
+        self.eval_env = make_eval_env(cfg)
+        self.tracker = EpisodeTracker(cfg.num_envs)
+        self.progress = tqdm(total=cfg.episodes, initial=self.counters["episodes"], desc=self.name, unit="ep")
+        self.last_eval = self.last_checkpoint = self.counters["episodes"]
+        self.metrics: dict[str, float] = {}
+        self.start, self.start_counts = time.perf_counter(), dict(self.counters)
+        self.update_sums: dict[str, float] = {}
+        self.update_count = 0
+
+    def remaining_frames(self) -> int:
+        return self.cfg.episodes * self.env.config.num_slots - self.counters["frames"]
+
+    def collected(self, batch: TensorDictBase) -> None:
+        """Count a collector batch and log the episodes it finished."""
+        self.counters["frames"] += batch.numel()
+        for episode in self.tracker.update(batch):
+            self.counters["episodes"] += 1
+            self.logger.log({f"train/{k}": v for k, v in episode.items()}, step=self.counters["episodes"])
+            self.progress.update(1)
+            self.progress.set_postfix(ret=f"{episode['return']:.1f}", eta=f"{episode['eta']:.3f}")
+
+    def updated(self, scalars: dict[str, float]) -> None:
+        """Count one gradient step; log the mean of its scalars and the speeds every logger.log_interval."""
+        self.counters["updates"] += 1
+        self.update_count += 1
+        for key, value in scalars.items():
+            self.update_sums[key] = self.update_sums.get(key, 0.0) + value
+        if self.update_count >= self.cfg.logger.log_interval:
+            elapsed = time.perf_counter() - self.start
+            speeds = {f"speed/{name}_per_s": (self.counters[key] - self.start_counts[key]) / elapsed
+                      for name, key in (("env_steps", "frames"), ("updates", "updates"))}
+            means = {f"update/{k}": v / self.update_count for k, v in self.update_sums.items()}
+            self.logger.log(means | speeds, step=self.counters["updates"])
+            self.update_sums, self.update_count = {}, 0
+
+    def evaluate(self) -> None:
+        self.last_eval = self.counters["episodes"]
+        self.metrics, _ = evaluate(self.agent.eval_policy, self.eval_env)
+        self.logger.log({f"eval/{k}": v for k, v in self.metrics.items()}, step=self.counters["episodes"])
+
+    def checkpoint(self) -> None:
+        self.last_checkpoint = self.counters["episodes"]
+        save_checkpoint(self.run_dir / "checkpoint.pt", self.agent, self.counters, self.config, self.env,
+                        self.buffer)
+
+    def after_batch(self) -> bool:
+        """Evaluate / checkpoint when due; True once the episode budget is spent."""
+        if self.counters["episodes"] - self.last_eval >= self.cfg.eval.every_episodes:
+            self.evaluate()
+        if self.counters["episodes"] - self.last_checkpoint >= self.cfg.checkpoint.every_episodes:
+            self.checkpoint()
+        return self.counters["episodes"] >= self.cfg.episodes
+
+    def finish(self) -> dict[str, float]:
+        """Final evaluation and checkpoint; writes and returns eval.json's content."""
+        self.progress.close()
+        if self.last_eval != self.counters["episodes"] or not self.metrics:
+            self.evaluate()
+        self.checkpoint()
+        result = {"agent": self.agent.name, **self.counters, "wall_s": time.perf_counter() - self.start,
+                  **self.metrics}
+        (self.run_dir / "eval.json").write_text(json.dumps(result, indent=2))
+        self.logger.close()
+        print(json.dumps(result))
+        return result
