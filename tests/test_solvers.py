@@ -104,6 +104,7 @@ def test_decoding_study_rows():
     assert rows["priority"]["mean_loss_pct"] == pytest.approx(rows["gain"]["mean_loss_pct"])  # equal mu
     assert all(0 <= r["mean_loss_pct"] <= r["worst_loss_pct"] for r in rows.values())
     assert rows["random"]["mean_loss_pct"] > rows["priority"]["mean_loss_pct"]
+    assert decoding_study(ScenarioConfig(num_gts=5), samples=20)[0]["num_gts"] == 4  # 8 sub-messages at most
 
 
 def test_reference_recipe_writes_its_outputs(tmp_path):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import torch
 
 from rsma_torchrl.envs.action_space import ActionLayout
-from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.config import MAX_OPTIMAL_MESSAGES, ScenarioConfig
 from rsma_torchrl.envs.layout import sample_layout
 from rsma_torchrl.envs.physics.channel import channel_gain
 from rsma_torchrl.envs.physics.computing import processed_data
@@ -19,9 +19,13 @@ def decoding_study(cfg: ScenarioConfig, samples: int = 2000, seed: int = 0) -> l
     mean and worst relative loss of processed data against the exhaustive optimum.
 
     Each sample draws a layout, a UAV position on the grid, and for every GT offloading with a
-    random non-zero power tuple; t = 1 s (processed data is proportional to t).
+    random non-zero power tuple; t = 1 s (processed data is proportional to t). The exhaustive
+    optimum allows at most MAX_OPTIMAL_MESSAGES sub-messages, so larger scenarios are studied with
+    as many GTs as fit (the ``num_gts`` column says how many).
     """
-    cfg = cfg.replace(access="rsma", decoding="optimal", layout="random")
+    num_gts = min(cfg.num_gts, MAX_OPTIMAL_MESSAGES // cfg.num_submessages)
+    cfg = cfg.replace(access="rsma", decoding="optimal", layout="random", num_gts=num_gts, gt_positions=None,
+                      task_cycles=None, task_data=None)
     g = torch.Generator().manual_seed(seed)
     layout = sample_layout(cfg, torch.Size([samples]), g, "cpu")
     n_x, n_y = cfg.n_cells
@@ -48,7 +52,7 @@ def decoding_study(cfg: ScenarioConfig, samples: int = 2000, seed: int = 0) -> l
     for policy in POLICIES:
         value = processed(policy)
         loss = ((best - value) / best).clamp(min=0)
-        rows.append({"split_ratios": "/".join(f"{m:g}" for m in cfg.split_ratios), "policy": policy,
+        rows.append({"num_gts": num_gts, "split_ratios": "/".join(f"{m:g}" for m in cfg.split_ratios), "policy": policy,
                      "optimal_share": float((loss <= 1e-6).float().mean()), "mean_loss_pct": 100 * float(loss.mean()),
                      "worst_loss_pct": 100 * float(loss.max()), "mean_processed_kbit_per_s": float(value.mean()),
                      "samples": samples})
