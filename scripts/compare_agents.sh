@@ -26,3 +26,4 @@ for seed in 0 1 2; do
     $PY -c "import json; d=json.load(open('$dir/metrics.json')); print(json.dumps({'agent': d['policy'], 'seed': $seed, **d['metrics']}))" >> "$OUT/results.jsonl"
   done
 done
+.venv/bin/python scripts/summarize_compare.py "$OUT/results.jsonl" | tee "$OUT/summary.md"
