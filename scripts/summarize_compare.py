@@ -5,6 +5,12 @@ import statistics
 import sys
 from collections import defaultdict
 
+
+def mean_std(records: list[dict], key: str, digits: int) -> str:
+    values = [r[key] for r in records]
+    return f"{statistics.mean(values):.{digits}f} ± {statistics.pstdev(values):.{digits}f}"
+
+
 path = sys.argv[1] if len(sys.argv) > 1 else "runs/compare/results.jsonl"
 rows = defaultdict(list)
 for line in open(path):
@@ -13,11 +19,8 @@ for line in open(path):
 print("| policy | seeds | return (mean ± std) | eta kbit/J (mean ± std) | violations/episode | train wall s/seed |")
 print("|---|---|---|---|---|---|")
 for agent, records in rows.items():
-    def stat(key):
-        values = [r[key] for r in records]
-        return f"{statistics.mean(values):.1f} ± {statistics.pstdev(values):.1f}" if key == "return" else \
-            f"{statistics.mean(values):.3f} ± {statistics.pstdev(values):.3f}"
     wall = [r["wall_s"] for r in records if "wall_s" in r]
     wall_text = f"{statistics.mean(wall):.0f}" if wall else "-"
     violations = statistics.mean(r["violations"] for r in records)
-    print(f"| {agent} | {len(records)} | {stat('return')} | {stat('eta')} | {violations:.2f} | {wall_text} |")
+    print(f"| {agent} | {len(records)} | {mean_std(records, 'return', 1)} | {mean_std(records, 'eta', 3)} "
+          f"| {violations:.2f} | {wall_text} |")

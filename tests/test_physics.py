@@ -4,6 +4,8 @@ import math
 
 import pytest
 import torch
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from rsma_torchrl import ScenarioConfig
 from rsma_torchrl.envs.physics import (
@@ -180,3 +182,16 @@ def test_optimal_order_is_never_worse_on_processed_data():
     best = processed(cfg)
     for other in ("priority", "gain", "random"):
         assert (best >= processed(cfg.replace(decoding=other)) * (1 - 1e-5)).all()
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    snr=st.lists(st.floats(0.0, 1e6, allow_nan=False), min_size=1, max_size=8),
+    seed=st.integers(0, 2**31 - 1),
+)
+def test_sic_sum_rate_is_order_free_and_rates_nonnegative(snr, seed):
+    values = torch.tensor(snr, dtype=torch.float64)
+    order = torch.randperm(len(snr), generator=torch.Generator().manual_seed(seed))
+    rates = sic_rates(values, order, 1e6)
+    assert (rates >= 0).all() and torch.isfinite(rates).all()
+    assert float(rates.sum()) == pytest.approx(1e6 * math.log2(1 + sum(snr)), rel=1e-9, abs=1e-6)
