@@ -1,6 +1,6 @@
 """Env-steps per second of RsmaMecEnv (batched) against the gymnasium front in SyncVectorEnv.
 
-    python benchmarks/env_throughput.py [--compile] [--seconds 2]
+    python benchmarks/env_throughput.py [--seconds 2]
 
 Random actions are drawn up front (a pool of 16 one-hot batches, cycled) so that the figure
 is the env's own cost; episodes end and reset through ``step_and_maybe_reset`` as in a collector.
@@ -20,8 +20,8 @@ from rsma_torchrl.envs import GYM_ID
 BATCHES = (1, 64, 1024, 4096, 16384)
 
 
-def torchrl_rate(batch: int, seconds: float, compile: bool) -> float:
-    env = RsmaMecEnv(ScenarioConfig(), batch_size=batch, compile=compile)
+def torchrl_rate(batch: int, seconds: float) -> float:
+    env = RsmaMecEnv(ScenarioConfig(), batch_size=batch)
     pool = [env.action_spec.rand() for _ in range(16)]
     td = env.reset()
     for i in range(5):
@@ -50,19 +50,15 @@ def gym_vector_rate(copies: int, seconds: float) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seconds", type=float, default=2.0, help="timed seconds per row")
-    parser.add_argument("--compile", action="store_true", help="also time the torch.compile'd step")
     args = parser.parse_args()
     print(f"torch {torch.__version__}, {torch.get_num_threads()} threads, default scenario (K=3, rsma, priority)")
     gym_rate = gym_vector_rate(64, args.seconds)
-    modes = [False, True] if args.compile else [False]
-    header = "| B | eager steps/s |" + (" compiled steps/s |" if args.compile else "") + " x SyncVectorEnv(64) |"
-    print(header)
-    print("|" + "---|" * (header.count("|") - 1))
+    print("| B | RsmaMecEnv steps/s | x SyncVectorEnv(64) |")
+    print("|---|---|---|")
     for batch in BATCHES:
-        rates = [torchrl_rate(batch, args.seconds, mode) for mode in modes]
-        cells = " | ".join(f"{r:,.0f}" for r in rates)
-        print(f"| {batch} | {cells} | {max(rates) / gym_rate:,.0f}x |")
-    print(f"| gymnasium SyncVectorEnv, 64 copies | {gym_rate:,.0f} |" + (" |" if args.compile else "") + " 1x |")
+        rate = torchrl_rate(batch, args.seconds)
+        print(f"| {batch} | {rate:,.0f} | {rate / gym_rate:,.0f}x |")
+    print(f"| gymnasium SyncVectorEnv, 64 copies | {gym_rate:,.0f} | 1x |")
 
 
 if __name__ == "__main__":

@@ -31,8 +31,7 @@ class RsmaMecEnv(EnvBase):
     a handful of batched tensor ops. Actions are ``MultiOneHot`` over SPEC section 3's
     branches; the slot metrics are returned in "next" (SPEC section 7). Every random draw
     (layouts, tasks, the random decoding order) comes from the env's own generator, seeded
-    by ``seed`` / ``set_seed``. ``compile=True`` runs ``step_slot`` through ``torch.compile``
-    (a one-off warm-up of tens of seconds, then a faster step at large B).
+    by ``seed`` / ``set_seed``.
     """
 
     batch_locked = True
@@ -43,7 +42,6 @@ class RsmaMecEnv(EnvBase):
         batch_size: int | tuple[int, ...] = 1,
         device: torch.device | str = "cpu",
         seed: int = 0,
-        compile: bool = False,
     ) -> None:
         batch = torch.Size([batch_size] if isinstance(batch_size, int) else batch_size)
         if len(batch) != 1 or batch[0] < 1:
@@ -54,7 +52,6 @@ class RsmaMecEnv(EnvBase):
         self._decoder = self.action_layout.decoder(self.device)
         self._tables = build_tables(self.config, self.device)
         self._generator = torch.Generator(device=self.device)
-        self._step_slot = torch.compile(step_slot, dynamic=False) if compile else step_slot
         self._make_specs()
         self.set_seed(seed)
 
@@ -164,7 +161,7 @@ class RsmaMecEnv(EnvBase):
                 f"action has shape {tuple(action.shape)}, expected {(*self.batch_size, self.action_layout.onehot_size)}"
             )
         index = self.action_layout.decode(action, self._decoder)
-        self._state, outcome = self._step_slot(
+        self._state, outcome = step_slot(
             self.config, self._tables, self._layout, self._state, index, self._generator
         )
         terminated = outcome.terminated[:, None]
