@@ -20,6 +20,7 @@ from torchrl.data import LazyTensorStorage, ReplayBuffer
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.objectives import make_dqn, make_gdrs, make_ppo
+from rsma_torchrl.trainers.builders import seed_everything
 
 BATCH = 64
 
@@ -60,7 +61,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seconds", type=float, default=5.0, help="timed seconds per row")
     args = parser.parse_args()
-    torch.manual_seed(0)
+    seed_everything(0)
     env = RsmaMecEnv(ScenarioConfig(), batch_size=8)
     print(f"torch {torch.__version__}, {torch.get_num_threads()} threads, default scenario, batch {BATCH}")
     rows = [(f"GDRS T={t}", make_gdrs(env, denoising_steps=t)) for t in (10, 20, 30)]

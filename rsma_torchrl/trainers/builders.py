@@ -49,6 +49,9 @@ def validate_training_config(cfg: DictConfig) -> None:
 
 
 def seed_everything(seed: int) -> None:
+    """Seed python, numpy and torch; also flush denormal floats to zero on the CPU, which trained
+    networks produce in the diffusion chain and which cost about 20 % of a GDRS update when kept."""
+    torch.set_flush_denormal(True)
     random.seed(seed)
     np.random.seed(seed)
     torch.manual_seed(seed)
