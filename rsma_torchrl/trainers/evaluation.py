@@ -17,8 +17,9 @@ def evaluate(policy: TensorDictModuleBase, env: RsmaMecEnv, deterministic: bool 
     mode = ExplorationType.DETERMINISTIC if deterministic else ExplorationType.RANDOM
     with torch.no_grad(), set_exploration_type(mode):
         rollout = env.rollout(env.config.num_slots, policy, break_when_any_done=False)
-    metrics = {key: float(value) for key, value in summarize(episode_metrics(rollout)).items()}
-    metrics["eta_std"] = float(episode_metrics(rollout)["eta"].std()) if env.batch_size[0] > 1 else 0.0
+    episodes = episode_metrics(rollout)
+    metrics = summarize(episodes)
+    metrics["eta_std"] = float(episodes["eta"].std()) if env.batch_size[0] > 1 else 0.0
     return metrics, rollout
 
 
