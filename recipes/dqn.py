@@ -10,9 +10,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import hydra
-from gdrs import train_off_policy
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
+
+from rsma_torchrl.trainers.loops import train_off_policy
 
 
 @hydra.main(config_path="conf", config_name="dqn", version_base=None)

@@ -16,13 +16,14 @@ from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.trainers.builders import make_eval_env
 from rsma_torchrl.trainers.checkpoint import load_checkpoint, read_checkpoint, save_checkpoint
 from rsma_torchrl.trainers.episodes import EpisodeTracker
-from rsma_torchrl.trainers.evaluation import evaluate
+from rsma_torchrl.trainers.evaluation import evaluate, trajectory
 from rsma_torchrl.trainers.loggers import RunLogger
 
 
 class TrainingRun:
     """One recipe run: restores a checkpoint (``resume``), logs episodes, updates and speeds, evaluates and
-    checkpoints every ``eval.every_episodes`` / ``checkpoint.every_episodes``, and writes eval.json."""
+    checkpoints every ``eval.every_episodes`` / ``checkpoint.every_episodes``, and writes eval.json and
+    trajectory.json (the final evaluation's first episode)."""
 
     def __init__(self, cfg: DictConfig, run_dir: Path, agent: Agent, env: RsmaMecEnv,
                  buffer: ReplayBuffer | None = None) -> None:
@@ -70,7 +71,7 @@ class TrainingRun:
 
     def evaluate(self) -> None:
         self.last_eval = self.counters["episodes"]
-        self.metrics, _ = evaluate(self.agent.eval_policy, self.eval_env)
+        self.metrics, self.eval_rollout = evaluate(self.agent.eval_policy, self.eval_env)
         self.logger.log({f"eval/{k}": v for k, v in self.metrics.items()}, step=self.counters["episodes"])
 
     def checkpoint(self) -> None:
@@ -87,7 +88,7 @@ class TrainingRun:
         return self.counters["episodes"] >= self.cfg.episodes
 
     def finish(self) -> dict[str, float]:
-        """Final evaluation and checkpoint; writes and returns eval.json's content."""
+        """Final evaluation and checkpoint; writes trajectory.json and eval.json, returns the latter's content."""
         self.progress.close()
         if self.last_eval != self.counters["episodes"] or not self.metrics:
             self.evaluate()
@@ -95,6 +96,7 @@ class TrainingRun:
         result = {"agent": self.agent.name, **self.counters, "wall_s": time.perf_counter() - self.start,
                   **self.metrics}
         (self.run_dir / "eval.json").write_text(json.dumps(result, indent=2))
+        (self.run_dir / "trajectory.json").write_text(json.dumps(trajectory(self.eval_rollout, self.eval_env)))
         self.logger.close()
         print(json.dumps(result))
         return result

@@ -1,0 +1,6 @@
+# @package _global_
+hydra:
+  sweeper:
+    params:
+      method: gdrs,ppors,dqnrs,gdrs_random,centroid,dp
+      seed: 0

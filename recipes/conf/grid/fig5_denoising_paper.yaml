@@ -1,0 +1,7 @@
+# @package _global_
+hydra:
+  sweeper:
+    params:
+      method: gdrs
+      actor.denoising_steps: 10,20,30
+      env.num_gts: 2,3,4,5

@@ -1,0 +1,6 @@
+# @package _global_
+hydra:
+  sweeper:
+    params:
+      method: gdrs,gdno,gdfd,hover,centroid
+      env.num_slots: 50,75,100,125,150

@@ -1,0 +1,6 @@
+# @package _global_
+hydra:
+  sweeper:
+    params:
+      method: gdrs,ppors,dqnrs,hover
+      env.task_data_range: "[500.0,1000.0],[1000.0,1500.0],[1500.0,2000.0]"

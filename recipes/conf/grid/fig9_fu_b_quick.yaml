@@ -1,0 +1,7 @@
+# @package _global_
+hydra:
+  sweeper:
+    params:
+      method: gdrs,ppors
+      env.f_uav: 100.0,300.0,500.0
+      env.bandwidth_hz: 1.0e5,1.0e6

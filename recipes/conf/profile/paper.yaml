@@ -1,0 +1,19 @@
+# @package _global_
+# Paper profile: the paper's scale, 500 episodes with one gradient step per transition, 5 seeds,
+# evaluation every 50 episodes, offline wandb beside the CSVs.
+profile:
+  name: paper
+  dqn_eps_steps: 20000
+episodes: 500
+optim:
+  updates_per_transition: 1.0
+eval:
+  every_episodes: 50
+checkpoint:
+  every_episodes: 50
+logger:
+  mode: offline
+hydra:
+  sweeper:
+    params:
+      seed: 0,1,2,3,4

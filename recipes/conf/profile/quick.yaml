@@ -1,0 +1,19 @@
+# @package _global_
+# Quick profile: every figure on this 2-core CPU in at most 90 minutes all together (3 seeds, 20 episodes,
+# one gradient step per 4 transitions, only the final evaluation, CSV logging only).
+profile:
+  name: quick
+  dqn_eps_steps: 800     # DQNRS's epsilon decays over the first 40 % of the frames, as in the paper profile
+episodes: 20
+optim:
+  updates_per_transition: 0.25
+eval:
+  every_episodes: 1000000
+checkpoint:
+  every_episodes: 1000000
+logger:
+  mode: disabled
+hydra:
+  sweeper:
+    params:
+      seed: 0,1,2

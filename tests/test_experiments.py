@@ -1,0 +1,241 @@
+"""The experiments pipeline: statistics against hand computations, the tidy table, the committed figure
+configs, the claims, and the micro profile end to end with the local and the Ray launchers."""
+
+import json
+import math
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+
+from rsma_torchrl.experiments import aggregate, collect_runs, mean_ci, paired_difference, run_experiment, summarize
+from rsma_torchrl.experiments.aggregate import read_csv
+from rsma_torchrl.experiments.claims import best_value_claim, gain_claim, rising_claim
+
+ROOT = Path(__file__).resolve().parents[1]
+CONF = ROOT / "recipes" / "conf"
+FIGURES = sorted(p.stem for p in (CONF / "figure").glob("*.yaml"))
+T_975_2 = 4.302652729911275      # Student t quantile 0.975 with 2 degrees of freedom (tables)
+RUN_COLUMNS = {"figure", "profile", "method", "kind", "seed", "return", "eta", "energy", "processed",
+               "c2_satisfied", "violations", "wall_s", "run"}
+
+
+def test_mean_ci_matches_hand_computation():
+    s = mean_ci([1.0, 2.0, 3.0])
+    assert s["mean"] == 2.0 and s["std"] == pytest.approx(1.0) and s["n"] == 3
+    half = T_975_2 * 1.0 / math.sqrt(3)            # 2.48414...
+    assert s["ci_low"] == pytest.approx(2.0 - half) and s["ci_high"] == pytest.approx(2.0 + half)
+    one = mean_ci([5.0])
+    assert one["mean"] == 5.0 and math.isnan(one["ci_low"]) and math.isnan(one["std"])
+    with pytest.raises(ValueError, match="at least one"):
+        mean_ci([])
+
+
+def test_summarize_and_paired_difference():
+    rows = [{"method": m, "seed": s, "eta": v} for m, vals in (("a", (4.0, 6.0, 8.0)), ("b", (2.0, 3.0, 4.0)))
+            for s, v in enumerate(vals)]
+    by = {r["method"]: r for r in summarize(rows, ["method"], "eta")}
+    assert by["a"]["mean"] == 6.0 and by["a"]["std"] == pytest.approx(2.0)
+    assert by["a"]["ci_high"] == pytest.approx(6.0 + T_975_2 * 2.0 / math.sqrt(3))
+    diff = paired_difference(rows, "eta", {"method": "a"}, {"method": "b"})   # 2, 3, 4
+    assert diff["mean"] == pytest.approx(3.0) and diff["ci_low"] == pytest.approx(3.0 - T_975_2 / math.sqrt(3))
+    gain = paired_difference(rows, "eta", {"method": "a"}, {"method": "b"}, relative=True)   # 1, 1, 1
+    assert gain["mean"] == pytest.approx(1.0) and gain["std"] == pytest.approx(0.0)
+    with pytest.raises(ValueError, match="no"):
+        paired_difference(rows, "eta", {"method": "a"}, {"method": "c"})
+
+
+def write_fake_run(run_dir: Path, method: str, seed: int, params: dict, ret: float, kind: str = "train") -> None:
+    run_dir.mkdir(parents=True)
+    (run_dir / "experiment.json").write_text(json.dumps(
+        {"figure": "figx", "profile": "micro", "method": method, "kind": kind, "seed": seed, "params": params}))
+    metrics = {"return": ret, "eta": ret / 100, "energy": 1.0, "processed": 1.0, "c2_satisfied": 1.0,
+               "violations": 0.0}
+    (run_dir / "eval.json").write_text(json.dumps({"agent": method, "wall_s": 0.5, **metrics}))
+    if kind == "train":
+        scalars = run_dir / method / "scalars" / "train"
+        scalars.mkdir(parents=True)
+        (scalars / "return.csv").write_text("".join(f"{e},{ret * e / 3}\n" for e in (1, 2, 3)))
+
+
+def test_tidy_table_and_summary_from_fixed_runs(tmp_path):
+    sweep = tmp_path / "sweep"
+    values = {("gdrs", 1.0): (10.0, 20.0, 30.0), ("gdrs", 2.0): (40.0, 40.0, 40.0), ("ppors", 1.0): (5.0, 5.0, 8.0)}
+    job = 0
+    for (method, p), rets in values.items():
+        for seed, ret in enumerate(rets):
+            write_fake_run(sweep / str(job), method, seed, {"env.p_max_mw": p, "env.task_data_range": [1.0, 3.0]}, ret)
+            job += 1
+    runs = collect_runs(sweep)
+    assert len(runs) == 9 and RUN_COLUMNS | {"env.p_max_mw", "env.task_data_range_mid"} <= set(runs[0])
+    assert runs[0]["env.task_data_range"] == "1-3" and runs[0]["env.task_data_range_mid"] == 2.0
+    figure = {"name": "figx", "kind": "sweep", "metric": "return", "x": "env.p_max_mw", "x_label": "P (mW)",
+              "y_label": "reward", "title": "t", "series": ["method"], "params": ["env.p_max_mw"]}
+    paths = aggregate(sweep, tmp_path / "out", figure)
+    assert paths["figure"].stat().st_size > 0
+    table = read_csv(paths["runs"])
+    assert len(table) == 9 and {r["seed"] for r in table} == {0, 1, 2}
+    summary = {(r["method"], r["env.p_max_mw"]): r for r in read_csv(paths["summary"]) if r["metric"] == "return"}
+    assert summary[("gdrs", 1.0)]["mean"] == pytest.approx(20.0)
+    assert summary[("gdrs", 1.0)]["ci_high"] == pytest.approx(20.0 + T_975_2 * 10.0 / math.sqrt(3))
+    assert summary[("gdrs", 2.0)]["ci_low"] == pytest.approx(40.0)
+    curve_figure = figure | {"kind": "curve", "x_label": "episode", "smooth": 2}
+    curves = read_csv(aggregate(sweep, tmp_path / "curves", curve_figure)["curves"])
+    assert len(curves) == 27 and {r["episode"] for r in curves} == {1, 2, 3}
+
+
+def test_aggregate_names_an_unfinished_job(tmp_path):
+    write_fake_run(tmp_path / "0", "gdrs", 0, {}, 1.0)
+    (tmp_path / "0" / "eval.json").unlink()
+    with pytest.raises(FileNotFoundError, match="did not finish"):
+        collect_runs(tmp_path)
+    with pytest.raises(FileNotFoundError, match="no experiment.json"):
+        collect_runs(tmp_path / "0" / "gdrs")
+
+
+def test_claims_on_fixed_tables():
+    fig9 = [{"method": m, "seed": s, "env.f_uav": 500.0, "env.bandwidth_hz": 1e5, "eta": v}
+            for m, vals in (("gdrs", (1.5, 3.0, 4.5)), ("ppors", (1.0, 2.0, 3.0))) for s, v in enumerate(vals)]
+    gain = gain_claim(fig9)
+    assert gain["holds"] == "yes" and "50 %" in gain["measured"]
+    lr = [{"method": "gdrs", "seed": s, "optim.lr_actor": x, "return": r}
+          for x, base in ((1e-4, 1.0), (5e-4, 3.0), (1e-3, 2.0)) for s, r in enumerate((base, base + 0.1))]
+    assert best_value_claim(lr, "fig4_lr", "optim.lr_actor", 5e-4, "lr")[0]["holds"] == "yes"
+    assert best_value_claim(lr, "fig4_lr", "optim.lr_actor", 1e-3, "lr")[0]["holds"] == "no"
+    power = [{"method": "gdrs", "seed": s, "env.p_max_mw": p, "eta": p + s} for p in (1.0, 3.0, 5.0) for s in (0, 1)]
+    assert rising_claim(power, "fig6_power", "env.p_max_mw", "P_max")["holds"] == "yes"
+    falling = [r | {"eta": -r["eta"]} for r in power]
+    assert rising_claim(falling, "fig6_power", "env.p_max_mw", "P_max")["holds"] == "no"
+
+
+@pytest.mark.parametrize("figure", FIGURES)
+@pytest.mark.parametrize("profile", ["quick", "paper"])
+def test_every_figure_has_a_committed_grid(figure, profile):
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        cfg = compose("experiments", overrides=[f"figure={figure}", f"profile={profile}"], return_hydra_config=True)
+    params = cfg.hydra.sweeper.params
+    methods = str(params.method).split(",")
+    assert all((CONF / "method" / f"{m}.yaml").is_file() for m in methods)
+    seeds = str(params.seed).split(",")
+    assert cfg.figure.name == figure and cfg.profile.name == profile
+    if profile == "paper":
+        assert cfg.episodes == 500 and cfg.optim.updates_per_transition == 1.0
+        assert len(seeds) >= 5 or figure == "fig10_trajectories"
+    for key in cfg.figure.params:
+        assert OmegaConf.select(cfg, key) is not None, key
+
+
+def test_run_experiment_rejects_bad_fields(tmp_path):
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        cfg = compose("experiments", overrides=["figure=fig3_methods", "profile=micro", "method=hover"])
+    bad_kind = cfg.copy()
+    bad_kind.method.kind = "magic"
+    with pytest.raises(ValueError, match="method.kind='magic'"):
+        run_experiment(bad_kind, tmp_path)
+    bad_param = cfg.copy()
+    bad_param.figure.params = ["env.no_such_field"]
+    with pytest.raises(ValueError, match="env.no_such_field"):
+        run_experiment(bad_param, tmp_path)
+    bad_threads = cfg.copy()
+    bad_threads.threads = 0
+    with pytest.raises(ValueError, match="threads=0"):
+        run_experiment(bad_threads, tmp_path)
+    random_dp = cfg.copy()
+    random_dp.method = {"name": "dp", "kind": "reference", "discount": 1.0}
+    random_dp.env.layout = "random"
+    with pytest.raises(ValueError, match="env.layout"):
+        run_experiment(random_dp, tmp_path)
+
+
+def run_micro(tmp_path: Path, figure: str, *extra: str, env: dict | None = None, cwd: Path = ROOT) -> Path:
+    """Run a figure's micro profile; from the repository into ``tmp_path/sweep``, or from ``cwd`` into the
+    default sweep directory under it."""
+    out = tmp_path / "results"
+    sweep = [f"hydra.sweep.dir={tmp_path / 'sweep'}"] if cwd == ROOT else []
+    cmd = [sys.executable, str(ROOT / "recipes" / "experiments.py"), f"figure={figure}", "profile=micro",
+           *sweep, f"results_dir={out}", "threads=1", *extra]
+    proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=600,
+                          env={**os.environ, "PYTHONUNBUFFERED": "1", "OMP_NUM_THREADS": "1", **(env or {})})
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
+    return out
+
+
+def assert_micro_results(out: Path, figure: str, methods: set[str], seeds: set[int]) -> list[dict]:
+    table = read_csv(out / f"{figure}.csv")
+    assert len(table) == len(methods) * len(seeds)
+    assert {r["method"] for r in table} == methods and {r["seed"] for r in table} == seeds
+    assert RUN_COLUMNS <= set(table[0])
+    assert all(math.isfinite(r["eta"]) and r["energy"] > 0 for r in table)
+    assert (out / f"{figure}.png").stat().st_size > 10_000
+    return table
+
+
+def test_micro_profile_local_launcher(tmp_path):
+    out = run_micro(tmp_path, "fig3_methods")
+    assert_micro_results(out, "fig3_methods", {"gdrs"}, {0, 1})
+    curves = read_csv(out / "fig3_methods_curves.csv")
+    assert len(curves) == 4 and {r["episode"] for r in curves} == {1, 2}
+    again = tmp_path / "again"
+    proc = subprocess.run([sys.executable, str(ROOT / "recipes" / "aggregate.py"), str(tmp_path / "sweep"),
+                           "--out", str(again)], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert (again / "fig3_methods.csv").read_text() == (out / "fig3_methods.csv").read_text()
+
+
+def test_micro_trajectory_figure_parallel_launcher(tmp_path):
+    out = run_micro(tmp_path, "fig10_trajectories", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2")
+    table = assert_micro_results(out, "fig10_trajectories", {"gdrs", "hover"}, {0})
+    for row in table:
+        traj = json.loads((ROOT / row["run"] / "trajectory.json").read_text())
+        assert len(traj["uav_position"]) == 11 and len(traj["gt_position"]) == 3
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.skipif(shutil.which("ray", path=str(Path(sys.executable).parent)) is None, reason="ray CLI missing")
+def test_micro_profile_ray_launcher(tmp_path):
+    ray = str(Path(sys.executable).parent / "ray")
+    port = free_port()
+    ray_tmp = tempfile.mkdtemp(prefix="ray", dir="/tmp")      # Ray's socket paths must stay under 107 bytes
+    env = {**os.environ, "RAY_AUTH_TOKEN": os.urandom(32).hex(), "RAY_TMPDIR": ray_tmp,
+           "RAY_ADDRESS": f"127.0.0.1:{port}"}
+    start = [ray, "start", "--head", "--node-ip-address=127.0.0.1", f"--port={port}", "--num-cpus=2",
+             "--include-dashboard=false", "--disable-usage-stats"]
+    proc = subprocess.run(start, env=env, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    try:
+        out = run_micro(tmp_path, "fig3_methods", "hydra/launcher=ray_cluster", env=env, cwd=tmp_path)
+        table = assert_micro_results(out, "fig3_methods", {"gdrs"}, {0, 1})
+        assert len(list((tmp_path / "runs" / "experiments" / "fig3_methods" / "micro").glob("*/1/eval.json"))) == 1
+    finally:
+        subprocess.run([ray, "stop", "--force"], env=env, capture_output=True, timeout=120)
+        shutil.rmtree(ray_tmp, ignore_errors=True)
+    local = run_micro(tmp_path / "local", "fig3_methods")
+    assert [r["return"] for r in table] == [r["return"] for r in read_csv(local / "fig3_methods.csv")]
+
+
+def test_reference_methods_write_eval_and_trajectory(tmp_path):
+    """hover, centroid and the DP optimum as experiment jobs on a tiny area; the DP is the best of them."""
+    results = {}
+    for method in ("hover", "centroid", "dp"):
+        with initialize_config_dir(config_dir=str(CONF), version_base=None):
+            cfg = compose("experiments", overrides=["figure=fig10_trajectories", "profile=micro", f"method={method}",
+                                                    "env.area_x=50", "env.area_y=50", "env.num_slots=5"])
+        run_dir = tmp_path / method
+        results[method] = run_experiment(cfg, run_dir)
+        record = json.loads((run_dir / "experiment.json").read_text())
+        assert record["method"] == method and record["kind"] == cfg.method.kind
+        assert len(json.loads((run_dir / "trajectory.json").read_text())["uav_position"]) == 6
+        assert json.loads((run_dir / "eval.json").read_text())["eta"] == pytest.approx(results[method]["eta"])
+    assert results["dp"]["return"] >= max(r["return"] for r in results.values()) - 1e-4
