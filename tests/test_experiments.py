@@ -12,6 +12,7 @@ import tempfile
 from pathlib import Path
 
 import pytest
+import torch
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
@@ -23,6 +24,13 @@ ROOT = Path(__file__).resolve().parents[1]
 CONF = ROOT / "recipes" / "conf"
 FIGURES = sorted(p.stem for p in (CONF / "figure").glob("*.yaml"))
 T_975_2 = 4.302652729911275      # Student t quantile 0.975 with 2 degrees of freedom (tables)
+@pytest.fixture(autouse=True)
+def keep_subnormals():
+    """run_experiment flushes denormals to zero (seed_everything); give later tests the IEEE default back."""
+    yield
+    torch.set_flush_denormal(False)
+
+
 RUN_COLUMNS = {"figure", "profile", "method", "kind", "seed", "return", "eta", "energy", "processed",
                "c2_satisfied", "violations", "wall_s", "run"}
 
@@ -192,6 +200,8 @@ def test_micro_profile_local_launcher(tmp_path):
 def test_micro_trajectory_figure_parallel_launcher(tmp_path):
     out = run_micro(tmp_path, "fig10_trajectories", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2")
     table = assert_micro_results(out, "fig10_trajectories", {"gdrs", "hover"}, {0})
+    paths = json.loads((out / "fig10_trajectories_trajectories.json").read_text())
+    assert sorted(p["method"] for p in paths.values()) == ["gdrs", "hover"]
     for row in table:
         traj = json.loads((ROOT / row["run"] / "trajectory.json").read_text())
         assert len(traj["uav_position"]) == 11 and len(traj["gt_position"]) == 3
@@ -203,7 +213,6 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-@pytest.mark.skipif(shutil.which("ray", path=str(Path(sys.executable).parent)) is None, reason="ray CLI missing")
 def test_micro_profile_ray_launcher(tmp_path):
     ray = str(Path(sys.executable).parent / "ray")
     port = free_port()

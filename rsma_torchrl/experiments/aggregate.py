@@ -98,7 +98,8 @@ def read_csv(path: str | Path) -> list[dict]:
 
 def aggregate(sweep_dir: str | Path, out_dir: str | Path, figure: dict) -> dict[str, Path]:
     """Write ``<figure>.csv`` (runs), ``<figure>_summary.csv`` (mean and 95 % CI over seeds),
-    ``<figure>_curves.csv`` for curve figures, and ``<figure>.png``; returns their paths."""
+    ``<figure>_curves.csv`` for curve figures, ``<figure>_trajectories.json`` (run -> path) for trajectory
+    figures, and ``<figure>.png``; returns their paths."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     name = figure["name"]
@@ -114,5 +115,11 @@ def aggregate(sweep_dir: str | Path, out_dir: str | Path, figure: dict) -> dict[
         curves = collect_curves(sweep_dir, figure["metric"])
         paths["curves"] = out_dir / f"{name}_curves.csv"
         write_csv(curves, paths["curves"])
+    if figure["kind"] == "trajectory":
+        paths["trajectories"] = out_dir / f"{name}_trajectories.json"
+        paths["trajectories"].write_text(json.dumps({
+            row["run"]: {"method": row["method"], "seed": row["seed"],
+                         **_read_json(Path(row["run"]) / "trajectory.json")}
+            for row in runs if row["seed"] == figure["seed"]}))
     plot_figure(figure, runs, curves, paths["figure"])
     return paths

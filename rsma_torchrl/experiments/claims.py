@@ -14,13 +14,18 @@ from rsma_torchrl.experiments.stats import mean_ci, paired_difference, summarize
 PAPER_GAIN = 0.473
 
 
+def num(x: float) -> str:
+    """Three significant digits without exponents for the magnitudes of this model (rewards, eta, gains)."""
+    return f"{x:.0f}" if abs(x) >= 100 else f"{x:.3g}"
+
+
 def fmt(stats: dict, scale: float = 1.0, unit: str = "") -> str:
     """``mean ± half-width`` (95 % CI) with the number of values."""
     mean = stats["mean"] * scale
     if stats["n"] < 2:
-        return f"{mean:.3g}{unit} (n = 1)"
+        return f"{num(mean)}{unit} (n = 1)"
     half = (stats["ci_high"] - stats["mean"]) * scale
-    return f"{mean:.3g}{unit} ± {half:.2g} (n = {stats['n']})"
+    return f"{num(mean)}{unit} ± {num(half)} (n = {stats['n']})"
 
 
 def _claim(claim: str, figure: str, measured: str, holds: bool, note: str = "") -> dict:
@@ -63,12 +68,16 @@ def best_value_claim(rows: list[dict], figure: str, key: str, best, label: str, 
     out = []
     for group in sorted({r[by] for r in rows}) if by else [None]:
         sub = [r for r in rows if by is None or r[by] == group]
-        stats = summarize(sub, [key], "return")
-        winner = max(stats, key=lambda s: s["mean"])
+        stats = sorted(summarize(sub, [key], "return"), key=lambda s: -s["mean"])
+        winner, runner_up = stats[0], stats[1]
         where = f" ({by.split('.')[-1]} = {group})" if by else ""
-        measured = "; ".join(f"{label} {s[key]:g}: {fmt(s)}" for s in stats)
+        measured = "; ".join(f"{label} {s[key]:g}: {fmt(s)}" for s in sorted(stats, key=lambda s: s[key]))
+        other = runner_up[key] if winner[key] == best else winner[key]
+        diff = paired_difference(sub, "return", {key: best}, {key: other})
+        note = (f"best: {label} = {winner[key]:g}; paired {label} {best:g} - {label} {other:g}: {fmt(diff)}, "
+                + _significance(diff))
         out.append(_claim(f"{label} = {best:g} gives the best reward{where}", figure, measured,
-                          winner[key] == best, f"best: {label} = {winner[key]:g}"))
+                          winner[key] == best, note))
     return out
 
 
@@ -83,10 +92,12 @@ def rising_claim(rows: list[dict], figure: str, key: str, label: str, method: st
     rising = all(b > a for a, b in zip(means, means[1:]))
     low, high = stats[0][key], stats[-1][key]
     diff = paired_difference(sub, "eta", {key: high}, {key: low})
-    cond = "".join(f", {k.split('.')[-1]} = {v:g}" for k, v in where.items())
-    measured = " -> ".join(f"{s['mean']:.3g}" for s in stats) + f" kbit/J; change {low:g} -> {high:g}: {fmt(diff)}"
+    cond = "".join(f", {k.split('.')[-1]} = {v:.7g}" for k, v in where.items())
+    measured = (" -> ".join(f"{num(s['mean'])}" for s in stats)
+                + f" kbit/J; paired change {low:.7g} -> {high:.7g}: {fmt(diff)}")
+    steps = "means rise at every step" if rising else "means do not rise at every step"
     return _claim(f"eta rises with {label} ({method}{cond})", figure, measured, rising,
-                  "means rise at every step" if rising else "means do not rise at every step")
+                  f"{steps}; {_significance(diff)} (lowest to highest)")
 
 
 def access_claim(rows: list[dict]) -> dict:

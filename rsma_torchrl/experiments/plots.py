@@ -29,7 +29,7 @@ def series_label(figure: dict, key: tuple) -> str:
         if column == "method":
             parts.append(METHOD_LABELS.get(value, value))
         else:
-            parts.append(f"{figure.get('labels', {}).get(column, column)} = {value:g}"
+            parts.append(f"{figure.get('labels', {}).get(column, column)} = {value:.7g}"
                          if isinstance(value, float | int) else f"{column} = {value}")
     return ", ".join(parts)
 
@@ -46,16 +46,19 @@ def _panels(figure: dict, rows: list[dict]) -> dict:
     return _groups(rows, [column]) if column else {(): rows}
 
 
-def _axes(count: int, projection: str | None = None):
-    fig = plt.figure(figsize=(5.5 * count, 4.5 if projection is None else 5.5))
-    return fig, [fig.add_subplot(1, count, i + 1, projection=projection) for i in range(count)]
+def _axes(count: int, projection: str | None = None, columns: int = 3):
+    """``count`` subplots, up to ``columns`` per row."""
+    cols = min(count, columns)
+    rows = math.ceil(count / cols)
+    fig = plt.figure(figsize=(5.5 * cols, (4.5 if projection is None else 5.5) * rows))
+    return fig, [fig.add_subplot(rows, cols, i + 1, projection=projection) for i in range(count)]
 
 
 def _panel_title(figure: dict, key: tuple) -> str:
     if not key:
         return figure["title"]
     column = figure["panels"]
-    return f"{figure['title']}\n{figure.get('labels', {}).get(column, column)} = {key[0]:g}"
+    return f"{figure['title']}\n{figure.get('labels', {}).get(column, column)} = {key[0]:.7g}"
 
 
 def _half_widths(stats: list[dict]) -> np.ndarray:
@@ -63,21 +66,26 @@ def _half_widths(stats: list[dict]) -> np.ndarray:
 
 
 def plot_sweep(figure: dict, runs: list[dict], path: Path) -> None:
-    """Metric vs ``figure.x``: one line per series, mean over seeds with 95 % CI error bars."""
+    """Metric vs ``figure.x``: one line per series, mean over seeds with 95 % CI error bars (series shifted
+    sideways by 1.2 % of the x range each, so that their bars do not hide one another)."""
     panels = _panels(figure, runs)
     fig, axes = _axes(len(panels))
     for ax, (panel, rows) in zip(axes, panels.items()):
-        for key, series in _groups(rows, figure["series"]).items():
+        groups = _groups(rows, figure["series"])
+        values = [r[figure["x"]] for r in rows]
+        dodge = 0.012 * (max(values) - min(values))
+        for i, (key, series) in enumerate(groups.items()):
             by_x = _groups(series, [figure["x"]])
             xs = sorted(k[0] for k in by_x)
             stats = [mean_ci([r[figure["metric"]] for r in by_x[(x,)]]) for x in xs]
-            ax.errorbar(xs, [s["mean"] for s in stats], yerr=_half_widths(stats), marker="o", capsize=3,
-                        label=series_label(figure, key))
+            shift = (i - (len(groups) - 1) / 2) * dodge
+            ax.errorbar([x + shift for x in xs], [s["mean"] for s in stats], yerr=_half_widths(stats), marker="o",
+                        capsize=3, label=series_label(figure, key))
         ax.set_xlabel(figure["x_label"])
         ax.set_ylabel(figure["y_label"])
         ax.set_title(_panel_title(figure, panel), fontsize=10)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=8, title="mean, 95 % CI over seeds", title_fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -120,7 +128,7 @@ def plot_curves(figure: dict, runs: list[dict], curves: list[dict], path: Path) 
     ax.set_ylabel(figure["y_label"])
     ax.set_title(figure["title"], fontsize=10)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, title="mean, 95 % CI over seeds", title_fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
