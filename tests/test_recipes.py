@@ -32,6 +32,8 @@ def assert_run_artefacts(run_dir: Path, exp_name: str) -> dict:
     scalars = run_dir / exp_name / "scalars"
     assert (scalars / "train" / "eta.csv").is_file() and (scalars / "eval" / "return.csv").is_file()
     assert list((run_dir / "wandb").glob("offline-run-*")), "no offline wandb run"
+    path = json.loads((run_dir / "trajectory.json").read_text())
+    assert len(path["uav_position"]) == len(path["duration"]) + 1
     return json.loads((run_dir / "eval.json").read_text())
 
 

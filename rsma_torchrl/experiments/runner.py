@@ -14,7 +14,9 @@ from pathlib import Path
 
 import torch
 from omegaconf import DictConfig, OmegaConf
+from tensordict.nn import TensorDictModuleBase
 
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules import HoverFullPowerPolicy
 from rsma_torchrl.solvers import CentroidPolicy, TablePolicy, allocation_table, solve
 from rsma_torchrl.trainers.builders import make_eval_env, scenario, seed_everything
@@ -25,7 +27,7 @@ METHOD_KINDS = ("train", "heuristic", "reference")
 HEURISTICS = ("hover", "centroid")
 
 
-def reference_policy(cfg: DictConfig, env):
+def reference_policy(cfg: DictConfig, env: RsmaMecEnv) -> TensorDictModuleBase:
     """The policy of a ``heuristic`` (hover, centroid) or ``reference`` (the exact DP optimum) method."""
     name = cfg.method.name
     if cfg.method.kind == "heuristic":
