@@ -110,16 +110,16 @@ def aggregate(sweep_dir: str | Path, out_dir: str | Path, figure: dict) -> dict[
              "figure": out_dir / f"{name}.png"}
     write_csv(runs, paths["runs"])
     write_csv(summary, paths["summary"])
-    curves = None
+    curves = trajectories = None
     if figure["kind"] == "curve":
         curves = collect_curves(sweep_dir, figure["metric"])
         paths["curves"] = out_dir / f"{name}_curves.csv"
         write_csv(curves, paths["curves"])
     if figure["kind"] == "trajectory":
+        trajectories = {row["run"]: {"method": row["method"], "seed": row["seed"],
+                                     **_read_json(Path(row["run"]) / "trajectory.json")}
+                        for row in runs if row["seed"] == figure["seed"]}
         paths["trajectories"] = out_dir / f"{name}_trajectories.json"
-        paths["trajectories"].write_text(json.dumps({
-            row["run"]: {"method": row["method"], "seed": row["seed"],
-                         **_read_json(Path(row["run"]) / "trajectory.json")}
-            for row in runs if row["seed"] == figure["seed"]}))
-    plot_figure(figure, runs, curves, paths["figure"])
+        paths["trajectories"].write_text(json.dumps(trajectories))
+    plot_figure(figure, runs, paths["figure"], curves, trajectories)
     return paths

@@ -3,7 +3,6 @@ error bars over seeds), training curves (mean and 95 % CI band) and 3D trajector
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
@@ -13,7 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from rsma_torchrl.experiments.stats import mean_ci  # noqa: E402
+from rsma_torchrl.experiments.stats import group_rows, mean_ci  # noqa: E402
 from rsma_torchrl.plotting import plot_trajectory  # noqa: E402
 
 METHOD_LABELS = {
@@ -34,16 +33,9 @@ def series_label(figure: dict, key: tuple) -> str:
     return ", ".join(parts)
 
 
-def _groups(rows: list[dict], columns: list[str]) -> dict[tuple, list[dict]]:
-    groups: dict[tuple, list[dict]] = {}
-    for row in rows:
-        groups.setdefault(tuple(row[c] for c in columns), []).append(row)
-    return groups
-
-
 def _panels(figure: dict, rows: list[dict]) -> dict:
     column = figure.get("panels")
-    return _groups(rows, [column]) if column else {(): rows}
+    return group_rows(rows, [column]) if column else {(): rows}
 
 
 def _axes(count: int, projection: str | None = None, columns: int = 3):
@@ -71,11 +63,11 @@ def plot_sweep(figure: dict, runs: list[dict], path: Path) -> None:
     panels = _panels(figure, runs)
     fig, axes = _axes(len(panels))
     for ax, (panel, rows) in zip(axes, panels.items()):
-        groups = _groups(rows, figure["series"])
+        groups = group_rows(rows, figure["series"])
         values = [r[figure["x"]] for r in rows]
         dodge = 0.012 * (max(values) - min(values))
         for i, (key, series) in enumerate(groups.items()):
-            by_x = _groups(series, [figure["x"]])
+            by_x = group_rows(series, [figure["x"]])
             xs = sorted(k[0] for k in by_x)
             stats = [mean_ci([r[figure["metric"]] for r in by_x[(x,)]]) for x in xs]
             shift = (i - (len(groups) - 1) / 2) * dodge
@@ -105,8 +97,8 @@ def plot_curves(figure: dict, runs: list[dict], curves: list[dict], path: Path) 
     metric, window = figure["metric"], figure.get("smooth", 1)
     fig, (ax,) = _axes(1)
     colors = (f"C{i}" for i in range(100))
-    for key, rows in _groups(curves, figure["series"]).items():
-        per_seed = _groups(rows, ["seed"])
+    for key, rows in group_rows(curves, figure["series"]).items():
+        per_seed = group_rows(rows, ["seed"])
         length = min(len(r) for r in per_seed.values())
         smoothed = np.stack([smooth(np.array([r[metric] for r in sorted(seed_rows, key=lambda r: r["episode"])]
                                              [:length]), window) for seed_rows in per_seed.values()])
@@ -118,7 +110,7 @@ def plot_curves(figure: dict, runs: list[dict], curves: list[dict], path: Path) 
         ax.fill_between(episodes, [s["ci_low"] for s in stats], [s["ci_high"] for s in stats], color=color,
                         alpha=0.2)
     references = [r for r in runs if r["kind"] != "train"]
-    for key, rows in _groups(references, figure["series"]).items():
+    for key, rows in group_rows(references, figure["series"]).items():
         s = mean_ci([r[metric] for r in rows])
         color = next(colors)
         ax.axhline(s["mean"], ls="--", lw=1, color=color, label=f"{series_label(figure, key)} (n = {s['n']})")
@@ -134,22 +126,23 @@ def plot_curves(figure: dict, runs: list[dict], curves: list[dict], path: Path) 
     plt.close(fig)
 
 
-def plot_trajectories(figure: dict, runs: list[dict], path: Path) -> None:
-    """One 3D subplot per method: the UAV path of its evaluation episode on the layout of ``figure.seed``."""
+def plot_trajectories(figure: dict, runs: list[dict], trajectories: dict[str, dict], path: Path) -> None:
+    """One 3D subplot per method: the UAV path of its evaluation episode on the layout of ``figure.seed``
+    (``trajectories``: run -> trajectory.json's content)."""
     rows = [r for r in runs if r["seed"] == figure["seed"]]
     if not rows:
         raise ValueError(f"figure.seed={figure['seed']} has no run to draw")
     fig, axes = _axes(len(rows), projection="3d")
     for ax, row in zip(axes, rows):
-        traj = json.loads((Path(row["run"]) / "trajectory.json").read_text())
         title = f"{METHOD_LABELS.get(row['method'], row['method'])}\neta = {row['eta']:.3f} kbit/J"
-        plot_trajectory(traj, path, title=title, ax=ax)
+        plot_trajectory(trajectories[row["run"]], path, title=title, ax=ax)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
 
-def plot_figure(figure: dict, runs: list[dict], curves: list[dict] | None, path: str | Path) -> None:
+def plot_figure(figure: dict, runs: list[dict], path: str | Path, curves: list[dict] | None = None,
+                trajectories: dict[str, dict] | None = None) -> None:
     """Draw the figure of ``figure.kind`` (sweep, curve or trajectory) to ``path``."""
     path = Path(path)
     if figure["kind"] == "sweep":
@@ -157,6 +150,6 @@ def plot_figure(figure: dict, runs: list[dict], curves: list[dict] | None, path:
     elif figure["kind"] == "curve":
         plot_curves(figure, runs, curves or [], path)
     elif figure["kind"] == "trajectory":
-        plot_trajectories(figure, runs, path)
+        plot_trajectories(figure, runs, trajectories or {}, path)
     else:
         raise ValueError(f"figure.kind={figure['kind']!r} is invalid: must be 'sweep', 'curve' or 'trajectory'")

@@ -27,12 +27,18 @@ def mean_ci(values: Sequence[float], level: float = LEVEL) -> dict[str, float]:
     return {"mean": mean, "std": std, "n": n, "ci_low": mean - half, "ci_high": mean + half}
 
 
+def group_rows(rows: Iterable[dict], by: Sequence[str]) -> dict[tuple, list[dict]]:
+    """The rows per distinct value of the ``by`` columns, in first-seen order."""
+    groups: dict[tuple, list[dict]] = {}
+    for row in rows:
+        groups.setdefault(tuple(row[key] for key in by), []).append(row)
+    return groups
+
+
 def summarize(rows: Iterable[dict], by: Sequence[str], metric: str) -> list[dict]:
     """One row per distinct value of the ``by`` columns (in first-seen order) with mean_ci of ``metric``."""
-    groups: dict[tuple, list[float]] = {}
-    for row in rows:
-        groups.setdefault(tuple(row[key] for key in by), []).append(row[metric])
-    return [dict(zip(by, key)) | {"metric": metric} | mean_ci(values) for key, values in groups.items()]
+    return [dict(zip(by, key)) | {"metric": metric} | mean_ci([r[metric] for r in group])
+            for key, group in group_rows(rows, by).items()]
 
 
 def paired_difference(rows: Iterable[dict], metric: str, select_a: dict, select_b: dict,
