@@ -46,7 +46,7 @@ def build(cfg: DictConfig):
     seed = cfg.layout_seed if train_cfg.env.layout == "random" else train_cfg.seed
     env = make_env(train_cfg, cfg.episodes, seed)
     agent = make_agent(train_cfg, env)
-    agent.loss.load_state_dict(state["loss"])
+    agent.loss.load_state_dict(state["agent_state"]["loss"])
     return env, agent.eval_policy, agent.name
 
 

@@ -1,8 +1,13 @@
 """Every invalid scenario is refused with a ValueError naming the field."""
 
+import math
+from dataclasses import fields
+
+import numpy as np
 import pytest
 
 from rsma_torchrl import ScenarioConfig
+from rsma_torchrl.envs.config import FLOAT_RANGES, INT_RANGES
 
 
 def test_defaults_match_spec():
@@ -53,6 +58,80 @@ def test_defaults_match_spec():
 def test_invalid_values_name_the_field(changes, field):
     with pytest.raises(ValueError, match=rf"ScenarioConfig\.{field}="):
         ScenarioConfig(**changes)
+
+
+NAN, INF = math.nan, math.inf
+
+
+@pytest.mark.parametrize(
+    "changes, field",
+    [
+        ({"zeta_los_db": NAN}, "zeta_los_db"),
+        ({"zeta_nlos_db": NAN}, "zeta_nlos_db"),
+        ({"zeta_nlos_db": "23"}, "zeta_nlos_db"),
+        ({"zeta_los_db": -5.0}, "zeta_los_db"),
+        ({"task_data_range": (1.0, INF)}, "task_data_range"),
+        ({"task_cycles_range": (NAN, 10.0)}, "task_cycles_range"),
+        ({"task_data_range": "1000,1500"}, "task_data_range"),
+        ({"task_data_range": (0.0, 10.0)}, "task_data_range"),
+        ({"layout": "explicit", "gt_positions": ((0, 0),) * 3, "task_cycles": (1, 1, 1),
+          "task_data": (INF, 1, 1)}, "task_data"),
+        ({"layout": "explicit", "gt_positions": ((0, NAN), (1, 1), (2, 2)), "task_cycles": (1, 1, 1),
+          "task_data": (1, 1, 1)}, "gt_positions"),
+        ({"layout": "explicit", "gt_positions": ((0, 0, 0), (1, 1), (2, 2)), "task_cycles": (1, 1, 1),
+          "task_data": (1, 1, 1)}, "gt_positions"),
+        ({"h_max": INF}, "h_max"),
+        ({"area_x": INF}, "area_x"),
+        ({"num_gts": None}, "num_gts"),
+        ({"num_gts": "3"}, "num_gts"),
+        ({"num_gts": 3.0}, "num_gts"),
+        ({"num_gts": True}, "num_gts"),
+        ({"num_gts": 1000}, "num_gts"),
+        ({"num_gts": 10_000}, "num_gts"),
+        ({"num_slots": 10**6}, "num_slots"),
+        ({"num_submessages": 9, "split_ratios": (1 / 9,) * 9}, "num_submessages"),
+        ({"p_max_mw": None}, "p_max_mw"),
+        ({"p_max_mw": "5"}, "p_max_mw"),
+        ({"p_max_mw": True}, "p_max_mw"),
+        ({"p_max_mw": NAN}, "p_max_mw"),
+        ({"noise_psd_dbm_hz": -INF}, "noise_psd_dbm_hz"),
+        ({"noise_psd_dbm_hz": 30.0}, "noise_psd_dbm_hz"),
+        ({"r_min": 2000.0}, "r_min"),
+        ({"t_max": 1e-9}, "t_max"),
+        ({"blade_power": 0.0}, "blade_power"),
+        ({"carrier_hz": 0.0}, "carrier_hz"),
+        ({"access": 1}, "access"),
+        ({"access": None}, "access"),
+        ({"split_ratios": None}, "split_ratios"),
+        ({"split_ratios": ("a", "b")}, "split_ratios"),
+        ({"split_ratios": (1.0, 0.0)}, "split_ratios"),
+        ({"power_levels": 0.5}, "power_levels"),
+        ({"power_levels": tuple(i / 30 for i in range(31))}, "power_levels"),
+        ({"grid_x": 1e-3}, "grid_x"),
+        ({"h_step": 0.01}, "h_step"),
+        ({"grid_x": 2000.0}, "grid_x"),
+    ],
+)
+def test_values_that_break_the_model_name_the_field(changes, field):
+    with pytest.raises(ValueError, match=rf"ScenarioConfig\.{field}="):
+        ScenarioConfig(**changes)
+
+
+def test_every_numeric_field_has_a_documented_range():
+    numeric = {f.name for f in fields(ScenarioConfig) if f.type in ("int", "float")}
+    assert numeric == set(INT_RANGES) | set(FLOAT_RANGES)
+    for name in numeric:
+        assert f"    {name}: " in ScenarioConfig.__doc__, name
+    defaults = ScenarioConfig()
+    for name, (low, high) in INT_RANGES.items():
+        assert low <= getattr(defaults, name) <= high
+
+
+def test_numbers_are_normalised():
+    """ints and numpy scalars become floats, lists become tuples: equal scenarios are equal and hash equal."""
+    a = ScenarioConfig(p_max_mw=5, area_x=np.float32(1000.0), num_gts=np.int64(3), split_ratios=[0.5, 0.5])
+    assert a == ScenarioConfig() and hash(a) == hash(ScenarioConfig())
+    assert type(a.p_max_mw) is float and type(a.num_gts) is int
 
 
 def test_optimal_allowed_up_to_eight_messages():

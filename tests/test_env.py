@@ -46,7 +46,10 @@ def test_keys_and_shapes_of_the_contract():
     assert torch.allclose(nxt["efficiency"].squeeze(-1), nxt["processed"].sum(-1) / nxt["energy"].squeeze(-1))
 
 
-def test_batching_is_exact():
+def test_batching_agrees_with_single_envs_to_float_tolerance():
+    """An env stepped inside a batch of 8 and alone agree to rtol 1e-5: vectorised and scalar kernels (sigmoid,
+    atan2, pow) round differently in the last bit (about 2e-6 relative after the rate formula on AVX2), so the
+    comparison is never bitwise; the discrete outcomes (flags, positions) agree exactly."""
     cfg = ScenarioConfig(layout="random", decoding="priority", num_slots=6)
     batched = RsmaMecEnv(cfg, batch_size=8, seed=3)
     td = batched.reset()
@@ -66,10 +69,25 @@ def test_batching_is_exact():
         for i, (env, std) in enumerate(singles):
             std["action"] = action[i:i + 1]
             sout = env.step(std)["next"]
-            for key in ("reward", "energy", "rate", "processed", "observation", "uav_position", "violation"):
+            for key in ("reward", "energy", "rate", "processed", "observation"):
+                torch.testing.assert_close(out[key][i:i + 1], sout[key], rtol=1e-5, atol=1e-6, msg=key)
+            for key in ("uav_position", "violation", "boundary", "slot", "done"):
                 assert torch.equal(out[key][i:i + 1], sout[key]), key
             singles[i] = (env, sout)
         td = out
+
+
+def test_same_seed_same_batch_size_is_bitwise():
+    cfg = ScenarioConfig(num_slots=6, decoding="random")
+
+    def run():
+        env = RsmaMecEnv(cfg, batch_size=40, seed=7)
+        torch.manual_seed(1)
+        return env.rollout(6)
+
+    a, b = run(), run()
+    for key in ("reward", "energy", "rate", "observation"):
+        assert torch.equal(a["next", key], b["next", key]), key
 
 
 def test_same_seed_same_trajectory_different_seed_different_layout():
@@ -177,6 +195,78 @@ def test_wrong_action_shape_and_non_onehot_are_rejected():
     td["action"] = action
     with pytest.raises(ValueError, match="branch 'altitude' has 0"):
         env.step(td)
+
+
+def _float_action(env, column, value, clear=None):
+    action = env.action_layout.encode(torch.zeros(2, env.action_layout.num_branches, dtype=torch.long)).float()
+    if clear is not None:
+        action[0, clear] = 0.0
+    action[0, column] = value
+    return action
+
+
+@pytest.mark.parametrize(
+    "column, value, clear, branch",
+    [
+        (0, 0.5, None, "move"),            # [0.5, 0.5, 0, 0, 0] used to decode as move 0
+        (1, 0.5, 0, "move"),
+        (4, 0.5, 0, "move"),               # [0, 0, 0, .5, .5] used to decode as move 4
+        (5, float("nan"), None, "altitude"),
+        (8, float("inf"), None, "duration"),
+        (13, 0.999999, None, "offload_0"),
+        (0, -1.0, None, "move"),
+    ],
+)
+def test_non_binary_actions_are_refused(column, value, clear, branch):
+    env = RsmaMecEnv(batch_size=2)
+    td = env.reset()
+    action = _float_action(env, column, value, clear)
+    if clear == 0:
+        action[0, 3 if column == 4 else 2] = 0.5
+    td["action"] = action
+    with pytest.raises(ValueError, match=f"exactly 0 or 1.*branch '{branch}'"):
+        env.step(td)
+
+
+def test_float_and_int_one_hots_are_accepted():
+    env = RsmaMecEnv(batch_size=2)
+    action = env.action_spec.rand()
+    for dtype in (torch.float32, torch.int64, torch.uint8):
+        td = env.reset()
+        td["action"] = action.to(dtype)
+        assert env.step(td)["next", "slot"].tolist() == [[1], [1]]
+
+
+def test_stepping_a_finished_episode_is_refused():
+    env = RsmaMecEnv(ScenarioConfig(num_slots=2), batch_size=3)
+    td = env.rollout(2)[:, -1]["next"]
+    td["action"] = env.action_spec.rand()
+    with pytest.raises(ValueError, match="finished its episode of num_slots=2.*reset"):
+        env.step(td)
+    td = env.reset()
+    td["action"] = env.action_spec.rand()
+    assert (env.step(td)["next", "observation"] <= 1).all()
+
+
+def test_observation_stays_in_bounds_under_rounding():
+    """t_max = 0.1 with 3 levels: 3 * (0.1 / 3) / 0.1 = 1.0000001 in float32, clamped to the spec's [0, 1]."""
+    env = RsmaMecEnv(ScenarioConfig(t_max=0.1, n_duration=3, num_slots=4), batch_size=16)
+    td = env.reset()
+    longest = [4, 2, 2] + [0] * 6
+    for _ in range(3):
+        td = step_index(env, td, longest)["next"]
+        assert float(td["observation"].max()) <= 1.0 and float(td["observation"].min()) >= 0.0
+    check_env_specs(env)
+
+
+def test_decoding_scales_linearly_with_num_gts():
+    """100 GTs: a handful of reshapes per step, not a K^2 decoder matrix."""
+    env = RsmaMecEnv(ScenarioConfig(num_gts=100, num_slots=3), batch_size=32)
+    assert len(env.action_layout.branch_groups) == 5
+    td = env.rollout(3)
+    assert torch.isfinite(td["next", "reward"]).all()
+    index = torch.stack([torch.randint(n, (32,)) for n in env.action_layout.nvec], dim=-1)
+    assert torch.equal(env.action_layout.decode(env.action_layout.encode(index)), index)
 
 
 def test_invalid_batch_size():

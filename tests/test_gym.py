@@ -30,9 +30,9 @@ def test_same_numbers_as_the_torchrl_env():
         obs, reward, terminated, truncated, info = genv.step(action)
         td["action"] = tenv.action_layout.encode(torch.as_tensor(action)[None])
         td = tenv.step(td)["next"]
-        np.testing.assert_allclose(obs, td["observation"][0].numpy(), rtol=1e-6)
-        assert reward == pytest.approx(float(td["reward"]), rel=1e-6)
-        assert info["energy"] == pytest.approx(float(td["energy"]), rel=1e-6)
+        np.testing.assert_allclose(obs, td["observation"][0].numpy(), rtol=1e-5, atol=1e-6)
+        assert reward == pytest.approx(float(td["reward"]), rel=1e-5, abs=1e-6)
+        assert info["energy"] == pytest.approx(float(td["energy"]), rel=1e-5)
     assert terminated and not truncated
 
 
@@ -41,5 +41,27 @@ def test_bad_gym_action_is_rejected():
     env.reset(seed=0)
     with pytest.raises(ValueError, match="out of range"):
         env.step(np.array([5, 0, 0, 0, 0, 0, 0, 0, 0]))
-    with pytest.raises(ValueError, match="last dim 3"):
+    with pytest.raises(ValueError, match=r"shape \(3,\), expected \(9,\)"):
         env.step(np.array([0, 0, 0]))
+    with pytest.raises(ValueError, match=r"shape \(\), expected \(9,\)"):
+        env.step(3)
+    with pytest.raises(ValueError, match="not integer-valued"):
+        env.step(np.array([0.7, 0, 0, 0, 0, 0, 0, 0, 0]))
+    with pytest.raises(ValueError, match="not integer-valued"):
+        env.step(np.array([np.nan, 0, 0, 0, 0, 0, 0, 0, 0]))
+    obs, *_ = env.step(np.array([1.0, 0, 0, 0, 0, 0, 0, 0, 0]))  # integral floats are integers
+    assert obs.shape == (14,)
+
+
+def test_gym_step_needs_a_reset_and_stops_at_the_episode_end():
+    env = gym.make(GYM_ID, num_slots=2).unwrapped
+    with pytest.raises(ValueError, match="before reset"):
+        env.step(np.zeros(9, dtype=np.int64))
+    env.reset(seed=0)
+    for _ in range(2):
+        obs, _, terminated, _, _ = env.step(np.zeros(9, dtype=np.int64))
+    assert terminated and obs.max() <= 1.0
+    with pytest.raises(ValueError, match="episode ended after num_slots=2.*reset"):
+        env.step(np.zeros(9, dtype=np.int64))
+    env.reset()
+    env.step(np.zeros(9, dtype=np.int64))

@@ -12,6 +12,7 @@ from torchrl.collectors import RandomPolicy
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.envs.metrics import episode_metrics
+from rsma_torchrl.trainers.checkpoint import read_checkpoint
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ["env.num_slots=5", "episodes=2", "eval.every_episodes=1", "eval.episodes=2", "checkpoint.every_episodes=1",
@@ -67,7 +68,7 @@ def test_resume_continues_counters_and_evaluate_writes_json_and_png(tmp_path):
     first, second, evaluation = tmp_path / "first", tmp_path / "second", tmp_path / "eval"
     one = run("gdrs.py", first, *TINY, "actor=mlp")
     assert one.returncode == 0
-    saved = torch.load(first / "checkpoint.pt", weights_only=False)
+    saved = read_checkpoint(first / "checkpoint.pt")
     run("gdrs.py", second, *TINY, "actor=mlp", "episodes=4", f"resume={first / 'checkpoint.pt'}")
     resumed = json.loads((second / "eval.json").read_text())
     assert resumed["episodes"] == 4 and resumed["frames"] == 20

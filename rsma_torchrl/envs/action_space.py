@@ -46,41 +46,64 @@ class ActionLayout:
     def onehot_size(self) -> int:
         return sum(self.nvec)
 
-    def decoder(self, device: torch.device | str | None = None) -> torch.Tensor:
-        """[sum(nvec), 2 * branches] matrix: one-hot @ decoder = (ones per branch, index per branch)."""
-        rows = []
-        for branch, n in enumerate(self.nvec):
-            for option in range(n):
-                row = [0.0] * (2 * self.num_branches)
-                row[branch] = 1.0
-                row[self.num_branches + branch] = float(option)
-                rows.append(row)
-        return torch.tensor(rows, device=device)
+    @property
+    def branch_groups(self) -> tuple[tuple[int, int, int], ...]:
+        """Runs of consecutive branches of equal size as (first one-hot column, options, branches).
+
+        Decoding one run is one reshape, so a step costs O(sum(nvec)) for any K: the offload and
+        power branches form two runs of K branches each.
+        """
+        groups, column, b = [], 0, 0
+        while b < self.num_branches:
+            n, count = self.nvec[b], 1
+            while b + count < self.num_branches and self.nvec[b + count] == n:
+                count += 1
+            groups.append((column, n, count))
+            column, b = column + n * count, b + count
+        return tuple(groups)
 
     def encode(self, index: torch.Tensor) -> torch.Tensor:
         """Index actions [..., branches] -> concatenated one-hots [..., sum(nvec)] (bool)."""
         parts = [torch.nn.functional.one_hot(index[..., b], n) for b, n in enumerate(self.nvec)]
         return torch.cat(parts, dim=-1).bool()
 
-    def decode(self, onehot: torch.Tensor, decoder: torch.Tensor) -> torch.Tensor:
+    def decode(self, onehot: torch.Tensor) -> torch.Tensor:
         """Concatenated one-hots [..., sum(nvec)] -> index actions [..., branches] (int64).
 
-        Raises ValueError on a wrong last dim or a branch without exactly one option set.
+        Raises ValueError unless the last dim is sum(nvec), every entry is exactly 0 or 1 (bool or a
+        number; NaN, inf and 0.999999 are refused) and every branch has exactly one option set.
         """
-        if onehot.shape[-1] != self.onehot_size:
+        if onehot.dim() == 0 or onehot.shape[-1] != self.onehot_size:
+            shape = tuple(onehot.shape)
             raise ValueError(
-                f"action has last dim {onehot.shape[-1]}, expected sum(nvec)={self.onehot_size} "
+                f"action has shape {shape}, expected last dim sum(nvec)={self.onehot_size} "
                 f"(nvec={list(self.nvec)}, branches {list(self.names)})"
             )
-        out = onehot.to(decoder.dtype) @ decoder
-        counts = out[..., : self.num_branches]
+        if onehot.dtype != torch.bool:
+            binary = (onehot == 0) | (onehot == 1)
+            if not bool(binary.all()):
+                bad = (~binary).nonzero()[0].tolist()
+                raise ValueError(
+                    f"action must be one-hot with entries exactly 0 or 1 (bool or numbers) in every branch; "
+                    f"found {onehot[tuple(bad)].item()!r} at index {tuple(bad)} (branch '{self._branch_of(bad[-1])}')"
+                )
+        index, counts = [], []
+        for column, n, count in self.branch_groups:
+            block = onehot[..., column:column + n * count].unflatten(-1, (count, n))
+            counts.append(block.sum(-1, dtype=torch.int64))
+            index.append(block.to(torch.uint8).argmax(-1))
+        counts = torch.cat(counts, dim=-1)
         if not bool((counts == 1).all()):
             bad = (counts != 1).nonzero()[0]
             raise ValueError(
                 f"action must be one-hot in every branch: branch '{self.names[int(bad[-1])]}' "
                 f"has {int(counts[tuple(bad)])} options set at batch index {tuple(bad[:-1].tolist())}"
             )
-        return out[..., self.num_branches:].round().long()
+        return torch.cat(index, dim=-1)
+
+    def _branch_of(self, column: int) -> str:
+        edges = torch.tensor(self.nvec).cumsum(0)
+        return self.names[int((edges <= column).sum())]
 
     def check_index(self, index: torch.Tensor) -> None:
         """Raise ValueError if an index action has the wrong shape or an option out of range."""

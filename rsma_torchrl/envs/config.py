@@ -1,8 +1,10 @@
-"""The scenario: one frozen, validated dataclass holding every parameter of SPEC section 1."""
+"""The scenario: one frozen, validated dataclass holding every parameter of the system model."""
 
 from __future__ import annotations
 
 import math
+import numbers
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
@@ -10,6 +12,60 @@ ACCESS_SCHEMES = ("rsma", "noma", "fdma")
 DECODING_POLICIES = ("priority", "random", "gain", "optimal")
 LAYOUTS = ("fixed", "random", "explicit")
 MAX_OPTIMAL_MESSAGES = 8
+MAX_GRID_POINTS = 10_001
+MAX_ALTITUDE_LEVELS = 1_001
+
+# name -> (low, high, low_open): the documented valid range of every numeric field. Inside these ranges
+# every output of the env stays finite in float32 (tests/test_fuzz.py draws scenarios from them).
+INT_RANGES: dict[str, tuple[int, int]] = {
+    "num_gts": (1, 100),
+    "num_slots": (1, 10_000),
+    "n_duration": (1, 100),
+    "num_submessages": (1, 4),
+}
+FLOAT_RANGES: dict[str, tuple[float, float, bool]] = {
+    "area_x": (1.0, 1e5, False),
+    "area_y": (1.0, 1e5, False),
+    "grid_x": (0.0, 1e5, True),
+    "grid_y": (0.0, 1e5, True),
+    "h_min": (1.0, 1e4, False),
+    "h_max": (1.0, 1e4, False),
+    "h_step": (0.0, 1e4, True),
+    "t_max": (0.01, 1e4, False),
+    "start_x": (0.0, 1e5, False),
+    "start_y": (0.0, 1e5, False),
+    "start_h": (1.0, 1e4, False),
+    "v_h_max": (0.0, 1e3, True),
+    "v_v_max": (0.0, 1e3, True),
+    "blade_power": (1e-3, 1e5, False),
+    "induced_power": (0.0, 1e5, False),
+    "climb_power": (0.0, 1e5, False),
+    "tip_speed": (1.0, 1e3, False),
+    "induced_velocity": (0.1, 100.0, False),
+    "fuselage_drag": (0.0, 10.0, False),
+    "rotor_solidity": (0.0, 1.0, False),
+    "air_density": (0.0, 10.0, False),
+    "rotor_area": (0.0, 100.0, False),
+    "carrier_hz": (1e8, 1e11, False),
+    "light_speed": (1e8, 1e9, False),
+    "los_alpha": (0.01, 100.0, False),
+    "los_beta": (1e-3, 10.0, False),
+    "zeta_los_db": (0.0, 100.0, False),
+    "zeta_nlos_db": (0.0, 100.0, False),
+    "bandwidth_hz": (1e3, 1e10, False),
+    "noise_psd_dbm_hz": (-200.0, -100.0, False),
+    "p_max_mw": (1e-6, 1e5, False),
+    "r_min": (0.0, 100.0, False),
+    "f_gt": (0.0, 1e9, False),
+    "f_uav": (1e-3, 1e9, False),
+    "reward_scale": (0.0, 1e6, False),
+    "penalty_scale": (0.0, 1e6, False),
+    "penalty": (0.0, 1e6, False),
+    "rate_unit": (1e-3, 1e9, False),
+}
+TASK_RANGE = (1e-3, 1e9)
+SPLIT_RATIO_MIN = 1e-3
+MAX_POWER_LEVELS = 21
 
 _TUPLE_FIELDS = (
     "split_ratios",
@@ -20,6 +76,7 @@ _TUPLE_FIELDS = (
     "task_cycles",
     "task_data",
 )
+_STRING_FIELDS = {"access": ACCESS_SCHEMES, "decoding": DECODING_POLICIES, "layout": LAYOUTS}
 
 
 def _is_multiple(total: float, step: float) -> bool:
@@ -27,12 +84,45 @@ def _is_multiple(total: float, step: float) -> bool:
     return abs(ratio - round(ratio)) < 1e-6
 
 
+def _is_number(value: Any) -> bool:
+    """A real number (int or float, numpy scalars included), never a bool or a string."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def _range_text(low: float, high: float, low_open: bool) -> str:
+    return f"{'(' if low_open else '['}{low:g}, {high:g}]"
+
+
+def _ranges_doc() -> str:
+    rows = [f"    {name}: integer in [{lo}, {hi}]" for name, (lo, hi) in INT_RANGES.items()]
+    rows += [f"    {name}: number in {_range_text(*r)}" for name, r in FLOAT_RANGES.items()]
+    rows += [
+        "    grid_x, grid_y: divide area_x, area_y into whole cells, at most "
+        f"{MAX_GRID_POINTS} grid points per axis",
+        f"    h_max > h_min; h_step divides h_max - h_min into at most {MAX_ALTITUDE_LEVELS} levels",
+        "    start_x, start_y: a grid point of the area; start_h: an altitude level",
+        f"    split_ratios: num_submessages ratios, each >= {SPLIT_RATIO_MIN:g}, summing to 1",
+        f"    power_levels: 2..{MAX_POWER_LEVELS} strictly increasing fractions in [0, 1], the first 0",
+        f"    task_cycles_range, task_data_range: (low, high) with {TASK_RANGE[0]:g} <= low <= high <= "
+        f"{TASK_RANGE[1]:g}",
+        f"    access: one of {ACCESS_SCHEMES}; decoding: one of {DECODING_POLICIES} ('optimal': at most "
+        f"{MAX_OPTIMAL_MESSAGES} messages); layout: one of {LAYOUTS}",
+        "    gt_positions, task_cycles, task_data: layout='explicit' only; num_gts finite (x, y) points in "
+        "the area and num_gts values in the task ranges' bounds",
+    ]
+    return "\n".join(rows)
+
+
 @dataclass(frozen=True)
 class ScenarioConfig:
-    """Every parameter of the RSMA UAV-MEC scenario (SPEC section 1), checked on construction.
+    """Every parameter of the RSMA UAV-MEC scenario (docs/system_model.md section 1), checked on construction.
 
     Units: metres, seconds, watts, Hz; data in kbit, CPU work in kcycles, CPU rates in
     kcycles/s; channel rates in bit/s, divided by ``rate_unit`` before the computing model.
+    A field outside its valid range (below) raises ValueError naming the field and the range;
+    inside them every output of the env is finite in float32.
+
+    Valid ranges:
     """
 
     num_gts: int = 3
@@ -89,14 +179,7 @@ class ScenarioConfig:
     task_data: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
-        for name in _TUPLE_FIELDS:
-            value = getattr(self, name)
-            if value is not None and not isinstance(value, tuple):
-                if name == "gt_positions":
-                    value = tuple(tuple(float(c) for c in p) for p in value)
-                else:
-                    value = tuple(float(v) for v in value)
-                object.__setattr__(self, name, value)
+        self._check_types()
         self._validate()
 
     def _fail(self, name: str, allowed: str) -> None:
@@ -106,33 +189,63 @@ class ScenarioConfig:
         if not ok:
             self._fail(name, allowed)
 
+    def _set(self, name: str, value: Any) -> None:
+        object.__setattr__(self, name, value)
+
+    def _numbers(self, name: str, value: Any, allowed: str) -> tuple[float, ...]:
+        """``value`` as a tuple of floats, or ValueError naming the field."""
+        if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
+            self._fail(name, allowed)
+        items = tuple(value)
+        self._require(all(_is_number(v) for v in items), name, allowed)
+        return tuple(float(v) for v in items)
+
+    def _check_types(self) -> None:
+        """Every field has its type (numbers are real numbers, never strings or bools); floats and tuples are
+        normalised (ints become floats, lists become tuples), so equal scenarios compare and hash equal."""
+        for name in INT_RANGES:
+            value = getattr(self, name)
+            self._require(isinstance(value, numbers.Integral) and not isinstance(value, bool), name,
+                          f"must be an integer in [{INT_RANGES[name][0]}, {INT_RANGES[name][1]}]")
+            self._set(name, int(value))
+        for name, bounds in FLOAT_RANGES.items():
+            value = getattr(self, name)
+            self._require(_is_number(value), name, f"must be a number in {_range_text(*bounds)}")
+            self._set(name, float(value))
+        for name, allowed in _STRING_FIELDS.items():
+            self._require(isinstance(getattr(self, name), str), name, f"must be one of {allowed}")
+        for name in ("split_ratios", "power_levels", "task_cycles_range", "task_data_range"):
+            self._set(name, self._numbers(name, getattr(self, name), "must be a sequence of numbers"))
+        for name in ("task_cycles", "task_data"):
+            if getattr(self, name) is not None:
+                self._set(name, self._numbers(name, getattr(self, name), "must be a sequence of numbers or None"))
+        if self.gt_positions is not None:
+            pairs = self.gt_positions
+            self._require(not isinstance(pairs, (str, bytes)) and isinstance(pairs, Iterable), "gt_positions",
+                          "must be a sequence of (x, y) pairs or None")
+            self._set("gt_positions", tuple(self._numbers("gt_positions", p, "must be a sequence of (x, y) pairs")
+                                            for p in pairs))
+
     def _validate(self) -> None:
         req = self._require
-        for name in ("num_gts", "num_slots", "n_duration", "num_submessages"):
+        for name, (low, high) in INT_RANGES.items():
+            req(low <= getattr(self, name) <= high, name, f"must be an integer in [{low}, {high}]")
+        for name, (low, high, low_open) in FLOAT_RANGES.items():
             value = getattr(self, name)
-            req(isinstance(value, int) and not isinstance(value, bool) and value >= 1,
-                name, "must be an integer >= 1")
-        for name in ("area_x", "area_y", "grid_x", "grid_y", "h_min", "h_step", "t_max",
-                     "v_h_max", "v_v_max", "tip_speed", "induced_velocity", "carrier_hz",
-                     "light_speed", "los_alpha", "los_beta", "bandwidth_hz", "p_max_mw",
-                     "f_uav", "rate_unit"):
-            value = getattr(self, name)
-            req(math.isfinite(value) and value > 0, name, "must be a finite number > 0")
-        for name in ("blade_power", "induced_power", "climb_power", "fuselage_drag",
-                     "rotor_solidity", "air_density", "rotor_area", "r_min", "f_gt",
-                     "reward_scale", "penalty_scale", "penalty"):
-            value = getattr(self, name)
-            req(math.isfinite(value) and value >= 0, name, "must be a finite number >= 0")
-        req(self.blade_power + self.induced_power > 0, "induced_power",
-            "blade_power + induced_power (the hover power) must be > 0")
-        req(math.isfinite(self.noise_psd_dbm_hz), "noise_psd_dbm_hz", "must be finite (dBm/Hz)")
-        req(_is_multiple(self.area_x, self.grid_x), "grid_x",
-            f"must divide area_x={self.area_x} into a whole number of cells")
-        req(_is_multiple(self.area_y, self.grid_y), "grid_y",
-            f"must divide area_y={self.area_y} into a whole number of cells")
+            inside = math.isfinite(value) and (value > low if low_open else value >= low) and value <= high
+            req(inside, name, f"must be a finite number in {_range_text(low, high, low_open)}")
+        for axis in ("x", "y"):
+            area, grid = getattr(self, f"area_{axis}"), getattr(self, f"grid_{axis}")
+            req(round(area / grid) >= 1 and _is_multiple(area, grid), f"grid_{axis}",
+                f"must divide area_{axis}={area} into a whole number of cells")
+            req(round(area / grid) + 1 <= MAX_GRID_POINTS, f"grid_{axis}",
+                f"gives {round(area / grid) + 1} grid points along {axis}; at most {MAX_GRID_POINTS}")
         req(self.h_max > self.h_min, "h_max", f"must be > h_min={self.h_min}")
-        req(_is_multiple(self.h_max - self.h_min, self.h_step), "h_step",
+        span = self.h_max - self.h_min
+        req(round(span / self.h_step) >= 1 and _is_multiple(span, self.h_step), "h_step",
             f"must divide h_max - h_min = {self.h_max - self.h_min} into whole levels")
+        req(self.n_altitudes <= MAX_ALTITUDE_LEVELS, "h_step",
+            f"gives {self.n_altitudes} altitude levels; at most {MAX_ALTITUDE_LEVELS}")
         req(0 <= self.start_x <= self.area_x and _is_multiple(self.start_x, self.grid_x), "start_x",
             f"must be a grid point in [0, area_x={self.area_x}] (a multiple of grid_x)")
         req(0 <= self.start_y <= self.area_y and _is_multiple(self.start_y, self.grid_y), "start_y",
@@ -142,18 +255,21 @@ class ScenarioConfig:
             "start_h", f"must be an altitude level in [h_min={self.h_min}, h_max={self.h_max}]")
         req(len(self.split_ratios) == self.num_submessages, "split_ratios",
             f"needs one ratio per sub-message (num_submessages={self.num_submessages})")
-        req(all(r > 0 for r in self.split_ratios) and abs(sum(self.split_ratios) - 1) < 1e-6,
-            "split_ratios", "must be > 0 each and sum to 1")
+        req(all(math.isfinite(r) and r >= SPLIT_RATIO_MIN for r in self.split_ratios)
+            and abs(sum(self.split_ratios) - 1) < 1e-6,
+            "split_ratios", f"must be >= {SPLIT_RATIO_MIN:g} each and sum to 1")
         levels = self.power_levels
-        req(len(levels) >= 2 and all(0 <= v <= 1 for v in levels)
+        req(2 <= len(levels) <= MAX_POWER_LEVELS and all(0 <= v <= 1 for v in levels)
             and all(a < b for a, b in zip(levels, levels[1:])) and levels[0] == 0,
-            "power_levels", "must be >= 2 strictly increasing fractions of P_max in [0, 1], starting at 0")
+            "power_levels", f"must be 2..{MAX_POWER_LEVELS} strictly increasing fractions of P_max in [0, 1], "
+            "starting at 0")
+        low, high = TASK_RANGE
         for name in ("task_cycles_range", "task_data_range"):
             lo_hi = getattr(self, name)
-            req(len(lo_hi) == 2 and 0 < lo_hi[0] <= lo_hi[1], name, "must be (low, high) with 0 < low <= high")
-        req(self.access in ACCESS_SCHEMES, "access", f"must be one of {ACCESS_SCHEMES}")
-        req(self.decoding in DECODING_POLICIES, "decoding", f"must be one of {DECODING_POLICIES}")
-        req(self.layout in LAYOUTS, "layout", f"must be one of {LAYOUTS}")
+            req(len(lo_hi) == 2 and low <= lo_hi[0] <= lo_hi[1] <= high, name,
+                f"must be (low, high) with {low:g} <= low <= high <= {high:g}")
+        for name, allowed in _STRING_FIELDS.items():
+            req(getattr(self, name) in allowed, name, f"must be one of {allowed}")
         if self.decoding == "optimal":
             req(self.num_messages <= MAX_OPTIMAL_MESSAGES, "decoding",
                 f"'optimal' searches all orders and needs at most {MAX_OPTIMAL_MESSAGES} messages; "
@@ -172,10 +288,11 @@ class ScenarioConfig:
                       "gt_positions", f"layout='explicit' needs num_gts={k} (x, y) pairs")
         self._require(all(0 <= x <= self.area_x and 0 <= y <= self.area_y for x, y in pos),
                       "gt_positions", f"every GT must lie in [0, {self.area_x}] x [0, {self.area_y}] m")
+        low, high = TASK_RANGE
         for name in ("task_cycles", "task_data"):
             value = getattr(self, name)
-            self._require(value is not None and len(value) == k and all(v > 0 for v in value),
-                          name, f"layout='explicit' needs num_gts={k} values > 0")
+            self._require(value is not None and len(value) == k and all(low <= v <= high for v in value),
+                          name, f"layout='explicit' needs num_gts={k} values in [{low:g}, {high:g}]")
 
     @property
     def num_messages(self) -> int:
@@ -217,3 +334,6 @@ class ScenarioConfig:
         if unknown:
             raise ValueError(f"ScenarioConfig has no field(s) {unknown}; known fields: {sorted(known)}")
         return cls(**values)
+
+
+ScenarioConfig.__doc__ = f"{ScenarioConfig.__doc__}{_ranges_doc()}\n"

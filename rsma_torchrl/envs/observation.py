@@ -20,7 +20,10 @@ def task_progress(state: UavState, layout: Layout) -> torch.Tensor:
 
 def observation(cfg: ScenarioConfig, tables: SlotTables, layout: Layout, state: UavState) -> torch.Tensor:
     """GT positions / area, UAV x/area_x, y/area_y, (h - h_min)/(h_max - h_min), last duration / t_max,
-    n / N and each GT's task progress, all in [0, 1]: [..., 3K + 5] float32."""
+    n / N and each GT's task progress, all in [0, 1]: [..., 3K + 5] float32.
+
+    The clamp only removes float32 rounding (e.g. 3 * (0.1 / 3) / 0.1 = 1.0000001), so the
+    observation never leaves the spec's [0, 1] bounds."""
     area = tables.grid_spacing * (tables.grid_points - 1)
     uav = uav_position(cfg, tables, state.cell, state.altitude)
     uav_norm = torch.cat([uav[..., :2] / area, (uav[..., 2:] - cfg.h_min) / (cfg.h_max - cfg.h_min)], dim=-1)
@@ -33,4 +36,4 @@ def observation(cfg: ScenarioConfig, tables: SlotTables, layout: Layout, state: 
             task_progress(state, layout),
         ],
         dim=-1,
-    )
+    ).clamp(0.0, 1.0)

@@ -49,7 +49,6 @@ class RsmaMecEnv(EnvBase):
         super().__init__(device=device, batch_size=batch)
         self.config = config if config is not None else ScenarioConfig()
         self.action_layout = ActionLayout.from_config(self.config)
-        self._decoder = self.action_layout.decoder(self.device)
         self._tables = build_tables(self.config, self.device)
         self._generator = torch.Generator(device=self.device)
         self._make_specs()
@@ -92,9 +91,17 @@ class RsmaMecEnv(EnvBase):
     def layout(self) -> Layout:
         return self._layout
 
-    @property
-    def state(self) -> UavState:
-        return self._state
+    def runtime_state(self) -> dict[str, torch.Tensor]:
+        """The UAV state, the layout and the generator: what a checkpoint needs to continue exactly."""
+        return {**{f"state.{k}": v for k, v in self._state._asdict().items()},
+                **{f"layout.{k}": v for k, v in self._layout._asdict().items()},
+                "generator": self._generator.get_state()}
+
+    def load_runtime_state(self, saved: dict[str, torch.Tensor]) -> None:
+        """Restore ``runtime_state``'s output (same batch size and scenario)."""
+        self._state = UavState(*(saved[f"state.{k}"].to(self.device) for k in UavState._fields))
+        self.set_layout(Layout(*(saved[f"layout.{k}"] for k in Layout._fields)))
+        self._generator.set_state(saved["generator"])
 
     def set_layout(self, layout: Layout) -> None:
         """Use these GT positions [B, K, 2], C_k and D_k [B, K] from now on (e.g. a held-out layout)."""
@@ -156,11 +163,19 @@ class RsmaMecEnv(EnvBase):
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         action = tensordict.get("action")
-        if action.shape[:-1] != self.batch_size:
+        expected = (*self.batch_size, self.action_layout.onehot_size)
+        if action.shape != expected:
             raise ValueError(
-                f"action has shape {tuple(action.shape)}, expected {(*self.batch_size, self.action_layout.onehot_size)}"
+                f"action has shape {tuple(action.shape)}, expected {expected}: batch_size x sum(nvec)="
+                f"{self.action_layout.onehot_size} concatenated one-hots, nvec={list(self.action_layout.nvec)}"
             )
-        index = self.action_layout.decode(action, self._decoder)
+        index = self.action_layout.decode(action)
+        finished = self._state.slot >= self.config.num_slots
+        if bool(finished.any()):
+            raise ValueError(
+                f"env {finished.nonzero()[0].tolist()} finished its episode of num_slots={self.config.num_slots} "
+                "slots; reset it (env.reset(), or a '_reset' mask) before stepping again"
+            )
         self._state, outcome = step_slot(
             self.config, self._tables, self._layout, self._state, index, self._generator
         )

@@ -13,6 +13,10 @@ import torch
 from torch.distributions import Categorical, Distribution, constraints
 
 
+class NonFiniteLogitsError(ValueError):
+    """Sampling from NaN / inf logits (the weights of the network producing them have diverged)."""
+
+
 class FactorizedCategorical(Distribution):
     """Independent categoricals, one per branch of sizes ``nvec``, on concatenated logits [..., sum(nvec)].
 
@@ -56,4 +60,9 @@ class FactorizedCategorical(Distribution):
         return self.mode
 
     def sample(self, sample_shape: torch.Size | tuple = ()) -> torch.Tensor:
+        """Per-branch samples as one-hots; NonFiniteLogitsError if any logit is NaN or inf."""
+        finite = torch.isfinite(self.logits)
+        if not bool(finite.all()):
+            raise NonFiniteLogitsError(f"the policy's logits are not finite ({int((~finite).sum())} of "
+                                       f"{finite.numel()} entries NaN or inf); its weights have diverged")
         return self._onehot([Categorical(logits=p).sample(torch.Size(sample_shape)) for p in self._branch_logits])

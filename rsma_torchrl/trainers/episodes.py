@@ -17,6 +17,13 @@ class EpisodeTracker:
     def __init__(self, num_envs: int) -> None:
         self.sums = {key: torch.zeros(num_envs, dtype=torch.float64) for key in self.KEYS}
 
+    def state_dict(self) -> dict[str, torch.Tensor]:
+        """The running sums of the episodes in progress (for an exact resume)."""
+        return {key: value.clone() for key, value in self.sums.items()}
+
+    def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
+        self.sums = {key: state[key].clone() for key in self.KEYS}
+
     def update(self, batch: TensorDictBase) -> list[dict[str, float]]:
         nxt = batch["next"]
         steps = {

@@ -27,7 +27,7 @@ def trajectory(rollout: TensorDictBase, env: RsmaMecEnv, index: int = 0) -> dict
     """Env ``index``'s path: start and every slot's UAV position (m), GT positions, offload decisions."""
     ep = rollout[index]
     k = env.config.num_gts
-    actions = env.action_layout.decode(ep["action"], env.action_layout.decoder(ep.device))
+    actions = env.action_layout.decode(ep["action"])
     path = torch.cat([ep["uav_position"][:1], ep["next", "uav_position"]], dim=0)
     return {
         "uav_position": path.tolist(),

@@ -5,16 +5,29 @@ from __future__ import annotations
 import json
 import time
 from pathlib import Path
+from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 from tensordict import TensorDictBase
+from torchrl.collectors import Collector
 from torchrl.data import ReplayBuffer
 from tqdm import tqdm
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.trainers.builders import make_eval_env
-from rsma_torchrl.trainers.checkpoint import load_checkpoint, read_checkpoint, save_checkpoint
+from rsma_torchrl.trainers.checkpoint import (
+    CheckpointError,
+    buffer_state,
+    check_resume_config,
+    collector_state,
+    load_buffer_state,
+    load_collector_state,
+    read_checkpoint,
+    rng_state,
+    save_checkpoint,
+    set_rng_state,
+)
 from rsma_torchrl.trainers.episodes import EpisodeTracker
 from rsma_torchrl.trainers.evaluation import evaluate, trajectory
 from rsma_torchrl.trainers.loggers import RunLogger
@@ -23,25 +36,64 @@ from rsma_torchrl.trainers.loggers import RunLogger
 class TrainingRun:
     """One recipe run: restores a checkpoint (``resume``), logs episodes, updates and speeds, evaluates and
     checkpoints every ``eval.every_episodes`` / ``checkpoint.every_episodes``, and writes eval.json and
-    trajectory.json (the final evaluation's first episode)."""
+    trajectory.json (the final evaluation's first episode).
+
+    A resume is exact: the checkpoint holds everything the run's future depends on (weights, optimisers,
+    replay rows, RNG states, the env's and the collector's runtime state, partial log sums, the loop's
+    pending fractional updates), so N episodes + a resume to 2N give the numbers of 2N uninterrupted.
+    Call ``attach`` once the collector exists: it restores the state that the collector's construction
+    would otherwise overwrite or draw from.
+    """
 
     def __init__(self, cfg: DictConfig, run_dir: Path, agent: Agent, env: RsmaMecEnv,
                  buffer: ReplayBuffer | None = None) -> None:
         self.cfg, self.run_dir, self.agent, self.env, self.buffer = cfg, run_dir, agent, env, buffer
-        self.counters = {"frames": 0, "updates": 0, "episodes": 0}
-        if cfg.resume:
-            self.counters = load_checkpoint(read_checkpoint(cfg.resume), agent, env, buffer)
         self.config = OmegaConf.to_container(cfg, resolve=True)
-        self.name = cfg.exp_name or agent.name
-        self.logger = RunLogger(run_dir, self.name, cfg.logger.mode, cfg.logger.project, self.config)
-        self.eval_env = make_eval_env(cfg)
+        self.counters = {"frames": 0, "updates": 0, "episodes": 0}
+        self.loop_state: dict[str, float] = {"pending_updates": 0.0}
         self.tracker = EpisodeTracker(cfg.num_envs)
-        self.progress = tqdm(total=cfg.episodes, initial=self.counters["episodes"], desc=self.name, unit="ep")
-        self.last_eval = self.last_checkpoint = self.counters["episodes"]
-        self.metrics: dict[str, float] = {}
-        self.start, self.start_counts = time.perf_counter(), dict(self.counters)
+        self.eval_env = make_eval_env(cfg)
         self.update_sums: dict[str, float] = {}
         self.update_count = 0
+        self.last_eval = self.last_checkpoint = 0
+        self.saved: dict[str, Any] | None = None
+        if cfg.resume:
+            self._restore(read_checkpoint(cfg.resume))
+        self.name = cfg.exp_name or agent.name
+        self.logger = RunLogger(run_dir, self.name, cfg.logger.mode, cfg.logger.project, self.config)
+        self.progress = tqdm(total=cfg.episodes, initial=self.counters["episodes"], desc=self.name, unit="ep")
+        self.metrics: dict[str, float] = {}
+        self.start, self.start_counts = time.perf_counter(), dict(self.counters)
+
+    def _restore(self, saved: dict[str, Any]) -> None:
+        """Weights, optimisers, exploration, replay rows, counters and log sums; RNGs wait for ``attach``."""
+        if saved["agent"] != self.agent.name:
+            raise CheckpointError(f"resume={self.cfg.resume!r} is invalid: the checkpoint holds agent "
+                                  f"{saved['agent']!r}, this run builds {self.agent.name!r}")
+        check_resume_config(saved["config"], self.config, saved["counters"]["episodes"])
+        self.agent.load_state_dict(saved["agent_state"])
+        if self.buffer is not None and saved["buffer"] is not None:
+            load_buffer_state(self.buffer, saved["buffer"])
+        self.counters = dict(saved["counters"])
+        self.loop_state = dict(saved["loop"])
+        self.tracker.load_state_dict(saved["tracker"])
+        self.update_sums, self.update_count = dict(saved["update_sums"]), saved["update_count"]
+        self.last_eval, self.last_checkpoint = saved["last_eval"], saved["last_checkpoint"]
+        self.saved = saved
+
+    def attach(self, collector: Collector) -> None:
+        """Remember the collector; on resume restore its carrier, the envs' runtime state and every RNG."""
+        self.collector = collector
+        if self.saved is None:
+            return
+        self.env.load_runtime_state(self.saved["env"])
+        same_eval_envs = all(self.saved["config"]["eval"][key] == self.config["eval"][key]
+                             for key in ("episodes", "layout_seed"))
+        if same_eval_envs:  # else the run asked for other evaluation envs: they start fresh
+            self.eval_env.load_runtime_state(self.saved["eval_env"])
+        load_collector_state(collector, self.saved["collector"])
+        set_rng_state(self.saved["rng"])
+        self.saved = None
 
     def remaining_frames(self) -> int:
         return self.cfg.episodes * self.env.config.num_slots - self.counters["frames"]
@@ -76,8 +128,23 @@ class TrainingRun:
 
     def checkpoint(self) -> None:
         self.last_checkpoint = self.counters["episodes"]
-        save_checkpoint(self.run_dir / "checkpoint.pt", self.agent, self.counters, self.config, self.env,
-                        self.buffer)
+        save_checkpoint(self.run_dir / "checkpoint.pt", {
+            "agent": self.agent.name,
+            "agent_state": self.agent.state_dict(),
+            "buffer": buffer_state(self.buffer) if self.buffer is not None else None,
+            "counters": dict(self.counters),
+            "loop": dict(self.loop_state),
+            "tracker": self.tracker.state_dict(),
+            "update_sums": dict(self.update_sums),
+            "update_count": self.update_count,
+            "last_eval": self.last_eval,
+            "last_checkpoint": self.last_checkpoint,
+            "config": self.config,
+            "rng": rng_state(),
+            "env": self.env.runtime_state(),
+            "eval_env": self.eval_env.runtime_state(),
+            "collector": collector_state(self.collector),
+        })
 
     def after_batch(self) -> bool:
         """Evaluate / checkpoint when due; True once the episode budget is spent."""

@@ -12,13 +12,13 @@ def propulsion_power(v_h: torch.Tensor, v_v: torch.Tensor, cfg: ScenarioConfig) 
 
     P = W0 (1 + 3 v_h^2/U_t^2) + 0.5 F0 rho s M v_h^3
         + W1 (sqrt(1 + v_h^4/(4 v_bar^4)) - v_h^2/(2 v_bar^2))^(1/2) + W2 v_v.
-    The induced term uses sqrt(1+x^2) - x = 1/(sqrt(1+x^2) + x), which never cancels to a
-    negative number, so high speeds give no NaN.
+    The induced term uses sqrt(1+x^2) - x = 1/(hypot(1, x) + x), which neither cancels to a
+    negative number nor overflows in x^2, so high speeds give no NaN or inf.
     """
     blade = cfg.blade_power * (1 + 3 * v_h.square() / cfg.tip_speed**2)
     parasite = 0.5 * cfg.fuselage_drag * cfg.air_density * cfg.rotor_solidity * cfg.rotor_area * v_h.pow(3)
     x = v_h.square() / (2 * cfg.induced_velocity**2)
-    induced = cfg.induced_power * torch.rsqrt(torch.sqrt(1 + x.square()) + x)
+    induced = cfg.induced_power * torch.rsqrt(torch.hypot(torch.ones_like(x), x) + x)
     return blade + parasite + induced + cfg.climb_power * v_v
 
 

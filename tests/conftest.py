@@ -1,0 +1,30 @@
+"""Shared fixtures: recipe configs composed in-process, and the process-wide float state training changes."""
+
+from pathlib import Path
+
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+
+ROOT = Path(__file__).resolve().parents[1]
+# A few 5-slot episodes with a 3-step chain: every recipe path in about a second.
+TINY = ["env.num_slots=5", "eval.every_episodes=2", "eval.episodes=2", "checkpoint.every_episodes=2",
+        "replay.batch_size=8", "++actor.denoising_steps=3", "logger.log_interval=3", "logger.mode=disabled"]
+
+
+@pytest.fixture
+def recipe_config():
+    """Compose recipes/conf/<name>.yaml with overrides, as the recipe's command line would."""
+
+    def make(*overrides: str, name: str = "gdrs"):
+        with initialize_config_dir(config_dir=str(ROOT / "recipes" / "conf"), version_base=None):
+            return compose(config_name=name, overrides=list(overrides))
+
+    return make
+
+
+@pytest.fixture(autouse=True)
+def keep_denormals():
+    """Training flushes denormals to zero for its process; undo it after an in-process run."""
+    yield
+    torch.set_flush_denormal(False)

@@ -1,0 +1,138 @@
+"""Checkpoints: exact resume, refused config changes, safe loading, only the written replay rows."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+from conftest import ROOT, TINY
+
+from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint
+from rsma_torchrl.trainers.loops import train
+
+AGENTS = {
+    # random decoding, random layouts and a fractional update ratio: every RNG and carry-over is exercised
+    "gdrs": ["env.decoding=random", "env.layout=random", "optim.updates_per_transition=0.5",
+             "collector.init_random_steps=3"],
+    "gdrs-mlp-2envs": ["actor=mlp", "num_envs=2"],
+    "dqnrs": ["loss=dqn", "loss.double_dqn=true", "loss.eps_steps=30"],
+    # 3-step batches of 5-slot episodes: the checkpoint falls inside an episode
+    "ppors": ["loss=ppo", "loss.steps_per_batch=3", "loss.epochs=2", "loss.minibatch_size=2"],
+}
+
+
+def scalars(run_dir: Path) -> dict[str, bytes]:
+    """Every CSV the run logged except speed/* (wall-clock throughput, different in any two runs)."""
+    root = next(run_dir.glob("*/scalars"))
+    return {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*.csv"))
+            if p.parent.name != "speed"}
+
+
+@pytest.mark.parametrize("agent", AGENTS)
+def test_resume_equals_the_uninterrupted_run_byte_for_byte(tmp_path, recipe_config, agent):
+    overrides = [*TINY, *AGENTS[agent]]
+    full = train(recipe_config(*overrides, "episodes=8"), tmp_path / "full")
+    train(recipe_config(*overrides, "episodes=4"), tmp_path / "first")
+    resumed = train(recipe_config(*overrides, "episodes=8", f"resume={tmp_path / 'first' / 'checkpoint.pt'}"),
+                    tmp_path / "second")
+    whole, first, second = (scalars(tmp_path / name) for name in ("full", "first", "second"))
+    assert set(whole) == set(first) | set(second) and any(name.startswith("update") for name in whole)
+    for name, content in whole.items():
+        assert first.get(name, b"") + second.get(name, b"") == content, name
+    assert {k: v for k, v in full.items() if k != "wall_s"} == {k: v for k, v in resumed.items() if k != "wall_s"}
+
+
+def run_recipe(run_dir: Path, *overrides: str, recipe: str = "gdrs.py") -> subprocess.CompletedProcess:
+    """The recipe as a user runs it, single-threaded."""
+    cmd = [sys.executable, str(ROOT / "recipes" / recipe), f"hydra.run.dir={run_dir}", *overrides]
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "WANDB_SILENT": "true"}
+    return subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+
+
+@pytest.fixture(scope="module")
+def checkpoint(tmp_path_factory):
+    """A 4-episode GDRS checkpoint, made by the recipe."""
+    run_dir = tmp_path_factory.mktemp("first")
+    assert run_recipe(run_dir, *TINY, "episodes=4").returncode == 0
+    return run_dir / "checkpoint.pt"
+
+
+@pytest.mark.parametrize(
+    "override, fields",
+    [
+        ("env.num_gts=4", "env.num_gts: checkpoint 3, this run 4"),
+        ("actor.denoising_steps=5", "actor.denoising_steps: checkpoint 3, this run 5"),
+        ("env.num_slots=10", "env.num_slots: checkpoint 5, this run 10"),
+        ("env.access=noma", "env.access: checkpoint 'rsma', this run 'noma'"),
+        ("optim.lr_actor=0.001", "optim.lr_actor: checkpoint 0.0005, this run 0.001"),
+        ("seed=1", "seed: checkpoint 0, this run 1"),
+        ("episodes=3", "episodes=3 is invalid with resume: the checkpoint has already trained 4"),
+        ("episodes=4", "give episodes > 4"),
+        ("loss=dqn", "holds agent 'gdrs-diffusion', this run builds 'dqnrs'"),
+    ],
+)
+def test_resume_with_a_changed_scenario_or_agent_is_refused(tmp_path, recipe_config, checkpoint, override, fields):
+    overrides = [*TINY, "episodes=8", override, f"resume={checkpoint}"]
+    with pytest.raises(CheckpointError, match="resume=|episodes=") as err:
+        train(recipe_config(*overrides), tmp_path)
+    assert fields in str(err.value)
+
+
+def test_resume_may_change_budget_evaluation_logging_and_checkpointing(tmp_path, recipe_config, checkpoint):
+    result = train(recipe_config(*TINY, "episodes=6", "eval.every_episodes=1", "eval.episodes=3",
+                                 "logger.log_interval=1", "checkpoint.every_episodes=1", "exp_name=continued",
+                                 f"resume={checkpoint}"), tmp_path)
+    assert result["episodes"] == 6 and (tmp_path / "continued").is_dir()
+
+
+def test_checkpoint_holds_only_written_rows_and_is_reproducible(tmp_path, recipe_config, checkpoint):
+    state = read_checkpoint(checkpoint)
+    rows = state["buffer"]["num_rows"]
+    assert rows == state["counters"]["frames"] == 20
+    assert all(v.shape[0] == rows for v in state["buffer"]["rows"].values() if isinstance(v, torch.Tensor))
+    weights = sum(p.numel() * p.element_size() for p in state["agent_state"]["loss"].values())
+    assert checkpoint.stat().st_size < 4 * weights  # weights, Adam moments, the 20 rows and small state
+    assert run_recipe(tmp_path, *TINY, "episodes=4").returncode == 0
+    assert (tmp_path / "checkpoint.pt").read_bytes() == checkpoint.read_bytes()
+    assert not list(tmp_path.glob("*.tmp"))
+
+
+class RunsAShellCommand:
+    """Unpickling this runs ``touch MARKER``: what a crafted checkpoint would do under weights_only=False."""
+
+    def __init__(self, marker: Path) -> None:
+        self.marker = marker
+
+    def __reduce__(self):
+        return os.system, (f"touch {self.marker}",)
+
+
+def test_a_crafted_checkpoint_does_not_execute(tmp_path):
+    marker, path = tmp_path / "pwned", tmp_path / "evil.pt"
+    torch.save({"format": 2, "agent": RunsAShellCommand(marker)}, path)
+    with pytest.raises(CheckpointError, match="evil.pt"):
+        read_checkpoint(path)
+    for recipe, option in (("gdrs.py", "resume"), ("evaluate.py", "checkpoint")):
+        proc = run_recipe(tmp_path / recipe, f"{option}={path}", recipe=recipe)
+        assert proc.returncode != 0 and "CheckpointError" in proc.stderr and str(path) in proc.stderr
+    assert not marker.exists()
+
+
+def test_garbage_truncated_and_foreign_files_name_the_path(tmp_path, checkpoint):
+    garbage, truncated, foreign = tmp_path / "garbage.pt", tmp_path / "truncated.pt", tmp_path / "foreign.pt"
+    garbage.write_bytes(os.urandom(4096))
+    truncated.write_bytes(checkpoint.read_bytes()[: checkpoint.stat().st_size // 2])
+    torch.save({"weights": torch.zeros(3)}, foreign)
+    for path, message in ((garbage, "not a readable"), (truncated, "not a readable"), (foreign, "lacks"),
+                          (tmp_path / "missing.pt", "no checkpoint file")):
+        with pytest.raises(CheckpointError, match=message) as err:
+            read_checkpoint(path)
+        assert str(path) in str(err.value)
+
+
+def test_evaluate_reads_a_safe_checkpoint(tmp_path, checkpoint):
+    assert run_recipe(tmp_path, f"checkpoint={checkpoint}", "episodes=2", recipe="evaluate.py").returncode == 0
+    assert json.loads((tmp_path / "metrics.json").read_text())["policy"] == "gdrs-diffusion"
