@@ -37,6 +37,7 @@ from rsma_torchrl.trainers.loops import train
         (["actor.denoising_steps=5000"], "actor.denoising_steps=5000"),
         (["actor.eval_seed=x"], "actor.eval_seed='x'"),
         (["device=tpu"], "device='tpu'"),
+        (["mish=relu"], "mish='relu'"),
         (["exp_name=3"], "exp_name=3"),
         (["loss=dqn", "loss.eps_init=2"], "loss.eps_init=2"),
         (["loss=dqn", "loss.eps_steps=0"], "loss.eps_steps=0"),

@@ -16,6 +16,8 @@ from tensordict.nn import TensorDictModule
 from torch import nn
 from torchrl.envs.utils import ExplorationType, exploration_type
 
+from rsma_torchrl.modules.activations import mish_class
+
 
 def vp_schedule(steps: int, beta_min: float = 0.1, beta_max: float = 10.0) -> dict[str, torch.Tensor]:
     """The VP schedule for t = 1..T as tensors of length T.
@@ -56,15 +58,16 @@ class Denoiser(nn.Module):
     z_t), which gives the same numbers without recomputing the parts that do not change.
     """
 
-    def __init__(self, obs_dim: int, z_dim: int, hidden: int = 256, time_dim: int = 16) -> None:
+    def __init__(self, obs_dim: int, z_dim: int, hidden: int = 256, time_dim: int = 16, mish: str = "torch") -> None:
         super().__init__()
         self.z_dim, self.time_dim = z_dim, time_dim
+        activation = mish_class(mish)
         self.time_mlp = nn.Sequential(
-            SinusoidalEmbedding(time_dim), nn.Linear(time_dim, 2 * time_dim), nn.Mish(),
+            SinusoidalEmbedding(time_dim), nn.Linear(time_dim, 2 * time_dim), activation(),
             nn.Linear(2 * time_dim, time_dim),
         )
         self.inp = nn.Linear(z_dim + time_dim + obs_dim, hidden)
-        self.out = nn.Sequential(nn.Mish(), nn.Linear(hidden, hidden), nn.Mish(), nn.Linear(hidden, z_dim))
+        self.out = nn.Sequential(activation(), nn.Linear(hidden, hidden), activation(), nn.Linear(hidden, z_dim))
 
     def forward(self, z: torch.Tensor, t: torch.Tensor, obs: torch.Tensor) -> torch.Tensor:
         return self.out(self.inp(torch.cat([z, self.time_mlp(t).expand(*z.shape[:-1], -1), obs], dim=-1)))
@@ -93,10 +96,10 @@ class ReverseDiffusion(nn.Module):
     """
 
     def __init__(self, obs_dim: int, z_dim: int, steps: int = 20, beta_min: float = 0.1, beta_max: float = 10.0,
-                 eval_seed: int = 0) -> None:
+                 eval_seed: int = 0, mish: str = "torch") -> None:
         super().__init__()
         self.steps, self.z_dim, self.eval_seed = steps, z_dim, eval_seed
-        self.denoiser = Denoiser(obs_dim, z_dim)
+        self.denoiser = Denoiser(obs_dim, z_dim, mish=mish)
         for name, value in vp_schedule(steps, beta_min, beta_max).items():
             self.register_buffer(name, value)
 
@@ -128,6 +131,6 @@ class DiffusionActor(TensorDictModule):
 
     def __init__(self, obs_dim: int, nvec: Sequence[int], steps: int = 20, beta_min: float = 0.1,
                  beta_max: float = 10.0, eval_seed: int = 0, in_key: str = "observation",
-                 out_key: str = "logits") -> None:
-        chain = ReverseDiffusion(obs_dim, sum(nvec), steps, beta_min, beta_max, eval_seed)
+                 out_key: str = "logits", mish: str = "torch") -> None:
+        chain = ReverseDiffusion(obs_dim, sum(nvec), steps, beta_min, beta_max, eval_seed, mish)
         super().__init__(chain, in_keys=[in_key], out_keys=[out_key])

@@ -13,7 +13,7 @@ from rsma_torchrl.objectives.agent import Agent
 
 
 def make_dqn(env: RsmaMecEnv, lr: float = 5e-4, gamma: float = 0.95, tau: float = 0.005, double_dqn: bool = False,
-             eps_init: float = 1.0, eps_end: float = 0.05, eps_steps: int = 10_000) -> Agent:
+             eps_init: float = 1.0, eps_end: float = 0.05, eps_steps: int = 10_000, mish: str = "torch") -> Agent:
     """Q-network with one output per branch option; the greedy action is the per-branch argmax.
 
     ``QValueActor`` does not pass ``var_nums`` for MultiOneHot, so the actor is spelled out as
@@ -23,7 +23,7 @@ def make_dqn(env: RsmaMecEnv, lr: float = 5e-4, gamma: float = 0.95, tau: float 
     if not lr > 0:
         raise ValueError(f"optim.lr_critic={lr} is invalid: must be > 0")
     spec = env.action_spec_unbatched
-    qnet = option_values(env.observation_spec["observation"].shape[-1], env.action_layout.nvec)
+    qnet = option_values(env.observation_spec["observation"].shape[-1], env.action_layout.nvec, mish=mish)
     greedy = TensorDictSequential(qnet, QValueModule(spec=spec, var_nums=list(env.action_layout.nvec))).to(env.device)
     exploration = EGreedyModule(spec, eps_init=eps_init, eps_end=eps_end, annealing_num_steps=eps_steps).to(env.device)
     collect = TensorDictSequential(greedy, exploration)

@@ -16,20 +16,22 @@ from rsma_torchrl.objectives.policies import make_policy
 def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 20, lr_actor: float = 5e-4,
               lr_critic: float = 5e-4, gamma: float = 0.95, tau: float = 0.005, alpha: float = 0.05,
               learn_alpha: bool = False, lr_alpha: float = 3e-4, target_entropy_fraction: float = 0.2,
-              eval_seed: int = 0) -> Agent:
+              eval_seed: int = 0, mish: str = "torch") -> Agent:
     """Discrete SAC on the factorised action (SPEC section 6).
 
     Q(s, a) = sum over branches of the chosen options' critic outputs, the policy entropy is the
     sum of the branch entropies. DiscreteSACLoss takes the minimum of the two critics per option
     before the expectation over the policy, a slightly more pessimistic variant of the paper's
     min over the two Q(s, a). The temperature is fixed at ``alpha`` unless ``learn_alpha``; the
-    target entropy is ``target_entropy_fraction`` * sum_b log n_b.
+    target entropy is ``target_entropy_fraction`` * sum_b log n_b. ``mish`` picks the activation's
+    implementation ('fast' or 'torch', the same function) in the actor and the critics.
     """
     for name, value in (("lr_actor", lr_actor), ("lr_critic", lr_critic), ("lr_alpha", lr_alpha)):
         if not value > 0:
             raise ValueError(f"optim.{name}={value} is invalid: must be > 0")
-    policy = make_policy(env, actor, denoising_steps, eval_seed=eval_seed)
-    critic = option_values(env.observation_spec["observation"].shape[-1], env.action_layout.nvec).to(env.device)
+    policy = make_policy(env, actor, denoising_steps, eval_seed=eval_seed, mish=mish)
+    critic = option_values(env.observation_spec["observation"].shape[-1], env.action_layout.nvec,
+                           mish=mish).to(env.device)
     max_entropy = sum(math.log(n) for n in env.action_layout.nvec)
     loss = DiscreteSACLoss(
         policy,

@@ -14,16 +14,17 @@ ACTORS = ("diffusion", "mlp")
 
 
 def make_policy(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 20, beta_min: float = 0.1,
-                beta_max: float = 10.0, eval_seed: int = 0, return_log_prob: bool = False) -> ProbabilisticActor:
+                beta_max: float = 10.0, eval_seed: int = 0, return_log_prob: bool = False, mish: str = "torch"
+                ) -> ProbabilisticActor:
     """ProbabilisticActor: logits from the DiffusionActor (GDRS) or an MLP, then FactorizedCategorical."""
     obs_dim = env.observation_spec["observation"].shape[-1]
     nvec = env.action_layout.nvec
     if actor == "diffusion":
         if denoising_steps < 1:
             raise ValueError(f"actor.denoising_steps={denoising_steps} is invalid: must be an integer >= 1")
-        logits = DiffusionActor(obs_dim, nvec, denoising_steps, beta_min, beta_max, eval_seed)
+        logits = DiffusionActor(obs_dim, nvec, denoising_steps, beta_min, beta_max, eval_seed, mish=mish)
     elif actor == "mlp":
-        logits = mlp_logits(obs_dim, nvec)
+        logits = mlp_logits(obs_dim, nvec, mish=mish)
     else:
         raise ValueError(f"actor.name={actor!r} is invalid: must be one of {ACTORS}")
     return ProbabilisticActor(

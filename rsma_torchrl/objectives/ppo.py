@@ -13,12 +13,13 @@ from rsma_torchrl.objectives.policies import make_policy
 
 
 def make_ppo(env: RsmaMecEnv, lr: float = 5e-4, gamma: float = 0.95, gae_lambda: float = 0.95,
-             clip_epsilon: float = 0.2, entropy_coeff: float = 0.01, critic_coeff: float = 0.5) -> Agent:
+             clip_epsilon: float = 0.2, entropy_coeff: float = 0.01, critic_coeff: float = 0.5,
+             mish: str = "torch") -> Agent:
     """Clipped PPO; the GAE module is returned in ``extras['advantage']`` for the recipe to apply per batch."""
     if not lr > 0:
         raise ValueError(f"optim.lr_actor={lr} is invalid: must be > 0")
-    policy = make_policy(env, "mlp", return_log_prob=True)
-    value = state_value(env.observation_spec["observation"].shape[-1]).to(env.device)
+    policy = make_policy(env, "mlp", return_log_prob=True, mish=mish)
+    value = state_value(env.observation_spec["observation"].shape[-1], mish=mish).to(env.device)
     loss = ClipPPOLoss(policy, value, clip_epsilon=clip_epsilon, entropy_coeff=entropy_coeff,
                        critic_coeff=critic_coeff, normalize_advantage=True, loss_critic_type="l2")
     advantage = GAE(gamma=gamma, lmbda=gae_lambda, value_network=value, average_gae=False)

@@ -12,6 +12,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
 from rsma_torchrl.objectives import ACTORS, Agent, make_dqn, make_gdrs, make_ppo
 
 LOSSES = ("sac", "dqn", "ppo")
@@ -57,6 +58,8 @@ def validate_training_config(cfg: DictConfig) -> None:
         _fail("loss.name", cfg.loss.name, f"must be one of {LOSSES}")
     if cfg.actor.name not in ACTORS:
         _fail("actor.name", cfg.actor.name, f"must be one of {ACTORS}")
+    if cfg.mish not in MISH_IMPLEMENTATIONS:
+        _fail("mish", cfg.mish, f"must be one of {MISH_IMPLEMENTATIONS}")
     if cfg.loss.name == "sac" and cfg.actor.name == "diffusion":
         _integer(cfg, "actor.denoising_steps", 1, MAX_DENOISING_STEPS)
         _integer(cfg, "actor.eval_seed", 0, MAX_SEED)
@@ -138,9 +141,10 @@ def make_agent(cfg: DictConfig, env: RsmaMecEnv) -> Agent:
                          lr_actor=optim.lr_actor, lr_critic=optim.lr_critic, gamma=optim.gamma, tau=loss.tau,
                          alpha=loss.alpha, learn_alpha=loss.learn_alpha, lr_alpha=loss.lr_alpha,
                          target_entropy_fraction=loss.target_entropy_fraction,
-                         eval_seed=cfg.actor.get("eval_seed", 0))
+                         eval_seed=cfg.actor.get("eval_seed", 0), mish=cfg.mish)
     if loss.name == "dqn":
         return make_dqn(env, lr=optim.lr_critic, gamma=optim.gamma, tau=loss.tau, double_dqn=loss.double_dqn,
-                        eps_init=loss.eps_init, eps_end=loss.eps_end, eps_steps=loss.eps_steps)
+                        eps_init=loss.eps_init, eps_end=loss.eps_end, eps_steps=loss.eps_steps, mish=cfg.mish)
     return make_ppo(env, lr=optim.lr_actor, gamma=optim.gamma, gae_lambda=loss.gae_lambda,
-                    clip_epsilon=loss.clip_epsilon, entropy_coeff=loss.entropy_coeff, critic_coeff=loss.critic_coeff)
+                    clip_epsilon=loss.clip_epsilon, entropy_coeff=loss.entropy_coeff, critic_coeff=loss.critic_coeff,
+                    mish=cfg.mish)
