@@ -1,4 +1,4 @@
-"""Run one of the paper's figures (SPEC section 8) as a Hydra multirun, then aggregate it.
+"""Run one of the paper's figures (docs/system_model.md section 8) as a Hydra multirun, then aggregate it.
 
     python recipes/experiments.py figure=fig6_power profile=quick                 # local, one job at a time
     python recipes/experiments.py figure=fig6_power profile=quick hydra/launcher=joblib   # local, parallel

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Run every figure of the paper (SPEC section 8) in one profile, one Hydra multirun per figure, and record
+# Run every figure of the paper (docs/system_model.md section 8) in one profile, one Hydra multirun per figure, and record
 # each figure's wall time; extra arguments go to every run (a launcher, threads=1, ...). Then check the claims.
 #   bash scripts/run_quick_figures.sh                                              # quick, sequential
 #   bash scripts/run_quick_figures.sh hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1

@@ -1,4 +1,4 @@
-"""The factorised discrete action of SPEC section 3 and its one-hot encoding."""
+"""The factorised discrete action of docs/system_model.md section 3 and its one-hot encoding."""
 
 from __future__ import annotations
 

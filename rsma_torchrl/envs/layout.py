@@ -1,4 +1,4 @@
-"""GT layouts: drawn uniformly from the env's generator, or given explicitly (SPEC section 2)."""
+"""GT layouts: drawn uniformly from the env's generator, or given explicitly (docs/system_model.md section 2)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Per-episode metrics of SPEC section 7 from a rollout tensordict of shape [B, N]."""
+"""Per-episode metrics of docs/system_model.md section 7 from a rollout tensordict of shape [B, N]."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The normalised observation vector of SPEC section 2."""
+"""The normalised observation vector of docs/system_model.md section 2."""
 
 from __future__ import annotations
 

@@ -28,8 +28,8 @@ class RsmaMecEnv(EnvBase):
     """B copies of the scenario stepped in one call; a thin stateful shell around ``step_slot``.
 
     The UAV state and the layouts live in tensors of batch shape [B]; every reset and step is
-    a handful of batched tensor ops. Actions are ``MultiOneHot`` over SPEC section 3's
-    branches; the slot metrics are returned in "next" (SPEC section 7). Every random draw
+    a handful of batched tensor ops. Actions are ``MultiOneHot`` over docs/system_model.md section 3's
+    branches; the slot metrics are returned in "next" (docs/system_model.md section 7). Every random draw
     (layouts, tasks, the random decoding order) comes from the env's own generator, seeded
     by ``seed`` / ``set_seed``.
     """

@@ -1,4 +1,4 @@
-"""The paper's claims (SPEC section 8) checked against a profile's aggregated run tables.
+"""The paper's claims (docs/system_model.md section 8) checked against a profile's aggregated run tables.
 
 Every claim is judged on the final deterministic evaluation of each run, with 95 % t intervals over
 seeds; method comparisons are paired by seed (the same seed is the same fixed layout).
@@ -108,9 +108,9 @@ def access_claim(rows: list[dict]) -> dict:
     means = {m: mean_ci([r["eta"] for r in rows if r["method"] == m]) for m in ("gdrs", "gdno", "gdfd")}
     measured = (f"RSMA {fmt(means['gdrs'])}, NOMA {fmt(means['gdno'])}, FDMA {fmt(means['gdfd'])} kbit/J; "
                 f"RSMA - NOMA {fmt(rsma_noma)}, NOMA - FDMA {fmt(noma_fdma)}")
-    note = ("with equal mu = (0.5, 0.5) RSMA's rates equal NOMA's exactly (SPEC section 9), so RSMA - NOMA "
-            "is training noise; " + _significance(rsma_noma) + " (RSMA - NOMA), " + _significance(noma_fdma)
-            + " (NOMA - FDMA)")
+    note = ("with equal mu = (0.5, 0.5) RSMA's rates equal NOMA's exactly (docs/system_model.md section 9), "
+            "so RSMA - NOMA is training noise; " + _significance(rsma_noma) + " (RSMA - NOMA), "
+            + _significance(noma_fdma) + " (NOMA - FDMA)")
     return _claim("RSMA > NOMA > FDMA (eta, over N)", "fig7_subslots", measured,
                   rsma_noma["mean"] > 0 and noma_fdma["mean"] > 0, note)
 

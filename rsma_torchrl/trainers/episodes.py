@@ -7,7 +7,8 @@ from tensordict import TensorDictBase
 
 
 class EpisodeTracker:
-    """Sums each env's slot metrics until its episode ends, then reports SPEC section 7's episode metrics.
+    """Sums each env's slot metrics until its episode ends, then reports the episode metrics of
+    docs/system_model.md section 7.
 
     Collector batches are [B, T] (env batch first, then time), with the slot metrics in "next".
     """

@@ -1,4 +1,4 @@
-# GDRS's diffusion actor (SPEC section 6); used by loss=sac only.
+# GDRS's diffusion actor (docs/system_model.md section 6); used by loss=sac only.
 name: diffusion
 denoising_steps: 20
 beta_min: 0.1

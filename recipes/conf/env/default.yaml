@@ -1,4 +1,4 @@
-# The scenario (SPEC section 1): every field of rsma_torchrl.envs.ScenarioConfig with its default.
+# The scenario (docs/system_model.md section 1): every field of rsma_torchrl.envs.ScenarioConfig with its default.
 # Override any of them on the command line, e.g. env.num_gts=5 env.access=noma.
 num_gts: 3
 num_slots: 100

@@ -1,4 +1,4 @@
-"""Uplink rates under RSMA, NOMA and FDMA, and the SIC decoding orders of SPEC section 5.
+"""Uplink rates under RSMA, NOMA and FDMA, and the SIC decoding orders of docs/system_model.md section 5.
 
 Received powers are handled as SNRs (g p / (B N0)) so that float32 never meets the
 1e-15 W noise floor directly. Every function is batched over arbitrary leading dims.
@@ -121,7 +121,7 @@ def decoding_order(
     """The SIC order of the scenario's decoding policy for every env: [..., M].
 
     For noma each GT sends one message with the whole rate (mu = 1), so ``priority`` and
-    ``gain`` both decode by descending g_k, as SPEC section 5 prescribes for NOMA.
+    ``gain`` both decode by descending g_k, as docs/system_model.md section 5 prescribes for NOMA.
     """
     repeats = cfg.num_submessages if cfg.access == "rsma" else 1
     if cfg.decoding == "priority":

@@ -46,7 +46,7 @@ class SlotTables(NamedTuple):
 
 
 class SlotOutcome(NamedTuple):
-    """What one slot produced, per env: SPEC section 7's 'next' metrics (no trailing [1] dims)."""
+    """What one slot produced, per env: docs/system_model.md section 7's 'next' metrics (no trailing [1] dims)."""
 
     reward: torch.Tensor
     energy: torch.Tensor
@@ -124,7 +124,7 @@ def step_slot(
     action: torch.Tensor,
     generator: torch.Generator | None = None,
 ) -> tuple[UavState, SlotOutcome]:
-    """Apply index action [..., branches] (SPEC section 3 order) for one slot; returns the new state.
+    """Apply index action [..., branches] (docs/system_model.md section 3 order) for one slot; returns the new state.
 
     Moves off the grid and climbs out of [h_min, h_max] become I and set ``boundary``. The
     channel is evaluated at the new position (the paper's slot n+1).
