@@ -1,6 +1,7 @@
 """The experiments pipeline: statistics against hand computations, the tidy table, the committed figure
 configs, the claims, and the micro profile end to end with the local and the Ray launchers."""
 
+import importlib.util
 import json
 import math
 import os
@@ -213,6 +214,8 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+@pytest.mark.skipif(importlib.util.find_spec("hydra_plugins.hydra_ray_launcher") is None,
+                    reason="needs the ray extra: pip install -e '.[ray]'")
 def test_micro_profile_ray_launcher(tmp_path):
     ray = str(Path(sys.executable).parent / "ray")
     port = free_port()

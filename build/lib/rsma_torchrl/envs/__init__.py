@@ -1,0 +1,14 @@
+"""The RSMA UAV-MEC environment: config, physics, the batched TorchRL env and a gymnasium front."""
+
+import gymnasium
+
+from rsma_torchrl.envs.action_space import ActionLayout
+from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+
+GYM_ID = "RsmaMec-v0"
+
+if GYM_ID not in gymnasium.registry:
+    gymnasium.register(id=GYM_ID, entry_point="rsma_torchrl.envs.gym_env:RsmaMecGymEnv")
+
+__all__ = ["GYM_ID", "ActionLayout", "RsmaMecEnv", "ScenarioConfig"]

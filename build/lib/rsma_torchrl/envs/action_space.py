@@ -1,0 +1,116 @@
+"""The factorised discrete action of docs/system_model.md section 3 and its one-hot encoding."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import product
+
+import torch
+
+from rsma_torchrl.envs.config import ScenarioConfig
+
+MOVES = ("N", "S", "E", "W", "I")
+CLIMBS = ("U", "D", "I")
+MOVE_DELTA = ((0, 1), (0, -1), (1, 0), (-1, 0), (0, 0))
+CLIMB_DELTA = (1, -1, 0)
+
+
+def power_tuples(levels: tuple[float, ...], num_submessages: int) -> tuple[tuple[float, ...], ...]:
+    """All I-tuples of power fractions whose sum is <= 1, in lexicographic order."""
+    return tuple(t for t in product(levels, repeat=num_submessages) if sum(t) <= 1 + 1e-9)
+
+
+@dataclass(frozen=True)
+class ActionLayout:
+    """Branch sizes (nvec) and names of the action: move, altitude, duration, offload_k, power_k."""
+
+    nvec: tuple[int, ...]
+    names: tuple[str, ...]
+    power_fractions: tuple[tuple[float, ...], ...]
+
+    @classmethod
+    def from_config(cls, cfg: ScenarioConfig) -> ActionLayout:
+        powers = power_tuples(cfg.power_levels, cfg.num_submessages)
+        k = cfg.num_gts
+        nvec = (len(MOVES), len(CLIMBS), cfg.n_duration) + (2,) * k + (len(powers),) * k
+        names = ("move", "altitude", "duration") + tuple(f"offload_{i}" for i in range(k)) + tuple(
+            f"power_{i}" for i in range(k)
+        )
+        return cls(nvec=nvec, names=names, power_fractions=powers)
+
+    @property
+    def num_branches(self) -> int:
+        return len(self.nvec)
+
+    @property
+    def onehot_size(self) -> int:
+        return sum(self.nvec)
+
+    @property
+    def branch_groups(self) -> tuple[tuple[int, int, int], ...]:
+        """Runs of consecutive branches of equal size as (first one-hot column, options, branches).
+
+        Decoding one run is one reshape, so a step costs O(sum(nvec)) for any K: the offload and
+        power branches form two runs of K branches each.
+        """
+        groups, column, b = [], 0, 0
+        while b < self.num_branches:
+            n, count = self.nvec[b], 1
+            while b + count < self.num_branches and self.nvec[b + count] == n:
+                count += 1
+            groups.append((column, n, count))
+            column, b = column + n * count, b + count
+        return tuple(groups)
+
+    def encode(self, index: torch.Tensor) -> torch.Tensor:
+        """Index actions [..., branches] -> concatenated one-hots [..., sum(nvec)] (bool)."""
+        parts = [torch.nn.functional.one_hot(index[..., b], n) for b, n in enumerate(self.nvec)]
+        return torch.cat(parts, dim=-1).bool()
+
+    def decode(self, onehot: torch.Tensor) -> torch.Tensor:
+        """Concatenated one-hots [..., sum(nvec)] -> index actions [..., branches] (int64).
+
+        Raises ValueError unless the last dim is sum(nvec), every entry is exactly 0 or 1 (bool or a
+        number; NaN, inf and 0.999999 are refused) and every branch has exactly one option set.
+        """
+        if onehot.dim() == 0 or onehot.shape[-1] != self.onehot_size:
+            shape = tuple(onehot.shape)
+            raise ValueError(
+                f"action has shape {shape}, expected last dim sum(nvec)={self.onehot_size} "
+                f"(nvec={list(self.nvec)}, branches {list(self.names)})"
+            )
+        if onehot.dtype != torch.bool:
+            binary = (onehot == 0) | (onehot == 1)
+            if not bool(binary.all()):
+                bad = (~binary).nonzero()[0].tolist()
+                raise ValueError(
+                    f"action must be one-hot with entries exactly 0 or 1 (bool or numbers) in every branch; "
+                    f"found {onehot[tuple(bad)].item()!r} at index {tuple(bad)} (branch '{self._branch_of(bad[-1])}')"
+                )
+        index, counts = [], []
+        for column, n, count in self.branch_groups:
+            block = onehot[..., column:column + n * count].unflatten(-1, (count, n))
+            counts.append(block.sum(-1, dtype=torch.int64))
+            index.append(block.to(torch.uint8).argmax(-1))
+        counts = torch.cat(counts, dim=-1)
+        if not bool((counts == 1).all()):
+            bad = (counts != 1).nonzero()[0]
+            raise ValueError(
+                f"action must be one-hot in every branch: branch '{self.names[int(bad[-1])]}' "
+                f"has {int(counts[tuple(bad)])} options set at batch index {tuple(bad[:-1].tolist())}"
+            )
+        return torch.cat(index, dim=-1)
+
+    def _branch_of(self, column: int) -> str:
+        edges = torch.tensor(self.nvec).cumsum(0)
+        return self.names[int((edges <= column).sum())]
+
+    def check_index(self, index: torch.Tensor) -> None:
+        """Raise ValueError if an index action has the wrong shape or an option out of range."""
+        if index.shape[-1] != self.num_branches:
+            raise ValueError(f"index action has last dim {index.shape[-1]}, expected {self.num_branches} "
+                             f"branches {list(self.names)}")
+        high = torch.tensor(self.nvec, device=index.device)
+        if not bool(((index >= 0) & (index < high)).all()):
+            raise ValueError(f"index action out of range: each branch b must be in [0, nvec[b]) "
+                             f"with nvec={list(self.nvec)}")

@@ -1,0 +1,87 @@
+"""A gymnasium front (``RsmaMec-v0``) for other stacks, on the same pure physics as RsmaMecEnv."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from rsma_torchrl.envs.action_space import ActionLayout
+from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.layout import draw_layout
+from rsma_torchrl.envs.observation import observation, observation_size
+from rsma_torchrl.envs.physics.slot import build_tables, initial_state, step_slot, uav_position
+
+
+class RsmaMecGymEnv(gym.Env):
+    """One scenario copy with a ``MultiDiscrete(nvec)`` action and a ``Box(0, 1)`` observation.
+
+    ``reset(seed=s)`` re-seeds the env's generator and, for layout='fixed', redraws the layout
+    from it, as ``RsmaMecEnv.set_seed`` does. The slot metrics are returned in ``info``.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, config: ScenarioConfig | None = None, seed: int = 0, **overrides: Any) -> None:
+        base = config if config is not None else ScenarioConfig()
+        self.config = base.replace(**overrides) if overrides else base
+        self.action_layout = ActionLayout.from_config(self.config)
+        self.action_space = gym.spaces.MultiDiscrete(np.array(self.action_layout.nvec, dtype=np.int64))
+        self.observation_space = gym.spaces.Box(0.0, 1.0, shape=(observation_size(self.config),), dtype=np.float32)
+        self._tables = build_tables(self.config)
+        self._generator = torch.Generator()
+        self._state = None
+        self._seed(seed)
+
+    def _seed(self, seed: int) -> None:
+        self._generator.manual_seed(seed)
+        self._layout = draw_layout(self.config, torch.Size([]), self._generator, "cpu")
+
+    def _obs(self) -> np.ndarray:
+        return observation(self.config, self._tables, self._layout, self._state).numpy()
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if seed is not None:
+            self._seed(seed)
+        elif self.config.layout == "random":
+            self._layout = draw_layout(self.config, torch.Size([]), self._generator, "cpu")
+        self._state = initial_state(self.config, torch.Size([]), "cpu")
+        return self._obs(), {}
+
+    def _index(self, action) -> torch.Tensor:
+        """The action as int64 [branches], or ValueError saying what a MultiDiscrete(nvec) action is."""
+        expected = (f"a MultiDiscrete action: {self.action_layout.num_branches} integers, branch b in "
+                    f"[0, nvec[b]) with nvec={list(self.action_layout.nvec)}")
+        array = np.asarray(action)
+        if array.shape != (self.action_layout.num_branches,):
+            raise ValueError(f"action has shape {array.shape}, expected ({self.action_layout.num_branches},): "
+                             f"{expected}")
+        if array.dtype.kind not in "iub":
+            if array.dtype.kind != "f" or not (np.isfinite(array).all() and (array == np.round(array)).all()):
+                raise ValueError(f"action {array.tolist()} is not integer-valued: expected {expected}")
+        index = torch.as_tensor(array.astype(np.int64))
+        self.action_layout.check_index(index)
+        return index
+
+    def step(self, action):
+        if self._state is None:
+            raise ValueError("step() before reset(): call env.reset() first")
+        if int(self._state.slot) >= self.config.num_slots:
+            raise ValueError(f"the episode ended after num_slots={self.config.num_slots} slots: call env.reset() "
+                             "before stepping again")
+        index = self._index(action)
+        self._state, out = step_slot(self.config, self._tables, self._layout, self._state, index, self._generator)
+        info = {
+            "energy": float(out.energy),
+            "duration": float(out.duration),
+            "rate": out.rate.numpy(),
+            "processed": out.processed.numpy(),
+            "efficiency": float(out.efficiency),
+            "violation": bool(out.violation),
+            "boundary": bool(out.boundary),
+            "uav_position": uav_position(self.config, self._tables, self._state.cell, self._state.altitude).numpy(),
+        }
+        return self._obs(), float(out.reward), bool(out.terminated), False, info

@@ -1,0 +1,39 @@
+"""The normalised observation vector of docs/system_model.md section 2."""
+
+from __future__ import annotations
+
+import torch
+
+from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.physics.slot import Layout, SlotTables, UavState, uav_position
+
+
+def observation_size(cfg: ScenarioConfig) -> int:
+    """2K (GT positions) + 3 (UAV x, y, h) + 1 (last duration) + 1 (slot) + K (task progress)."""
+    return 3 * cfg.num_gts + 5
+
+
+def task_progress(state: UavState, layout: Layout) -> torch.Tensor:
+    """min(1, processed_k / D_k) [..., K]."""
+    return (state.processed_total / layout.task_data).clamp(max=1.0)
+
+
+def observation(cfg: ScenarioConfig, tables: SlotTables, layout: Layout, state: UavState) -> torch.Tensor:
+    """GT positions / area, UAV x/area_x, y/area_y, (h - h_min)/(h_max - h_min), last duration / t_max,
+    n / N and each GT's task progress, all in [0, 1]: [..., 3K + 5] float32.
+
+    The clamp only removes float32 rounding (e.g. 3 * (0.1 / 3) / 0.1 = 1.0000001), so the
+    observation never leaves the spec's [0, 1] bounds."""
+    area = tables.grid_spacing * (tables.grid_points - 1)
+    uav = uav_position(cfg, tables, state.cell, state.altitude)
+    uav_norm = torch.cat([uav[..., :2] / area, (uav[..., 2:] - cfg.h_min) / (cfg.h_max - cfg.h_min)], dim=-1)
+    return torch.cat(
+        [
+            (layout.gt_position / area).flatten(-2),
+            uav_norm,
+            (state.last_duration / cfg.t_max)[..., None],
+            (state.slot.to(torch.float32) / cfg.num_slots)[..., None],
+            task_progress(state, layout),
+        ],
+        dim=-1,
+    ).clamp(0.0, 1.0)

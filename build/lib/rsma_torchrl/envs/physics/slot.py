@@ -1,0 +1,175 @@
+"""One slot of the MDP as a pure function of (config, tables, layout, state, action) (section II)."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import torch
+
+from rsma_torchrl.envs.action_space import CLIMB_DELTA, MOVE_DELTA, ActionLayout
+from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.physics.channel import channel_gain
+from rsma_torchrl.envs.physics.computing import processed_data
+from rsma_torchrl.envs.physics.multiple_access import all_orders, priority_weights, uplink_rates
+from rsma_torchrl.envs.physics.propulsion import propulsion_energy
+
+
+class Layout(NamedTuple):
+    """The GTs: positions [..., K, 2] in m, task cycles C_k [..., K] (kcycles), data D_k [..., K] (kbit)."""
+
+    gt_position: torch.Tensor
+    task_cycles: torch.Tensor
+    task_data: torch.Tensor
+
+
+class UavState(NamedTuple):
+    """The UAV and episode state: grid cell [..., 2], altitude level [...], last duration [...] (s),
+    slots played [...], processed data per GT so far [..., K] (kbit)."""
+
+    cell: torch.Tensor
+    altitude: torch.Tensor
+    last_duration: torch.Tensor
+    slot: torch.Tensor
+    processed_total: torch.Tensor
+
+
+class SlotTables(NamedTuple):
+    """Constant lookup tables of a scenario, built once per device."""
+
+    move: torch.Tensor
+    climb: torch.Tensor
+    power_fractions: torch.Tensor
+    permutations: torch.Tensor | None
+    priority_weights: torch.Tensor
+    grid_spacing: torch.Tensor
+    grid_points: torch.Tensor
+
+
+class SlotOutcome(NamedTuple):
+    """What one slot produced, per env: docs/system_model.md section 7's 'next' metrics (no trailing [1] dims)."""
+
+    reward: torch.Tensor
+    energy: torch.Tensor
+    duration: torch.Tensor
+    rate: torch.Tensor
+    processed: torch.Tensor
+    efficiency: torch.Tensor
+    violation: torch.Tensor
+    boundary: torch.Tensor
+    terminated: torch.Tensor
+
+
+def build_tables(cfg: ScenarioConfig, device: torch.device | str | None = None) -> SlotTables:
+    layout = ActionLayout.from_config(cfg)
+    return SlotTables(
+        move=torch.tensor(MOVE_DELTA, dtype=torch.long, device=device),
+        climb=torch.tensor(CLIMB_DELTA, dtype=torch.long, device=device),
+        power_fractions=torch.tensor(layout.power_fractions, dtype=torch.float32, device=device),
+        permutations=all_orders(cfg.num_messages, device) if cfg.decoding == "optimal" else None,
+        priority_weights=priority_weights(cfg, device),
+        grid_spacing=torch.tensor([cfg.grid_x, cfg.grid_y], device=device),
+        grid_points=torch.tensor(cfg.n_cells, device=device),
+    )
+
+
+def initial_state(cfg: ScenarioConfig, batch_shape: torch.Size, device: torch.device | str | None) -> UavState:
+    """The UAV at (start_x, start_y, start_h), slot 0, nothing processed."""
+    cell = torch.tensor([round(cfg.start_x / cfg.grid_x), round(cfg.start_y / cfg.grid_y)], device=device)
+    altitude = torch.tensor(round((cfg.start_h - cfg.h_min) / cfg.h_step), device=device)
+    return UavState(
+        cell=cell.expand(*batch_shape, 2).clone(),
+        altitude=altitude.expand(batch_shape).clone(),
+        last_duration=torch.zeros(batch_shape, device=device),
+        slot=torch.zeros(batch_shape, dtype=torch.long, device=device),
+        processed_total=torch.zeros(*batch_shape, cfg.num_gts, device=device),
+    )
+
+
+def uav_position(cfg: ScenarioConfig, tables: SlotTables, cell: torch.Tensor, altitude: torch.Tensor) -> torch.Tensor:
+    """UAV x, y, h in metres [..., 3] from grid cell and altitude level."""
+    xy = cell.to(torch.float32) * tables.grid_spacing
+    h = cfg.h_min + altitude.to(torch.float32) * cfg.h_step
+    return torch.cat([xy, h[..., None]], dim=-1)
+
+
+def constraint_violation(
+    v_h: torch.Tensor,
+    v_v: torch.Tensor,
+    rate: torch.Tensor,
+    offload: torch.Tensor,
+    processed_total: torch.Tensor,
+    task_data: torch.Tensor,
+    last_slot: torch.Tensor,
+    cfg: ScenarioConfig,
+) -> torch.Tensor:
+    """Any of C4 (v_h > V_h), C5 (v_v > V_v), C10 (offloading GT with R_k/B < R_min) and, in the
+    last slot only, C2 (a GT whose episode total is below D_k)."""
+    c4 = v_h > cfg.v_h_max + 1e-6
+    c5 = v_v > cfg.v_v_max + 1e-6
+    c10 = (offload & (rate / cfg.bandwidth_hz < cfg.r_min)).any(-1)
+    c2 = last_slot & (processed_total < task_data).any(-1)
+    return c4 | c5 | c10 | c2
+
+
+def slot_reward(processed: torch.Tensor, energy: torch.Tensor, violation: torch.Tensor, cfg: ScenarioConfig):
+    """r = lambda1 sum_k processed_k / E - lambda2 PV, PV = c0 if any constraint flag is set."""
+    return cfg.reward_scale * processed.sum(-1) / energy - cfg.penalty_scale * cfg.penalty * violation
+
+
+def step_slot(
+    cfg: ScenarioConfig,
+    tables: SlotTables,
+    layout: Layout,
+    state: UavState,
+    action: torch.Tensor,
+    generator: torch.Generator | None = None,
+) -> tuple[UavState, SlotOutcome]:
+    """Apply index action [..., branches] (docs/system_model.md section 3 order) for one slot; returns the new state.
+
+    Moves off the grid and climbs out of [h_min, h_max] become I and set ``boundary``. The
+    channel is evaluated at the new position (the paper's slot n+1).
+    """
+    k = cfg.num_gts
+    target = state.cell + tables.move[action[..., 0]]
+    inside = ((target >= 0) & (target < tables.grid_points)).all(-1)
+    cell = torch.where(inside[..., None], target, state.cell)
+    climbed = state.altitude + tables.climb[action[..., 1]]
+    in_range = (climbed >= 0) & (climbed < cfg.n_altitudes)
+    altitude = torch.where(in_range, climbed, state.altitude)
+    boundary = ~inside | ~in_range
+
+    duration = (action[..., 2] + 1).to(torch.float32) * cfg.duration_step
+    start = uav_position(cfg, tables, state.cell, state.altitude)
+    end = uav_position(cfg, tables, cell, altitude)
+    v_h = torch.linalg.vector_norm(end[..., :2] - start[..., :2], dim=-1) / duration
+    v_v = (end[..., 2] - start[..., 2]).abs() / duration
+    energy = propulsion_energy(v_h, v_v, duration, cfg)
+
+    offload = action[..., 3:3 + k] == 1
+    fractions = tables.power_fractions[action[..., 3 + k:3 + 2 * k]]
+    gain = channel_gain(end, layout.gt_position, cfg)
+    t = duration[..., None]
+    optimal_inputs = (offload, layout.task_cycles, layout.task_data, t) if cfg.decoding == "optimal" else None
+    rate = uplink_rates(gain, offload, fractions, cfg, generator, tables.permutations, optimal_inputs,
+                        tables.priority_weights)
+    processed = processed_data(offload, rate / cfg.rate_unit, layout.task_cycles, layout.task_data, t,
+                               cfg.f_uav, cfg.f_gt)
+
+    slot = state.slot + 1
+    processed_total = state.processed_total + processed
+    terminated = slot >= cfg.num_slots
+    violation = constraint_violation(v_h, v_v, rate, offload, processed_total, layout.task_data, terminated, cfg)
+    reward = slot_reward(processed, energy, violation, cfg)
+    new_state = UavState(cell, altitude, duration, slot, processed_total)
+    outcome = SlotOutcome(
+        reward=reward,
+        energy=energy,
+        duration=duration,
+        rate=rate,
+        processed=processed,
+        efficiency=processed.sum(-1) / energy,
+        violation=violation,
+        boundary=boundary,
+        terminated=terminated,
+    )
+    return new_state, outcome

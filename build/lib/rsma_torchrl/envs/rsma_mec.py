@@ -1,0 +1,197 @@
+"""RsmaMecEnv: the uplink RSMA UAV-MEC system as a batched TorchRL environment."""
+
+from __future__ import annotations
+
+import torch
+from tensordict import TensorDict, TensorDictBase
+from torchrl.data import Bounded, Categorical, Composite, MultiOneHot, Unbounded
+from torchrl.envs import EnvBase
+
+from rsma_torchrl.envs.action_space import ActionLayout
+from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.layout import draw_layout
+from rsma_torchrl.envs.observation import observation, observation_size, task_progress
+from rsma_torchrl.envs.physics.slot import (
+    Layout,
+    SlotOutcome,
+    UavState,
+    build_tables,
+    initial_state,
+    step_slot,
+    uav_position,
+)
+
+METRIC_KEYS = ("energy", "duration", "rate", "processed", "efficiency", "violation", "boundary")
+
+
+class RsmaMecEnv(EnvBase):
+    """B copies of the scenario stepped in one call; a thin stateful shell around ``step_slot``.
+
+    The UAV state and the layouts live in tensors of batch shape [B]; every reset and step is
+    a handful of batched tensor ops. Actions are ``MultiOneHot`` over docs/system_model.md section 3's
+    branches; the slot metrics are returned in "next" (docs/system_model.md section 7). Every random draw
+    (layouts, tasks, the random decoding order) comes from the env's own generator, seeded
+    by ``seed`` / ``set_seed``.
+    """
+
+    batch_locked = True
+
+    def __init__(
+        self,
+        config: ScenarioConfig | None = None,
+        batch_size: int | tuple[int, ...] = 1,
+        device: torch.device | str = "cpu",
+        seed: int = 0,
+    ) -> None:
+        batch = torch.Size([batch_size] if isinstance(batch_size, int) else batch_size)
+        if len(batch) != 1 or batch[0] < 1:
+            raise ValueError(f"batch_size={tuple(batch)} is invalid: must be a single int >= 1")
+        super().__init__(device=device, batch_size=batch)
+        self.config = config if config is not None else ScenarioConfig()
+        self.action_layout = ActionLayout.from_config(self.config)
+        self._tables = build_tables(self.config, self.device)
+        self._generator = torch.Generator(device=self.device)
+        self._make_specs()
+        self.set_seed(seed)
+
+    def _make_specs(self) -> None:
+        cfg, batch, k = self.config, self.batch_size, self.config.num_gts
+
+        def unbounded(*shape, dtype=torch.float32):
+            return Unbounded(shape=(*batch, *shape), dtype=dtype, device=self.device)
+
+        def flag():
+            return Categorical(2, shape=(*batch, 1), dtype=torch.bool, device=self.device)
+
+        self.observation_spec = Composite(
+            observation=Bounded(0.0, 1.0, shape=(*batch, observation_size(cfg)), device=self.device),
+            gt_position=unbounded(k, 2),
+            task_cycles=unbounded(k),
+            task_data=unbounded(k),
+            uav_position=unbounded(3),
+            slot=Bounded(0, cfg.num_slots, shape=(*batch, 1), dtype=torch.int64, device=self.device),
+            task_progress=Bounded(0.0, 1.0, shape=(*batch, k), device=self.device),
+            energy=unbounded(1),
+            duration=unbounded(1),
+            rate=unbounded(k),
+            processed=unbounded(k),
+            efficiency=unbounded(1),
+            violation=flag(),
+            boundary=flag(),
+            shape=batch,
+            device=self.device,
+        )
+        self.action_spec = MultiOneHot(
+            list(self.action_layout.nvec), shape=(*batch, self.action_layout.onehot_size), device=self.device
+        )
+        self.reward_spec = Unbounded(shape=(*batch, 1), device=self.device)
+        self.done_spec = Composite(done=flag(), terminated=flag(), shape=batch, device=self.device)
+
+    @property
+    def layout(self) -> Layout:
+        return self._layout
+
+    def runtime_state(self) -> dict[str, torch.Tensor]:
+        """The UAV state, the layout and the generator: what a checkpoint needs to continue exactly."""
+        return {**{f"state.{k}": v for k, v in self._state._asdict().items()},
+                **{f"layout.{k}": v for k, v in self._layout._asdict().items()},
+                "generator": self._generator.get_state()}
+
+    def load_runtime_state(self, saved: dict[str, torch.Tensor]) -> None:
+        """Restore ``runtime_state``'s output (same batch size and scenario)."""
+        self._state = UavState(*(saved[f"state.{k}"].to(self.device) for k in UavState._fields))
+        self.set_layout(Layout(*(saved[f"layout.{k}"] for k in Layout._fields)))
+        self._generator.set_state(saved["generator"])
+
+    def set_layout(self, layout: Layout) -> None:
+        """Use these GT positions [B, K, 2], C_k and D_k [B, K] from now on (e.g. a held-out layout)."""
+        expected = (*self.batch_size, self.config.num_gts)
+        for name, value, shape in zip(Layout._fields, layout, ((*expected, 2), expected, expected)):
+            if tuple(value.shape) != shape:
+                raise ValueError(f"layout.{name} has shape {tuple(value.shape)}, expected {shape}")
+        self._layout = Layout(*(x.to(self.device, torch.float32) for x in layout))
+
+    def _set_seed(self, seed: int | None) -> None:
+        if seed is None:
+            seed = int(torch.empty((), dtype=torch.int64).random_().item())
+        self._generator.manual_seed(seed)
+        self._layout = draw_layout(self.config, self.batch_size, self._generator, self.device)
+        self._state = initial_state(self.config, self.batch_size, self.device)
+
+    def _observe(self, outcome: SlotOutcome | None) -> dict[str, torch.Tensor]:
+        cfg, state, layout = self.config, self._state, self._layout
+        out = {
+            "observation": observation(cfg, self._tables, layout, state),
+            "gt_position": layout.gt_position,
+            "task_cycles": layout.task_cycles,
+            "task_data": layout.task_data,
+            "uav_position": uav_position(cfg, self._tables, state.cell, state.altitude),
+            "slot": state.slot[:, None],
+            "task_progress": task_progress(state, layout),
+        }
+        if outcome is None:
+            zeros1 = torch.zeros(*self.batch_size, 1, device=self.device)
+            zeros_k = torch.zeros(*self.batch_size, cfg.num_gts, device=self.device)
+            false = torch.zeros(*self.batch_size, 1, dtype=torch.bool, device=self.device)
+            out.update(energy=zeros1, duration=zeros1.clone(), rate=zeros_k, processed=zeros_k.clone(),
+                       efficiency=zeros1.clone(), violation=false, boundary=false.clone())
+        else:
+            out.update({key: getattr(outcome, key) for key in METRIC_KEYS})
+            for key in ("energy", "duration", "efficiency", "violation", "boundary"):
+                out[key] = out[key][:, None]
+        return out
+
+    def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
+        fresh = initial_state(self.config, self.batch_size, self.device)
+        mask = None if tensordict is None else tensordict.get("_reset", None)
+        if mask is None:
+            self._state = fresh
+            if self.config.layout == "random":
+                self._layout = draw_layout(self.config, self.batch_size, self._generator, self.device)
+        else:
+            mask = mask.reshape(self.batch_size)
+            self._state = UavState(*(_where(mask, new, old) for new, old in zip(fresh, self._state)))
+            if self.config.layout == "random":
+                drawn = draw_layout(self.config, self.batch_size, self._generator, self.device)
+                self._layout = Layout(*(_where(mask, new, old) for new, old in zip(drawn, self._layout)))
+        false = torch.zeros(*self.batch_size, 1, dtype=torch.bool, device=self.device)
+        return TensorDict(
+            {**self._observe(None), "done": false, "terminated": false.clone()},
+            batch_size=self.batch_size,
+            device=self.device,
+        )
+
+    def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        action = tensordict.get("action")
+        expected = (*self.batch_size, self.action_layout.onehot_size)
+        if action.shape != expected:
+            raise ValueError(
+                f"action has shape {tuple(action.shape)}, expected {expected}: batch_size x sum(nvec)="
+                f"{self.action_layout.onehot_size} concatenated one-hots, nvec={list(self.action_layout.nvec)}"
+            )
+        index = self.action_layout.decode(action)
+        finished = self._state.slot >= self.config.num_slots
+        if bool(finished.any()):
+            raise ValueError(
+                f"env {finished.nonzero()[0].tolist()} finished its episode of num_slots={self.config.num_slots} "
+                "slots; reset it (env.reset(), or a '_reset' mask) before stepping again"
+            )
+        self._state, outcome = step_slot(
+            self.config, self._tables, self._layout, self._state, index, self._generator
+        )
+        terminated = outcome.terminated[:, None]
+        return TensorDict(
+            {
+                **self._observe(outcome),
+                "reward": outcome.reward[:, None],
+                "done": terminated,
+                "terminated": terminated.clone(),
+            },
+            batch_size=self.batch_size,
+            device=self.device,
+        )
+
+
+def _where(mask: torch.Tensor, new: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
+    """torch.where with a [B] mask broadcast over the trailing dims of [B, ...] tensors."""
+    return torch.where(mask.reshape(mask.shape + (1,) * (new.dim() - mask.dim())), new, old)

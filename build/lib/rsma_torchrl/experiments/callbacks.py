@@ -1,0 +1,26 @@
+"""A Hydra callback that aggregates a figure's multirun into its table and PNG once every job is done."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from hydra.experimental.callback import Callback
+from omegaconf import DictConfig, OmegaConf
+
+from rsma_torchrl.experiments.aggregate import aggregate
+
+
+class AggregateFigure(Callback):
+    """On multirun end, run ``aggregate`` over the sweep directory into ``out_dir``.
+
+    Hydra caches ``${now:...}`` in the multirun's config, so the sweep directory read here is the one
+    the launcher gave the jobs.
+    """
+
+    def __init__(self, out_dir: str) -> None:
+        self.out_dir = out_dir
+
+    def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
+        figure = OmegaConf.to_container(config.figure, resolve=True)
+        paths = aggregate(str(config.hydra.sweep.dir), self.out_dir, figure)
+        print(f"[{figure['name']}] " + ", ".join(f"{k}: {v}" for k, v in paths.items()))

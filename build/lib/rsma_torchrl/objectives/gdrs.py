@@ -1,0 +1,54 @@
+"""GDRS: TorchRL's stock DiscreteSACLoss with the diffusion (or MLP) actor and double per-option critics."""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from torchrl.objectives import DiscreteSACLoss, SoftUpdate
+
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.modules.networks import option_values
+from rsma_torchrl.objectives.agent import Agent
+from rsma_torchrl.objectives.policies import make_policy
+
+
+def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 20, lr_actor: float = 5e-4,
+              lr_critic: float = 5e-4, gamma: float = 0.95, tau: float = 0.005, alpha: float = 0.05,
+              learn_alpha: bool = False, lr_alpha: float = 3e-4, target_entropy_fraction: float = 0.2,
+              eval_seed: int = 0, mish: str = "torch") -> Agent:
+    """Discrete SAC on the factorised action (docs/system_model.md section 6).
+
+    Q(s, a) = sum over branches of the chosen options' critic outputs, the policy entropy is the
+    sum of the branch entropies. DiscreteSACLoss takes the minimum of the two critics per option
+    before the expectation over the policy, a slightly more pessimistic variant of the paper's
+    min over the two Q(s, a). The temperature is fixed at ``alpha`` unless ``learn_alpha``; the
+    target entropy is ``target_entropy_fraction`` * sum_b log n_b. ``mish`` picks the activation's
+    implementation ('fast' or 'torch', the same function) in the actor and the critics.
+    """
+    for name, value in (("lr_actor", lr_actor), ("lr_critic", lr_critic), ("lr_alpha", lr_alpha)):
+        if not value > 0:
+            raise ValueError(f"optim.{name}={value} is invalid: must be > 0")
+    policy = make_policy(env, actor, denoising_steps, eval_seed=eval_seed, mish=mish)
+    critic = option_values(env.observation_spec["observation"].shape[-1], env.action_layout.nvec,
+                           mish=mish).to(env.device)
+    max_entropy = sum(math.log(n) for n in env.action_layout.nvec)
+    loss = DiscreteSACLoss(
+        policy,
+        critic,
+        action_space=env.action_spec_unbatched,
+        num_qvalue_nets=2,
+        loss_function="l2",
+        alpha_init=alpha,
+        fixed_alpha=not learn_alpha,
+        target_entropy=target_entropy_fraction * max_entropy,
+        delay_qvalue=True,
+    )
+    loss.make_value_estimator(gamma=gamma)
+    optimizers = {
+        "actor": torch.optim.Adam(loss.actor_network_params.flatten_keys().values(), lr=lr_actor),
+        "critic": torch.optim.Adam(loss.qvalue_network_params.flatten_keys().values(), lr=lr_critic),
+    }
+    if learn_alpha:
+        optimizers["alpha"] = torch.optim.Adam([loss.log_alpha], lr=lr_alpha)
+    return Agent(f"gdrs-{actor}", loss, policy, policy, optimizers, SoftUpdate(loss, tau=tau))

@@ -1,0 +1,39 @@
+"""Probabilistic policies over the factorised one-hot action: the diffusion actor or a plain MLP."""
+
+from __future__ import annotations
+
+from torchrl.envs.utils import ExplorationType
+from torchrl.modules import ProbabilisticActor
+
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.modules.diffusion import DiffusionActor
+from rsma_torchrl.modules.distribution import FactorizedCategorical
+from rsma_torchrl.modules.networks import mlp_logits
+
+ACTORS = ("diffusion", "mlp")
+
+
+def make_policy(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 20, beta_min: float = 0.1,
+                beta_max: float = 10.0, eval_seed: int = 0, return_log_prob: bool = False, mish: str = "torch"
+                ) -> ProbabilisticActor:
+    """ProbabilisticActor: logits from the DiffusionActor (GDRS) or an MLP, then FactorizedCategorical."""
+    obs_dim = env.observation_spec["observation"].shape[-1]
+    nvec = env.action_layout.nvec
+    if actor == "diffusion":
+        if denoising_steps < 1:
+            raise ValueError(f"actor.denoising_steps={denoising_steps} is invalid: must be an integer >= 1")
+        logits = DiffusionActor(obs_dim, nvec, denoising_steps, beta_min, beta_max, eval_seed, mish=mish)
+    elif actor == "mlp":
+        logits = mlp_logits(obs_dim, nvec, mish=mish)
+    else:
+        raise ValueError(f"actor.name={actor!r} is invalid: must be one of {ACTORS}")
+    return ProbabilisticActor(
+        logits,
+        in_keys=["logits"],
+        out_keys=["action"],
+        spec=env.action_spec_unbatched,
+        distribution_class=FactorizedCategorical,
+        distribution_kwargs={"nvec": nvec},
+        default_interaction_type=ExplorationType.RANDOM,
+        return_log_prob=return_log_prob,
+    ).to(env.device)

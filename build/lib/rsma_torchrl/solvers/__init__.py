@@ -1,0 +1,20 @@
+"""Reference solvers for a fixed layout: exact DP, one-step greedy, the centroid heuristic, and the
+decoding-order study."""
+
+from rsma_torchrl.solvers.allocation import AllocationTable, allocation_table
+from rsma_torchrl.solvers.decoding_study import decoding_study
+from rsma_torchrl.solvers.dynamic_programming import DPSolution, follow, greedy_policy, solve, start_state
+from rsma_torchrl.solvers.policies import CentroidPolicy, TablePolicy
+
+__all__ = [
+    "AllocationTable",
+    "CentroidPolicy",
+    "DPSolution",
+    "TablePolicy",
+    "allocation_table",
+    "decoding_study",
+    "follow",
+    "greedy_policy",
+    "solve",
+    "start_state",
+]

@@ -1,0 +1,75 @@
+"""Reference policies that act in RsmaMecEnv: the DP / greedy table policies and the centroid heuristic."""
+
+from __future__ import annotations
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+
+from rsma_torchrl.envs.action_space import ActionLayout
+from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.solvers.allocation import AllocationTable
+from rsma_torchrl.solvers.dynamic_programming import MotionModel, index_action
+
+
+def flat_state(cfg: ScenarioConfig, uav_position: torch.Tensor) -> torch.Tensor:
+    """Flat (altitude, cell x, cell y) index of UAV positions [..., 3] in m."""
+    n_x, n_y = cfg.n_cells
+    x = torch.round(uav_position[..., 0] / cfg.grid_x).long()
+    y = torch.round(uav_position[..., 1] / cfg.grid_y).long()
+    a = torch.round((uav_position[..., 2] - cfg.h_min) / cfg.h_step).long()
+    return (a * n_x + x) * n_y + y
+
+
+class TablePolicy(TensorDictModuleBase):
+    """Reads ``uav_position`` and ``slot``, writes the one-hot ``action`` of a motion table: [N, S]
+    (the DP policy, per slot) or [S] (the greedy policy), with the best choice at the next position."""
+
+    in_keys = ["uav_position", "slot"]
+    out_keys = ["action"]
+
+    def __init__(self, cfg: ScenarioConfig, table: AllocationTable, model: MotionModel, motions: torch.Tensor):
+        super().__init__()
+        self.cfg, self.table, self.model, self.motions = cfg, table, model, motions.long()
+        self.layout = ActionLayout.from_config(cfg)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        state = flat_state(self.cfg, tensordict["uav_position"].cpu())
+        if self.motions.dim() == 2:
+            slot = tensordict["slot"].squeeze(-1).cpu().clamp(max=self.cfg.num_slots - 1)
+            motion = self.motions[slot, state]
+        else:
+            motion = self.motions[state]
+        action = index_action(self.cfg, self.table, self.model, state, motion)
+        return tensordict.set("action", self.layout.encode(action).to(tensordict.device))
+
+
+class CentroidPolicy(TensorDictModuleBase):
+    """Fly to the grid cell nearest the GT centroid (x first, then y) at the speed limit, keep the altitude,
+    then circle the centroid cell (N, E, S, W); offload every GT at full power."""
+
+    in_keys = ["uav_position", "gt_position", "slot"]
+    out_keys = ["action"]
+
+    def __init__(self, cfg: ScenarioConfig) -> None:
+        super().__init__()
+        self.cfg = cfg
+        self.layout = ActionLayout.from_config(cfg)
+        cell = max(cfg.grid_x, cfg.grid_y)
+        level = min(cfg.n_duration, max(1, int(-(-cell // (cfg.v_h_max * cfg.duration_step)))))
+        self.duration_index = level - 1
+        self.full_power = next(i for i, p in enumerate(self.layout.power_fractions) if abs(sum(p) - 1) < 1e-9)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        cfg = self.cfg
+        pos = tensordict["uav_position"]
+        centre = tensordict["gt_position"].mean(-2)
+        target = torch.stack([torch.round(centre[..., 0] / cfg.grid_x), torch.round(centre[..., 1] / cfg.grid_y)], -1)
+        cell = torch.stack([torch.round(pos[..., 0] / cfg.grid_x), torch.round(pos[..., 1] / cfg.grid_y)], -1)
+        dx, dy = target[..., 0] - cell[..., 0], target[..., 1] - cell[..., 1]
+        circle = torch.tensor([0, 2, 1, 3], device=pos.device)[tensordict["slot"].squeeze(-1) % 4]
+        move = torch.where(dx > 0, 2, torch.where(dx < 0, 3, torch.where(dy > 0, 0, torch.where(dy < 0, 1, circle))))
+        k = cfg.num_gts
+        rest = torch.tensor([2, self.duration_index] + [1] * k + [self.full_power] * k, device=pos.device)
+        index = torch.cat([move[..., None], rest.expand(*move.shape, -1)], dim=-1)
+        return tensordict.set("action", self.layout.encode(index))

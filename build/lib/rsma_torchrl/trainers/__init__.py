@@ -1,0 +1,1 @@
+"""What the recipes share: builders from a Hydra config, episode tracking, evaluation, checkpoints, loggers."""

@@ -1,0 +1,150 @@
+"""Build the env and the agent of a recipe's Hydra config, checking every training field first."""
+
+from __future__ import annotations
+
+import math
+import random
+from typing import Any
+
+import numpy as np
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
+from rsma_torchrl.objectives import ACTORS, Agent, make_dqn, make_gdrs, make_ppo
+
+LOSSES = ("sac", "dqn", "ppo")
+MAX_SEED = 2**63 - 1
+MAX_DENOISING_STEPS = 1000
+
+
+def _fail(field: str, value: Any, allowed: str) -> None:
+    raise ValueError(f"{field}={value!r} is invalid: {allowed}")
+
+
+def _integer(cfg: DictConfig, field: str, low: int, high: int | None = None) -> None:
+    value = OmegaConf.select(cfg, field)
+    ok = isinstance(value, int) and not isinstance(value, bool) and value >= low and (high is None or value <= high)
+    if not ok:
+        _fail(field, value, f"must be an integer >= {low}" + ("" if high is None else f" and <= {high}"))
+
+
+def _number(cfg: DictConfig, field: str, low: float, high: float = math.inf, low_open: bool = False) -> None:
+    value = OmegaConf.select(cfg, field)
+    ok = (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+          and (value > low if low_open else value >= low) and value <= high)
+    if not ok:
+        bounds = f"{'(' if low_open else '['}{low:g}, {high:g}]"
+        _fail(field, value, f"must be a finite number in {bounds}")
+
+
+def _boolean(cfg: DictConfig, field: str) -> None:
+    if not isinstance(OmegaConf.select(cfg, field), bool):
+        _fail(field, OmegaConf.select(cfg, field), "must be true or false")
+
+
+def _optional_string(cfg: DictConfig, field: str) -> None:
+    value = OmegaConf.select(cfg, field)
+    if value is not None and not isinstance(value, str):
+        _fail(field, value, "must be null or a string")
+
+
+def validate_training_config(cfg: DictConfig) -> None:
+    """Raise ValueError naming the first bad training field and its allowed range (the env's fields are
+    checked by ScenarioConfig)."""
+    if cfg.loss.name not in LOSSES:
+        _fail("loss.name", cfg.loss.name, f"must be one of {LOSSES}")
+    if cfg.actor.name not in ACTORS:
+        _fail("actor.name", cfg.actor.name, f"must be one of {ACTORS}")
+    if cfg.mish not in MISH_IMPLEMENTATIONS:
+        _fail("mish", cfg.mish, f"must be one of {MISH_IMPLEMENTATIONS}")
+    if cfg.loss.name == "sac" and cfg.actor.name == "diffusion":
+        _integer(cfg, "actor.denoising_steps", 1, MAX_DENOISING_STEPS)
+        _integer(cfg, "actor.eval_seed", 0, MAX_SEED)
+    _integer(cfg, "seed", 0, MAX_SEED)
+    for field in ("optim.lr_actor", "optim.lr_critic"):
+        _number(cfg, field, 0.0, low_open=True)
+    _number(cfg, "optim.gamma", 0.0, 1.0)
+    _number(cfg, "optim.updates_per_transition", 0.0, 1e4)
+    for field in ("episodes", "num_envs", "replay.batch_size", "replay.size", "collector.steps_per_batch",
+                  "eval.episodes", "eval.every_episodes", "checkpoint.every_episodes", "logger.log_interval"):
+        _integer(cfg, field, 1)
+    _integer(cfg, "collector.init_random_steps", 0)
+    _integer(cfg, "eval.layout_seed", 0, MAX_SEED)
+    if cfg.replay.size < cfg.replay.batch_size:
+        _fail("replay.size", cfg.replay.size, f"must be >= replay.batch_size={cfg.replay.batch_size}, or no "
+              "minibatch can ever be drawn")
+    for field in ("resume", "exp_name"):
+        _optional_string(cfg, field)
+    _validate_loss(cfg)
+    if cfg.device not in ("cpu", "cuda") and not str(cfg.device).startswith("cuda:"):
+        _fail("device", cfg.device, "must be 'cpu', 'cuda' or 'cuda:N'")
+    if str(cfg.device).startswith("cuda") and not torch.cuda.is_available():
+        _fail("device", cfg.device, "CUDA is not available on this machine; use device=cpu")
+
+
+def _validate_loss(cfg: DictConfig) -> None:
+    """The options of the loss group ``cfg.loss.name`` selects."""
+    name = cfg.loss.name
+    if name in ("sac", "dqn"):
+        _number(cfg, "loss.tau", 0.0, 1.0, low_open=True)
+    if name == "sac":
+        _number(cfg, "loss.alpha", 0.0, 1e6, low_open=True)
+        _boolean(cfg, "loss.learn_alpha")
+        _number(cfg, "loss.lr_alpha", 0.0, low_open=True)
+        _number(cfg, "loss.target_entropy_fraction", 0.0, 1.0)
+    elif name == "dqn":
+        _boolean(cfg, "loss.double_dqn")
+        _number(cfg, "loss.eps_init", 0.0, 1.0)
+        _number(cfg, "loss.eps_end", 0.0, 1.0)
+        _integer(cfg, "loss.eps_steps", 1)
+    else:
+        for field in ("loss.steps_per_batch", "loss.epochs", "loss.minibatch_size"):
+            _integer(cfg, field, 1)
+        _number(cfg, "loss.clip_epsilon", 0.0, 1.0, low_open=True)
+        _number(cfg, "loss.entropy_coeff", 0.0, 1e6)
+        _number(cfg, "loss.critic_coeff", 0.0, 1e6)
+        _number(cfg, "loss.gae_lambda", 0.0, 1.0)
+        _number(cfg, "loss.max_grad_norm", 0.0, low_open=True)
+
+
+def seed_everything(seed: int) -> None:
+    """Seed python, numpy and torch; also flush denormal floats to zero on the CPU, which trained
+    networks produce in the diffusion chain and which cost about 20 % of a GDRS update when kept."""
+    torch.set_flush_denormal(True)
+    random.seed(seed)
+    np.random.seed(seed)
+    torch.manual_seed(seed)
+
+
+def scenario(cfg: DictConfig) -> ScenarioConfig:
+    return ScenarioConfig.from_dict(OmegaConf.to_container(cfg.env, resolve=True))
+
+
+def make_env(cfg: DictConfig, batch_size: int, seed: int) -> RsmaMecEnv:
+    return RsmaMecEnv(scenario(cfg), batch_size=batch_size, device=cfg.device, seed=seed)
+
+
+def make_eval_env(cfg: DictConfig) -> RsmaMecEnv:
+    """Training layout for layout='fixed'/'explicit' (same seed); held-out layouts (eval.layout_seed) for 'random'."""
+    seed = cfg.eval.layout_seed if cfg.env.layout == "random" else cfg.seed
+    return make_env(cfg, cfg.eval.episodes, seed)
+
+
+def make_agent(cfg: DictConfig, env: RsmaMecEnv) -> Agent:
+    """GDRS (loss=sac, actor=diffusion|mlp), DQNRS (loss=dqn) or PPORS (loss=ppo) on this env."""
+    optim, loss = cfg.optim, cfg.loss
+    if loss.name == "sac":
+        return make_gdrs(env, actor=cfg.actor.name, denoising_steps=cfg.actor.get("denoising_steps", 20),
+                         lr_actor=optim.lr_actor, lr_critic=optim.lr_critic, gamma=optim.gamma, tau=loss.tau,
+                         alpha=loss.alpha, learn_alpha=loss.learn_alpha, lr_alpha=loss.lr_alpha,
+                         target_entropy_fraction=loss.target_entropy_fraction,
+                         eval_seed=cfg.actor.get("eval_seed", 0), mish=cfg.mish)
+    if loss.name == "dqn":
+        return make_dqn(env, lr=optim.lr_critic, gamma=optim.gamma, tau=loss.tau, double_dqn=loss.double_dqn,
+                        eps_init=loss.eps_init, eps_end=loss.eps_end, eps_steps=loss.eps_steps, mish=cfg.mish)
+    return make_ppo(env, lr=optim.lr_actor, gamma=optim.gamma, gae_lambda=loss.gae_lambda,
+                    clip_epsilon=loss.clip_epsilon, entropy_coeff=loss.entropy_coeff, critic_coeff=loss.critic_coeff,
+                    mish=cfg.mish)

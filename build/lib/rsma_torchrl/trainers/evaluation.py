@@ -1,0 +1,38 @@
+"""Deterministic evaluation episodes and the 3D trajectory they trace."""
+
+from __future__ import annotations
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+from rsma_torchrl.envs.metrics import episode_metrics, summarize
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+
+
+def evaluate(policy: TensorDictModuleBase, env: RsmaMecEnv, deterministic: bool = True
+             ) -> tuple[dict[str, float], TensorDictBase]:
+    """One episode in each of the env's B copies; returns mean metrics and the [B, N] rollout."""
+    mode = ExplorationType.DETERMINISTIC if deterministic else ExplorationType.RANDOM
+    with torch.no_grad(), set_exploration_type(mode):
+        rollout = env.rollout(env.config.num_slots, policy, break_when_any_done=False)
+    episodes = episode_metrics(rollout)
+    metrics = summarize(episodes)
+    metrics["eta_std"] = float(episodes["eta"].std()) if env.batch_size[0] > 1 else 0.0
+    return metrics, rollout
+
+
+def trajectory(rollout: TensorDictBase, env: RsmaMecEnv, index: int = 0) -> dict[str, list]:
+    """Env ``index``'s path: start and every slot's UAV position (m), GT positions, offload decisions."""
+    ep = rollout[index]
+    k = env.config.num_gts
+    actions = env.action_layout.decode(ep["action"])
+    path = torch.cat([ep["uav_position"][:1], ep["next", "uav_position"]], dim=0)
+    return {
+        "uav_position": path.tolist(),
+        "gt_position": ep["gt_position"][0].tolist(),
+        "offload": actions[:, 3:3 + k].tolist(),
+        "duration": ep["next", "duration"].squeeze(-1).tolist(),
+        "area": [env.config.area_x, env.config.area_y, env.config.h_max],
+    }

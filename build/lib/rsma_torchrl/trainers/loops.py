@@ -1,0 +1,116 @@
+"""The training loops of the recipes: off-policy (GDRS, DQNRS) and on-policy (PPORS), one entry point.
+
+They live in the package, not in ``recipes/``, so that a Hydra launcher running a job in another
+process (joblib, Ray, Slurm) can import them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import torch
+from omegaconf import DictConfig
+from torchrl.collectors import Collector
+from torchrl.data import LazyTensorStorage, ReplayBuffer
+from torchrl.data.replay_buffers import RandomSampler, SamplerWithoutReplacement
+
+from rsma_torchrl.modules.distribution import NonFiniteLogitsError
+from rsma_torchrl.objectives.agent import TrainingDivergedError
+from rsma_torchrl.trainers.builders import make_agent, make_env, seed_everything, validate_training_config
+from rsma_torchrl.trainers.run import TrainingRun
+
+
+def _run_guarded(loop: Callable[[], None], run: TrainingRun, collector: Collector) -> dict[str, float]:
+    """Run the loop, then the run's final evaluation and checkpoint (which reads the collector's carrier, so
+    the collector shuts down only after it); a policy whose logits became NaN / inf stops the loop with
+    TrainingDivergedError."""
+    try:
+        try:
+            loop()
+        except NonFiniteLogitsError as err:
+            raise TrainingDivergedError(f"training diverged after update {run.counters['updates']}: {err}; lower "
+                                        "the learning rates (optim.lr_actor, optim.lr_critic)") from None
+        return run.finish()
+    finally:
+        collector.shutdown()
+
+
+def train_off_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
+    """Algorithm 1 of the paper: a Collector steps the batched env, transitions go to a replay buffer,
+    and every collected transition is followed by ``optim.updates_per_transition`` gradient steps."""
+    validate_training_config(cfg)
+    seed_everything(cfg.seed)
+    env = make_env(cfg, cfg.num_envs, cfg.seed)
+    agent = make_agent(cfg, env)
+    buffer = ReplayBuffer(storage=LazyTensorStorage(cfg.replay.size, device=cfg.device),
+                          sampler=RandomSampler(), batch_size=cfg.replay.batch_size)
+    run = TrainingRun(cfg, run_dir, agent, env, buffer)
+    frames_per_batch = cfg.collector.steps_per_batch * cfg.num_envs
+    random_frames = cfg.collector.init_random_steps * cfg.num_envs
+    collector = Collector(
+        env,
+        agent.collect_policy,
+        frames_per_batch=frames_per_batch,
+        total_frames=max(run.remaining_frames(), frames_per_batch),
+        init_random_frames=max(random_frames - run.counters["frames"], 0),
+        auto_register_policy_transforms=False,
+    )
+    run.attach(collector)
+
+    def loop() -> None:
+        for batch in collector:
+            buffer.extend(batch.reshape(-1))
+            run.collected(batch)
+            if agent.exploration is not None:
+                agent.exploration.step(batch.numel())
+            if len(buffer) >= cfg.replay.batch_size and run.counters["frames"] >= random_frames:
+                run.loop_state["pending_updates"] += cfg.optim.updates_per_transition * batch.numel()
+                while run.loop_state["pending_updates"] >= 1:
+                    run.loop_state["pending_updates"] -= 1
+                    loss = agent.loss(buffer.sample())
+                    run.updated(agent.step_optimizers(loss, update=run.counters["updates"] + 1))
+            if run.after_batch():
+                break
+
+    return _run_guarded(loop, run, collector)
+
+
+def train_on_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
+    """PPO: each collector batch (loss.steps_per_batch env steps per copy) gets loss.epochs passes, each
+    recomputing the GAE advantages and drawing minibatches without replacement."""
+    validate_training_config(cfg)
+    seed_everything(cfg.seed)
+    env = make_env(cfg, cfg.num_envs, cfg.seed)
+    agent = make_agent(cfg, env)
+    advantage = agent.extras["advantage"]
+    frames_per_batch = cfg.loss.steps_per_batch * cfg.num_envs
+    buffer = ReplayBuffer(storage=LazyTensorStorage(frames_per_batch, device=cfg.device),
+                          sampler=SamplerWithoutReplacement(), batch_size=cfg.loss.minibatch_size)
+    run = TrainingRun(cfg, run_dir, agent, env)
+    collector = Collector(env, agent.collect_policy, frames_per_batch=frames_per_batch,
+                          total_frames=max(run.remaining_frames(), frames_per_batch),
+                          auto_register_policy_transforms=False)
+    run.attach(collector)
+
+    def loop() -> None:
+        for batch in collector:
+            run.collected(batch)
+            for _ in range(cfg.loss.epochs):
+                with torch.no_grad():
+                    advantage(batch)
+                buffer.empty()
+                buffer.extend(batch.reshape(-1))
+                for minibatch in buffer:
+                    loss = agent.loss(minibatch)
+                    run.updated(agent.step_optimizers(loss, cfg.loss.max_grad_norm, update=run.counters["updates"] + 1))
+            if run.after_batch():
+                break
+
+    return _run_guarded(loop, run, collector)
+
+
+def train(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
+    """Train the agent ``cfg.loss`` names: PPO on-policy, SAC and DQN off-policy."""
+    loop = train_on_policy if cfg.loss.name == "ppo" else train_off_policy
+    return loop(cfg, run_dir)

@@ -1,0 +1,169 @@
+"""The bookkeeping every recipe shares: counters, logs, progress bar, periodic evaluation, checkpoints."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+from tensordict import TensorDictBase
+from torchrl.collectors import Collector
+from torchrl.data import ReplayBuffer
+from tqdm import tqdm
+
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.objectives.agent import Agent
+from rsma_torchrl.trainers.builders import make_eval_env
+from rsma_torchrl.trainers.checkpoint import (
+    CheckpointError,
+    buffer_state,
+    check_resume_config,
+    collector_state,
+    load_buffer_state,
+    load_collector_state,
+    read_checkpoint,
+    rng_state,
+    save_checkpoint,
+    set_rng_state,
+)
+from rsma_torchrl.trainers.episodes import EpisodeTracker
+from rsma_torchrl.trainers.evaluation import evaluate, trajectory
+from rsma_torchrl.trainers.loggers import RunLogger
+
+
+class TrainingRun:
+    """One recipe run: restores a checkpoint (``resume``), logs episodes, updates and speeds, evaluates and
+    checkpoints every ``eval.every_episodes`` / ``checkpoint.every_episodes``, and writes eval.json and
+    trajectory.json (the final evaluation's first episode).
+
+    A resume is exact: the checkpoint holds everything the run's future depends on (weights, optimisers,
+    replay rows, RNG states, the env's and the collector's runtime state, partial log sums, the loop's
+    pending fractional updates), so N episodes + a resume to 2N give the numbers of 2N uninterrupted.
+    Call ``attach`` once the collector exists: it restores the state that the collector's construction
+    would otherwise overwrite or draw from.
+    """
+
+    def __init__(self, cfg: DictConfig, run_dir: Path, agent: Agent, env: RsmaMecEnv,
+                 buffer: ReplayBuffer | None = None) -> None:
+        self.cfg, self.run_dir, self.agent, self.env, self.buffer = cfg, run_dir, agent, env, buffer
+        self.config = OmegaConf.to_container(cfg, resolve=True)
+        self.counters = {"frames": 0, "updates": 0, "episodes": 0}
+        self.loop_state: dict[str, float] = {"pending_updates": 0.0}
+        self.tracker = EpisodeTracker(cfg.num_envs)
+        self.eval_env = make_eval_env(cfg)
+        self.update_sums: dict[str, float] = {}
+        self.update_count = 0
+        self.last_eval = self.last_checkpoint = 0
+        self.saved: dict[str, Any] | None = None
+        if cfg.resume:
+            self._restore(read_checkpoint(cfg.resume))
+        self.name = cfg.exp_name or agent.name
+        self.logger = RunLogger(run_dir, self.name, cfg.logger.mode, cfg.logger.project, self.config)
+        self.progress = tqdm(total=cfg.episodes, initial=self.counters["episodes"], desc=self.name, unit="ep")
+        self.metrics: dict[str, float] = {}
+        self.start, self.start_counts = time.perf_counter(), dict(self.counters)
+
+    def _restore(self, saved: dict[str, Any]) -> None:
+        """Weights, optimisers, exploration, replay rows, counters and log sums; RNGs wait for ``attach``."""
+        if saved["agent"] != self.agent.name:
+            raise CheckpointError(f"resume={self.cfg.resume!r} is invalid: the checkpoint holds agent "
+                                  f"{saved['agent']!r}, this run builds {self.agent.name!r}")
+        check_resume_config(saved["config"], self.config, saved["counters"]["episodes"])
+        self.agent.load_state_dict(saved["agent_state"])
+        if self.buffer is not None and saved["buffer"] is not None:
+            load_buffer_state(self.buffer, saved["buffer"])
+        self.counters = dict(saved["counters"])
+        self.loop_state = dict(saved["loop"])
+        self.tracker.load_state_dict(saved["tracker"])
+        self.update_sums, self.update_count = dict(saved["update_sums"]), saved["update_count"]
+        self.last_eval, self.last_checkpoint = saved["last_eval"], saved["last_checkpoint"]
+        self.saved = saved
+
+    def attach(self, collector: Collector) -> None:
+        """Remember the collector; on resume restore its carrier, the envs' runtime state and every RNG."""
+        self.collector = collector
+        if self.saved is None:
+            return
+        self.env.load_runtime_state(self.saved["env"])
+        same_eval_envs = all(self.saved["config"]["eval"][key] == self.config["eval"][key]
+                             for key in ("episodes", "layout_seed"))
+        if same_eval_envs:  # else the run asked for other evaluation envs: they start fresh
+            self.eval_env.load_runtime_state(self.saved["eval_env"])
+        load_collector_state(collector, self.saved["collector"])
+        set_rng_state(self.saved["rng"])
+        self.saved = None
+
+    def remaining_frames(self) -> int:
+        return self.cfg.episodes * self.env.config.num_slots - self.counters["frames"]
+
+    def collected(self, batch: TensorDictBase) -> None:
+        """Count a collector batch and log the episodes it finished."""
+        self.counters["frames"] += batch.numel()
+        for episode in self.tracker.update(batch):
+            self.counters["episodes"] += 1
+            self.logger.log({f"train/{k}": v for k, v in episode.items()}, step=self.counters["episodes"])
+            self.progress.update(1)
+            self.progress.set_postfix(ret=f"{episode['return']:.1f}", eta=f"{episode['eta']:.3f}")
+
+    def updated(self, scalars: dict[str, float]) -> None:
+        """Count one gradient step; log the mean of its scalars and the speeds every logger.log_interval."""
+        self.counters["updates"] += 1
+        self.update_count += 1
+        for key, value in scalars.items():
+            self.update_sums[key] = self.update_sums.get(key, 0.0) + value
+        if self.update_count >= self.cfg.logger.log_interval:
+            elapsed = time.perf_counter() - self.start
+            speeds = {f"speed/{name}_per_s": (self.counters[key] - self.start_counts[key]) / elapsed
+                      for name, key in (("env_steps", "frames"), ("updates", "updates"))}
+            means = {f"update/{k}": v / self.update_count for k, v in self.update_sums.items()}
+            self.logger.log(means | speeds, step=self.counters["updates"])
+            self.update_sums, self.update_count = {}, 0
+
+    def evaluate(self) -> None:
+        self.last_eval = self.counters["episodes"]
+        self.metrics, self.eval_rollout = evaluate(self.agent.eval_policy, self.eval_env)
+        self.logger.log({f"eval/{k}": v for k, v in self.metrics.items()}, step=self.counters["episodes"])
+
+    def checkpoint(self) -> None:
+        self.last_checkpoint = self.counters["episodes"]
+        save_checkpoint(self.run_dir / "checkpoint.pt", {
+            "agent": self.agent.name,
+            "agent_state": self.agent.state_dict(),
+            "buffer": buffer_state(self.buffer) if self.buffer is not None else None,
+            "counters": dict(self.counters),
+            "loop": dict(self.loop_state),
+            "tracker": self.tracker.state_dict(),
+            "update_sums": dict(self.update_sums),
+            "update_count": self.update_count,
+            "last_eval": self.last_eval,
+            "last_checkpoint": self.last_checkpoint,
+            "config": self.config,
+            "rng": rng_state(),
+            "env": self.env.runtime_state(),
+            "eval_env": self.eval_env.runtime_state(),
+            "collector": collector_state(self.collector),
+        })
+
+    def after_batch(self) -> bool:
+        """Evaluate / checkpoint when due; True once the episode budget is spent."""
+        if self.counters["episodes"] - self.last_eval >= self.cfg.eval.every_episodes:
+            self.evaluate()
+        if self.counters["episodes"] - self.last_checkpoint >= self.cfg.checkpoint.every_episodes:
+            self.checkpoint()
+        return self.counters["episodes"] >= self.cfg.episodes
+
+    def finish(self) -> dict[str, float]:
+        """Final evaluation and checkpoint; writes trajectory.json and eval.json, returns the latter's content."""
+        self.progress.close()
+        if self.last_eval != self.counters["episodes"] or not self.metrics:
+            self.evaluate()
+        self.checkpoint()
+        result = {"agent": self.agent.name, **self.counters, "wall_s": time.perf_counter() - self.start,
+                  **self.metrics}
+        (self.run_dir / "eval.json").write_text(json.dumps(result, indent=2))
+        (self.run_dir / "trajectory.json").write_text(json.dumps(trajectory(self.eval_rollout, self.eval_env)))
+        self.logger.close()
+        print(json.dumps(result))
+        return result
