@@ -1,4 +1,5 @@
-"""Env-steps per second of RsmaMecEnv (batched) against the gymnasium front in SyncVectorEnv.
+"""Env-steps per second of RsmaMecEnv (batched) and of ``gymnasium.make_vec`` (the batched VectorEnv)
+against the gymnasium front in SyncVectorEnv.
 
     python benchmarks/env_throughput.py [--seconds 2]
 
@@ -35,8 +36,12 @@ def torchrl_rate(batch: int, seconds: float) -> float:
     return steps * batch / (time.perf_counter() - start)
 
 
-def gym_vector_rate(copies: int, seconds: float) -> float:
-    envs = gym.vector.SyncVectorEnv([lambda: gym.make(GYM_ID) for _ in range(copies)])
+def gym_vector_rate(copies: int, seconds: float, batched: bool = False) -> float:
+    """SyncVectorEnv of single envs, or (``batched``) the vector_entry_point VectorEnv; NEXT_STEP autoreset."""
+    if batched:
+        envs = gym.make_vec(GYM_ID, num_envs=copies, vectorization_mode="vector_entry_point")
+    else:
+        envs = gym.vector.SyncVectorEnv([lambda: gym.make(GYM_ID) for _ in range(copies)])
     envs.reset(seed=0)
     envs.action_space.seed(0)
     actions = [envs.action_space.sample() for _ in range(16)]
@@ -59,6 +64,9 @@ def main() -> None:
         rate = torchrl_rate(batch, args.seconds)
         print(f"| {batch} | {rate:,.0f} | {rate / gym_rate:,.0f}x |")
     print(f"| gymnasium SyncVectorEnv, 64 copies | {gym_rate:,.0f} | 1x |")
+    for copies in (64, 4096):
+        rate = gym_vector_rate(copies, args.seconds, batched=True)
+        print(f"| gymnasium.make_vec(vector_entry_point), {copies} copies | {rate:,.0f} | {rate / gym_rate:,.0f}x |")
 
 
 if __name__ == "__main__":

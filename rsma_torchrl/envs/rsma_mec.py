@@ -150,10 +150,10 @@ class RsmaMecEnv(EnvBase):
                 self._layout = draw_layout(self.config, self.batch_size, self._generator, self.device)
         else:
             mask = mask.reshape(self.batch_size)
-            self._state = UavState(*(_where(mask, new, old) for new, old in zip(fresh, self._state)))
+            self._state = UavState(*(where_envs(mask, new, old) for new, old in zip(fresh, self._state)))
             if self.config.layout == "random":
                 drawn = draw_layout(self.config, self.batch_size, self._generator, self.device)
-                self._layout = Layout(*(_where(mask, new, old) for new, old in zip(drawn, self._layout)))
+                self._layout = Layout(*(where_envs(mask, new, old) for new, old in zip(drawn, self._layout)))
         false = torch.zeros(*self.batch_size, 1, dtype=torch.bool, device=self.device)
         return TensorDict(
             {**self._observe(None), "done": false, "terminated": false.clone()},
@@ -192,6 +192,6 @@ class RsmaMecEnv(EnvBase):
         )
 
 
-def _where(mask: torch.Tensor, new: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
+def where_envs(mask: torch.Tensor, new: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
     """torch.where with a [B] mask broadcast over the trailing dims of [B, ...] tensors."""
     return torch.where(mask.reshape(mask.shape + (1,) * (new.dim() - mask.dim())), new, old)

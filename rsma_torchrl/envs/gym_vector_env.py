@@ -1,0 +1,123 @@
+"""``gymnasium.make_vec("RsmaMec-v0", num_envs=N)``: N copies stepped by the batched physics in one call.
+
+gymnasium's SyncVectorEnv steps N single envs in a Python loop; this VectorEnv keeps the N copies in
+batched tensors, as ``RsmaMecEnv`` does, and applies ``step_slot`` once per step. Same seed, same
+layouts and same numbers as ``RsmaMecEnv(config, batch_size=N, seed=seed)``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+from gymnasium.vector import AutoresetMode
+from gymnasium.vector.utils import batch_space
+
+from rsma_torchrl.envs.action_space import ActionLayout
+from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.layout import draw_layout
+from rsma_torchrl.envs.observation import observation, observation_size
+from rsma_torchrl.envs.physics.slot import Layout, UavState, build_tables, initial_state, step_slot, uav_position
+from rsma_torchrl.envs.rsma_mec import where_envs
+
+INFO_KEYS = ("energy", "duration", "rate", "processed", "efficiency", "violation", "boundary")
+
+
+class RsmaMecVectorEnv(gym.vector.VectorEnv):
+    """N scenario copies with a batched ``MultiDiscrete`` action [N, branches] and ``Box(0, 1)`` observation.
+
+    Autoreset is gymnasium 1.x's default NEXT_STEP: the step after an episode ends resets that copy
+    (its action is ignored, its reward is 0) and returns the reset observation. ``reset(seed=s)``
+    re-seeds the generator (layouts, random decoding orders); ``options={"reset_mask": mask}`` resets
+    only the masked copies. The slot metrics are in ``info`` as [N] / [N, K] arrays, each with its
+    ``_key`` mask.
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(self, num_envs: int = 1, config: ScenarioConfig | None = None, seed: int = 0,
+                 **overrides: Any) -> None:
+        if not (isinstance(num_envs, int) and not isinstance(num_envs, bool) and num_envs >= 1):
+            raise ValueError(f"num_envs={num_envs!r} is invalid: must be an integer >= 1")
+        base = config if config is not None else ScenarioConfig()
+        self.config = base.replace(**overrides) if overrides else base
+        self.num_envs = num_envs
+        self.action_layout = ActionLayout.from_config(self.config)
+        self.single_action_space = gym.spaces.MultiDiscrete(np.array(self.action_layout.nvec, dtype=np.int64))
+        self.single_observation_space = gym.spaces.Box(0.0, 1.0, shape=(observation_size(self.config),),
+                                                       dtype=np.float32)
+        self.action_space = gym.spaces.MultiDiscrete(np.tile(self.single_action_space.nvec, (num_envs, 1)))
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self._batch = torch.Size([num_envs])
+        self._tables = build_tables(self.config)
+        self._generator = torch.Generator()
+        self._nvec = torch.tensor(self.action_layout.nvec)
+        self._state: UavState | None = None
+        self._autoreset = torch.zeros(num_envs, dtype=torch.bool)
+        self._seed(seed)
+
+    def _seed(self, seed: int) -> None:
+        self._generator.manual_seed(seed)
+        self._layout = draw_layout(self.config, self._batch, self._generator, "cpu")
+
+    def _observe(self) -> np.ndarray:
+        return observation(self.config, self._tables, self._layout, self._state).numpy()
+
+    def _reset_where(self, mask: torch.Tensor) -> None:
+        """Fresh episodes for the masked copies (new layouts there if layout='random')."""
+        fresh = initial_state(self.config, self._batch, "cpu")
+        self._state = UavState(*(where_envs(mask, new, old) for new, old in zip(fresh, self._state)))
+        if self.config.layout == "random":
+            drawn = draw_layout(self.config, self._batch, self._generator, "cpu")
+            self._layout = Layout(*(where_envs(mask, new, old) for new, old in zip(drawn, self._layout)))
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        mask = None if options is None else options.get("reset_mask")
+        if seed is not None:
+            self._seed(seed)
+        if mask is None or self._state is None:
+            self._state = initial_state(self.config, self._batch, "cpu")
+            if seed is None and self.config.layout == "random":
+                self._layout = draw_layout(self.config, self._batch, self._generator, "cpu")
+            self._autoreset = torch.zeros(self.num_envs, dtype=torch.bool)
+        else:
+            mask = torch.as_tensor(np.asarray(mask, dtype=bool))
+            if mask.shape != self._batch:
+                raise ValueError(f"options['reset_mask'] has shape {tuple(mask.shape)}, expected ({self.num_envs},)")
+            self._reset_where(mask)
+            self._autoreset &= ~mask
+        return self._observe(), {}
+
+    def _index(self, actions) -> torch.Tensor:
+        expected = (f"a batched MultiDiscrete action: ({self.num_envs}, {self.action_layout.num_branches}) integers, "
+                    f"branch b in [0, nvec[b]) with nvec={list(self.action_layout.nvec)}")
+        array = np.asarray(actions)
+        if array.shape != (self.num_envs, self.action_layout.num_branches):
+            raise ValueError(f"actions have shape {array.shape}: expected {expected}")
+        if array.dtype.kind not in "iub" and not (
+                array.dtype.kind == "f" and np.isfinite(array).all() and (array == np.round(array)).all()):
+            raise ValueError(f"actions are not integer-valued: expected {expected}")
+        index = torch.as_tensor(array.astype(np.int64))
+        if not bool(((index >= 0) & (index < self._nvec)).all()):
+            raise ValueError(f"actions out of range: expected {expected}")
+        return index
+
+    def step(self, actions):
+        if self._state is None:
+            raise ValueError("step() before reset(): call envs.reset() first")
+        index = self._index(actions)
+        restart = self._autoreset
+        self._state, out = step_slot(self.config, self._tables, self._layout, self._state, index, self._generator)
+        if bool(restart.any()):
+            self._reset_where(restart)
+        reward = torch.where(restart, 0.0, out.reward).numpy().astype(np.float64)
+        terminated = (out.terminated & ~restart).numpy()
+        self._autoreset = torch.as_tensor(terminated)
+        info = {key: getattr(out, key).numpy() for key in INFO_KEYS}
+        info["uav_position"] = uav_position(self.config, self._tables, self._state.cell, self._state.altitude).numpy()
+        info.update({f"_{key}": ~restart.numpy() for key in list(info)})
+        truncated = np.zeros(self.num_envs, dtype=bool)
+        return self._observe(), reward, terminated, truncated, info
