@@ -1,9 +1,8 @@
-"""Shared fixtures: recipe configs composed in-process, and the process-wide float state training changes."""
+"""Shared test fixtures: recipe configs composed in-process."""
 
 from pathlib import Path
 
 import pytest
-import torch
 from hydra import compose, initialize_config_dir
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -21,10 +20,3 @@ def recipe_config():
             return compose(config_name=name, overrides=list(overrides))
 
     return make
-
-
-@pytest.fixture(autouse=True)
-def keep_denormals():
-    """Training flushes denormals to zero for its process; undo it after an in-process run."""
-    yield
-    torch.set_flush_denormal(False)

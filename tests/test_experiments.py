@@ -13,7 +13,6 @@ import tempfile
 from pathlib import Path
 
 import pytest
-import torch
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
@@ -25,13 +24,6 @@ ROOT = Path(__file__).resolve().parents[1]
 CONF = ROOT / "recipes" / "conf"
 FIGURES = sorted(p.stem for p in (CONF / "figure").glob("*.yaml"))
 T_975_2 = 4.302652729911275      # Student t quantile 0.975 with 2 degrees of freedom (tables)
-@pytest.fixture(autouse=True)
-def keep_subnormals():
-    """run_experiment flushes denormals to zero (seed_everything); give later tests the IEEE default back."""
-    yield
-    torch.set_flush_denormal(False)
-
-
 RUN_COLUMNS = {"figure", "profile", "method", "kind", "seed", "return", "eta", "energy", "processed",
                "c2_satisfied", "violations", "wall_s", "run"}
 

@@ -1,10 +1,12 @@
 """Every bad training option is refused by name before anything runs; a diverging run stops with a reason."""
 
 import pytest
+import torch
 from conftest import TINY
 
 from rsma_torchrl.objectives.agent import TrainingDivergedError
 from rsma_torchrl.trainers.builders import validate_training_config
+from rsma_torchrl.trainers import loops
 from rsma_torchrl.trainers.loops import train
 
 
@@ -38,6 +40,7 @@ from rsma_torchrl.trainers.loops import train
         (["actor.eval_seed=x"], "actor.eval_seed='x'"),
         (["device=tpu"], "device='tpu'"),
         (["mish=relu"], "mish='relu'"),
+        (["flush_denormals=maybe"], "flush_denormals='maybe'"),
         (["exp_name=3"], "exp_name=3"),
         (["loss=dqn", "loss.eps_init=2"], "loss.eps_init=2"),
         (["loss=dqn", "loss.eps_steps=0"], "loss.eps_steps=0"),
@@ -72,3 +75,16 @@ def test_a_diverging_run_stops_naming_the_term_and_the_update(tmp_path, recipe_c
     with pytest.raises(TrainingDivergedError, match=r"training diverged (at|after) update \d+") as err:
         train(recipe_config(*TINY, "episodes=20", *overrides), tmp_path)
     assert what in str(err.value)
+
+
+def test_training_flushes_denormals_only_while_it_runs(tmp_path, recipe_config, monkeypatch):
+    seen, real = [], loops.train_off_policy
+
+    def spy(cfg, run_dir):
+        seen.append(float(torch.tensor([1e-39]) * 0.5))
+        return real(cfg, run_dir)
+
+    monkeypatch.setattr(loops, "train_off_policy", spy)
+    train(recipe_config(*TINY, "episodes=1"), tmp_path)
+    assert seen == [0.0]                                   # flushed inside the run (the default)
+    assert float(torch.tensor([1e-39]) * 0.5) != 0.0       # the IEEE default again afterwards

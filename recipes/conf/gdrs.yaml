@@ -10,6 +10,7 @@ defaults:
 exp_name: null         # name of the CSV / wandb run; null: the agent's name (gdrs-diffusion, gdrs-mlp, dqnrs, ppors)
 seed: 0
 device: cpu
+flush_denormals: true  # flush denormal floats to zero during training (about 20 % of a trained GDRS update)
 mish: torch            # torch: nn.Mish | fast: the same function in closed form with its own backward (modules/activations.py)
 episodes: 500          # training episodes in total (over all num_envs copies)
 num_envs: 1            # copies of the scenario stepped together by the collector

@@ -64,6 +64,7 @@ def validate_training_config(cfg: DictConfig) -> None:
         _integer(cfg, "actor.denoising_steps", 1, MAX_DENOISING_STEPS)
         _integer(cfg, "actor.eval_seed", 0, MAX_SEED)
     _integer(cfg, "seed", 0, MAX_SEED)
+    _boolean(cfg, "flush_denormals")
     for field in ("optim.lr_actor", "optim.lr_critic"):
         _number(cfg, field, 0.0, low_open=True)
     _number(cfg, "optim.gamma", 0.0, 1.0)
@@ -111,9 +112,7 @@ def _validate_loss(cfg: DictConfig) -> None:
 
 
 def seed_everything(seed: int) -> None:
-    """Seed python, numpy and torch; also flush denormal floats to zero on the CPU, which trained
-    networks produce in the diffusion chain and which cost about 20 % of a GDRS update when kept."""
-    torch.set_flush_denormal(True)
+    """Seed python, numpy and torch."""
     random.seed(seed)
     np.random.seed(seed)
     torch.manual_seed(seed)

@@ -30,10 +30,6 @@ class RunLogger:
                 wandb.log_hparams(config)
             self.loggers.append(wandb)
 
-    @property
-    def csv_dir(self) -> Path:
-        return Path(self.csv.log_dir) / "scalars"
-
     def log(self, values: dict[str, float], step: int) -> None:
         for name, value in values.items():
             for logger in self.loggers:

@@ -6,7 +6,8 @@ process (joblib, Ray, Slurm) can import them.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import torch
@@ -110,7 +111,23 @@ def train_on_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     return _run_guarded(loop, run, collector)
 
 
+@contextmanager
+def denormals_flushed(enabled: bool) -> Iterator[None]:
+    """Flush denormal floats to zero on the CPU for the block, then restore the IEEE default.
+
+    Trained networks produce denormals in the diffusion chain, and keeping them costs about 20 % of a
+    GDRS update; torch's switch is process-wide and has no getter, hence the restore to the default.
+    """
+    torch.set_flush_denormal(enabled)
+    try:
+        yield
+    finally:
+        torch.set_flush_denormal(False)
+
+
 def train(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
-    """Train the agent ``cfg.loss`` names: PPO on-policy, SAC and DQN off-policy."""
+    """Train the agent ``cfg.loss`` names: PPO on-policy, SAC and DQN off-policy; denormals are flushed
+    to zero for the run when ``cfg.flush_denormals``."""
     loop = train_on_policy if cfg.loss.name == "ppo" else train_off_policy
-    return loop(cfg, run_dir)
+    with denormals_flushed(cfg.flush_denormals is True):
+        return loop(cfg, run_dir)
