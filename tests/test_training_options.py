@@ -5,8 +5,8 @@ import torch
 from conftest import TINY
 
 from rsma_torchrl.objectives.agent import TrainingDivergedError
-from rsma_torchrl.trainers.builders import validate_training_config
 from rsma_torchrl.trainers import loops
+from rsma_torchrl.trainers.builders import validate_training_config
 from rsma_torchrl.trainers.loops import train
 
 
