@@ -33,6 +33,9 @@ def _run_guarded(loop: Callable[[], None], run: TrainingRun, collector: Collecto
             raise TrainingDivergedError(f"training diverged after update {run.counters['updates']}: {err}; lower "
                                         "the learning rates (optim.lr_actor, optim.lr_critic)") from None
         return run.finish()
+    except BaseException:
+        run.close()
+        raise
     finally:
         collector.shutdown()
 

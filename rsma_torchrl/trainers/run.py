@@ -154,6 +154,11 @@ class TrainingRun:
             self.checkpoint()
         return self.counters["episodes"] >= self.cfg.episodes
 
+    def close(self) -> None:
+        """Close the progress bar and the loggers of a run that stops early (an error)."""
+        self.progress.close()
+        self.logger.close()
+
     def finish(self) -> dict[str, float]:
         """Final evaluation and checkpoint; writes trajectory.json and eval.json, returns the latter's content."""
         self.progress.close()
