@@ -38,6 +38,8 @@ from rsma_torchrl.trainers.loops import train
         (["actor.denoising_steps=0"], "actor.denoising_steps=0"),
         (["actor.denoising_steps=5000"], "actor.denoising_steps=5000"),
         (["actor.eval_seed=x"], "actor.eval_seed='x'"),
+        (["actor.beta_min=0"], "actor.beta_min=0"),
+        (["actor.beta_max=0.05"], "actor.beta_max=0.05"),
         (["device=tpu"], "device='tpu'"),
         (["mish=relu"], "mish='relu'"),
         (["flush_denormals=maybe"], "flush_denormals='maybe'"),

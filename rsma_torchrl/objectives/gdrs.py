@@ -13,7 +13,8 @@ from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.objectives.policies import make_policy
 
 
-def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 20, lr_actor: float = 5e-4,
+def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 20, beta_min: float = 0.1,
+              beta_max: float = 10.0, lr_actor: float = 5e-4,
               lr_critic: float = 5e-4, gamma: float = 0.95, tau: float = 0.005, alpha: float = 0.05,
               learn_alpha: bool = False, lr_alpha: float = 3e-4, target_entropy_fraction: float = 0.2,
               eval_seed: int = 0, mish: str = "torch") -> Agent:
@@ -29,7 +30,7 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     for name, value in (("lr_actor", lr_actor), ("lr_critic", lr_critic), ("lr_alpha", lr_alpha)):
         if not value > 0:
             raise ValueError(f"optim.{name}={value} is invalid: must be > 0")
-    policy = make_policy(env, actor, denoising_steps, eval_seed=eval_seed, mish=mish)
+    policy = make_policy(env, actor, denoising_steps, beta_min, beta_max, eval_seed=eval_seed, mish=mish)
     critic = option_values(env.observation_spec["observation"].shape[-1], env.action_layout.nvec,
                            mish=mish).to(env.device)
     max_entropy = sum(math.log(n) for n in env.action_layout.nvec)

@@ -63,6 +63,8 @@ def validate_training_config(cfg: DictConfig) -> None:
     if cfg.loss.name == "sac" and cfg.actor.name == "diffusion":
         _integer(cfg, "actor.denoising_steps", 1, MAX_DENOISING_STEPS)
         _integer(cfg, "actor.eval_seed", 0, MAX_SEED)
+        _number(cfg, "actor.beta_min", 0.0, 1e3, low_open=True)
+        _number(cfg, "actor.beta_max", cfg.actor.beta_min, 1e3)
     _integer(cfg, "seed", 0, MAX_SEED)
     _boolean(cfg, "flush_denormals")
     for field in ("optim.lr_actor", "optim.lr_critic"):
@@ -137,6 +139,7 @@ def make_agent(cfg: DictConfig, env: RsmaMecEnv) -> Agent:
     optim, loss = cfg.optim, cfg.loss
     if loss.name == "sac":
         return make_gdrs(env, actor=cfg.actor.name, denoising_steps=cfg.actor.get("denoising_steps", 20),
+                         beta_min=cfg.actor.get("beta_min", 0.1), beta_max=cfg.actor.get("beta_max", 10.0),
                          lr_actor=optim.lr_actor, lr_critic=optim.lr_critic, gamma=optim.gamma, tau=loss.tau,
                          alpha=loss.alpha, learn_alpha=loss.learn_alpha, lr_alpha=loss.lr_alpha,
                          target_entropy_fraction=loss.target_entropy_fraction,
