@@ -3,6 +3,7 @@
     python recipes/evaluate.py checkpoint=runs/gdrs/<date>/checkpoint.pt
     python recipes/evaluate.py policy=random          # uniform random policy on the default scenario
     python recipes/evaluate.py policy=hover env.num_gts=5
+    python recipes/evaluate.py policy=centroid        # also policy=greedy / policy=dp (solved for the layout)
 
 With a checkpoint, the scenario and agent come from the checkpoint's own config (the env group
 of this recipe is then ignored); its layout is the training one for layout=fixed and held-out
@@ -17,16 +18,15 @@ from pathlib import Path
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
-from torchrl.collectors import RandomPolicy
 
 from rsma_torchrl.envs.metrics import episode_metrics
-from rsma_torchrl.modules import HoverFullPowerPolicy
 from rsma_torchrl.plotting import plot_trajectory
+from rsma_torchrl.solvers import REFERENCE_POLICIES, reference_policy
 from rsma_torchrl.trainers.builders import make_agent, make_env, seed_everything
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
 from rsma_torchrl.trainers.evaluation import evaluate, trajectory
 
-POLICIES = ("checkpoint", "random", "hover")
+POLICIES = ("checkpoint", *REFERENCE_POLICIES)
 
 
 def build(cfg: DictConfig):
@@ -36,8 +36,7 @@ def build(cfg: DictConfig):
     if cfg.policy != "checkpoint":
         seed = cfg.layout_seed if cfg.env.layout == "random" else cfg.seed
         env = make_env(cfg, cfg.episodes, seed)
-        policy = RandomPolicy(env.action_spec) if cfg.policy == "random" else HoverFullPowerPolicy(env)
-        return env, policy, cfg.policy
+        return env, reference_policy(cfg.policy, env), cfg.policy
     if cfg.checkpoint is None:
         raise ValueError("checkpoint=None is invalid with policy=checkpoint: give checkpoint=PATH")
     state = read_checkpoint(cfg.checkpoint)

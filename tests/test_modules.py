@@ -125,7 +125,7 @@ def test_every_agent_acts_in_the_env_and_its_loss_is_finite(builder):
 
 
 def test_hover_policy_action():
-    from rsma_torchrl.modules import HoverFullPowerPolicy
+    from rsma_torchrl.solvers import HoverFullPowerPolicy
 
     env = RsmaMecEnv(ScenarioConfig(), batch_size=2)
     td = env.rollout(100, HoverFullPowerPolicy(env))

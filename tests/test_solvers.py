@@ -1,6 +1,7 @@
 """Reference solvers: the DP against brute force, its replay in the env, and the heuristics below it."""
 
 import json
+import math
 import subprocess
 import sys
 from itertools import product
@@ -11,15 +12,17 @@ import torch
 from torchrl.collectors import RandomPolicy
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
-from rsma_torchrl.modules import HoverFullPowerPolicy
 from rsma_torchrl.objectives import make_gdrs
 from rsma_torchrl.solvers import (
+    REFERENCE_POLICIES,
     CentroidPolicy,
+    HoverFullPowerPolicy,
     TablePolicy,
     allocation_table,
     decoding_study,
     follow,
     greedy_policy,
+    reference_policy,
     solve,
     start_state,
 )
@@ -119,3 +122,22 @@ def test_reference_recipe_writes_its_outputs(tmp_path):
     assert report["policies"][0]["return"] >= max(p["return"] for p in report["policies"]) - 1e-4
     for name in ("reference.csv", "decoding_order.csv", "dp_trajectory.png", "decoding_order.png"):
         assert (tmp_path / name).stat().st_size > 0
+
+
+@pytest.mark.parametrize("name", REFERENCE_POLICIES)
+def test_every_reference_policy_comes_from_one_factory(name):
+    env = RsmaMecEnv(TINY, batch_size=3, seed=0)
+    metrics, rollout = evaluate(reference_policy(name, env), env)
+    assert rollout["next", "reward"].shape == (3, TINY.num_slots, 1) and math.isfinite(metrics["return"])
+    if name == "dp":
+        table = allocation_table(TINY, env.layout.gt_position[0], env.layout.task_cycles[0], env.layout.task_data[0])
+        optimum = float(solve(TINY, table, 1.0).values[0, start_state(TINY)])
+        assert metrics["return"] == pytest.approx(optimum, rel=1e-5)
+
+
+def test_reference_factory_refuses_unknown_names_and_solving_random_layouts():
+    env = RsmaMecEnv(TINY, batch_size=1)
+    with pytest.raises(ValueError, match="policy='oracle' is invalid"):
+        reference_policy("oracle", env)
+    with pytest.raises(ValueError, match="env.layout must be 'fixed' or 'explicit'"):
+        reference_policy("dp", RsmaMecEnv(ScenarioConfig(num_slots=2, layout="random"), batch_size=1))

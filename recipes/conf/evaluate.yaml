@@ -1,5 +1,6 @@
 # Evaluate a trained agent (policy=checkpoint checkpoint=PATH) or a fixed reference policy
-# (policy=random: uniform random actions; policy=hover: hover at the start, offload all at full power)
+# (policy=random: uniform random actions; policy=hover: hover at the start, offload all at full power;
+# policy=centroid: the centroid heuristic; policy=greedy / policy=dp: solved for the layout)
 # on deterministic episodes; writes metrics.json and trajectory.png to the run directory.
 defaults:
   - env: default

@@ -17,31 +17,24 @@ from omegaconf import DictConfig, OmegaConf
 from tensordict.nn import TensorDictModuleBase
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
-from rsma_torchrl.modules import HoverFullPowerPolicy
-from rsma_torchrl.solvers import CentroidPolicy, TablePolicy, allocation_table, solve
+from rsma_torchrl.solvers import reference_policy
 from rsma_torchrl.trainers.builders import make_eval_env, scenario, seed_everything
 from rsma_torchrl.trainers.evaluation import evaluate, trajectory
 from rsma_torchrl.trainers.loops import train
 
 METHOD_KINDS = ("train", "heuristic", "reference")
 HEURISTICS = ("hover", "centroid")
+REFERENCES = ("dp", "greedy")
 
 
-def reference_policy(cfg: DictConfig, env: RsmaMecEnv) -> TensorDictModuleBase:
+def method_policy(cfg: DictConfig, env: RsmaMecEnv) -> TensorDictModuleBase:
     """The policy of a ``heuristic`` (hover, centroid) or ``reference`` (the exact DP optimum) method."""
     name = cfg.method.name
-    if cfg.method.kind == "heuristic":
-        if name not in HEURISTICS:
-            raise ValueError(f"method.name={name!r} is invalid for method.kind='heuristic': must be one of "
-                             f"{HEURISTICS}")
-        return HoverFullPowerPolicy(env) if name == "hover" else CentroidPolicy(env.config)
-    if cfg.env.layout == "random":
-        raise ValueError("method.kind='reference' needs one layout per run: env.layout must be 'fixed' or "
-                         "'explicit', not 'random'")
-    scen, layout = env.config, env.layout
-    table = allocation_table(scen, layout.gt_position[0], layout.task_cycles[0], layout.task_data[0])
-    solution = solve(scen, table, cfg.method.discount)
-    return TablePolicy(scen, table, solution.model, solution.policy)
+    allowed = HEURISTICS if cfg.method.kind == "heuristic" else REFERENCES
+    if name not in allowed:
+        raise ValueError(f"method.name={name!r} is invalid for method.kind={cfg.method.kind!r}: must be one of "
+                         f"{allowed}")
+    return reference_policy(name, env, cfg.method.get("discount", 1.0))
 
 
 def evaluate_reference(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
@@ -49,7 +42,7 @@ def evaluate_reference(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     seed_everything(cfg.seed)
     start = time.perf_counter()
     env = make_eval_env(cfg)
-    metrics, rollout = evaluate(reference_policy(cfg, env), env)
+    metrics, rollout = evaluate(method_policy(cfg, env), env)
     result = {"agent": cfg.method.name, "wall_s": time.perf_counter() - start, **metrics}
     (run_dir / "eval.json").write_text(json.dumps(result, indent=2))
     (run_dir / "trajectory.json").write_text(json.dumps(trajectory(rollout, env)))

@@ -1,5 +1,1 @@
-"""Policies, the diffusion actor, critics and the factorised action distribution."""
-
-from rsma_torchrl.modules.heuristics import HoverFullPowerPolicy
-
-__all__ = ["HoverFullPowerPolicy"]
+"""The diffusion actor, MLP networks, the factorised action distribution and the closed-form Mish."""

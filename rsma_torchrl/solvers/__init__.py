@@ -4,13 +4,17 @@ decoding-order study."""
 from rsma_torchrl.solvers.allocation import AllocationTable, allocation_table
 from rsma_torchrl.solvers.decoding_study import decoding_study
 from rsma_torchrl.solvers.dynamic_programming import DPSolution, follow, greedy_policy, solve, start_state
-from rsma_torchrl.solvers.policies import CentroidPolicy, TablePolicy
+from rsma_torchrl.solvers.policies import CentroidPolicy, HoverFullPowerPolicy, TablePolicy
+from rsma_torchrl.solvers.references import REFERENCE_POLICIES, reference_policy
 
 __all__ = [
     "AllocationTable",
     "CentroidPolicy",
+    "HoverFullPowerPolicy",
+    "REFERENCE_POLICIES",
     "DPSolution",
     "TablePolicy",
+    "reference_policy",
     "allocation_table",
     "decoding_study",
     "follow",

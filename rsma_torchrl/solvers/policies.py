@@ -1,4 +1,4 @@
-"""Reference policies that act in RsmaMecEnv: the DP / greedy table policies and the centroid heuristic."""
+"""Reference policies that act in RsmaMecEnv: the DP / greedy table policies, the centroid and hover heuristics."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ from tensordict.nn import TensorDictModuleBase
 
 from rsma_torchrl.envs.action_space import ActionLayout
 from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.solvers.allocation import AllocationTable
 from rsma_torchrl.solvers.dynamic_programming import MotionModel, index_action
 
@@ -73,3 +74,24 @@ class CentroidPolicy(TensorDictModuleBase):
         rest = torch.tensor([2, self.duration_index] + [1] * k + [self.full_power] * k, device=pos.device)
         index = torch.cat([move[..., None], rest.expand(*move.shape, -1)], dim=-1)
         return tensordict.set("action", self.layout.encode(index))
+
+
+class HoverFullPowerPolicy(TensorDictModuleBase):
+    """Hover at the start (move I, altitude I, shortest slot) and offload every GT at full power.
+
+    'Full power' is the first power tuple whose fractions sum to 1 (e.g. (1/4, 3/4)); with the
+    default equal split every such tuple gives the same NOMA-equivalent rate.
+    """
+
+    in_keys = []
+    out_keys = ["action"]
+
+    def __init__(self, env: RsmaMecEnv) -> None:
+        super().__init__()
+        layout, k = env.action_layout, env.config.num_gts
+        full = next(i for i, p in enumerate(layout.power_fractions) if abs(sum(p) - 1) < 1e-9)
+        index = torch.tensor([4, 2, 0] + [1] * k + [full] * k, device=env.device)
+        self.register_buffer("action", layout.encode(index))
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        return tensordict.set("action", self.action.expand(*tensordict.batch_size, -1).clone())

@@ -1,0 +1,34 @@
+"""Every reference policy by name: the one factory the recipes, the experiments and the tests use."""
+
+from __future__ import annotations
+
+from tensordict.nn import TensorDictModuleBase
+from torchrl.collectors import RandomPolicy
+
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.solvers.allocation import allocation_table
+from rsma_torchrl.solvers.dynamic_programming import greedy_policy, solve
+from rsma_torchrl.solvers.policies import CentroidPolicy, HoverFullPowerPolicy, TablePolicy
+
+REFERENCE_POLICIES = ("random", "hover", "centroid", "greedy", "dp")
+SOLVED_POLICIES = ("greedy", "dp")
+
+
+def reference_policy(name: str, env: RsmaMecEnv, discount: float = 1.0) -> TensorDictModuleBase:
+    """The reference policy ``name`` on ``env``: uniform random actions, hovering at full power, the centroid
+    heuristic, or the one-step greedy / exact DP policy of the env's layout (solved here, with ``discount``)."""
+    if name not in REFERENCE_POLICIES:
+        raise ValueError(f"policy={name!r} is invalid: must be one of {REFERENCE_POLICIES}")
+    if name == "random":
+        return RandomPolicy(env.action_spec)
+    if name == "hover":
+        return HoverFullPowerPolicy(env)
+    if name == "centroid":
+        return CentroidPolicy(env.config)
+    if env.config.layout == "random":
+        raise ValueError(f"policy={name!r} solves one layout: env.layout must be 'fixed' or 'explicit', not 'random'")
+    scen, layout = env.config, env.layout
+    table = allocation_table(scen, layout.gt_position[0], layout.task_cycles[0], layout.task_data[0])
+    solution = solve(scen, table, discount)
+    motions = solution.policy if name == "dp" else greedy_policy(solution.model)
+    return TablePolicy(scen, table, solution.model, motions)
