@@ -13,6 +13,19 @@ MOVES = ("N", "S", "E", "W", "I")
 CLIMBS = ("U", "D", "I")
 MOVE_DELTA = ((0, 1), (0, -1), (1, 0), (-1, 0), (0, 0))
 CLIMB_DELTA = (1, -1, 0)
+MOVE = {name: option for option, name in enumerate(MOVES)}      # MOVE["I"]: the option that stays
+CLIMB = {name: option for option, name in enumerate(CLIMBS)}
+MOVE_BRANCH, ALTITUDE_BRANCH, DURATION_BRANCH = 0, 1, 2
+
+
+def offload_branches(num_gts: int) -> slice:
+    """Where the K offload branches stand in an index action [..., branches]."""
+    return slice(DURATION_BRANCH + 1, DURATION_BRANCH + 1 + num_gts)
+
+
+def power_branches(num_gts: int) -> slice:
+    """Where the K power branches stand in an index action [..., branches]."""
+    return slice(DURATION_BRANCH + 1 + num_gts, DURATION_BRANCH + 1 + 2 * num_gts)
 
 
 def power_tuples(levels: tuple[float, ...], num_submessages: int) -> tuple[tuple[float, ...], ...]:
@@ -37,6 +50,11 @@ class ActionLayout:
             f"power_{i}" for i in range(k)
         )
         return cls(nvec=nvec, names=names, power_fractions=powers)
+
+    @property
+    def full_power(self) -> int:
+        """The first power option whose fractions sum to 1 (e.g. (1/4, 3/4)): every sub-message budget spent."""
+        return next(i for i, p in enumerate(self.power_fractions) if abs(sum(p) - 1) < 1e-9)
 
     @property
     def num_branches(self) -> int:

@@ -6,7 +6,7 @@ import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 
-from rsma_torchrl.envs.action_space import ActionLayout
+from rsma_torchrl.envs.action_space import CLIMB, MOVE, ActionLayout
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.solvers.allocation import AllocationTable
@@ -59,7 +59,7 @@ class CentroidPolicy(TensorDictModuleBase):
         cell = max(cfg.grid_x, cfg.grid_y)
         level = min(cfg.n_duration, max(1, int(-(-cell // (cfg.v_h_max * cfg.duration_step)))))
         self.duration_index = level - 1
-        self.full_power = next(i for i, p in enumerate(self.layout.power_fractions) if abs(sum(p) - 1) < 1e-9)
+        self.full_power = self.layout.full_power
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         cfg = self.cfg
@@ -68,10 +68,11 @@ class CentroidPolicy(TensorDictModuleBase):
         target = torch.stack([torch.round(centre[..., 0] / cfg.grid_x), torch.round(centre[..., 1] / cfg.grid_y)], -1)
         cell = torch.stack([torch.round(pos[..., 0] / cfg.grid_x), torch.round(pos[..., 1] / cfg.grid_y)], -1)
         dx, dy = target[..., 0] - cell[..., 0], target[..., 1] - cell[..., 1]
-        circle = torch.tensor([0, 2, 1, 3], device=pos.device)[tensordict["slot"].squeeze(-1) % 4]
-        move = torch.where(dx > 0, 2, torch.where(dx < 0, 3, torch.where(dy > 0, 0, torch.where(dy < 0, 1, circle))))
+        circle = torch.tensor([MOVE[m] for m in "NESW"], device=pos.device)[tensordict["slot"].squeeze(-1) % 4]
+        move = torch.where(dx > 0, MOVE["E"], torch.where(dx < 0, MOVE["W"], torch.where(
+            dy > 0, MOVE["N"], torch.where(dy < 0, MOVE["S"], circle))))
         k = cfg.num_gts
-        rest = torch.tensor([2, self.duration_index] + [1] * k + [self.full_power] * k, device=pos.device)
+        rest = torch.tensor([CLIMB["I"], self.duration_index] + [1] * k + [self.full_power] * k, device=pos.device)
         index = torch.cat([move[..., None], rest.expand(*move.shape, -1)], dim=-1)
         return tensordict.set("action", self.layout.encode(index))
 
@@ -89,8 +90,7 @@ class HoverFullPowerPolicy(TensorDictModuleBase):
     def __init__(self, env: RsmaMecEnv) -> None:
         super().__init__()
         layout, k = env.action_layout, env.config.num_gts
-        full = next(i for i, p in enumerate(layout.power_fractions) if abs(sum(p) - 1) < 1e-9)
-        index = torch.tensor([4, 2, 0] + [1] * k + [full] * k, device=env.device)
+        index = torch.tensor([MOVE["I"], CLIMB["I"], 0] + [1] * k + [layout.full_power] * k, device=env.device)
         self.register_buffer("action", layout.encode(index))
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:

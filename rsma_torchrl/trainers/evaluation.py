@@ -7,6 +7,7 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
+from rsma_torchrl.envs.action_space import offload_branches
 from rsma_torchrl.envs.metrics import episode_metrics, summarize
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 
@@ -32,7 +33,7 @@ def trajectory(rollout: TensorDictBase, env: RsmaMecEnv, index: int = 0) -> dict
     return {
         "uav_position": path.tolist(),
         "gt_position": ep["gt_position"][0].tolist(),
-        "offload": actions[:, 3:3 + k].tolist(),
+        "offload": actions[:, offload_branches(k)].tolist(),
         "duration": ep["next", "duration"].squeeze(-1).tolist(),
         "area": [env.config.area_x, env.config.area_y, env.config.h_max],
     }

@@ -6,7 +6,16 @@ from typing import NamedTuple
 
 import torch
 
-from rsma_torchrl.envs.action_space import CLIMB_DELTA, MOVE_DELTA, ActionLayout
+from rsma_torchrl.envs.action_space import (
+    ALTITUDE_BRANCH,
+    CLIMB_DELTA,
+    DURATION_BRANCH,
+    MOVE_BRANCH,
+    MOVE_DELTA,
+    ActionLayout,
+    offload_branches,
+    power_branches,
+)
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.physics.channel import channel_gain
 from rsma_torchrl.envs.physics.computing import processed_data
@@ -130,23 +139,23 @@ def step_slot(
     channel is evaluated at the new position (the paper's slot n+1).
     """
     k = cfg.num_gts
-    target = state.cell + tables.move[action[..., 0]]
+    target = state.cell + tables.move[action[..., MOVE_BRANCH]]
     inside = ((target >= 0) & (target < tables.grid_points)).all(-1)
     cell = torch.where(inside[..., None], target, state.cell)
-    climbed = state.altitude + tables.climb[action[..., 1]]
+    climbed = state.altitude + tables.climb[action[..., ALTITUDE_BRANCH]]
     in_range = (climbed >= 0) & (climbed < cfg.n_altitudes)
     altitude = torch.where(in_range, climbed, state.altitude)
     boundary = ~inside | ~in_range
 
-    duration = (action[..., 2] + 1).to(torch.float32) * cfg.duration_step
+    duration = (action[..., DURATION_BRANCH] + 1).to(torch.float32) * cfg.duration_step
     start = uav_position(cfg, tables, state.cell, state.altitude)
     end = uav_position(cfg, tables, cell, altitude)
     v_h = torch.linalg.vector_norm(end[..., :2] - start[..., :2], dim=-1) / duration
     v_v = (end[..., 2] - start[..., 2]).abs() / duration
     energy = propulsion_energy(v_h, v_v, duration, cfg)
 
-    offload = action[..., 3:3 + k] == 1
-    fractions = tables.power_fractions[action[..., 3 + k:3 + 2 * k]]
+    offload = action[..., offload_branches(k)] == 1
+    fractions = tables.power_fractions[action[..., power_branches(k)]]
     gain = channel_gain(end, layout.gt_position, cfg)
     t = duration[..., None]
     optimal_inputs = (offload, layout.task_cycles, layout.task_data, t) if cfg.decoding == "optimal" else None
