@@ -15,6 +15,7 @@ import torch
 
 from rsma_torchrl.envs.action_space import ActionLayout
 from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.grid import grid_position
 from rsma_torchrl.envs.physics.channel import channel_gain
 from rsma_torchrl.envs.physics.computing import processed_data
 from rsma_torchrl.envs.physics.multiple_access import priority_weights, uplink_rates
@@ -108,7 +109,7 @@ def position_grid(cfg: ScenarioConfig) -> torch.Tensor:
     """UAV x, y, h of every (altitude level, cell x, cell y): [n_alt, n_x, n_y, 3] in m."""
     n_x, n_y = cfg.n_cells
     a, x, y = torch.meshgrid(torch.arange(cfg.n_altitudes), torch.arange(n_x), torch.arange(n_y), indexing="ij")
-    return torch.stack([x * cfg.grid_x, y * cfg.grid_y, cfg.h_min + a * cfg.h_step], dim=-1).float()
+    return grid_position(cfg, torch.stack([x, y], dim=-1), a)
 
 
 def allocation_table(cfg: ScenarioConfig, gt_position: torch.Tensor, cycles: torch.Tensor, data: torch.Tensor,

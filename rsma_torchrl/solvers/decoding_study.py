@@ -6,6 +6,7 @@ import torch
 
 from rsma_torchrl.envs.action_space import ActionLayout
 from rsma_torchrl.envs.config import MAX_OPTIMAL_MESSAGES, ScenarioConfig
+from rsma_torchrl.envs.grid import grid_position
 from rsma_torchrl.envs.layout import sample_layout
 from rsma_torchrl.envs.physics.channel import channel_gain
 from rsma_torchrl.envs.physics.computing import processed_data
@@ -30,8 +31,7 @@ def decoding_study(cfg: ScenarioConfig, samples: int = 2000, seed: int = 0) -> l
     layout = sample_layout(cfg, torch.Size([samples]), g, "cpu")
     n_x, n_y = cfg.n_cells
     cell = torch.stack([torch.randint(n_x, (samples,), generator=g), torch.randint(n_y, (samples,), generator=g)], -1)
-    h = cfg.h_min + torch.randint(cfg.n_altitudes, (samples,), generator=g) * cfg.h_step
-    uav = torch.cat([cell * torch.tensor([cfg.grid_x, cfg.grid_y]), h[:, None]], -1).float()
+    uav = grid_position(cfg, cell, torch.randint(cfg.n_altitudes, (samples,), generator=g))
     gain = channel_gain(uav, layout.gt_position, cfg)
     table = torch.tensor(ActionLayout.from_config(cfg).power_fractions)
     nonzero = torch.nonzero(table.sum(-1) > 0).squeeze(-1)

@@ -16,6 +16,7 @@ import torch
 
 from rsma_torchrl.envs.action_space import CLIMB_DELTA, MOVE_DELTA
 from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.grid import start_grid
 from rsma_torchrl.envs.physics.propulsion import propulsion_power
 from rsma_torchrl.solvers.allocation import AllocationTable
 
@@ -94,8 +95,8 @@ def greedy_policy(model: MotionModel) -> torch.Tensor:
 
 def start_state(cfg: ScenarioConfig) -> int:
     n_x, n_y = cfg.n_cells
-    a = round((cfg.start_h - cfg.h_min) / cfg.h_step)
-    return (a * n_x + round(cfg.start_x / cfg.grid_x)) * n_y + round(cfg.start_y / cfg.grid_y)
+    x, y, a = start_grid(cfg)
+    return (a * n_x + x) * n_y + y
 
 
 def index_action(cfg: ScenarioConfig, table: AllocationTable, model: MotionModel, state: torch.Tensor,

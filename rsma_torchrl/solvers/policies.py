@@ -8,6 +8,7 @@ from tensordict.nn import TensorDictModuleBase
 
 from rsma_torchrl.envs.action_space import CLIMB, MOVE, ActionLayout
 from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.grid import nearest_cell, nearest_level
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.solvers.allocation import AllocationTable
 from rsma_torchrl.solvers.dynamic_programming import MotionModel, index_action
@@ -16,10 +17,8 @@ from rsma_torchrl.solvers.dynamic_programming import MotionModel, index_action
 def flat_state(cfg: ScenarioConfig, uav_position: torch.Tensor) -> torch.Tensor:
     """Flat (altitude, cell x, cell y) index of UAV positions [..., 3] in m."""
     n_x, n_y = cfg.n_cells
-    x = torch.round(uav_position[..., 0] / cfg.grid_x).long()
-    y = torch.round(uav_position[..., 1] / cfg.grid_y).long()
-    a = torch.round((uav_position[..., 2] - cfg.h_min) / cfg.h_step).long()
-    return (a * n_x + x) * n_y + y
+    cell, a = nearest_cell(cfg, uav_position[..., :2]), nearest_level(cfg, uav_position[..., 2])
+    return (a * n_x + cell[..., 0]) * n_y + cell[..., 1]
 
 
 class TablePolicy(TensorDictModuleBase):
@@ -65,8 +64,7 @@ class CentroidPolicy(TensorDictModuleBase):
         cfg = self.cfg
         pos = tensordict["uav_position"]
         centre = tensordict["gt_position"].mean(-2)
-        target = torch.stack([torch.round(centre[..., 0] / cfg.grid_x), torch.round(centre[..., 1] / cfg.grid_y)], -1)
-        cell = torch.stack([torch.round(pos[..., 0] / cfg.grid_x), torch.round(pos[..., 1] / cfg.grid_y)], -1)
+        target, cell = nearest_cell(cfg, centre), nearest_cell(cfg, pos[..., :2])
         dx, dy = target[..., 0] - cell[..., 0], target[..., 1] - cell[..., 1]
         circle = torch.tensor([MOVE[m] for m in "NESW"], device=pos.device)[tensordict["slot"].squeeze(-1) % 4]
         move = torch.where(dx > 0, MOVE["E"], torch.where(dx < 0, MOVE["W"], torch.where(

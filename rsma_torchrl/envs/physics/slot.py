@@ -17,6 +17,7 @@ from rsma_torchrl.envs.action_space import (
     power_branches,
 )
 from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.grid import grid_position, grid_spacing, start_grid
 from rsma_torchrl.envs.physics.channel import channel_gain
 from rsma_torchrl.envs.physics.computing import processed_data
 from rsma_torchrl.envs.physics.multiple_access import all_orders, priority_weights, uplink_rates
@@ -76,15 +77,16 @@ def build_tables(cfg: ScenarioConfig, device: torch.device | str | None = None) 
         power_fractions=torch.tensor(layout.power_fractions, dtype=torch.float32, device=device),
         permutations=all_orders(cfg.num_messages, device) if cfg.decoding == "optimal" else None,
         priority_weights=priority_weights(cfg, device),
-        grid_spacing=torch.tensor([cfg.grid_x, cfg.grid_y], device=device),
+        grid_spacing=grid_spacing(cfg, device),
         grid_points=torch.tensor(cfg.n_cells, device=device),
     )
 
 
 def initial_state(cfg: ScenarioConfig, batch_shape: torch.Size, device: torch.device | str | None) -> UavState:
     """The UAV at (start_x, start_y, start_h), slot 0, nothing processed."""
-    cell = torch.tensor([round(cfg.start_x / cfg.grid_x), round(cfg.start_y / cfg.grid_y)], device=device)
-    altitude = torch.tensor(round((cfg.start_h - cfg.h_min) / cfg.h_step), device=device)
+    start_x, start_y, start_level = start_grid(cfg)
+    cell = torch.tensor([start_x, start_y], device=device)
+    altitude = torch.tensor(start_level, device=device)
     return UavState(
         cell=cell.expand(*batch_shape, 2).clone(),
         altitude=altitude.expand(batch_shape).clone(),
@@ -96,9 +98,7 @@ def initial_state(cfg: ScenarioConfig, batch_shape: torch.Size, device: torch.de
 
 def uav_position(cfg: ScenarioConfig, tables: SlotTables, cell: torch.Tensor, altitude: torch.Tensor) -> torch.Tensor:
     """UAV x, y, h in metres [..., 3] from grid cell and altitude level."""
-    xy = cell.to(torch.float32) * tables.grid_spacing
-    h = cfg.h_min + altitude.to(torch.float32) * cfg.h_step
-    return torch.cat([xy, h[..., None]], dim=-1)
+    return grid_position(cfg, cell, altitude, tables.grid_spacing)
 
 
 def constraint_violation(
