@@ -20,8 +20,6 @@ def make_dqn(env: RsmaMecEnv, lr: float = 5e-4, gamma: float = 0.95, tau: float 
     qnet followed by ``QValueModule(var_nums=nvec)``; DQNLoss then computes the
     branch-decomposed target. ``EGreedyModule`` resamples the whole joint action.
     """
-    if not lr > 0:
-        raise ValueError(f"optim.lr_critic={lr} is invalid: must be > 0")
     spec = env.action_spec_unbatched
     qnet = option_values(env.observation_spec["observation"].shape[-1], env.action_layout.nvec, mish=mish)
     greedy = TensorDictSequential(qnet, QValueModule(spec=spec, var_nums=list(env.action_layout.nvec))).to(env.device)

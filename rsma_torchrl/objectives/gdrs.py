@@ -27,9 +27,6 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     target entropy is ``target_entropy_fraction`` * sum_b log n_b. ``mish`` picks the activation's
     implementation ('fast' or 'torch', the same function) in the actor and the critics.
     """
-    for name, value in (("lr_actor", lr_actor), ("lr_critic", lr_critic), ("lr_alpha", lr_alpha)):
-        if not value > 0:
-            raise ValueError(f"optim.{name}={value} is invalid: must be > 0")
     policy = make_policy(env, actor, denoising_steps, beta_min, beta_max, eval_seed=eval_seed, mish=mish)
     critic = option_values(env.observation_spec["observation"].shape[-1], env.action_layout.nvec,
                            mish=mish).to(env.device)

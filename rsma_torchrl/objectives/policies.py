@@ -20,13 +20,11 @@ def make_policy(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int 
     obs_dim = env.observation_spec["observation"].shape[-1]
     nvec = env.action_layout.nvec
     if actor == "diffusion":
-        if denoising_steps < 1:
-            raise ValueError(f"actor.denoising_steps={denoising_steps} is invalid: must be an integer >= 1")
         logits = DiffusionActor(obs_dim, nvec, denoising_steps, beta_min, beta_max, eval_seed, mish=mish)
     elif actor == "mlp":
         logits = mlp_logits(obs_dim, nvec, mish=mish)
     else:
-        raise ValueError(f"actor.name={actor!r} is invalid: must be one of {ACTORS}")
+        raise ValueError(f"actor={actor!r} is invalid: must be one of {ACTORS}")
     return ProbabilisticActor(
         logits,
         in_keys=["logits"],

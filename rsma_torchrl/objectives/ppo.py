@@ -16,8 +16,6 @@ def make_ppo(env: RsmaMecEnv, lr: float = 5e-4, gamma: float = 0.95, gae_lambda:
              clip_epsilon: float = 0.2, entropy_coeff: float = 0.01, critic_coeff: float = 0.5,
              mish: str = "torch") -> Agent:
     """Clipped PPO; the GAE module is returned in ``extras['advantage']`` for the recipe to apply per batch."""
-    if not lr > 0:
-        raise ValueError(f"optim.lr_actor={lr} is invalid: must be > 0")
     policy = make_policy(env, "mlp", return_log_prob=True, mish=mish)
     value = state_value(env.observation_spec["observation"].shape[-1], mish=mish).to(env.device)
     loss = ClipPPOLoss(policy, value, clip_epsilon=clip_epsilon, entropy_coeff=entropy_coeff,

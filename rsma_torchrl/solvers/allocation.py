@@ -19,6 +19,7 @@ from rsma_torchrl.envs.grid import grid_position
 from rsma_torchrl.envs.physics.channel import channel_gain
 from rsma_torchrl.envs.physics.computing import processed_data
 from rsma_torchrl.envs.physics.multiple_access import priority_weights, uplink_rates
+from rsma_torchrl.envs.physics.slot import rate_violation
 
 EXHAUSTIVE_LIMIT = 100_000
 
@@ -57,7 +58,7 @@ def choice_rates(cfg: ScenarioConfig, gain: torch.Tensor, choices: torch.Tensor,
     rate = uplink_rates(g, offload, fractions, cfg, weights=priority_weights(cfg))
     one = torch.ones(1, dtype=gain.dtype)
     processed = processed_data(offload, rate / cfg.rate_unit, cycles, data, one, cfg.f_uav, cfg.f_gt)
-    c10 = (offload & (rate / cfg.bandwidth_hz < cfg.r_min)).any(-1)
+    c10 = rate_violation(offload, rate, cfg)
     return cfg.reward_scale * processed.sum(-1), c10
 
 

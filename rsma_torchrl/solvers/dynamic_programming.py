@@ -18,6 +18,7 @@ from rsma_torchrl.envs.action_space import CLIMB_DELTA, MOVE_DELTA
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.grid import start_grid
 from rsma_torchrl.envs.physics.propulsion import propulsion_power
+from rsma_torchrl.envs.physics.slot import speed_violation
 from rsma_torchrl.solvers.allocation import AllocationTable
 
 
@@ -54,7 +55,7 @@ def motion_model(cfg: ScenarioConfig, table: AllocationTable) -> MotionModel:
             for t in durations:
                 v_h, v_v = horizontal / t, vertical / t
                 power = propulsion_power(v_h, v_v, cfg)
-                speeding = (v_h > cfg.v_h_max + 1e-6) | (v_v > cfg.v_v_max + 1e-6)
+                speeding = speed_violation(v_h, v_v, cfg)
                 ok, any_choice = rate_ok[nxt] / power, rate_all[nxt] / power - penalty
                 use_ok = ~speeding & (ok >= any_choice)
                 rewards.append(torch.where(use_ok, ok, any_choice))

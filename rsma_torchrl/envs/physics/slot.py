@@ -101,6 +101,19 @@ def uav_position(cfg: ScenarioConfig, tables: SlotTables, cell: torch.Tensor, al
     return grid_position(cfg, cell, altitude, tables.grid_spacing)
 
 
+SPEED_TOLERANCE = 1e-6  # m/s: one grid step at the shortest duration is exactly the limit with the defaults
+
+
+def speed_violation(v_h: torch.Tensor, v_v: torch.Tensor, cfg: ScenarioConfig) -> torch.Tensor:
+    """C4 (v_h > V_h) or C5 (v_v > V_v), with a float tolerance."""
+    return (v_h > cfg.v_h_max + SPEED_TOLERANCE) | (v_v > cfg.v_v_max + SPEED_TOLERANCE)
+
+
+def rate_violation(offload: torch.Tensor, rate: torch.Tensor, cfg: ScenarioConfig) -> torch.Tensor:
+    """C10: some offloading GT with R_k / B < R_min ([..., K] -> [...])."""
+    return (offload & (rate / cfg.bandwidth_hz < cfg.r_min)).any(-1)
+
+
 def constraint_violation(
     v_h: torch.Tensor,
     v_v: torch.Tensor,
@@ -113,11 +126,8 @@ def constraint_violation(
 ) -> torch.Tensor:
     """Any of C4 (v_h > V_h), C5 (v_v > V_v), C10 (offloading GT with R_k/B < R_min) and, in the
     last slot only, C2 (a GT whose episode total is below D_k)."""
-    c4 = v_h > cfg.v_h_max + 1e-6
-    c5 = v_v > cfg.v_v_max + 1e-6
-    c10 = (offload & (rate / cfg.bandwidth_hz < cfg.r_min)).any(-1)
     c2 = last_slot & (processed_total < task_data).any(-1)
-    return c4 | c5 | c10 | c2
+    return speed_violation(v_h, v_v, cfg) | rate_violation(offload, rate, cfg) | c2
 
 
 def slot_reward(processed: torch.Tensor, energy: torch.Tensor, violation: torch.Tensor, cfg: ScenarioConfig):
