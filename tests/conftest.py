@@ -1,5 +1,8 @@
 """Shared test fixtures: recipe configs composed in-process."""
 
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -9,6 +12,13 @@ ROOT = Path(__file__).resolve().parents[1]
 # A few 5-slot episodes with a 3-step chain: every recipe path in about a second.
 TINY = ["env.num_slots=5", "eval.every_episodes=2", "eval.episodes=2", "checkpoint.every_episodes=2",
         "replay.batch_size=8", "++actor.denoising_steps=3", "logger.log_interval=3", "logger.mode=disabled"]
+
+
+def run_recipe(recipe: str, run_dir: Path, *overrides: str) -> subprocess.CompletedProcess:
+    """``python recipes/<recipe> hydra.run.dir=<run_dir> <overrides>`` as a user runs it, single-threaded."""
+    env = {**os.environ, "WANDB_SILENT": "true", "PYTHONUNBUFFERED": "1", "OMP_NUM_THREADS": "1"}
+    cmd = [sys.executable, str(ROOT / "recipes" / recipe), f"hydra.run.dir={run_dir}", *overrides]
+    return subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
 
 
 @pytest.fixture

@@ -2,13 +2,11 @@
 
 import json
 import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import torch
-from conftest import ROOT, TINY
+from conftest import TINY, run_recipe
 
 from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint
 from rsma_torchrl.trainers.loops import train
@@ -45,18 +43,11 @@ def test_resume_equals_the_uninterrupted_run_byte_for_byte(tmp_path, recipe_conf
     assert {k: v for k, v in full.items() if k != "wall_s"} == {k: v for k, v in resumed.items() if k != "wall_s"}
 
 
-def run_recipe(run_dir: Path, *overrides: str, recipe: str = "gdrs.py") -> subprocess.CompletedProcess:
-    """The recipe as a user runs it, single-threaded."""
-    cmd = [sys.executable, str(ROOT / "recipes" / recipe), f"hydra.run.dir={run_dir}", *overrides]
-    env = {**os.environ, "OMP_NUM_THREADS": "1", "WANDB_SILENT": "true"}
-    return subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
-
-
 @pytest.fixture(scope="module")
 def checkpoint(tmp_path_factory):
     """A 4-episode GDRS checkpoint, made by the recipe."""
     run_dir = tmp_path_factory.mktemp("first")
-    assert run_recipe(run_dir, *TINY, "episodes=4").returncode == 0
+    assert run_recipe("gdrs.py", run_dir, *TINY, "episodes=4").returncode == 0
     return run_dir / "checkpoint.pt"
 
 
@@ -95,7 +86,7 @@ def test_checkpoint_holds_only_written_rows_and_is_reproducible(tmp_path, recipe
     assert all(v.shape[0] == rows for v in state["buffer"]["rows"].values() if isinstance(v, torch.Tensor))
     weights = sum(p.numel() * p.element_size() for p in state["agent_state"]["loss"].values())
     assert checkpoint.stat().st_size < 4 * weights  # weights, Adam moments, the 20 rows and small state
-    assert run_recipe(tmp_path, *TINY, "episodes=4").returncode == 0
+    assert run_recipe("gdrs.py", tmp_path, *TINY, "episodes=4").returncode == 0
     assert (tmp_path / "checkpoint.pt").read_bytes() == checkpoint.read_bytes()
     assert not list(tmp_path.glob("*.tmp"))
 
@@ -116,7 +107,7 @@ def test_a_crafted_checkpoint_does_not_execute(tmp_path):
     with pytest.raises(CheckpointError, match="evil.pt"):
         read_checkpoint(path)
     for recipe, option in (("gdrs.py", "resume"), ("evaluate.py", "checkpoint")):
-        proc = run_recipe(tmp_path / recipe, f"{option}={path}", recipe=recipe)
+        proc = run_recipe(recipe, tmp_path / recipe, f"{option}={path}")
         assert proc.returncode != 0 and "CheckpointError" in proc.stderr and str(path) in proc.stderr
     assert not marker.exists()
 
@@ -134,5 +125,5 @@ def test_garbage_truncated_and_foreign_files_name_the_path(tmp_path, checkpoint)
 
 
 def test_evaluate_reads_a_safe_checkpoint(tmp_path, checkpoint):
-    assert run_recipe(tmp_path, f"checkpoint={checkpoint}", "episodes=2", recipe="evaluate.py").returncode == 0
+    assert run_recipe("evaluate.py", tmp_path, f"checkpoint={checkpoint}", "episodes=2").returncode == 0
     assert json.loads((tmp_path / "metrics.json").read_text())["policy"] == "gdrs-diffusion"

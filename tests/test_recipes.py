@@ -1,28 +1,24 @@
 """The recipes end to end, run as a user runs them (subprocess), on tiny budgets."""
 
 import json
-import os
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import torch
+from conftest import run_recipe
 from torchrl.collectors import RandomPolicy
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.envs.metrics import episode_metrics
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
 
-ROOT = Path(__file__).resolve().parents[1]
 TINY = ["env.num_slots=5", "episodes=2", "eval.every_episodes=1", "eval.episodes=2", "checkpoint.every_episodes=1",
         "replay.batch_size=8", "++actor.denoising_steps=3", "logger.log_interval=2"]
 
 
 def run(recipe: str, run_dir: Path, *overrides: str, check: bool = True) -> subprocess.CompletedProcess:
-    env = {**os.environ, "WANDB_SILENT": "true", "PYTHONUNBUFFERED": "1", "OMP_NUM_THREADS": "1"}
-    cmd = [sys.executable, str(ROOT / "recipes" / recipe), f"hydra.run.dir={run_dir}", *overrides]
-    proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+    proc = run_recipe(recipe, run_dir, *overrides)
     if check:
         assert proc.returncode == 0, proc.stderr[-3000:]
     return proc

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from itertools import product
 
+import numpy as np
 import torch
 
 from rsma_torchrl.envs.config import ScenarioConfig
@@ -122,6 +123,22 @@ class ActionLayout:
     def _branch_of(self, column: int) -> str:
         edges = torch.tensor(self.nvec).cumsum(0)
         return self.names[int((edges <= column).sum())]
+
+    def multidiscrete_index(self, actions, batch_shape: tuple[int, ...] = ()) -> torch.Tensor:
+        """Integer actions of shape (*batch_shape, branches) (numpy, lists or scalars; integral floats accepted)
+        as int64; ValueError saying what a MultiDiscrete(nvec) action is, for the gymnasium fronts."""
+        expected_shape = (*batch_shape, self.num_branches)
+        expected = (f"a MultiDiscrete action of shape {expected_shape}: integers, branch b in [0, nvec[b]) with "
+                    f"nvec={list(self.nvec)}")
+        array = np.asarray(actions)
+        if array.shape != expected_shape:
+            raise ValueError(f"action has shape {array.shape}, expected {expected_shape}: {expected}")
+        if array.dtype.kind not in "iub" and not (
+                array.dtype.kind == "f" and np.isfinite(array).all() and (array == np.round(array)).all()):
+            raise ValueError(f"action {array.tolist()} is not integer-valued: expected {expected}")
+        index = torch.as_tensor(array.astype(np.int64))
+        self.check_index(index)
+        return index
 
     def check_index(self, index: torch.Tensor) -> None:
         """Raise ValueError if an index action has the wrong shape or an option out of range."""

@@ -51,28 +51,13 @@ class RsmaMecGymEnv(gym.Env):
         self._state = initial_state(self.config, torch.Size([]), "cpu")
         return self._obs(), {}
 
-    def _index(self, action) -> torch.Tensor:
-        """The action as int64 [branches], or ValueError saying what a MultiDiscrete(nvec) action is."""
-        expected = (f"a MultiDiscrete action: {self.action_layout.num_branches} integers, branch b in "
-                    f"[0, nvec[b]) with nvec={list(self.action_layout.nvec)}")
-        array = np.asarray(action)
-        if array.shape != (self.action_layout.num_branches,):
-            raise ValueError(f"action has shape {array.shape}, expected ({self.action_layout.num_branches},): "
-                             f"{expected}")
-        if array.dtype.kind not in "iub":
-            if array.dtype.kind != "f" or not (np.isfinite(array).all() and (array == np.round(array)).all()):
-                raise ValueError(f"action {array.tolist()} is not integer-valued: expected {expected}")
-        index = torch.as_tensor(array.astype(np.int64))
-        self.action_layout.check_index(index)
-        return index
-
     def step(self, action):
         if self._state is None:
             raise ValueError("step() before reset(): call env.reset() first")
         if int(self._state.slot) >= self.config.num_slots:
             raise ValueError(f"the episode ended after num_slots={self.config.num_slots} slots: call env.reset() "
                              "before stepping again")
-        index = self._index(action)
+        index = self.action_layout.multidiscrete_index(action)
         self._state, out = step_slot(self.config, self._tables, self._layout, self._state, index, self._generator)
         info = {
             "energy": float(out.energy),

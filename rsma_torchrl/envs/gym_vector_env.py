@@ -17,10 +17,9 @@ from gymnasium.vector.utils import batch_space
 
 from rsma_torchrl.envs.action_space import ActionLayout
 from rsma_torchrl.envs.config import ScenarioConfig
-from rsma_torchrl.envs.layout import draw_layout
+from rsma_torchrl.envs.layout import draw_layout, restart_episodes
 from rsma_torchrl.envs.observation import observation, observation_size
-from rsma_torchrl.envs.physics.slot import Layout, UavState, build_tables, initial_state, step_slot, uav_position
-from rsma_torchrl.envs.rsma_mec import where_envs
+from rsma_torchrl.envs.physics.slot import UavState, build_tables, initial_state, step_slot, uav_position
 
 INFO_KEYS = ("energy", "duration", "rate", "processed", "efficiency", "violation", "boundary")
 
@@ -53,7 +52,6 @@ class RsmaMecVectorEnv(gym.vector.VectorEnv):
         self._batch = torch.Size([num_envs])
         self._tables = build_tables(self.config)
         self._generator = torch.Generator()
-        self._nvec = torch.tensor(self.action_layout.nvec)
         self._state: UavState | None = None
         self._autoreset = torch.zeros(num_envs, dtype=torch.bool)
         self._seed(seed)
@@ -66,12 +64,7 @@ class RsmaMecVectorEnv(gym.vector.VectorEnv):
         return observation(self.config, self._tables, self._layout, self._state).numpy()
 
     def _reset_where(self, mask: torch.Tensor) -> None:
-        """Fresh episodes for the masked copies (new layouts there if layout='random')."""
-        fresh = initial_state(self.config, self._batch, "cpu")
-        self._state = UavState(*(where_envs(mask, new, old) for new, old in zip(fresh, self._state)))
-        if self.config.layout == "random":
-            drawn = draw_layout(self.config, self._batch, self._generator, "cpu")
-            self._layout = Layout(*(where_envs(mask, new, old) for new, old in zip(drawn, self._layout)))
+        self._state, self._layout = restart_episodes(self.config, self._state, self._layout, self._generator, mask)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -91,24 +84,10 @@ class RsmaMecVectorEnv(gym.vector.VectorEnv):
             self._autoreset &= ~mask
         return self._observe(), {}
 
-    def _index(self, actions) -> torch.Tensor:
-        expected = (f"a batched MultiDiscrete action: ({self.num_envs}, {self.action_layout.num_branches}) integers, "
-                    f"branch b in [0, nvec[b]) with nvec={list(self.action_layout.nvec)}")
-        array = np.asarray(actions)
-        if array.shape != (self.num_envs, self.action_layout.num_branches):
-            raise ValueError(f"actions have shape {array.shape}: expected {expected}")
-        if array.dtype.kind not in "iub" and not (
-                array.dtype.kind == "f" and np.isfinite(array).all() and (array == np.round(array)).all()):
-            raise ValueError(f"actions are not integer-valued: expected {expected}")
-        index = torch.as_tensor(array.astype(np.int64))
-        if not bool(((index >= 0) & (index < self._nvec)).all()):
-            raise ValueError(f"actions out of range: expected {expected}")
-        return index
-
     def step(self, actions):
         if self._state is None:
             raise ValueError("step() before reset(): call envs.reset() first")
-        index = self._index(actions)
+        index = self.action_layout.multidiscrete_index(actions, (self.num_envs,))
         restart = self._autoreset
         self._state, out = step_slot(self.config, self._tables, self._layout, self._state, index, self._generator)
         if bool(restart.any()):

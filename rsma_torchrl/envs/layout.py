@@ -1,11 +1,12 @@
-"""GT layouts: drawn uniformly from the env's generator, or given explicitly (docs/system_model.md section 2)."""
+"""GT layouts: drawn uniformly from the env's generator, or given explicitly (docs/system_model.md section 2), and the
+restart of episodes (all envs, or a mask of them) that both batched fronts share."""
 
 from __future__ import annotations
 
 import torch
 
 from rsma_torchrl.envs.config import ScenarioConfig
-from rsma_torchrl.envs.physics.slot import Layout
+from rsma_torchrl.envs.physics.slot import Layout, UavState, initial_state
 
 
 def _uniform(shape, low: float, high: float, generator, device) -> torch.Tensor:
@@ -45,3 +46,23 @@ def draw_layout(cfg: ScenarioConfig, batch_shape: torch.Size, generator, device)
         one = sample_layout(cfg, torch.Size([]), generator, device)
         return Layout(*(x.expand(*batch_shape, *x.shape).clone() for x in one))
     return sample_layout(cfg, batch_shape, generator, device)
+
+
+def where_envs(mask: torch.Tensor, new: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
+    """torch.where with a [B] mask broadcast over the trailing dims of [B, ...] tensors."""
+    return torch.where(mask.reshape(mask.shape + (1,) * (new.dim() - mask.dim())), new, old)
+
+
+def restart_episodes(cfg: ScenarioConfig, state: UavState, layout: Layout, generator,
+                     mask: torch.Tensor | None = None) -> tuple[UavState, Layout]:
+    """Fresh episodes for every env, or for the envs of a [B] ``mask``: the start state, and a new layout
+    drawn from ``generator`` for layout='random' (the other modes keep theirs)."""
+    batch, device = state.slot.shape, state.slot.device
+    fresh = initial_state(cfg, batch, device)
+    drawn = draw_layout(cfg, batch, generator, device) if cfg.layout == "random" else None
+    if mask is None:
+        return fresh, layout if drawn is None else drawn
+    state = UavState(*(where_envs(mask, new, old) for new, old in zip(fresh, state)))
+    if drawn is not None:
+        layout = Layout(*(where_envs(mask, new, old) for new, old in zip(drawn, layout)))
+    return state, layout

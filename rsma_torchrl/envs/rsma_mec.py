@@ -9,7 +9,7 @@ from torchrl.envs import EnvBase
 
 from rsma_torchrl.envs.action_space import ActionLayout
 from rsma_torchrl.envs.config import ScenarioConfig
-from rsma_torchrl.envs.layout import draw_layout
+from rsma_torchrl.envs.layout import draw_layout, restart_episodes
 from rsma_torchrl.envs.observation import observation, observation_size, task_progress
 from rsma_torchrl.envs.physics.slot import (
     Layout,
@@ -142,18 +142,9 @@ class RsmaMecEnv(EnvBase):
         return out
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
-        fresh = initial_state(self.config, self.batch_size, self.device)
         mask = None if tensordict is None else tensordict.get("_reset", None)
-        if mask is None:
-            self._state = fresh
-            if self.config.layout == "random":
-                self._layout = draw_layout(self.config, self.batch_size, self._generator, self.device)
-        else:
-            mask = mask.reshape(self.batch_size)
-            self._state = UavState(*(where_envs(mask, new, old) for new, old in zip(fresh, self._state)))
-            if self.config.layout == "random":
-                drawn = draw_layout(self.config, self.batch_size, self._generator, self.device)
-                self._layout = Layout(*(where_envs(mask, new, old) for new, old in zip(drawn, self._layout)))
+        mask = None if mask is None else mask.reshape(self.batch_size)
+        self._state, self._layout = restart_episodes(self.config, self._state, self._layout, self._generator, mask)
         false = torch.zeros(*self.batch_size, 1, dtype=torch.bool, device=self.device)
         return TensorDict(
             {**self._observe(None), "done": false, "terminated": false.clone()},
@@ -191,7 +182,3 @@ class RsmaMecEnv(EnvBase):
             device=self.device,
         )
 
-
-def where_envs(mask: torch.Tensor, new: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
-    """torch.where with a [B] mask broadcast over the trailing dims of [B, ...] tensors."""
-    return torch.where(mask.reshape(mask.shape + (1,) * (new.dim() - mask.dim())), new, old)

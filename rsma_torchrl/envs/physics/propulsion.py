@@ -18,7 +18,7 @@ def propulsion_power(v_h: torch.Tensor, v_v: torch.Tensor, cfg: ScenarioConfig) 
     blade = cfg.blade_power * (1 + 3 * v_h.square() / cfg.tip_speed**2)
     parasite = 0.5 * cfg.fuselage_drag * cfg.air_density * cfg.rotor_solidity * cfg.rotor_area * v_h.pow(3)
     x = v_h.square() / (2 * cfg.induced_velocity**2)
-    induced = cfg.induced_power * torch.rsqrt(torch.hypot(torch.ones_like(x), x) + x)
+    induced = cfg.induced_power * torch.rsqrt(torch.hypot(x.new_ones(()), x) + x)
     return blade + parasite + induced + cfg.climb_power * v_v
 
 
