@@ -1,18 +1,19 @@
-"""Updates per second of each agent on the default scenario, the roofline of a GDRS update, and the
-projected paper-schedule GDRS run.
+"""Member-updates per second of each agent trained as a population of P, the roofline of a GDRS update,
+and the projected paper-schedule GDRS run.
 
-    python benchmarks/train_throughput.py [--seconds 6] [--rounds 3]
+    python benchmarks/train_throughput.py [--seconds 6] [--rounds 3] [--populations 1 2 5 10 20]
 
-Each agent's stock TorchRL loss is stepped on batches of 64 sampled from a replay buffer of
-random transitions (PPO: minibatches of 64 with GAE), once with torch's ``nn.Mish`` (mish=torch) and
-once with the closed form of ``rsma_torchrl.modules.activations`` (mish=fast, the default). The
-configurations are timed in interleaved rounds and the median round is reported, so a noisy machine
-slows every configuration alike. The roofline divides the matmul FLOPs of one GDRS update (counted by
-``torch.utils.flop_counter``: the reverse chain with gradients and the target chain, the critics,
-forward and backward) by its time, next to a 2048^3 sgemm measured in the same run. The projection
-of a full GDRS run (500 episodes x 100 slots, T = 20, K = 3, one update per transition,
-recipes/gdrs.py defaults) adds the measured cost of one collection step (policy forward + env step
-at B = 1, through the torchrl Collector) to the cost of one update, times 50,000 transitions.
+Each agent's stock TorchRL loss is stepped on [P, 64] batches sampled from a replay buffer of its own
+rollouts (PPO: minibatches of 64 per member with GAE), for every population size P; a step updates all
+P members, so member-updates/s = P x steps/s. P = 1 with torch's ``nn.Mish`` is the configuration of a
+single run (the default); GDRS is also timed with the closed-form Mish of ``rsma_torchrl.modules.
+activations`` (mish=fast). The configurations are timed in interleaved rounds and the median round is
+reported, so a noisy machine slows every configuration alike. The roofline divides the matmul FLOPs of
+one GDRS update (counted by ``torch.utils.flop_counter``: the reverse chain with gradients and the target
+chain, the critics, forward and backward) by its time, next to a 2048^3 sgemm measured in the same run.
+The projection of a full GDRS run (500 episodes x 100 slots, T = 20, K = 3, one update per transition,
+recipes/gdrs.py defaults) adds the measured cost of one collection step (policy forward + env step,
+through the torchrl Collector) to the cost of one update, times 50,000 transitions, per member.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ from torchrl.data import LazyTensorStorage, ReplayBuffer
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.objectives import make_dqn, make_gdrs, make_ppo
 from rsma_torchrl.trainers.builders import seed_everything
+from rsma_torchrl.trainers.loops import member_batch, member_rows
 
 BATCH = 64
 
@@ -45,15 +47,18 @@ def timed(fn, seconds: float) -> float:
     return calls / (time.perf_counter() - start)
 
 
-def update_step(agent, env: RsmaMecEnv):
-    """One gradient step of ``agent`` on a batch sampled from a buffer of its own rollouts."""
+def update_step(agent):
+    """One gradient step of the population ``agent`` on a [P, BATCH] batch sampled from a buffer of its
+    own rollouts (8 env copies per member)."""
+    env = RsmaMecEnv(ScenarioConfig(), batch_size=8 * agent.population)
     with torch.no_grad():
         data = env.rollout(env.config.num_slots, agent.collect_policy, break_when_any_done=False)
         if "advantage" in agent.extras:
             agent.extras["advantage"](data)
-    buffer = ReplayBuffer(storage=LazyTensorStorage(data.numel()), batch_size=BATCH)
-    buffer.extend(data.reshape(-1))
-    return lambda: agent.step_optimizers(agent.loss(buffer.sample()))
+    rows = member_rows(data, agent.population)
+    buffer = ReplayBuffer(storage=LazyTensorStorage(rows.shape[0]), batch_size=BATCH)
+    buffer.extend(rows)
+    return lambda: agent.step_optimizers(agent.loss(member_batch(buffer.sample())))
 
 
 def interleaved_rates(steps: dict, seconds: float, rounds: int) -> dict[str, float]:
@@ -96,8 +101,8 @@ def sgemm_gflops(seconds: float, size: int = 2048) -> float:
 
 
 def collection_rate(agent, seconds: float) -> float:
-    """Env steps per second of a Collector at B = 1 with one step per batch (recipes/gdrs.py defaults)."""
-    env = RsmaMecEnv(ScenarioConfig(), batch_size=1)
+    """Collector batches per second, one env step of each member per batch (recipes/gdrs.py defaults)."""
+    env = RsmaMecEnv(ScenarioConfig(), batch_size=agent.population)
     collector = Collector(env, agent.collect_policy, frames_per_batch=1, total_frames=-1,
                           auto_register_policy_transforms=False)
     stream = iter(collector)
@@ -110,36 +115,52 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seconds", type=float, default=6.0, help="timed seconds per configuration")
     parser.add_argument("--rounds", type=int, default=3, help="interleaved timing rounds")
+    parser.add_argument("--populations", type=int, nargs="+", default=[1, 2, 5, 10, 20], help="population sizes P")
     args = parser.parse_args()
     seed_everything(0)
-    env = RsmaMecEnv(ScenarioConfig(), batch_size=8)
-    print(f"torch {torch.__version__}, {torch.get_num_threads()} threads, default scenario, batch {BATCH}")
-    builders = {f"GDRS T={t}": (lambda m, t=t: make_gdrs(env, denoising_steps=t, mish=m)) for t in (10, 20, 30)}
-    builders |= {"SAC, MLP actor": lambda m: make_gdrs(env, actor="mlp", mish=m),
-                 "PPORS": lambda m: make_ppo(env, mish=m), "DQNRS": lambda m: make_dqn(env, mish=m)}
-    agents = {(name, mish): build(mish) for name, build in builders.items() for mish in ("torch", "fast")}
-    steps = {key: update_step(agent, env) for key, agent in agents.items()}
-    rates = interleaved_rates(steps, args.seconds, args.rounds)
-    print("| agent | updates/s, mish=torch | updates/s, mish=fast | ms/update, fast | speed-up |")
-    print("|---|---|---|---|---|")
+    spec_env = RsmaMecEnv(ScenarioConfig())
+    print(f"torch {torch.__version__}, {torch.get_num_threads()} threads, default scenario, batch {BATCH} per member")
+    builders = {
+        "GDRS T=20": lambda p: make_gdrs(spec_env, denoising_steps=20, population=p),
+        "GDRS T=20, mish=fast": lambda p: make_gdrs(spec_env, denoising_steps=20, mish="fast", population=p),
+        "SAC, MLP actor": lambda p: make_gdrs(spec_env, actor="mlp", population=p),
+        "PPORS": lambda p: make_ppo(spec_env, population=p),
+        "DQNRS": lambda p: make_dqn(spec_env, population=p),
+    }
+    agents = {(name, p): build(p) for name, build in builders.items() for p in args.populations}
+    steps = {key: update_step(agent) for key, agent in agents.items()}
+    rates = {key: rate * key[1] for key, rate in interleaved_rates(steps, args.seconds, args.rounds).items()}
+    base = rates[("GDRS T=20", 1)] if 1 in args.populations else None
+    print("\nmember-updates/s (P x updates/s); in brackets: the gain over P = 1 of the same agent")
+    print("| agent | " + " | ".join(f"P={p}" for p in args.populations) + " |")
+    print("|---|" + "---|" * len(args.populations))
     for name in builders:
-        slow, fast = rates[(name, "torch")], rates[(name, "fast")]
-        print(f"| {name} | {slow:.1f} | {fast:.1f} | {1e3 / fast:.1f} | {fast / slow:.2f}x |")
+        one = rates.get((name, 1))
+        cells = [f"{rates[(name, p)]:.1f}" + (f" ({rates[(name, p)] / one:.2f}x)" if one else "")
+                 for p in args.populations]
+        print(f"| {name} | " + " | ".join(cells) + " |")
+    if base is not None:
+        best = max(args.populations, key=lambda p: rates[("GDRS T=20", p)])
+        print(f"\nGDRS T=20 against a single run (P=1, mish=torch, {base:.1f} updates/s): "
+              + ", ".join(f"P={p} {rates[('GDRS T=20', p)] / base:.2f}x" for p in args.populations)
+              + f"; best P={best}")
 
-    flops = matmul_flops(steps[("GDRS T=20", "fast")])
     peak = sgemm_gflops(args.seconds / 2)
-    achieved = flops * rates[("GDRS T=20", "fast")] / 1e9
-    print(f"\nroofline, GDRS T=20 update (mish=fast): {flops / 1e9:.3f} GFLOP of matmuls per update x "
-          f"{rates[('GDRS T=20', 'fast')]:.1f} updates/s = {achieved:.1f} GFLOP/s; 2048^3 sgemm {peak:.1f} GFLOP/s; "
-          f"{100 * achieved / peak:.0f} % of it")
+    print(f"\n2048^3 sgemm: {peak:.1f} GFLOP/s")
+    for p in args.populations:
+        key = ("GDRS T=20", p)
+        flops = matmul_flops(steps[key])
+        achieved = flops * rates[key] / p / 1e9
+        print(f"roofline, GDRS T=20 update at P={p}: {flops / 1e9:.3f} GFLOP of matmuls per update x "
+              f"{rates[key] / p:.2f} updates/s = {achieved:.1f} GFLOP/s, {100 * achieved / peak:.0f} % of the sgemm")
 
-    gdrs = agents[("GDRS T=20", "fast")]
-    collect = collection_rate(gdrs, args.seconds / 2)
-    transitions = 500 * 100
-    seconds = transitions * (1 / rates[("GDRS T=20", "fast")] + 1 / collect)
-    print(f"GDRS T=20 collection: {collect:.0f} env steps/s at B=1 through the Collector")
-    print(f"projected paper-schedule GDRS run (500 x 100 transitions, 1 update each, mish=fast): "
-          f"{seconds / 60:.1f} min ({transitions / rates[('GDRS T=20', 'fast')] / 60:.1f} min of updates)")
+    for p in args.populations:
+        gdrs = agents[("GDRS T=20", p)]
+        collect = collection_rate(gdrs, args.seconds / 4)
+        transitions = 500 * 100
+        seconds = transitions * (1 / (rates[("GDRS T=20", p)] / p) + 1 / collect)
+        print(f"paper-schedule GDRS run (500 x 100 transitions, 1 update each) at P={p}: {seconds / 60:.1f} min "
+              f"for {p} member(s), {seconds / 60 / p:.1f} min per member (collection {collect:.0f} batches/s)")
 
 
 if __name__ == "__main__":

@@ -94,7 +94,7 @@ def test_gdrs_losses_agree_between_implementations():
     for mish, agent in agents.items():
         torch.manual_seed(2)
         losses = agent.loss(batch.clone())
-        total = losses["loss_actor"] + losses["loss_qvalue"]
+        total = (losses["loss_actor"] + losses["loss_qvalue"]).mean()
         params = [p for p in agent.loss.actor_network_params.values(True, True) if p.requires_grad]
         grads = torch.autograd.grad(total, params)
         results[mish] = (total.detach(), grads)

@@ -19,13 +19,15 @@ AGENTS = {
     "dqnrs": ["loss=dqn", "loss.double_dqn=true", "loss.eps_steps=30"],
     # 3-step batches of 5-slot episodes: the checkpoint falls inside an episode
     "ppors": ["loss=ppo", "loss.steps_per_batch=3", "loss.epochs=2", "loss.minibatch_size=2"],
+    "gdrs-population": ["population=2", "env.decoding=random", "optim.updates_per_transition=0.5"],
+    "ppors-population": ["population=3", "loss=ppo", "loss.steps_per_batch=3", "loss.minibatch_size=2"],
 }
 
 
 def scalars(run_dir: Path) -> dict[str, bytes]:
-    """Every CSV the run logged except speed/* (wall-clock throughput, different in any two runs)."""
-    root = next(run_dir.glob("*/scalars"))
-    return {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*.csv"))
+    """Every CSV the run (or each member of a population) logged except speed/* (wall-clock throughput,
+    different in any two runs)."""
+    return {str(p.relative_to(run_dir)): p.read_bytes() for p in sorted(run_dir.rglob("scalars/**/*.csv"))
             if p.parent.name != "speed"}
 
 
@@ -37,7 +39,7 @@ def test_resume_equals_the_uninterrupted_run_byte_for_byte(tmp_path, recipe_conf
     resumed = train(recipe_config(*overrides, "episodes=8", f"resume={tmp_path / 'first' / 'checkpoint.pt'}"),
                     tmp_path / "second")
     whole, first, second = (scalars(tmp_path / name) for name in ("full", "first", "second"))
-    assert set(whole) == set(first) | set(second) and any(name.startswith("update") for name in whole)
+    assert set(whole) == set(first) | set(second) and any("/update/" in name for name in whole)
     for name, content in whole.items():
         assert first.get(name, b"") + second.get(name, b"") == content, name
     assert {k: v for k, v in full.items() if k != "wall_s"} == {k: v for k, v in resumed.items() if k != "wall_s"}

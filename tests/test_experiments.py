@@ -128,7 +128,7 @@ def test_every_figure_has_a_committed_grid(figure, profile):
     assert cfg.figure.name == figure and cfg.profile.name == profile
     if profile == "paper":
         assert cfg.episodes == 500 and cfg.optim.updates_per_transition == 1.0
-        assert len(seeds) >= 5 or figure == "fig10_trajectories"
+        assert len(seeds) * cfg.population >= 5 or figure == "fig10_trajectories"  # seeds x members per job
     for key in cfg.figure.params:
         assert OmegaConf.select(cfg, key) is not None, key
 
@@ -188,6 +188,20 @@ def test_micro_profile_local_launcher(tmp_path):
                            "--out", str(again)], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert (again / "fig3_methods.csv").read_text() == (out / "fig3_methods.csv").read_text()
+
+
+def test_micro_profile_as_population_jobs_equals_the_members_files(tmp_path):
+    """The micro grid's two seeds as one population job per method: the aggregation finds every member as a
+    run of its own seed, and a member's numbers are those its evaluation checkpoint gives again."""
+    out = run_micro(tmp_path, "fig3_methods", "population=2", "hydra.sweeper.params.seed=0", "method=gdrs,hover")
+    table = assert_micro_results(out, "fig3_methods", {"gdrs", "hover"}, {0, 1})
+    for row in table:
+        run = ROOT / row["run"]
+        assert run.name == f"member_{row['seed']}"
+        assert json.loads((run / "experiment.json").read_text())["seed"] == row["seed"]
+    gdrs = [ROOT / r["run"] for r in table if r["method"] == "gdrs"]
+    assert all((run / "checkpoint.pt").is_file() for run in gdrs) and (gdrs[0].parent / "checkpoint.pt").is_file()
+    assert len(read_csv(out / "fig3_methods_curves.csv")) == 4
 
 
 def test_micro_trajectory_figure_parallel_launcher(tmp_path):

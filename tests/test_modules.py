@@ -99,7 +99,7 @@ def test_actor_loss_gradient_flows_through_the_whole_chain():
     agent = make_gdrs(env, denoising_steps=10)
     batch = env.rollout(4, agent.collect_policy).reshape(-1)
     loss = agent.loss(batch)
-    loss["loss_actor"].backward()
+    loss["loss_actor"].mean().backward()
     params = {k: p for k, p in agent.loss.actor_network_params.flatten_keys().items() if p.requires_grad}
     assert len(params) == 10 and all(".denoiser." in k for k in params)
     for name, p in params.items():

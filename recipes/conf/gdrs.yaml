@@ -9,6 +9,7 @@ defaults:
 
 exp_name: null         # name of the CSV / wandb run; null: the agent's name (gdrs-diffusion, gdrs-mlp, dqnrs, ppors)
 seed: 0
+population: 1          # independent agents trained at once, member i with seed + i (outputs in member_<i>/)
 device: cpu
 flush_denormals: true  # flush denormal floats to zero during training (about 20 % of a trained GDRS update)
 mish: torch            # torch: nn.Mish | fast: the same function in closed form with its own backward (modules/activations.py)

@@ -48,18 +48,26 @@ def draw_layout(cfg: ScenarioConfig, batch_shape: torch.Size, generator, device)
     return sample_layout(cfg, batch_shape, generator, device)
 
 
+def seeded_layouts(cfg: ScenarioConfig, copies: int, seeds: list[int], device) -> Layout:
+    """One block of ``copies`` layouts per seed, in order: block i is the layout an env of ``copies`` copies
+    seeded ``seeds[i]`` starts from (the layouts of the members of a population)."""
+    blocks = [draw_layout(cfg, torch.Size([copies]), torch.Generator(device=device).manual_seed(seed), device)
+              for seed in seeds]
+    return Layout(*(torch.cat(parts) for parts in zip(*blocks)))
+
+
 def where_envs(mask: torch.Tensor, new: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
     """torch.where with a [B] mask broadcast over the trailing dims of [B, ...] tensors."""
     return torch.where(mask.reshape(mask.shape + (1,) * (new.dim() - mask.dim())), new, old)
 
 
 def restart_episodes(cfg: ScenarioConfig, state: UavState, layout: Layout, generator,
-                     mask: torch.Tensor | None = None) -> tuple[UavState, Layout]:
+                     mask: torch.Tensor | None = None, keep_layout: bool = False) -> tuple[UavState, Layout]:
     """Fresh episodes for every env, or for the envs of a [B] ``mask``: the start state, and a new layout
-    drawn from ``generator`` for layout='random' (the other modes keep theirs)."""
+    drawn from ``generator`` for layout='random' unless ``keep_layout`` (the other modes keep theirs)."""
     batch, device = state.slot.shape, state.slot.device
     fresh = initial_state(cfg, batch, device)
-    drawn = draw_layout(cfg, batch, generator, device) if cfg.layout == "random" else None
+    drawn = draw_layout(cfg, batch, generator, device) if cfg.layout == "random" and not keep_layout else None
     if mask is None:
         return fresh, layout if drawn is None else drawn
     state = UavState(*(where_envs(mask, new, old) for new, old in zip(fresh, state)))

@@ -51,6 +51,7 @@ class RsmaMecEnv(EnvBase):
         self.action_layout = ActionLayout.from_config(self.config)
         self._tables = build_tables(self.config, self.device)
         self._generator = torch.Generator(device=self.device)
+        self._layout_pinned = False
         self._make_specs()
         self.set_seed(seed)
 
@@ -111,10 +112,17 @@ class RsmaMecEnv(EnvBase):
                 raise ValueError(f"layout.{name} has shape {tuple(value.shape)}, expected {shape}")
         self._layout = Layout(*(x.to(self.device, torch.float32) for x in layout))
 
+    def pin_layout(self, layout: Layout) -> None:
+        """``set_layout``, and keep these layouts in every later episode, even with layout='random'
+        (evaluation on fixed held-out layouts; one layout per copy for the members of a population)."""
+        self.set_layout(layout)
+        self._layout_pinned = True
+
     def _set_seed(self, seed: int | None) -> None:
         if seed is None:
             seed = int(torch.empty((), dtype=torch.int64).random_().item())
         self._generator.manual_seed(seed)
+        self._layout_pinned = False
         self._layout = draw_layout(self.config, self.batch_size, self._generator, self.device)
         self._state = initial_state(self.config, self.batch_size, self.device)
 
@@ -144,7 +152,8 @@ class RsmaMecEnv(EnvBase):
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         mask = None if tensordict is None else tensordict.get("_reset", None)
         mask = None if mask is None else mask.reshape(self.batch_size)
-        self._state, self._layout = restart_episodes(self.config, self._state, self._layout, self._generator, mask)
+        self._state, self._layout = restart_episodes(self.config, self._state, self._layout, self._generator, mask,
+                                                        keep_layout=self._layout_pinned)
         false = torch.zeros(*self.batch_size, 1, dtype=torch.bool, device=self.device)
         return TensorDict(
             {**self._observe(None), "done": false, "terminated": false.clone()},

@@ -49,10 +49,23 @@ def evaluate_reference(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     return result
 
 
+def member_dirs(run_dir: Path, population: int) -> list[Path]:
+    """Where each member of a job writes: the job's directory, or ``member_<i>/`` in it for a population."""
+    return [run_dir] if population == 1 else [run_dir / f"member_{i}" for i in range(population)]
+
+
 def run_experiment(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
-    """Run the job ``cfg.method`` names in ``run_dir`` and write its experiment.json."""
+    """Run the job ``cfg.method`` names in ``run_dir`` and write its experiment.json.
+
+    With ``population`` = P > 1 the job is the P seeds ``seed``, ..., ``seed + P - 1`` of its grid point:
+    one population training (``trainers.loops``), or P evaluations of a reference policy, each member
+    writing a single run's files (experiment.json with its own seed) to ``member_<i>/``.
+    """
     if cfg.method.kind not in METHOD_KINDS:
         raise ValueError(f"method.kind={cfg.method.kind!r} is invalid: must be one of {METHOD_KINDS}")
+    population = cfg.population
+    if not (isinstance(population, int) and not isinstance(population, bool) and population >= 1):
+        raise ValueError(f"population={population!r} is invalid: must be an integer >= 1")
     scenario(cfg)
     if cfg.threads is not None:
         if not (isinstance(cfg.threads, int) and cfg.threads >= 1):
@@ -64,10 +77,14 @@ def run_experiment(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
         if value is None:
             raise ValueError(f"figure.params names {key!r}, which is not a field of the config")
         params[key] = OmegaConf.to_container(value) if OmegaConf.is_config(value) else value
-    run_dir.mkdir(parents=True, exist_ok=True)
-    record = {"figure": cfg.figure.name, "profile": cfg.profile.name, "method": cfg.method.name,
-              "kind": cfg.method.kind, "seed": cfg.seed, "params": params}
-    (run_dir / "experiment.json").write_text(json.dumps(record, indent=2))
+    members = member_dirs(run_dir, population)
+    for member, directory in enumerate(members):
+        directory.mkdir(parents=True, exist_ok=True)
+        record = {"figure": cfg.figure.name, "profile": cfg.profile.name, "method": cfg.method.name,
+                  "kind": cfg.method.kind, "seed": cfg.seed + member, "params": params}
+        (directory / "experiment.json").write_text(json.dumps(record, indent=2))
     if cfg.method.kind == "train":
         return train(cfg, run_dir)
-    return evaluate_reference(cfg, run_dir)
+    results = [evaluate_reference(OmegaConf.merge(cfg, {"seed": cfg.seed + member, "population": 1}), directory)
+               for member, directory in enumerate(members)]
+    return results[0]

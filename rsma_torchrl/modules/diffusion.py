@@ -11,12 +11,12 @@ import math
 from collections.abc import Sequence
 
 import torch
-import torch.nn.functional as F
 from tensordict.nn import TensorDictModule
 from torch import nn
 from torchrl.envs.utils import ExplorationType, exploration_type
 
 from rsma_torchrl.modules.activations import mish_class
+from rsma_torchrl.modules.population import linear, linear_layer, member_blocks
 
 
 def vp_schedule(steps: int, beta_min: float = 0.1, beta_max: float = 10.0) -> dict[str, torch.Tensor]:
@@ -56,33 +56,40 @@ class Denoiser(nn.Module):
     ``forward`` is the plain definition. The reverse chain evaluates the same first Linear in
     parts (``condition`` once per chain for the observation and every t, ``step`` per step for
     z_t), which gives the same numbers without recomputing the parts that do not change.
+    With ``population`` = P > 1 every layer holds P members (``modules.population``) and the inputs
+    of ``condition`` / ``step`` are [P, m, ...].
     """
 
-    def __init__(self, obs_dim: int, z_dim: int, hidden: int = 256, time_dim: int = 16, mish: str = "torch") -> None:
+    def __init__(self, obs_dim: int, z_dim: int, hidden: int = 256, time_dim: int = 16, mish: str = "torch",
+                 population: int = 1) -> None:
         super().__init__()
-        self.z_dim, self.time_dim = z_dim, time_dim
+        self.z_dim, self.time_dim, self.population = z_dim, time_dim, population
         activation = mish_class(mish)
         self.time_mlp = nn.Sequential(
-            SinusoidalEmbedding(time_dim), nn.Linear(time_dim, 2 * time_dim), activation(),
-            nn.Linear(2 * time_dim, time_dim),
+            SinusoidalEmbedding(time_dim), linear_layer(time_dim, 2 * time_dim, population), activation(),
+            linear_layer(2 * time_dim, time_dim, population),
         )
-        self.inp = nn.Linear(z_dim + time_dim + obs_dim, hidden)
-        self.out = nn.Sequential(activation(), nn.Linear(hidden, hidden), activation(), nn.Linear(hidden, z_dim))
+        self.inp = linear_layer(z_dim + time_dim + obs_dim, hidden, population)
+        self.out = nn.Sequential(activation(), linear_layer(hidden, hidden, population), activation(),
+                                 linear_layer(hidden, z_dim, population))
 
     def forward(self, z: torch.Tensor, t: torch.Tensor, obs: torch.Tensor) -> torch.Tensor:
         return self.out(self.inp(torch.cat([z, self.time_mlp(t).expand(*z.shape[:-1], -1), obs], dim=-1)))
 
     def condition(self, obs: torch.Tensor, steps: int) -> tuple[torch.Tensor, torch.Tensor]:
-        """First-layer contributions of the observation [..., H] (with the bias) and of t = 1..T [T, H]."""
+        """First-layer contributions of the observation [..., H] (with the bias) and of t = 1..T: [T, H],
+        or [P, T, H] for a population."""
         w = self.inp.weight
         t = torch.arange(1, steps + 1, device=obs.device, dtype=obs.dtype)
-        time_part = F.linear(self.time_mlp(t), w[:, self.z_dim:self.z_dim + self.time_dim])
-        obs_part = F.linear(obs, w[:, self.z_dim + self.time_dim:], self.inp.bias)
+        if self.population > 1:
+            t = t.expand(self.population, steps)
+        time_part = linear(self.time_mlp(t), w[..., self.z_dim:self.z_dim + self.time_dim])
+        obs_part = linear(obs, w[..., self.z_dim + self.time_dim:], self.inp.bias)
         return obs_part, time_part
 
     def step(self, z: torch.Tensor, obs_part: torch.Tensor, time_part: torch.Tensor) -> torch.Tensor:
-        """forward(z, t, obs) given ``condition``'s parts for that obs and t."""
-        return self.out(F.linear(z, self.inp.weight[:, :self.z_dim]) + obs_part + time_part)
+        """forward(z, t, obs) given ``condition``'s parts for that obs and t ([H], or [P, 1, H])."""
+        return self.out(linear(z, self.inp.weight[..., :self.z_dim]) + obs_part + time_part)
 
 
 class ReverseDiffusion(nn.Module):
@@ -92,14 +99,15 @@ class ReverseDiffusion(nn.Module):
     z_{t-1} = mean + sqrt(phi_tilde_t) * noise, no noise at the last step (update_rule, reading
     the paper's (phi_tilde/2)^2 as the DDPM std sqrt(phi_tilde)). In deterministic exploration
     the noise comes from a generator re-seeded with ``eval_seed`` at every call, so the output is
-    a reproducible function of the observation.
+    a reproducible function of the observation. With ``population`` = P > 1 the observations are
+    member-major (``modules.population``) and member i's rows go through member i's denoiser.
     """
 
     def __init__(self, obs_dim: int, z_dim: int, steps: int = 20, beta_min: float = 0.1, beta_max: float = 10.0,
-                 eval_seed: int = 0, mish: str = "torch") -> None:
+                 eval_seed: int = 0, mish: str = "torch", population: int = 1) -> None:
         super().__init__()
-        self.steps, self.z_dim, self.eval_seed = steps, z_dim, eval_seed
-        self.denoiser = Denoiser(obs_dim, z_dim, mish=mish)
+        self.steps, self.z_dim, self.eval_seed, self.population = steps, z_dim, eval_seed, population
+        self.denoiser = Denoiser(obs_dim, z_dim, mish=mish, population=population)
         for name, value in vp_schedule(steps, beta_min, beta_max).items():
             self.register_buffer(name, value)
 
@@ -108,18 +116,29 @@ class ReverseDiffusion(nn.Module):
             return None
         return torch.Generator(device=device).manual_seed(self.eval_seed)
 
+    def _noise(self, shape: tuple[int, ...], generator: torch.Generator | None, obs: torch.Tensor) -> torch.Tensor:
+        """N(0, I) of ``shape``; the evaluation noise of a population is one draw for [m, dim] shared by every
+        member, the draw a single agent evaluating the same m observations gets."""
+        if generator is not None and self.population > 1:
+            one = torch.randn(shape[1:], generator=generator, device=obs.device, dtype=obs.dtype)
+            return one.expand(shape)
+        return torch.randn(shape, generator=generator, device=obs.device, dtype=obs.dtype)
+
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        batch_shape = obs.shape[:-1]
+        if self.population > 1:
+            obs = member_blocks(obs, self.population)
         generator = self._noise_source(obs.device)
         shape = (*obs.shape[:-1], self.z_dim)
-        z = torch.randn(shape, generator=generator, device=obs.device, dtype=obs.dtype)
+        z = self._noise(shape, generator, obs)
         obs_part, time_part = self.denoiser.condition(obs, self.steps)
         for i in reversed(range(self.steps)):
-            eps = torch.tanh(self.denoiser.step(z, obs_part, time_part[i]))
+            eps = torch.tanh(self.denoiser.step(z, obs_part, time_part.select(-2, i).unsqueeze(-2)))
             z = (z - self.phi[i] * eps / torch.sqrt(1 - self.nu_bar[i])) / torch.sqrt(self.nu[i])
             if i > 0:
-                noise = torch.randn(shape, generator=generator, device=obs.device, dtype=obs.dtype)
+                noise = self._noise(shape, generator, obs)
                 z = z + torch.sqrt(self.phi_tilde[i]) * noise
-        return z
+        return z.reshape(*batch_shape, self.z_dim)
 
 
 class DiffusionActor(TensorDictModule):
@@ -131,6 +150,6 @@ class DiffusionActor(TensorDictModule):
 
     def __init__(self, obs_dim: int, nvec: Sequence[int], steps: int = 20, beta_min: float = 0.1,
                  beta_max: float = 10.0, eval_seed: int = 0, in_key: str = "observation",
-                 out_key: str = "logits", mish: str = "torch") -> None:
-        chain = ReverseDiffusion(obs_dim, sum(nvec), steps, beta_min, beta_max, eval_seed, mish)
+                 out_key: str = "logits", mish: str = "torch", population: int = 1) -> None:
+        chain = ReverseDiffusion(obs_dim, sum(nvec), steps, beta_min, beta_max, eval_seed, mish, population)
         super().__init__(chain, in_keys=[in_key], out_keys=[out_key])

@@ -5,35 +5,44 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from tensordict.nn import TensorDictModule
+from torch import nn
 from torchrl.modules import MLP
 
 from rsma_torchrl.modules.activations import mish_class
+from rsma_torchrl.modules.population import PopulationMLP
 
 
-def mlp(in_dim: int, out_dim: int, hidden: Sequence[int] = (256, 256), mish: str = "torch") -> MLP:
+def mlp(in_dim: int, out_dim: int, hidden: Sequence[int] = (256, 256), mish: str = "torch", population: int = 1
+        ) -> nn.Module:
     """Mish MLP, the activation of the paper's denoiser, used for every plain network here.
 
     ``mish``: 'fast' (the closed form of ``modules.activations``) or 'torch' (``nn.Mish``), the same function.
+    ``population`` > 1 stacks that many independent MLPs (``modules.population``) on member-major inputs.
     """
+    if population > 1:
+        return PopulationMLP(in_dim, out_dim, list(hidden), mish_class(mish), population)
     return MLP(in_features=in_dim, out_features=out_dim, num_cells=list(hidden), activation_class=mish_class(mish))
 
 
-def mlp_logits(obs_dim: int, nvec: Sequence[int], hidden: Sequence[int] = (256, 256), mish: str = "torch"
-               ) -> TensorDictModule:
+def mlp_logits(obs_dim: int, nvec: Sequence[int], hidden: Sequence[int] = (256, 256), mish: str = "torch",
+               population: int = 1) -> TensorDictModule:
     """observation -> concatenated branch logits (the PPORS policy and the MLP-actor ablation)."""
-    return TensorDictModule(mlp(obs_dim, sum(nvec), hidden, mish), in_keys=["observation"], out_keys=["logits"])
+    return TensorDictModule(mlp(obs_dim, sum(nvec), hidden, mish, population), in_keys=["observation"],
+                            out_keys=["logits"])
 
 
-def option_values(obs_dim: int, nvec: Sequence[int], hidden: Sequence[int] = (256, 256), mish: str = "torch"
-                  ) -> TensorDictModule:
+def option_values(obs_dim: int, nvec: Sequence[int], hidden: Sequence[int] = (256, 256), mish: str = "torch",
+                  population: int = 1) -> TensorDictModule:
     """observation -> one value per option of every branch, ``action_value`` [..., sum(nvec)].
 
     Q(s, a) = sum over branches of the chosen options' values: the SAC critic and the DQN Q-net.
     """
-    return TensorDictModule(mlp(obs_dim, sum(nvec), hidden, mish), in_keys=["observation"],
+    return TensorDictModule(mlp(obs_dim, sum(nvec), hidden, mish, population), in_keys=["observation"],
                             out_keys=["action_value"])
 
 
-def state_value(obs_dim: int, hidden: Sequence[int] = (256, 256), mish: str = "torch") -> TensorDictModule:
+def state_value(obs_dim: int, hidden: Sequence[int] = (256, 256), mish: str = "torch", population: int = 1
+                ) -> TensorDictModule:
     """observation -> ``state_value`` [..., 1], the PPO critic."""
-    return TensorDictModule(mlp(obs_dim, 1, hidden, mish), in_keys=["observation"], out_keys=["state_value"])
+    return TensorDictModule(mlp(obs_dim, 1, hidden, mish, population), in_keys=["observation"],
+                            out_keys=["state_value"])

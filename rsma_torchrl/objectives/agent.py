@@ -5,9 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import torch
+from tensordict import NonTensorData
 from tensordict.nn import TensorDictModuleBase
 from torchrl.objectives import LossModule
 from torchrl.objectives.utils import TargetNetUpdater
+
+from rsma_torchrl.modules.population import clip_grad_norm_per_member
 
 
 class TrainingDivergedError(ValueError):
@@ -21,6 +24,8 @@ class Agent:
     ``collect_policy`` explores (sampling, epsilon-greedy); ``eval_policy`` is run under
     ``ExplorationType.DETERMINISTIC`` for evaluation; ``optimizers`` maps a name to an optimiser
     over one part of ``loss`` (actor, critic, alpha, ...), so checkpoints can name them.
+    ``population`` is the number of independent members whose networks are stacked
+    (``modules.population``); the loss runs with ``reduction='none'`` on [P, B] batches.
     """
 
     name: str
@@ -31,6 +36,7 @@ class Agent:
     target_updater: TargetNetUpdater | None = None
     exploration: TensorDictModuleBase | None = None
     extras: dict = field(default_factory=dict)
+    population: int = 1
 
     def state_dict(self) -> dict:
         """The loss module (networks, targets, temperature), every optimiser and the exploration state."""
@@ -48,27 +54,46 @@ class Agent:
             self.exploration.load_state_dict(state["exploration"])
 
     def step_optimizers(self, loss_td, max_grad_norm: float | None = None, update: int | None = None
-                        ) -> dict[str, float]:
-        """Backward the sum of the ``loss``/``loss_*`` entries, clip the gradient norm if asked, step every
-        optimiser and the target updater; returns the scalar entries, for logging.
+                        ) -> list[dict[str, float]]:
+        """Backward the members' losses, clip each member's gradient norm if asked, step every optimiser and
+        the target updater; returns each member's scalars, for logging.
 
-        A non-finite loss term stops training with TrainingDivergedError naming the term and ``update``
-        (the number of this gradient step), before it can spread into the weights.
+        The loss terms (``loss``/``loss_*``) are per sample, [P, B]: member i's loss is the mean of its row,
+        and the backward runs on the sum over members, so each member's gradient is exactly that of its
+        own loss (a mean over P * B would scale it by 1 / P, which Adam's eps would then feel). The
+        loss's other scalars (SAC's alpha and entropy, PPO's KL) are means over the whole batch, so they
+        are reported for a single agent only. A non-finite loss term stops training with
+        TrainingDivergedError naming the term and ``update`` (the number of this gradient step), before
+        it can spread into the weights.
         """
-        terms = {k: v for k, v in loss_td.items() if k == "loss" or k.startswith("loss_")}
+        population = self.population
+        terms = {k: v.reshape(population, -1).mean(-1) for k, v in loss_td.items()
+                 if k == "loss" or k.startswith("loss_")}
         finite = torch.stack([torch.isfinite(v).all() for v in terms.values()])
         if not bool(finite.all()):
-            bad = {k: float(v.detach().float().mean()) for k, v in terms.items() if not bool(torch.isfinite(v).all())}
-            raise TrainingDivergedError(f"training diverged at update {update}: non-finite loss term(s) {bad}; "
-                                        "lower the learning rates (optim.lr_actor, optim.lr_critic)")
-        total = sum(terms.values())
+            bad = {k: v.detach().float().tolist() for k, v in terms.items() if not bool(torch.isfinite(v).all())}
+            raise TrainingDivergedError(f"training diverged at update {update}: non-finite loss term(s) {bad} "
+                                        "(one value per member); lower the learning rates (optim.lr_actor, "
+                                        "optim.lr_critic)")
+        total = sum(v.sum() for v in terms.values())
         for opt in self.optimizers.values():
             opt.zero_grad(set_to_none=True)
         total.backward()
         if max_grad_norm is not None:
-            torch.nn.utils.clip_grad_norm_(list(self.loss.parameters()), max_grad_norm)
+            if population == 1:
+                torch.nn.utils.clip_grad_norm_(list(self.loss.parameters()), max_grad_norm)
+            else:
+                clip_grad_norm_per_member(self.loss.parameters(), max_grad_norm, population)
         for opt in self.optimizers.values():
             opt.step()
         if self.target_updater is not None:
             self.target_updater.step()
-        return {k: float(v.detach()) for k, v in loss_td.items() if v.numel() == 1}
+        values = torch.stack(list(terms.values())).detach().tolist()
+        members = [{k: column[i] for k, column in zip(terms, values)} for i in range(population)]
+        if population == 1:
+            for key, value in loss_td.items():
+                if key not in terms:
+                    value = value.data if isinstance(value, NonTensorData) else value
+                    if torch.as_tensor(value).numel() == 1:
+                        members[0][key] = float(value)
+        return members

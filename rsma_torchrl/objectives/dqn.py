@@ -13,19 +13,24 @@ from rsma_torchrl.objectives.agent import Agent
 
 
 def make_dqn(env: RsmaMecEnv, lr: float = 5e-4, gamma: float = 0.95, tau: float = 0.005, double_dqn: bool = False,
-             eps_init: float = 1.0, eps_end: float = 0.05, eps_steps: int = 10_000, mish: str = "torch") -> Agent:
+             eps_init: float = 1.0, eps_end: float = 0.05, eps_steps: int = 10_000, mish: str = "torch",
+             population: int = 1) -> Agent:
     """Q-network with one output per branch option; the greedy action is the per-branch argmax.
 
     ``QValueActor`` does not pass ``var_nums`` for MultiOneHot, so the actor is spelled out as
     qnet followed by ``QValueModule(var_nums=nvec)``; DQNLoss then computes the
-    branch-decomposed target. ``EGreedyModule`` resamples the whole joint action.
+    branch-decomposed target. ``EGreedyModule`` resamples the whole joint action; its epsilon follows
+    the same schedule for every member of a population.
     """
     spec = env.action_spec_unbatched
-    qnet = option_values(env.observation_spec["observation"].shape[-1], env.action_layout.nvec, mish=mish)
+    qnet = option_values(env.observation_spec["observation"].shape[-1], env.action_layout.nvec, mish=mish,
+                         population=population)
     greedy = TensorDictSequential(qnet, QValueModule(spec=spec, var_nums=list(env.action_layout.nvec))).to(env.device)
     exploration = EGreedyModule(spec, eps_init=eps_init, eps_end=eps_end, annealing_num_steps=eps_steps).to(env.device)
     collect = TensorDictSequential(greedy, exploration)
-    loss = DQNLoss(greedy, action_space=spec, delay_value=True, double_dqn=double_dqn, loss_function="l2")
+    loss = DQNLoss(greedy, action_space=spec, delay_value=True, double_dqn=double_dqn, loss_function="l2",
+                   reduction="none")
     loss.make_value_estimator(gamma=gamma)
     optimizers = {"qvalue": torch.optim.Adam(loss.value_network_params.flatten_keys().values(), lr=lr)}
-    return Agent("dqnrs", loss, collect, greedy, optimizers, SoftUpdate(loss, tau=tau), exploration=exploration)
+    return Agent("dqnrs", loss, collect, greedy, optimizers, SoftUpdate(loss, tau=tau), exploration=exploration,
+                 population=population)

@@ -17,7 +17,7 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
               beta_max: float = 10.0, lr_actor: float = 5e-4,
               lr_critic: float = 5e-4, gamma: float = 0.95, tau: float = 0.005, alpha: float = 0.05,
               learn_alpha: bool = False, lr_alpha: float = 3e-4, target_entropy_fraction: float = 0.2,
-              eval_seed: int = 0, mish: str = "torch") -> Agent:
+              eval_seed: int = 0, mish: str = "torch", population: int = 1) -> Agent:
     """Discrete SAC on the factorised action (docs/system_model.md section 6).
 
     Q(s, a) = sum over branches of the chosen options' critic outputs, the policy entropy is the
@@ -26,10 +26,16 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     min over the two Q(s, a). The temperature is fixed at ``alpha`` unless ``learn_alpha``; the
     target entropy is ``target_entropy_fraction`` * sum_b log n_b. ``mish`` picks the activation's
     implementation ('fast' or 'torch', the same function) in the actor and the critics.
+    ``population`` > 1 trains that many independent agents at once; the temperature of DiscreteSACLoss is
+    one scalar for all of them, so a learned one (``learn_alpha``) needs population=1.
     """
-    policy = make_policy(env, actor, denoising_steps, beta_min, beta_max, eval_seed=eval_seed, mish=mish)
+    if learn_alpha and population > 1:
+        raise ValueError(f"learn_alpha=True needs population=1 (got population={population}): DiscreteSACLoss "
+                         "learns one temperature, which the members would share")
+    policy = make_policy(env, actor, denoising_steps, beta_min, beta_max, eval_seed=eval_seed, mish=mish,
+                         population=population)
     critic = option_values(env.observation_spec["observation"].shape[-1], env.action_layout.nvec,
-                           mish=mish).to(env.device)
+                           mish=mish, population=population).to(env.device)
     max_entropy = sum(math.log(n) for n in env.action_layout.nvec)
     loss = DiscreteSACLoss(
         policy,
@@ -41,6 +47,8 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
         fixed_alpha=not learn_alpha,
         target_entropy=target_entropy_fraction * max_entropy,
         delay_qvalue=True,
+        reduction="none",
+        scalar_output_mode="non_tensor",
     )
     loss.make_value_estimator(gamma=gamma)
     optimizers = {
@@ -49,4 +57,4 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     }
     if learn_alpha:
         optimizers["alpha"] = torch.optim.Adam([loss.log_alpha], lr=lr_alpha)
-    return Agent(f"gdrs-{actor}", loss, policy, policy, optimizers, SoftUpdate(loss, tau=tau))
+    return Agent(f"gdrs-{actor}", loss, policy, policy, optimizers, SoftUpdate(loss, tau=tau), population=population)

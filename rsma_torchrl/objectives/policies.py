@@ -14,15 +14,17 @@ ACTORS = ("diffusion", "mlp")
 
 
 def make_policy(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 20, beta_min: float = 0.1,
-                beta_max: float = 10.0, eval_seed: int = 0, return_log_prob: bool = False, mish: str = "torch"
-                ) -> ProbabilisticActor:
-    """ProbabilisticActor: logits from the DiffusionActor (GDRS) or an MLP, then FactorizedCategorical."""
+                beta_max: float = 10.0, eval_seed: int = 0, return_log_prob: bool = False, mish: str = "torch",
+                population: int = 1) -> ProbabilisticActor:
+    """ProbabilisticActor: logits from the DiffusionActor (GDRS) or an MLP, then FactorizedCategorical;
+    ``population`` independent actors on member-major batches (``modules.population``)."""
     obs_dim = env.observation_spec["observation"].shape[-1]
     nvec = env.action_layout.nvec
     if actor == "diffusion":
-        logits = DiffusionActor(obs_dim, nvec, denoising_steps, beta_min, beta_max, eval_seed, mish=mish)
+        logits = DiffusionActor(obs_dim, nvec, denoising_steps, beta_min, beta_max, eval_seed, mish=mish,
+                                population=population)
     elif actor == "mlp":
-        logits = mlp_logits(obs_dim, nvec, mish=mish)
+        logits = mlp_logits(obs_dim, nvec, mish=mish, population=population)
     else:
         raise ValueError(f"actor={actor!r} is invalid: must be one of {ACTORS}")
     return ProbabilisticActor(

@@ -14,12 +14,19 @@ from rsma_torchrl.objectives.policies import make_policy
 
 def make_ppo(env: RsmaMecEnv, lr: float = 5e-4, gamma: float = 0.95, gae_lambda: float = 0.95,
              clip_epsilon: float = 0.2, entropy_coeff: float = 0.01, critic_coeff: float = 0.5,
-             mish: str = "torch") -> Agent:
-    """Clipped PPO; the GAE module is returned in ``extras['advantage']`` for the recipe to apply per batch."""
-    policy = make_policy(env, "mlp", return_log_prob=True, mish=mish)
-    value = state_value(env.observation_spec["observation"].shape[-1], mish=mish).to(env.device)
+             mish: str = "torch", population: int = 1) -> Agent:
+    """Clipped PPO; the GAE module is returned in ``extras['advantage']`` for the recipe to apply per batch.
+
+    A population's minibatches are [P, B] (P = ``population``); advantages are normalised over each
+    member's row (``normalize_advantage_exclude_dims=(0,)``), never across members.
+    """
+    policy = make_policy(env, "mlp", return_log_prob=True, mish=mish, population=population)
+    value = state_value(env.observation_spec["observation"].shape[-1], mish=mish, population=population).to(env.device)
     loss = ClipPPOLoss(policy, value, clip_epsilon=clip_epsilon, entropy_coeff=entropy_coeff,
-                       critic_coeff=critic_coeff, normalize_advantage=True, loss_critic_type="l2")
+                       critic_coeff=critic_coeff, normalize_advantage=True,
+                       normalize_advantage_exclude_dims=(0,) if population > 1 else (),
+                       loss_critic_type="l2", reduction="none")
     advantage = GAE(gamma=gamma, lmbda=gae_lambda, value_network=value, average_gae=False)
     optimizers = {"actor_critic": torch.optim.Adam(loss.parameters(), lr=lr)}
-    return Agent("ppors", loss, policy, policy, optimizers, extras={"advantage": advantage})
+    return Agent("ppors", loss, policy, policy, optimizers, extras={"advantage": advantage},
+                 population=population)

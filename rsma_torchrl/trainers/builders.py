@@ -11,13 +11,16 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.layout import seeded_layouts
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
+from rsma_torchrl.modules.population import with_member_state
 from rsma_torchrl.objectives import ACTORS, Agent, make_dqn, make_gdrs, make_ppo
 
 LOSSES = ("sac", "dqn", "ppo")
 MAX_SEED = 2**63 - 1
 MAX_DENOISING_STEPS = 1000
+MAX_POPULATION = 4096
 
 
 def _fail(field: str, value: Any, allowed: str) -> None:
@@ -66,6 +69,12 @@ def validate_training_config(cfg: DictConfig) -> None:
         _number(cfg, "actor.beta_min", 0.0, 1e3, low_open=True)
         _number(cfg, "actor.beta_max", cfg.actor.beta_min, 1e3)
     _integer(cfg, "seed", 0, MAX_SEED)
+    _integer(cfg, "population", 1, MAX_POPULATION)
+    if cfg.seed + cfg.population - 1 > MAX_SEED:
+        _fail("seed", cfg.seed, f"must be <= {MAX_SEED} - (population - 1): member i trains with seed + i")
+    if cfg.loss.name == "sac" and cfg.loss.learn_alpha is True and cfg.population > 1:
+        _fail("loss.learn_alpha", True, f"needs population=1 (got population={cfg.population}): DiscreteSACLoss "
+              "learns one temperature, which the members would share")
     _boolean(cfg, "flush_denormals")
     for field in ("optim.lr_actor", "optim.lr_critic"):
         _number(cfg, field, 0.0, low_open=True)
@@ -124,18 +133,43 @@ def scenario(cfg: DictConfig) -> ScenarioConfig:
     return ScenarioConfig.from_dict(OmegaConf.to_container(cfg.env, resolve=True))
 
 
-def make_env(cfg: DictConfig, batch_size: int, seed: int) -> RsmaMecEnv:
-    return RsmaMecEnv(scenario(cfg), batch_size=batch_size, device=cfg.device, seed=seed)
+def make_env(cfg: DictConfig, copies: int, seed: int, population: int = 1) -> RsmaMecEnv:
+    """``copies`` copies of the scenario for each of ``population`` members, member-major. Member i's copies
+    start from the layout of a single run seeded ``seed + i`` and, for layout='fixed'/'explicit', keep it;
+    with layout='random' the members draw their layouts from the env's one generator."""
+    config = scenario(cfg)
+    env = RsmaMecEnv(config, batch_size=copies * population, device=cfg.device, seed=seed)
+    if population > 1:
+        env.set_layout(seeded_layouts(config, copies, [seed + i for i in range(population)], env.device))
+    return env
 
 
-def make_eval_env(cfg: DictConfig) -> RsmaMecEnv:
-    """Training layout for layout='fixed'/'explicit' (same seed); held-out layouts (eval.layout_seed) for 'random'."""
-    seed = cfg.eval.layout_seed if cfg.env.layout == "random" else cfg.seed
-    return make_env(cfg, cfg.eval.episodes, seed)
+def make_eval_env(cfg: DictConfig, population: int = 1) -> RsmaMecEnv:
+    """``eval.episodes`` copies per member: its training layout for layout='fixed'/'explicit'; for 'random'
+    the held-out layouts of ``eval.layout_seed``, the same for every member and every evaluation (pinned)."""
+    if cfg.env.layout != "random":
+        return make_env(cfg, cfg.eval.episodes, cfg.seed, population)
+    env = make_env(cfg, cfg.eval.episodes * population, cfg.eval.layout_seed)
+    env.pin_layout(seeded_layouts(env.config, cfg.eval.episodes, [cfg.eval.layout_seed] * population, env.device))
+    return env
 
 
-def make_agent(cfg: DictConfig, env: RsmaMecEnv) -> Agent:
-    """GDRS (loss=sac, actor=diffusion|mlp), DQNRS (loss=dqn) or PPORS (loss=ppo) on this env."""
+def make_agent(cfg: DictConfig, env: RsmaMecEnv, population: int = 1) -> Agent:
+    """GDRS (loss=sac, actor=diffusion|mlp), DQNRS (loss=dqn) or PPORS (loss=ppo) on this env, as
+    ``population`` independent agents; member i starts from the weights of a single run seeded
+    ``cfg.seed + i`` (and the global RNGs are left seeded with ``cfg.seed``)."""
+    agent = _build_agent(cfg, env, population)
+    if population > 1:
+        member_env = RsmaMecEnv(env.config, batch_size=1, device=env.device)
+        for member in range(population):
+            seed_everything(cfg.seed + member)
+            single = _build_agent(cfg, member_env, 1).loss.state_dict()
+            agent.loss.load_state_dict(with_member_state(agent.loss.state_dict(), single, member, population))
+        seed_everything(cfg.seed)
+    return agent
+
+
+def _build_agent(cfg: DictConfig, env: RsmaMecEnv, population: int) -> Agent:
     optim, loss = cfg.optim, cfg.loss
     if loss.name == "sac":
         return make_gdrs(env, actor=cfg.actor.name, denoising_steps=cfg.actor.get("denoising_steps", 20),
@@ -143,10 +177,11 @@ def make_agent(cfg: DictConfig, env: RsmaMecEnv) -> Agent:
                          lr_actor=optim.lr_actor, lr_critic=optim.lr_critic, gamma=optim.gamma, tau=loss.tau,
                          alpha=loss.alpha, learn_alpha=loss.learn_alpha, lr_alpha=loss.lr_alpha,
                          target_entropy_fraction=loss.target_entropy_fraction,
-                         eval_seed=cfg.actor.get("eval_seed", 0), mish=cfg.mish)
+                         eval_seed=cfg.actor.get("eval_seed", 0), mish=cfg.mish, population=population)
     if loss.name == "dqn":
         return make_dqn(env, lr=optim.lr_critic, gamma=optim.gamma, tau=loss.tau, double_dqn=loss.double_dqn,
-                        eps_init=loss.eps_init, eps_end=loss.eps_end, eps_steps=loss.eps_steps, mish=cfg.mish)
+                        eps_init=loss.eps_init, eps_end=loss.eps_end, eps_steps=loss.eps_steps, mish=cfg.mish,
+                        population=population)
     return make_ppo(env, lr=optim.lr_actor, gamma=optim.gamma, gae_lambda=loss.gae_lambda,
                     clip_epsilon=loss.clip_epsilon, entropy_coeff=loss.entropy_coeff, critic_coeff=loss.critic_coeff,
-                    mish=cfg.mish)
+                    mish=cfg.mish, population=population)

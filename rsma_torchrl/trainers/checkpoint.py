@@ -9,9 +9,7 @@ so a crafted file cannot run code.
 from __future__ import annotations
 
 import os
-import pickle
 import random
-import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -21,7 +19,7 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.collectors import Collector
 from torchrl.data import ReplayBuffer
 
-CHECKPOINT_FORMAT = 2
+CHECKPOINT_FORMAT = 3
 REQUIRED_KEYS = ("format", "agent", "agent_state", "counters", "config", "rng")
 # Config fields a resumed run may change: how long it trains and how it evaluates, logs and checkpoints.
 RESUMABLE_FIELDS = ("episodes", "eval", "logger", "checkpoint", "resume", "exp_name")
@@ -55,7 +53,7 @@ def read_checkpoint(path: str | Path) -> dict[str, Any]:
         raise CheckpointError(f"checkpoint {str(path)!r} is invalid: no checkpoint file there")
     try:
         state = torch.load(path, weights_only=True, map_location="cpu")
-    except (pickle.UnpicklingError, RuntimeError, EOFError, zipfile.BadZipFile, ValueError, OSError) as err:
+    except Exception as err:  # the unpickler of a corrupt or truncated file can raise almost anything
         raise CheckpointError(
             f"checkpoint {str(path)!r} is not a readable rsma-torchrl checkpoint (corrupt, truncated, or holding "
             f"objects other than tensors and plain types): {str(err).splitlines()[0] if str(err) else err!r}"
@@ -122,13 +120,14 @@ def buffer_state(buffer: ReplayBuffer) -> dict[str, Any]:
     rows = len(buffer)
     data = buffer.storage[:rows].clone() if rows else None  # a copy: a slice would save the whole storage
     return {"rows": data.to_dict() if isinstance(data, TensorDictBase) else None, "num_rows": rows,
+            "batch_shape": list(data.batch_size) if isinstance(data, TensorDictBase) else [rows],
             "writer": buffer.writer.state_dict()}
 
 
 def load_buffer_state(buffer: ReplayBuffer, state: dict[str, Any]) -> None:
     """Refill an empty buffer with ``buffer_state``'s rows, then restore the writer's cursor."""
     if state["num_rows"]:
-        buffer.extend(TensorDict(state["rows"], batch_size=[state["num_rows"]]))
+        buffer.extend(TensorDict(state["rows"], batch_size=state["batch_shape"]))
     buffer.writer.load_state_dict(state["writer"])
 
 

@@ -26,7 +26,8 @@ class EpisodeTracker:
     def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
         self.sums = {key: state[key].clone() for key in SUMMED}
 
-    def update(self, batch: TensorDictBase) -> list[dict[str, float]]:
+    def update(self, batch: TensorDictBase) -> list[tuple[int, dict[str, float]]]:
+        """The (env index, metrics) of every episode the batch finished, in time order."""
         nxt = batch["next"]
         steps = slot_values(nxt)
         done = nxt["done"].squeeze(-1)
@@ -37,7 +38,7 @@ class EpisodeTracker:
                 self.sums[key] += steps[key][:, t].double()
             for env in done[:, t].nonzero().flatten().tolist():
                 summary = episode_summary({key: self.sums[key][env] for key in SUMMED}, progress[env, t])
-                finished.append({key: float(value) for key, value in summary.items()})
+                finished.append((env, {key: float(value) for key, value in summary.items()}))
                 for key in SUMMED:
                     self.sums[key][env] = 0.0
         return finished

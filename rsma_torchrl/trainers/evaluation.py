@@ -12,16 +12,29 @@ from rsma_torchrl.envs.metrics import episode_metrics, summarize
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 
 
-def evaluate(policy: TensorDictModuleBase, env: RsmaMecEnv, deterministic: bool = True
-             ) -> tuple[dict[str, float], TensorDictBase]:
-    """One episode in each of the env's B copies; returns mean metrics and the [B, N] rollout."""
+def rollout_metrics(rollout: TensorDictBase) -> dict[str, float]:
+    """The mean episode metrics of a rollout [B, N], and the spread of eta over its B episodes."""
+    episodes = episode_metrics(rollout)
+    metrics = summarize(episodes)
+    metrics["eta_std"] = float(episodes["eta"].std()) if rollout.shape[0] > 1 else 0.0
+    return metrics
+
+
+def evaluate_members(policy: TensorDictModuleBase, env: RsmaMecEnv, population: int = 1, deterministic: bool = True
+                     ) -> list[tuple[dict[str, float], TensorDictBase]]:
+    """One episode in each of the env's copies, whose batch is ``population`` member-major blocks; each
+    member's mean metrics and [B / population, N] rollout."""
     mode = ExplorationType.DETERMINISTIC if deterministic else ExplorationType.RANDOM
     with torch.no_grad(), set_exploration_type(mode):
         rollout = env.rollout(env.config.num_slots, policy, break_when_any_done=False)
-    episodes = episode_metrics(rollout)
-    metrics = summarize(episodes)
-    metrics["eta_std"] = float(episodes["eta"].std()) if env.batch_size[0] > 1 else 0.0
-    return metrics, rollout
+    members = rollout.reshape(population, -1, rollout.shape[-1])
+    return [(rollout_metrics(member), member) for member in members.unbind(0)]
+
+
+def evaluate(policy: TensorDictModuleBase, env: RsmaMecEnv, deterministic: bool = True
+             ) -> tuple[dict[str, float], TensorDictBase]:
+    """One episode in each of the env's B copies; returns mean metrics and the [B, N] rollout."""
+    return evaluate_members(policy, env, 1, deterministic)[0]
 
 
 def trajectory(rollout: TensorDictBase, env: RsmaMecEnv, index: int = 0) -> dict[str, list]:

@@ -12,12 +12,14 @@ from pathlib import Path
 
 import torch
 from omegaconf import DictConfig
+from tensordict import TensorDictBase
 from torchrl.collectors import Collector
 from torchrl.data import LazyTensorStorage, ReplayBuffer
 from torchrl.data.replay_buffers import RandomSampler, SamplerWithoutReplacement
 
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.distribution import NonFiniteLogitsError
-from rsma_torchrl.objectives.agent import TrainingDivergedError
+from rsma_torchrl.objectives.agent import Agent, TrainingDivergedError
 from rsma_torchrl.trainers.builders import make_agent, make_env, seed_everything, validate_training_config
 from rsma_torchrl.trainers.run import TrainingRun
 
@@ -40,39 +42,57 @@ def _run_guarded(loop: Callable[[], None], run: TrainingRun, collector: Collecto
         collector.shutdown()
 
 
-def train_off_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
-    """Algorithm 1 of the paper: a Collector steps the batched env, transitions go to a replay buffer,
-    and every collected transition is followed by ``optim.updates_per_transition`` gradient steps."""
+def member_rows(batch: TensorDictBase, population: int) -> TensorDictBase:
+    """A collector batch [P * n, T] (member-major) as replay rows [n * T, P]: row j holds transition j of
+    every member, so one sampled row index gives each member a transition of its own."""
+    return batch.reshape(population, -1).transpose(0, 1).contiguous()
+
+
+def member_batch(rows: TensorDictBase) -> TensorDictBase:
+    """Sampled replay rows [B, P] as the loss batch [P, B]: member i's B transitions in row i."""
+    return rows.transpose(0, 1).contiguous()
+
+
+def _setup(cfg: DictConfig) -> tuple[RsmaMecEnv, Agent]:
     validate_training_config(cfg)
     seed_everything(cfg.seed)
-    env = make_env(cfg, cfg.num_envs, cfg.seed)
-    agent = make_agent(cfg, env)
+    env = make_env(cfg, cfg.num_envs, cfg.seed, cfg.population)
+    return env, make_agent(cfg, env, cfg.population)
+
+
+def train_off_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
+    """Algorithm 1 of the paper: a Collector steps the batched env, transitions go to a replay buffer,
+    and every collected transition is followed by ``optim.updates_per_transition`` gradient steps
+    (for a population: per member transition, each step updating every member on its own rows)."""
+    env, agent = _setup(cfg)
+    population = agent.population
     buffer = ReplayBuffer(storage=LazyTensorStorage(cfg.replay.size, device=cfg.device),
                           sampler=RandomSampler(), batch_size=cfg.replay.batch_size)
     run = TrainingRun(cfg, run_dir, agent, env, buffer)
-    frames_per_batch = cfg.collector.steps_per_batch * cfg.num_envs
+    frames_per_batch = cfg.collector.steps_per_batch * cfg.num_envs * population
     random_frames = cfg.collector.init_random_steps * cfg.num_envs
     collector = Collector(
         env,
         agent.collect_policy,
         frames_per_batch=frames_per_batch,
-        total_frames=max(run.remaining_frames(), frames_per_batch),
-        init_random_frames=max(random_frames - run.counters["frames"], 0),
+        total_frames=max(run.remaining_frames() * population, frames_per_batch),
+        init_random_frames=max(random_frames - run.counters["frames"], 0) * population,
         auto_register_policy_transforms=False,
     )
     run.attach(collector)
 
     def loop() -> None:
         for batch in collector:
-            buffer.extend(batch.reshape(-1))
+            buffer.extend(member_rows(batch, population))
             run.collected(batch)
+            transitions = batch.numel() // population
             if agent.exploration is not None:
-                agent.exploration.step(batch.numel())
+                agent.exploration.step(transitions)
             if len(buffer) >= cfg.replay.batch_size and run.counters["frames"] >= random_frames:
-                run.loop_state["pending_updates"] += cfg.optim.updates_per_transition * batch.numel()
+                run.loop_state["pending_updates"] += cfg.optim.updates_per_transition * transitions
                 while run.loop_state["pending_updates"] >= 1:
                     run.loop_state["pending_updates"] -= 1
-                    loss = agent.loss(buffer.sample())
+                    loss = agent.loss(member_batch(buffer.sample()))
                     run.updated(agent.step_optimizers(loss, update=run.counters["updates"] + 1))
             if run.after_batch():
                 break
@@ -82,18 +102,17 @@ def train_off_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
 
 def train_on_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     """PPO: each collector batch (loss.steps_per_batch env steps per copy) gets loss.epochs passes, each
-    recomputing the GAE advantages and drawing minibatches without replacement."""
-    validate_training_config(cfg)
-    seed_everything(cfg.seed)
-    env = make_env(cfg, cfg.num_envs, cfg.seed)
-    agent = make_agent(cfg, env)
+    recomputing the GAE advantages and drawing minibatches without replacement (the same row indices for
+    every member of a population, each member on its own transitions)."""
+    env, agent = _setup(cfg)
+    population = agent.population
     advantage = agent.extras["advantage"]
-    frames_per_batch = cfg.loss.steps_per_batch * cfg.num_envs
-    buffer = ReplayBuffer(storage=LazyTensorStorage(frames_per_batch, device=cfg.device),
+    frames_per_batch = cfg.loss.steps_per_batch * cfg.num_envs * population
+    buffer = ReplayBuffer(storage=LazyTensorStorage(frames_per_batch // population, device=cfg.device),
                           sampler=SamplerWithoutReplacement(), batch_size=cfg.loss.minibatch_size)
     run = TrainingRun(cfg, run_dir, agent, env)
     collector = Collector(env, agent.collect_policy, frames_per_batch=frames_per_batch,
-                          total_frames=max(run.remaining_frames(), frames_per_batch),
+                          total_frames=max(run.remaining_frames() * population, frames_per_batch),
                           auto_register_policy_transforms=False)
     run.attach(collector)
 
@@ -104,8 +123,12 @@ def train_on_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
                 with torch.no_grad():
                     advantage(batch)
                 buffer.empty()
-                buffer.extend(batch.reshape(-1))
+                buffer.extend(member_rows(batch, population))
                 for minibatch in buffer:
+                    minibatch = member_batch(minibatch)
+                    # a member's one-transition minibatch has no spread to normalise by: ClipPPOLoss skips
+                    # a one-element advantage for a single agent, and a population must do the same
+                    agent.loss.normalize_advantage = minibatch.shape[1] > 1
                     loss = agent.loss(minibatch)
                     run.updated(agent.step_optimizers(loss, cfg.loss.max_grad_norm, update=run.counters["updates"] + 1))
             if run.after_batch():

@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import torch
 from omegaconf import DictConfig, OmegaConf
 from tensordict import TensorDictBase
 from torchrl.collectors import Collector
@@ -14,8 +15,9 @@ from torchrl.data import ReplayBuffer
 from tqdm import tqdm
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.modules.population import member_state_dict
 from rsma_torchrl.objectives.agent import Agent
-from rsma_torchrl.trainers.builders import make_eval_env
+from rsma_torchrl.trainers.builders import make_agent, make_eval_env
 from rsma_torchrl.trainers.checkpoint import (
     CheckpointError,
     buffer_state,
@@ -29,7 +31,7 @@ from rsma_torchrl.trainers.checkpoint import (
     set_rng_state,
 )
 from rsma_torchrl.trainers.episodes import EpisodeTracker
-from rsma_torchrl.trainers.evaluation import evaluate, trajectory
+from rsma_torchrl.trainers.evaluation import evaluate_members, trajectory
 from rsma_torchrl.trainers.loggers import RunLogger
 
 
@@ -43,30 +45,56 @@ class TrainingRun:
     pending fractional updates), so N episodes + a resume to 2N give the numbers of 2N uninterrupted.
     Call ``attach`` once the collector exists: it restores the state that the collector's construction
     would otherwise overwrite or draw from.
+
+    A population (``population`` = P > 1) is P runs in one: the counters count per member (frames,
+    episodes; every member takes each update), and member i writes the outputs of a single run seeded
+    ``seed + i`` (CSVs, eval.json, trajectory.json, and a checkpoint of its own weights for
+    ``recipes/evaluate.py``) to ``member_<i>/``; the population's checkpoint.pt, to resume from, stays in
+    the run directory.
     """
 
     def __init__(self, cfg: DictConfig, run_dir: Path, agent: Agent, env: RsmaMecEnv,
                  buffer: ReplayBuffer | None = None) -> None:
         self.cfg, self.run_dir, self.agent, self.env, self.buffer = cfg, run_dir, agent, env, buffer
+        self.population = agent.population
         self.config = OmegaConf.to_container(cfg, resolve=True)
         self.counters = {"frames": 0, "updates": 0, "episodes": 0}
         self.loop_state: dict[str, float] = {"pending_updates": 0.0}
-        self.tracker = EpisodeTracker(cfg.num_envs)
-        self.eval_env = make_eval_env(cfg)
-        self.update_sums: dict[str, float] = {}
+        self.tracker = EpisodeTracker(cfg.num_envs * self.population)
+        self.member_episodes = [0] * self.population
+        self.eval_env = make_eval_env(cfg, self.population)
+        self.update_sums: list[dict[str, float]] = [{} for _ in range(self.population)]
         self.update_count = 0
         self.last_eval = self.last_checkpoint = 0
         self.saved: dict[str, Any] | None = None
         if cfg.resume:
             self._restore(read_checkpoint(cfg.resume))
         self.name = cfg.exp_name or agent.name
-        self.logger = RunLogger(run_dir, self.name, cfg.logger.mode, cfg.logger.project, self.config)
+        self.member_dirs = [run_dir] if self.population == 1 else [run_dir / f"member_{i}"
+                                                                     for i in range(self.population)]
+        self.member_configs = [self._member_config(i) for i in range(self.population)]
+        if self.population > 1:
+            with torch.random.fork_rng():  # the template's initial weights must not draw from the run's RNG
+                self.member_template = make_agent(OmegaConf.create(self.member_configs[0]),
+                                                  RsmaMecEnv(env.config, device=env.device)).loss.state_dict()
+        self.loggers = [RunLogger(d, self.name, cfg.logger.mode, cfg.logger.project, c)
+                        for d, c in zip(self.member_dirs, self.member_configs)]
         self.progress = tqdm(total=cfg.episodes, initial=self.counters["episodes"], desc=self.name, unit="ep")
-        self.metrics: dict[str, float] = {}
+        self.metrics: list[dict[str, float]] = []
         self.start, self.start_counts = time.perf_counter(), dict(self.counters)
+
+    def _member_config(self, member: int) -> dict[str, Any]:
+        """The config of the single run that member ``member`` is (its seed, population 1)."""
+        if self.population == 1:
+            return self.config
+        return {**self.config, "seed": self.cfg.seed + member, "population": 1, "resume": None}
 
     def _restore(self, saved: dict[str, Any]) -> None:
         """Weights, optimisers, exploration, replay rows, counters and log sums; RNGs wait for ``attach``."""
+        if "member_of" in saved:
+            raise CheckpointError(f"resume={self.cfg.resume!r} is invalid: it holds the weights of member "
+                                  f"{saved['member']} of a population, for evaluation; resume the population "
+                                  f"from its checkpoint {saved['member_of']!r}")
         if saved["agent"] != self.agent.name:
             raise CheckpointError(f"resume={self.cfg.resume!r} is invalid: the checkpoint holds agent "
                                   f"{saved['agent']!r}, this run builds {self.agent.name!r}")
@@ -75,9 +103,10 @@ class TrainingRun:
         if self.buffer is not None and saved["buffer"] is not None:
             load_buffer_state(self.buffer, saved["buffer"])
         self.counters = dict(saved["counters"])
+        self.member_episodes = list(saved["member_episodes"])
         self.loop_state = dict(saved["loop"])
         self.tracker.load_state_dict(saved["tracker"])
-        self.update_sums, self.update_count = dict(saved["update_sums"]), saved["update_count"]
+        self.update_sums, self.update_count = [dict(sums) for sums in saved["update_sums"]], saved["update_count"]
         self.last_eval, self.last_checkpoint = saved["last_eval"], saved["last_checkpoint"]
         self.saved = saved
 
@@ -96,46 +125,58 @@ class TrainingRun:
         self.saved = None
 
     def remaining_frames(self) -> int:
+        """Env steps left to collect, per member."""
         return self.cfg.episodes * self.env.config.num_slots - self.counters["frames"]
 
     def collected(self, batch: TensorDictBase) -> None:
-        """Count a collector batch and log the episodes it finished."""
-        self.counters["frames"] += batch.numel()
-        for episode in self.tracker.update(batch):
-            self.counters["episodes"] += 1
-            self.logger.log({f"train/{k}": v for k, v in episode.items()}, step=self.counters["episodes"])
-            self.progress.update(1)
-            self.progress.set_postfix(ret=f"{episode['return']:.1f}", eta=f"{episode['eta']:.3f}")
+        """Count a collector batch and log the episodes it finished, each in its member's logs."""
+        self.counters["frames"] += batch.numel() // self.population
+        for env, episode in self.tracker.update(batch):
+            member = env // self.cfg.num_envs
+            self.member_episodes[member] += 1
+            self.loggers[member].log({f"train/{k}": v for k, v in episode.items()}, step=self.member_episodes[member])
+            if min(self.member_episodes) > self.counters["episodes"]:
+                self.counters["episodes"] += 1
+                self.progress.update(1)
+                self.progress.set_postfix(ret=f"{episode['return']:.1f}", eta=f"{episode['eta']:.3f}")
 
-    def updated(self, scalars: dict[str, float]) -> None:
-        """Count one gradient step; log the mean of its scalars and the speeds every logger.log_interval."""
+    def updated(self, scalars: list[dict[str, float]]) -> None:
+        """Count one gradient step (of every member); log each member's means of its scalars and the speeds
+        every logger.log_interval."""
         self.counters["updates"] += 1
         self.update_count += 1
-        for key, value in scalars.items():
-            self.update_sums[key] = self.update_sums.get(key, 0.0) + value
+        for sums, member_scalars in zip(self.update_sums, scalars):
+            for key, value in member_scalars.items():
+                sums[key] = sums.get(key, 0.0) + value
         if self.update_count >= self.cfg.logger.log_interval:
             elapsed = time.perf_counter() - self.start
             speeds = {f"speed/{name}_per_s": (self.counters[key] - self.start_counts[key]) / elapsed
                       for name, key in (("env_steps", "frames"), ("updates", "updates"))}
-            means = {f"update/{k}": v / self.update_count for k, v in self.update_sums.items()}
-            self.logger.log(means | speeds, step=self.counters["updates"])
-            self.update_sums, self.update_count = {}, 0
+            for logger, sums in zip(self.loggers, self.update_sums):
+                means = {f"update/{k}": v / self.update_count for k, v in sums.items()}
+                logger.log(means | speeds, step=self.counters["updates"])
+            self.update_sums, self.update_count = [{} for _ in range(self.population)], 0
 
     def evaluate(self) -> None:
         self.last_eval = self.counters["episodes"]
-        self.metrics, self.eval_rollout = evaluate(self.agent.eval_policy, self.eval_env)
-        self.logger.log({f"eval/{k}": v for k, v in self.metrics.items()}, step=self.counters["episodes"])
+        results = evaluate_members(self.agent.eval_policy, self.eval_env, self.population)
+        self.metrics = [metrics for metrics, _ in results]
+        self.eval_rollouts = [rollout for _, rollout in results]
+        for logger, metrics in zip(self.loggers, self.metrics):
+            logger.log({f"eval/{k}": v for k, v in metrics.items()}, step=self.counters["episodes"])
 
     def checkpoint(self) -> None:
         self.last_checkpoint = self.counters["episodes"]
-        save_checkpoint(self.run_dir / "checkpoint.pt", {
+        path = self.run_dir / "checkpoint.pt"
+        save_checkpoint(path, {
             "agent": self.agent.name,
             "agent_state": self.agent.state_dict(),
             "buffer": buffer_state(self.buffer) if self.buffer is not None else None,
             "counters": dict(self.counters),
+            "member_episodes": list(self.member_episodes),
             "loop": dict(self.loop_state),
             "tracker": self.tracker.state_dict(),
-            "update_sums": dict(self.update_sums),
+            "update_sums": [dict(sums) for sums in self.update_sums],
             "update_count": self.update_count,
             "last_eval": self.last_eval,
             "last_checkpoint": self.last_checkpoint,
@@ -145,6 +186,18 @@ class TrainingRun:
             "eval_env": self.eval_env.runtime_state(),
             "collector": collector_state(self.collector),
         })
+        if self.population > 1:
+            self._checkpoint_members(path)
+
+    def _checkpoint_members(self, population_path: Path) -> None:
+        """Each member's own weights, in the layout of a single run's loss, with its config (for evaluation)."""
+        state = self.agent.loss.state_dict()
+        for member, (directory, config) in enumerate(zip(self.member_dirs, self.member_configs)):
+            loss_state = member_state_dict(state, self.member_template, member, self.population)
+            save_checkpoint(directory / "checkpoint.pt", {
+                "agent": self.agent.name, "agent_state": {"loss": loss_state}, "counters": dict(self.counters),
+                "config": config, "rng": rng_state(), "member": member, "member_of": str(population_path),
+            })
 
     def after_batch(self) -> bool:
         """Evaluate / checkpoint when due; True once the episode budget is spent."""
@@ -157,18 +210,27 @@ class TrainingRun:
     def close(self) -> None:
         """Close the progress bar and the loggers of a run that stops early (an error)."""
         self.progress.close()
-        self.logger.close()
+        for logger in self.loggers:
+            logger.close()
 
     def finish(self) -> dict[str, float]:
-        """Final evaluation and checkpoint; writes trajectory.json and eval.json, returns the latter's content."""
+        """Final evaluation and checkpoint; writes each member's trajectory.json and eval.json, returns the
+        first member's eval.json content."""
         self.progress.close()
         if self.last_eval != self.counters["episodes"] or not self.metrics:
             self.evaluate()
         self.checkpoint()
-        result = {"agent": self.agent.name, **self.counters, "wall_s": time.perf_counter() - self.start,
-                  **self.metrics}
-        (self.run_dir / "eval.json").write_text(json.dumps(result, indent=2))
-        (self.run_dir / "trajectory.json").write_text(json.dumps(trajectory(self.eval_rollout, self.eval_env)))
-        self.logger.close()
-        print(json.dumps(result))
-        return result
+        wall = time.perf_counter() - self.start
+        results = []
+        for directory, metrics, rollout in zip(self.member_dirs, self.metrics, self.eval_rollouts):
+            result = {"agent": self.agent.name, **self.counters, "wall_s": wall, **metrics}
+            if self.population > 1:
+                result["population"] = self.population
+            (directory / "eval.json").write_text(json.dumps(result, indent=2))
+            (directory / "trajectory.json").write_text(json.dumps(trajectory(rollout, self.eval_env)))
+            results.append(result)
+        for logger in self.loggers:
+            logger.close()
+        for result in results:
+            print(json.dumps(result))
+        return results[0]

@@ -1,4 +1,5 @@
 # @package _global_
+population: 1           # one layout (figure.seed's): a single job per method
 hydra:
   sweeper:
     params:
