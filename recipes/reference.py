@@ -61,9 +61,9 @@ def main(cfg: DictConfig) -> None:
     out.mkdir(parents=True, exist_ok=True)
     scen = scenario(cfg)
     env = RsmaMecEnv(scen, batch_size=1, seed=cfg.seed)
-    layout = env.layout
+    terminals = env.terminals
     start = time.perf_counter()
-    table = allocation_table(scen, layout.gt_position[0], layout.task_cycles[0], layout.task_data[0])
+    table = allocation_table(scen, terminals.gt_position[0], terminals.task_cycles[0], terminals.task_data[0])
     table_s = time.perf_counter() - start
     solution = solve(scen, table, cfg.discount)
     solve_s = time.perf_counter() - start

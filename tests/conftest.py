@@ -3,15 +3,19 @@
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
 from hydra import compose, initialize_config_dir
 
 ROOT = Path(__file__).resolve().parents[1]
+# DP optima solved by the tests are cached here, never in the user's ~/.cache (recipe subprocesses inherit it)
+os.environ.setdefault("RSMA_TORCHRL_CACHE", tempfile.mkdtemp(prefix="rsma-torchrl-cache-"))
 # A few 5-slot episodes with a 3-step chain: every recipe path in about a second.
 TINY = ["env.num_slots=5", "eval.every_episodes=2", "eval.episodes=2", "checkpoint.every_episodes=2",
-        "replay.batch_size=8", "++actor.denoising_steps=3", "logger.log_interval=3", "logger.mode=disabled"]
+        "replay.batch_size=8", "++actor.denoising_steps=3", "logger.log_interval=3", "logger.mode=disabled",
+        "eval.optimality=false", "eval.noise_seeds=0"]
 
 
 def run_recipe(recipe: str, run_dir: Path, *overrides: str) -> subprocess.CompletedProcess:

@@ -2,9 +2,11 @@
 
 import pytest
 import torch
+from torchrl.data import MultiCategorical, MultiOneHot
 from torchrl.envs.utils import check_env_specs
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
+from rsma_torchrl.envs.action_space import ActionBranches
 
 EXPLICIT = dict(layout="explicit", gt_positions=((0.0, 0.0), (1000.0, 1000.0), (500.0, 0.0)),
                 task_cycles=(1000.0, 2000.0, 1500.0), task_data=(1200.0, 1000.0, 1400.0))
@@ -12,13 +14,13 @@ EXPLICIT = dict(layout="explicit", gt_positions=((0.0, 0.0), (1000.0, 1000.0), (
 
 def step_index(env, td, index):
     """Step with index actions [B, branches] encoded as the env's one-hot action."""
-    td["action"] = env.action_layout.encode(torch.as_tensor(index).expand(*env.batch_size, -1))
+    td["action"] = env.action_branches.encode(torch.as_tensor(index).expand(*env.batch_size, -1))
     return env.step(td)
 
 
 def hover_full_power(env):
     k = env.config.num_gts
-    full = env.action_layout.power_fractions.index((0.5, 0.5))
+    full = env.action_branches.power_fractions.index((0.5, 0.5))
     return [4, 2, 0] + [1] * k + [full] * k
 
 
@@ -53,16 +55,16 @@ def test_batching_agrees_with_single_envs_to_float_tolerance():
     cfg = ScenarioConfig(layout="random", decoding="priority", num_slots=6)
     batched = RsmaMecEnv(cfg, batch_size=8, seed=3)
     td = batched.reset()
-    layout = batched.layout
+    terminals = batched.terminals
     singles = []
     for i in range(8):
         env = RsmaMecEnv(cfg.replace(layout="fixed"), batch_size=1)
-        env.set_layout(type(layout)(*(x[i:i + 1] for x in layout)))
+        env.set_terminals(type(terminals)(*(x[i:i + 1] for x in terminals)))
         singles.append((env, env.reset()))
     g = torch.Generator().manual_seed(0)
     for _ in range(6):
-        action = torch.stack([batched.action_layout.encode(
-            torch.stack([torch.randint(n, (), generator=g) for n in batched.action_layout.nvec]))
+        action = torch.stack([batched.action_branches.encode(
+            torch.stack([torch.randint(n, (), generator=g) for n in batched.action_branches.nvec]))
             for _ in range(8)])
         td["action"] = action
         out = batched.step(td)["next"]
@@ -134,7 +136,7 @@ def test_c2_satisfied_gives_no_penalty():
     cfg = ScenarioConfig(num_slots=3, **EXPLICIT)
     env = RsmaMecEnv(cfg, batch_size=1)
     td = env.reset()
-    action = [4, 2, 4] + [1] * 3 + [env.action_layout.power_fractions.index((0.5, 0.5))] * 3
+    action = [4, 2, 4] + [1] * 3 + [env.action_branches.power_fractions.index((0.5, 0.5))] * 3
     for _ in range(3):
         td = step_index(env, td, action)["next"]
     assert not bool(td["violation"].any())
@@ -198,7 +200,7 @@ def test_wrong_action_shape_and_non_onehot_are_rejected():
 
 
 def _float_action(env, column, value, clear=None):
-    action = env.action_layout.encode(torch.zeros(2, env.action_layout.num_branches, dtype=torch.long)).float()
+    action = env.action_branches.encode(torch.zeros(2, env.action_branches.num_branches, dtype=torch.long)).float()
     if clear is not None:
         action[0, clear] = 0.0
     action[0, column] = value
@@ -262,11 +264,11 @@ def test_observation_stays_in_bounds_under_rounding():
 def test_decoding_scales_linearly_with_num_gts():
     """100 GTs: a handful of reshapes per step, not a K^2 decoder matrix."""
     env = RsmaMecEnv(ScenarioConfig(num_gts=100, num_slots=3), batch_size=32)
-    assert len(env.action_layout.branch_groups) == 5
+    assert len(env.action_branches.branch_groups) == 5
     td = env.rollout(3)
     assert torch.isfinite(td["next", "reward"]).all()
-    index = torch.stack([torch.randint(n, (32,)) for n in env.action_layout.nvec], dim=-1)
-    assert torch.equal(env.action_layout.decode(env.action_layout.encode(index)), index)
+    index = torch.stack([torch.randint(n, (32,)) for n in env.action_branches.nvec], dim=-1)
+    assert torch.equal(env.action_branches.decode(env.action_branches.encode(index)), index)
 
 
 def test_invalid_batch_size():
@@ -278,3 +280,17 @@ def test_large_batch_steps():
     env = RsmaMecEnv(batch_size=16384)
     td = env.rand_step(env.reset())
     assert td["next", "reward"].shape == (16384, 1)
+
+
+def test_encode_and_decode_agree_with_torchrls_multi_specs():
+    """ActionBranches.decode = MultiOneHot.to_categorical and encode = MultiCategorical.to_one_hot on valid
+    actions; only decode also refuses what to_categorical would silently argmax."""
+    branches = ActionBranches.from_config(ScenarioConfig(num_gts=4))
+    onehot = MultiOneHot(list(branches.nvec)).rand((64,))
+    index = branches.decode(onehot)
+    assert torch.equal(MultiOneHot(list(branches.nvec)).to_categorical(onehot), index)
+    assert torch.equal(MultiCategorical(list(branches.nvec)).to_one_hot(index), branches.encode(index))
+    half = onehot[:1].float()
+    half[0, :2] = 0.5
+    with pytest.raises(ValueError, match="exactly 0 or 1"):
+        branches.decode(half)

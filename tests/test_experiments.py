@@ -204,6 +204,20 @@ def test_micro_profile_as_population_jobs_equals_the_members_files(tmp_path):
     assert len(read_csv(out / "fig3_methods_curves.csv")) == 4
 
 
+def test_fig3_reports_optimality_and_draws_curves_in_percent_of_the_optimum(tmp_path):
+    """On a small area (a DP of seconds) with eval.optimality=true: the run table, the summary and the curves
+    carry the optimality, and the training return of every curve is divided by its run's own optimum."""
+    out = run_micro(tmp_path, "fig3_methods", "method=gdrs,hover", "eval.optimality=true", "env.area_x=60",
+                    "env.area_y=60")
+    table = assert_micro_results(out, "fig3_methods", {"gdrs", "hover"}, {0, 1})
+    assert all(math.isfinite(r["optimality"]) and r["optimality"] <= 1 + 1e-6 for r in table)
+    assert {r["metric"] for r in read_csv(out / "fig3_methods_summary.csv")} >= {"optimality", "return"}
+    for row in read_csv(out / "fig3_methods_curves.csv"):
+        run = next(r for r in table if r["method"] == row["method"] and r["seed"] == row["seed"])
+        optimum = json.loads((ROOT / run["run"] / "eval.json").read_text())["optimum"]
+        assert row["optimality"] == pytest.approx(row["return"] / optimum)
+
+
 def test_micro_trajectory_figure_parallel_launcher(tmp_path):
     out = run_micro(tmp_path, "fig10_trajectories", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2")
     table = assert_micro_results(out, "fig10_trajectories", {"gdrs", "hover"}, {0})
@@ -222,24 +236,30 @@ def free_port() -> int:
 
 @pytest.mark.skipif(importlib.util.find_spec("hydra_plugins.hydra_ray_launcher") is None,
                     reason="needs the ray extra: pip install -e '.[ray]'")
-def test_micro_profile_ray_launcher(tmp_path):
+def test_micro_profile_on_a_two_node_ray_cluster(tmp_path):
+    """A head and a worker node (one CPU each) on this machine: the four jobs land on both nodes, the
+    aggregation finds every run, and the numbers equal the local launcher's."""
     ray = str(Path(sys.executable).parent / "ray")
     port = free_port()
     ray_tmp = tempfile.mkdtemp(prefix="ray", dir="/tmp")      # Ray's socket paths must stay under 107 bytes
     env = {**os.environ, "RAY_AUTH_TOKEN": os.urandom(32).hex(), "RAY_TMPDIR": ray_tmp,
            "RAY_ADDRESS": f"127.0.0.1:{port}"}
-    start = [ray, "start", "--head", "--node-ip-address=127.0.0.1", f"--port={port}", "--num-cpus=2",
-             "--include-dashboard=false", "--disable-usage-stats"]
-    proc = subprocess.run(start, env=env, capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stderr[-3000:]
+    common = ["--node-ip-address=127.0.0.1", "--num-cpus=1", "--disable-usage-stats"]
+    head = [ray, "start", "--head", f"--port={port}", "--include-dashboard=false", *common]
+    worker = [ray, "start", f"--address=127.0.0.1:{port}", *common]
+    methods = ["method=gdrs,hover"]
     try:
-        out = run_micro(tmp_path, "fig3_methods", "hydra/launcher=ray_cluster", env=env, cwd=tmp_path)
-        table = assert_micro_results(out, "fig3_methods", {"gdrs"}, {0, 1})
-        assert len(list((tmp_path / "runs" / "experiments" / "fig3_methods" / "micro").glob("*/1/eval.json"))) == 1
+        for cmd in (head, worker):
+            proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
+            assert proc.returncode == 0, proc.stderr[-3000:]
+        out = run_micro(tmp_path, "fig3_methods", "hydra/launcher=ray_cluster", *methods, env=env, cwd=tmp_path)
+        table = assert_micro_results(out, "fig3_methods", {"gdrs", "hover"}, {0, 1})
+        records = [json.loads((tmp_path / row["run"] / "experiment.json").read_text()) for row in table]
+        assert len({record["node"] for record in records}) == 2, records
     finally:
         subprocess.run([ray, "stop", "--force"], env=env, capture_output=True, timeout=120)
         shutil.rmtree(ray_tmp, ignore_errors=True)
-    local = run_micro(tmp_path / "local", "fig3_methods")
+    local = run_micro(tmp_path / "local", "fig3_methods", *methods)
     assert [r["return"] for r in table] == [r["return"] for r in read_csv(local / "fig3_methods.csv")]
 
 

@@ -28,7 +28,7 @@ def test_same_numbers_as_the_torchrl_env():
     for _ in range(8):
         action = rng.integers(0, genv.action_space.nvec)
         obs, reward, terminated, truncated, info = genv.step(action)
-        td["action"] = tenv.action_layout.encode(torch.as_tensor(action)[None])
+        td["action"] = tenv.action_branches.encode(torch.as_tensor(action)[None])
         td = tenv.step(td)["next"]
         np.testing.assert_allclose(obs, td["observation"][0].numpy(), rtol=1e-5, atol=1e-6)
         assert reward == pytest.approx(float(td["reward"]), rel=1e-5, abs=1e-6)

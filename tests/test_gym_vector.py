@@ -47,7 +47,7 @@ def test_same_numbers_as_rsma_mec_env_over_an_episode():
     for _ in range(5):
         actions = rng.integers(0, envs.single_action_space.nvec, size=(8, 9))
         obs, reward, terminated, _, info = envs.step(actions)
-        td["action"] = tenv.action_layout.encode(torch.as_tensor(actions))
+        td["action"] = tenv.action_branches.encode(torch.as_tensor(actions))
         td = tenv.step(td)["next"]
         np.testing.assert_allclose(obs, td["observation"].numpy(), rtol=1e-5, atol=1e-6)
         np.testing.assert_allclose(reward, td["reward"].squeeze(-1).numpy(), rtol=1e-5, atol=1e-6)

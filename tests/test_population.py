@@ -93,14 +93,14 @@ def test_each_member_sees_the_layout_of_its_single_run(recipe_config):
             env.reset()
             for i in range(P):
                 single = make_env(cfg, 2, cfg.seed + i)
-                torch.testing.assert_close(env.layout.gt_position[2 * i:2 * i + 2], single.layout.gt_position)
+                torch.testing.assert_close(env.terminals.gt_position[2 * i:2 * i + 2], single.terminals.gt_position)
         evaluation = make_eval_env(cfg, P)
         single_eval = make_eval_env(recipe_config(*TINY, f"env.layout={layout}", "seed=6"))
         for _ in range(2):  # held-out layouts stay the same from one evaluation to the next
             evaluation.reset()
             single_eval.reset()
-            block = evaluation.layout.gt_position[2:4]  # member 1, whose single run has seed 6
-            torch.testing.assert_close(block, single_eval.layout.gt_position)
+            block = evaluation.terminals.gt_position[2:4]  # member 1, whose single run has seed 6
+            torch.testing.assert_close(block, single_eval.terminals.gt_position)
 
 
 @pytest.mark.parametrize("agent", AGENTS)

@@ -14,7 +14,8 @@ from rsma_torchrl.envs.metrics import episode_metrics
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
 
 TINY = ["env.num_slots=5", "episodes=2", "eval.every_episodes=1", "eval.episodes=2", "checkpoint.every_episodes=1",
-        "replay.batch_size=8", "++actor.denoising_steps=3", "logger.log_interval=2"]
+        "replay.batch_size=8", "++actor.denoising_steps=3", "logger.log_interval=2",
+        "eval.optimality=false", "eval.noise_seeds=0"]
 
 
 def run(recipe: str, run_dir: Path, *overrides: str, check: bool = True) -> subprocess.CompletedProcess:
@@ -105,7 +106,7 @@ def test_bad_recipe_input_fails_at_start_naming_the_field(tmp_path, overrides, m
 def test_gdrs_learns_on_a_small_scenario(tmp_path):
     """K = 2, N = 20, 30 episodes (about 30 s): GDRS's deterministic evaluation beats the random policy."""
     run("gdrs.py", tmp_path, "env.num_gts=2", "env.num_slots=20", "episodes=30", "eval.every_episodes=100",
-        "logger.mode=disabled", "seed=0")
+        "eval.optimality=false", "logger.mode=disabled", "seed=0")
     gdrs = json.loads((tmp_path / "eval.json").read_text())["return"]
     env = RsmaMecEnv(ScenarioConfig(num_gts=2, num_slots=20), batch_size=64, seed=0)
     torch.manual_seed(0)

@@ -36,14 +36,14 @@ SMALL = ScenarioConfig(area_x=100.0, area_y=100.0, num_slots=15)
 
 def solved(cfg, seed=0):
     env = RsmaMecEnv(cfg, batch_size=1, seed=seed)
-    lay = env.layout
+    lay = env.terminals
     table = allocation_table(cfg, lay.gt_position[0], lay.task_cycles[0], lay.task_data[0])
     return env, table, solve(cfg, table)
 
 
 def test_dp_equals_brute_force_over_every_action_sequence():
     env, table, solution = solved(TINY)
-    nvec = env.action_layout.nvec
+    nvec = env.action_branches.nvec
     singles = torch.tensor(list(product(*[range(n) for n in nvec])))
     n = len(singles)
     first, second = singles.repeat_interleave(n, 0), singles.repeat(n, 1)
@@ -51,7 +51,7 @@ def test_dp_equals_brute_force_over_every_action_sequence():
     td = brute.reset()
     total = torch.zeros(n * n)
     for actions in (first, second):
-        td["action"] = brute.action_layout.encode(actions)
+        td["action"] = brute.action_branches.encode(actions)
         td = brute.step(td)["next"]
         total += td["reward"].squeeze(-1)
     optimum = float(solution.values[0, start_state(TINY)])
@@ -87,16 +87,17 @@ def test_discount_and_decoding_are_checked():
     with pytest.raises(ValueError, match="discount"):
         solve(SMALL, table, discount=1.5)
     with pytest.raises(ValueError, match="decoding"):
-        allocation_table(SMALL.replace(decoding="random"), env.layout.gt_position[0], env.layout.task_cycles[0],
-                         env.layout.task_data[0])
+        allocation_table(SMALL.replace(decoding="random"), env.terminals.gt_position[0], env.terminals.task_cycles[0],
+                         env.terminals.task_data[0])
 
 
 def test_large_k_uses_labelled_coordinate_ascent():
     cfg = ScenarioConfig(num_gts=5, area_x=20.0, area_y=20.0, num_slots=3)
     env = RsmaMecEnv(cfg, batch_size=1)
-    table = allocation_table(cfg, env.layout.gt_position[0], env.layout.task_cycles[0], env.layout.task_data[0])
+    gts = env.terminals
+    table = allocation_table(cfg, gts.gt_position[0], gts.task_cycles[0], gts.task_data[0])
     assert not table.exact and torch.isfinite(table.rate_all).all()
-    small = allocation_table(SMALL, RsmaMecEnv(SMALL, batch_size=1).layout.gt_position[0],
+    small = allocation_table(SMALL, RsmaMecEnv(SMALL, batch_size=1).terminals.gt_position[0],
                              torch.full((3,), 1500.0), torch.full((3,), 1200.0))
     assert small.exact
 
@@ -130,7 +131,8 @@ def test_every_reference_policy_comes_from_one_factory(name):
     metrics, rollout = evaluate(reference_policy(name, env), env)
     assert rollout["next", "reward"].shape == (3, TINY.num_slots, 1) and math.isfinite(metrics["return"])
     if name == "dp":
-        table = allocation_table(TINY, env.layout.gt_position[0], env.layout.task_cycles[0], env.layout.task_data[0])
+        gts = env.terminals
+        table = allocation_table(TINY, gts.gt_position[0], gts.task_cycles[0], gts.task_data[0])
         optimum = float(solve(TINY, table, 1.0).values[0, start_state(TINY)])
         assert metrics["return"] == pytest.approx(optimum, rel=1e-5)
 

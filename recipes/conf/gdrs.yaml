@@ -30,6 +30,8 @@ eval:
   every_episodes: 50
   episodes: 4          # evaluation copies; held-out layouts from layout_seed when env.layout=random
   layout_seed: 100000
+  noise_seeds: 4       # diffusion actor: also evaluate with eval_seed + 1..4 and report the mean over the 5 noise seeds
+  optimality: true     # also report return / DP optimum of the eval placements (solved once, cached in ~/.cache/rsma-torchrl)
 logger:
   mode: offline        # offline | online | disabled (CSV is always written)
   project: rsma-torchrl

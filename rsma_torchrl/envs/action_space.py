@@ -35,7 +35,7 @@ def power_tuples(levels: tuple[float, ...], num_submessages: int) -> tuple[tuple
 
 
 @dataclass(frozen=True)
-class ActionLayout:
+class ActionBranches:
     """Branch sizes (nvec) and names of the action: move, altitude, duration, offload_k, power_k."""
 
     nvec: tuple[int, ...]
@@ -43,7 +43,7 @@ class ActionLayout:
     power_fractions: tuple[tuple[float, ...], ...]
 
     @classmethod
-    def from_config(cls, cfg: ScenarioConfig) -> ActionLayout:
+    def from_config(cls, cfg: ScenarioConfig) -> ActionBranches:
         powers = power_tuples(cfg.power_levels, cfg.num_submessages)
         k = cfg.num_gts
         nvec = (len(MOVES), len(CLIMBS), cfg.n_duration) + (2,) * k + (len(powers),) * k
@@ -82,12 +82,16 @@ class ActionLayout:
         return tuple(groups)
 
     def encode(self, index: torch.Tensor) -> torch.Tensor:
-        """Index actions [..., branches] -> concatenated one-hots [..., sum(nvec)] (bool)."""
+        """Index actions [..., branches] -> concatenated one-hots [..., sum(nvec)] (bool), as torchrl's
+        ``MultiCategorical.to_one_hot`` (tested), without building a spec per call."""
         parts = [torch.nn.functional.one_hot(index[..., b], n) for b, n in enumerate(self.nvec)]
         return torch.cat(parts, dim=-1).bool()
 
     def decode(self, onehot: torch.Tensor) -> torch.Tensor:
         """Concatenated one-hots [..., sum(nvec)] -> index actions [..., branches] (int64).
+
+        The same result as torchrl's ``MultiOneHot.to_categorical`` on valid actions (tested), which takes
+        the per-branch argmax of anything, so an action of 0.5 / 0.5 or NaN would pass it silently.
 
         Raises ValueError unless the last dim is sum(nvec), every entry is exactly 0 or 1 (bool or a
         number; NaN, inf and 0.999999 are refused) and every branch has exactly one option set.

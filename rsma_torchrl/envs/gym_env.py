@@ -8,11 +8,11 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from rsma_torchrl.envs.action_space import ActionLayout
+from rsma_torchrl.envs.action_space import ActionBranches
 from rsma_torchrl.envs.config import ScenarioConfig
-from rsma_torchrl.envs.layout import draw_layout
 from rsma_torchrl.envs.observation import observation, observation_size
 from rsma_torchrl.envs.physics.slot import build_tables, initial_state, step_slot, uav_position
+from rsma_torchrl.envs.terminals import draw_terminals
 
 
 class RsmaMecGymEnv(gym.Env):
@@ -27,8 +27,8 @@ class RsmaMecGymEnv(gym.Env):
     def __init__(self, config: ScenarioConfig | None = None, seed: int = 0, **overrides: Any) -> None:
         base = config if config is not None else ScenarioConfig()
         self.config = base.replace(**overrides) if overrides else base
-        self.action_layout = ActionLayout.from_config(self.config)
-        self.action_space = gym.spaces.MultiDiscrete(np.array(self.action_layout.nvec, dtype=np.int64))
+        self.action_branches = ActionBranches.from_config(self.config)
+        self.action_space = gym.spaces.MultiDiscrete(np.array(self.action_branches.nvec, dtype=np.int64))
         self.observation_space = gym.spaces.Box(0.0, 1.0, shape=(observation_size(self.config),), dtype=np.float32)
         self._tables = build_tables(self.config)
         self._generator = torch.Generator()
@@ -37,17 +37,17 @@ class RsmaMecGymEnv(gym.Env):
 
     def _seed(self, seed: int) -> None:
         self._generator.manual_seed(seed)
-        self._layout = draw_layout(self.config, torch.Size([]), self._generator, "cpu")
+        self._terminals = draw_terminals(self.config, torch.Size([]), self._generator, "cpu")
 
     def _obs(self) -> np.ndarray:
-        return observation(self.config, self._tables, self._layout, self._state).numpy()
+        return observation(self.config, self._tables, self._terminals, self._state).numpy()
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         if seed is not None:
             self._seed(seed)
         elif self.config.layout == "random":
-            self._layout = draw_layout(self.config, torch.Size([]), self._generator, "cpu")
+            self._terminals = draw_terminals(self.config, torch.Size([]), self._generator, "cpu")
         self._state = initial_state(self.config, torch.Size([]), "cpu")
         return self._obs(), {}
 
@@ -57,8 +57,8 @@ class RsmaMecGymEnv(gym.Env):
         if int(self._state.slot) >= self.config.num_slots:
             raise ValueError(f"the episode ended after num_slots={self.config.num_slots} slots: call env.reset() "
                              "before stepping again")
-        index = self.action_layout.multidiscrete_index(action)
-        self._state, out = step_slot(self.config, self._tables, self._layout, self._state, index, self._generator)
+        index = self.action_branches.multidiscrete_index(action)
+        self._state, out = step_slot(self.config, self._tables, self._terminals, self._state, index, self._generator)
         info = {
             "energy": float(out.energy),
             "duration": float(out.duration),

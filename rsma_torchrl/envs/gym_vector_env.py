@@ -15,11 +15,11 @@ import torch
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from rsma_torchrl.envs.action_space import ActionLayout
+from rsma_torchrl.envs.action_space import ActionBranches
 from rsma_torchrl.envs.config import ScenarioConfig
-from rsma_torchrl.envs.layout import draw_layout, restart_episodes
 from rsma_torchrl.envs.observation import observation, observation_size
 from rsma_torchrl.envs.physics.slot import UavState, build_tables, initial_state, step_slot, uav_position
+from rsma_torchrl.envs.terminals import draw_terminals, restart_episodes
 
 INFO_KEYS = ("energy", "duration", "rate", "processed", "efficiency", "violation", "boundary")
 
@@ -43,8 +43,8 @@ class RsmaMecVectorEnv(gym.vector.VectorEnv):
         base = config if config is not None else ScenarioConfig()
         self.config = base.replace(**overrides) if overrides else base
         self.num_envs = num_envs
-        self.action_layout = ActionLayout.from_config(self.config)
-        self.single_action_space = gym.spaces.MultiDiscrete(np.array(self.action_layout.nvec, dtype=np.int64))
+        self.action_branches = ActionBranches.from_config(self.config)
+        self.single_action_space = gym.spaces.MultiDiscrete(np.array(self.action_branches.nvec, dtype=np.int64))
         self.single_observation_space = gym.spaces.Box(0.0, 1.0, shape=(observation_size(self.config),),
                                                        dtype=np.float32)
         self.action_space = gym.spaces.MultiDiscrete(np.tile(self.single_action_space.nvec, (num_envs, 1)))
@@ -58,13 +58,14 @@ class RsmaMecVectorEnv(gym.vector.VectorEnv):
 
     def _seed(self, seed: int) -> None:
         self._generator.manual_seed(seed)
-        self._layout = draw_layout(self.config, self._batch, self._generator, "cpu")
+        self._terminals = draw_terminals(self.config, self._batch, self._generator, "cpu")
 
     def _observe(self) -> np.ndarray:
-        return observation(self.config, self._tables, self._layout, self._state).numpy()
+        return observation(self.config, self._tables, self._terminals, self._state).numpy()
 
     def _reset_where(self, mask: torch.Tensor) -> None:
-        self._state, self._layout = restart_episodes(self.config, self._state, self._layout, self._generator, mask)
+        self._state, self._terminals = restart_episodes(self.config, self._state, self._terminals, self._generator,
+                                                        mask)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -74,7 +75,7 @@ class RsmaMecVectorEnv(gym.vector.VectorEnv):
         if mask is None or self._state is None:
             self._state = initial_state(self.config, self._batch, "cpu")
             if seed is None and self.config.layout == "random":
-                self._layout = draw_layout(self.config, self._batch, self._generator, "cpu")
+                self._terminals = draw_terminals(self.config, self._batch, self._generator, "cpu")
             self._autoreset = torch.zeros(self.num_envs, dtype=torch.bool)
         else:
             mask = torch.as_tensor(np.asarray(mask, dtype=bool))
@@ -87,9 +88,9 @@ class RsmaMecVectorEnv(gym.vector.VectorEnv):
     def step(self, actions):
         if self._state is None:
             raise ValueError("step() before reset(): call envs.reset() first")
-        index = self.action_layout.multidiscrete_index(actions, (self.num_envs,))
+        index = self.action_branches.multidiscrete_index(actions, (self.num_envs,))
         restart = self._autoreset
-        self._state, out = step_slot(self.config, self._tables, self._layout, self._state, index, self._generator)
+        self._state, out = step_slot(self.config, self._tables, self._terminals, self._state, index, self._generator)
         if bool(restart.any()):
             self._reset_where(restart)
         reward = torch.where(restart, 0.0, out.reward).numpy().astype(np.float64)

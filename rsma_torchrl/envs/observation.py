@@ -5,7 +5,7 @@ from __future__ import annotations
 import torch
 
 from rsma_torchrl.envs.config import ScenarioConfig
-from rsma_torchrl.envs.physics.slot import Layout, SlotTables, UavState, uav_position
+from rsma_torchrl.envs.physics.slot import GroundTerminals, SlotTables, UavState, uav_position
 
 
 def observation_size(cfg: ScenarioConfig) -> int:
@@ -13,12 +13,12 @@ def observation_size(cfg: ScenarioConfig) -> int:
     return 3 * cfg.num_gts + 5
 
 
-def task_progress(state: UavState, layout: Layout) -> torch.Tensor:
+def task_progress(state: UavState, terminals: GroundTerminals) -> torch.Tensor:
     """min(1, processed_k / D_k) [..., K]."""
-    return (state.processed_total / layout.task_data).clamp(max=1.0)
+    return (state.processed_total / terminals.task_data).clamp(max=1.0)
 
 
-def observation(cfg: ScenarioConfig, tables: SlotTables, layout: Layout, state: UavState) -> torch.Tensor:
+def observation(cfg: ScenarioConfig, tables: SlotTables, terminals: GroundTerminals, state: UavState) -> torch.Tensor:
     """GT positions / area, UAV x/area_x, y/area_y, (h - h_min)/(h_max - h_min), last duration / t_max,
     n / N and each GT's task progress, all in [0, 1]: [..., 3K + 5] float32.
 
@@ -29,11 +29,11 @@ def observation(cfg: ScenarioConfig, tables: SlotTables, layout: Layout, state: 
     uav_norm = torch.cat([uav[..., :2] / area, (uav[..., 2:] - cfg.h_min) / (cfg.h_max - cfg.h_min)], dim=-1)
     return torch.cat(
         [
-            (layout.gt_position / area).flatten(-2),
+            (terminals.gt_position / area).flatten(-2),
             uav_norm,
             (state.last_duration / cfg.t_max)[..., None],
             (state.slot.to(torch.float32) / cfg.num_slots)[..., None],
-            task_progress(state, layout),
+            task_progress(state, terminals),
         ],
         dim=-1,
     ).clamp(0.0, 1.0)

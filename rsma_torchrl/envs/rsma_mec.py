@@ -7,12 +7,11 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Bounded, Categorical, Composite, MultiOneHot, Unbounded
 from torchrl.envs import EnvBase
 
-from rsma_torchrl.envs.action_space import ActionLayout
+from rsma_torchrl.envs.action_space import ActionBranches
 from rsma_torchrl.envs.config import ScenarioConfig
-from rsma_torchrl.envs.layout import draw_layout, restart_episodes
 from rsma_torchrl.envs.observation import observation, observation_size, task_progress
 from rsma_torchrl.envs.physics.slot import (
-    Layout,
+    GroundTerminals,
     SlotOutcome,
     UavState,
     build_tables,
@@ -20,6 +19,7 @@ from rsma_torchrl.envs.physics.slot import (
     step_slot,
     uav_position,
 )
+from rsma_torchrl.envs.terminals import draw_terminals, restart_episodes
 
 METRIC_KEYS = ("energy", "duration", "rate", "processed", "efficiency", "violation", "boundary")
 
@@ -48,10 +48,10 @@ class RsmaMecEnv(EnvBase):
             raise ValueError(f"batch_size={tuple(batch)} is invalid: must be a single int >= 1")
         super().__init__(device=device, batch_size=batch)
         self.config = config if config is not None else ScenarioConfig()
-        self.action_layout = ActionLayout.from_config(self.config)
+        self.action_branches = ActionBranches.from_config(self.config)
         self._tables = build_tables(self.config, self.device)
         self._generator = torch.Generator(device=self.device)
-        self._layout_pinned = False
+        self._terminals_pinned = False
         self._make_specs()
         self.set_seed(seed)
 
@@ -83,59 +83,64 @@ class RsmaMecEnv(EnvBase):
             device=self.device,
         )
         self.action_spec = MultiOneHot(
-            list(self.action_layout.nvec), shape=(*batch, self.action_layout.onehot_size), device=self.device
+            list(self.action_branches.nvec), shape=(*batch, self.action_branches.onehot_size), device=self.device
         )
         self.reward_spec = Unbounded(shape=(*batch, 1), device=self.device)
         self.done_spec = Composite(done=flag(), terminated=flag(), shape=batch, device=self.device)
 
     @property
-    def layout(self) -> Layout:
-        return self._layout
+    def terminals(self) -> GroundTerminals:
+        return self._terminals
 
     def runtime_state(self) -> dict[str, torch.Tensor]:
         """The UAV state, the layout and the generator: what a checkpoint needs to continue exactly."""
         return {**{f"state.{k}": v for k, v in self._state._asdict().items()},
-                **{f"layout.{k}": v for k, v in self._layout._asdict().items()},
+                **{f"terminals.{k}": v for k, v in self._terminals._asdict().items()},
                 "generator": self._generator.get_state()}
 
     def load_runtime_state(self, saved: dict[str, torch.Tensor]) -> None:
         """Restore ``runtime_state``'s output (same batch size and scenario)."""
         self._state = UavState(*(saved[f"state.{k}"].to(self.device) for k in UavState._fields))
-        self.set_layout(Layout(*(saved[f"layout.{k}"] for k in Layout._fields)))
+        self.set_terminals(GroundTerminals(*(saved[f"terminals.{k}"] for k in GroundTerminals._fields)))
         self._generator.set_state(saved["generator"])
 
-    def set_layout(self, layout: Layout) -> None:
+    def set_terminals(self, terminals: GroundTerminals) -> None:
         """Use these GT positions [B, K, 2], C_k and D_k [B, K] from now on (e.g. a held-out layout)."""
         expected = (*self.batch_size, self.config.num_gts)
-        for name, value, shape in zip(Layout._fields, layout, ((*expected, 2), expected, expected)):
+        for name, value, shape in zip(GroundTerminals._fields, terminals, ((*expected, 2), expected, expected)):
             if tuple(value.shape) != shape:
-                raise ValueError(f"layout.{name} has shape {tuple(value.shape)}, expected {shape}")
-        self._layout = Layout(*(x.to(self.device, torch.float32) for x in layout))
+                raise ValueError(f"terminals.{name} has shape {tuple(value.shape)}, expected {shape}")
+        self._terminals = GroundTerminals(*(x.to(self.device, torch.float32) for x in terminals))
 
-    def pin_layout(self, layout: Layout) -> None:
-        """``set_layout``, and keep these layouts in every later episode, even with layout='random'
+    @property
+    def terminals_pinned(self) -> bool:
+        """Whether every episode keeps the current terminals (``pin_terminals``)."""
+        return self._terminals_pinned
+
+    def pin_terminals(self, terminals: GroundTerminals) -> None:
+        """``set_terminals``, and keep these layouts in every later episode, even with layout='random'
         (evaluation on fixed held-out layouts; one layout per copy for the members of a population)."""
-        self.set_layout(layout)
-        self._layout_pinned = True
+        self.set_terminals(terminals)
+        self._terminals_pinned = True
 
     def _set_seed(self, seed: int | None) -> None:
         if seed is None:
             seed = int(torch.empty((), dtype=torch.int64).random_().item())
         self._generator.manual_seed(seed)
-        self._layout_pinned = False
-        self._layout = draw_layout(self.config, self.batch_size, self._generator, self.device)
+        self._terminals_pinned = False
+        self._terminals = draw_terminals(self.config, self.batch_size, self._generator, self.device)
         self._state = initial_state(self.config, self.batch_size, self.device)
 
     def _observe(self, outcome: SlotOutcome | None) -> dict[str, torch.Tensor]:
-        cfg, state, layout = self.config, self._state, self._layout
+        cfg, state, terminals = self.config, self._state, self._terminals
         out = {
-            "observation": observation(cfg, self._tables, layout, state),
-            "gt_position": layout.gt_position,
-            "task_cycles": layout.task_cycles,
-            "task_data": layout.task_data,
+            "observation": observation(cfg, self._tables, terminals, state),
+            "gt_position": terminals.gt_position,
+            "task_cycles": terminals.task_cycles,
+            "task_data": terminals.task_data,
             "uav_position": uav_position(cfg, self._tables, state.cell, state.altitude),
             "slot": state.slot[:, None],
-            "task_progress": task_progress(state, layout),
+            "task_progress": task_progress(state, terminals),
         }
         if outcome is None:
             zeros1 = torch.zeros(*self.batch_size, 1, device=self.device)
@@ -152,8 +157,8 @@ class RsmaMecEnv(EnvBase):
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         mask = None if tensordict is None else tensordict.get("_reset", None)
         mask = None if mask is None else mask.reshape(self.batch_size)
-        self._state, self._layout = restart_episodes(self.config, self._state, self._layout, self._generator, mask,
-                                                        keep_layout=self._layout_pinned)
+        self._state, self._terminals = restart_episodes(self.config, self._state, self._terminals, self._generator,
+                                                        mask, keep_terminals=self._terminals_pinned)
         false = torch.zeros(*self.batch_size, 1, dtype=torch.bool, device=self.device)
         return TensorDict(
             {**self._observe(None), "done": false, "terminated": false.clone()},
@@ -163,13 +168,13 @@ class RsmaMecEnv(EnvBase):
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         action = tensordict.get("action")
-        expected = (*self.batch_size, self.action_layout.onehot_size)
+        expected = (*self.batch_size, self.action_branches.onehot_size)
         if action.shape != expected:
             raise ValueError(
                 f"action has shape {tuple(action.shape)}, expected {expected}: batch_size x sum(nvec)="
-                f"{self.action_layout.onehot_size} concatenated one-hots, nvec={list(self.action_layout.nvec)}"
+                f"{self.action_branches.onehot_size} concatenated one-hots, nvec={list(self.action_branches.nvec)}"
             )
-        index = self.action_layout.decode(action)
+        index = self.action_branches.decode(action)
         finished = self._state.slot >= self.config.num_slots
         if bool(finished.any()):
             raise ValueError(
@@ -177,7 +182,7 @@ class RsmaMecEnv(EnvBase):
                 "slots; reset it (env.reset(), or a '_reset' mask) before stepping again"
             )
         self._state, outcome = step_slot(
-            self.config, self._tables, self._layout, self._state, index, self._generator
+            self.config, self._tables, self._terminals, self._state, index, self._generator
         )
         terminated = outcome.terminated[:, None]
         return TensorDict(

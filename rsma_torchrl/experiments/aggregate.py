@@ -13,6 +13,7 @@ from rsma_torchrl.experiments.plots import plot_figure
 from rsma_torchrl.experiments.stats import summarize
 
 METRICS = ("return", "eta", "energy", "processed", "c2_satisfied", "violations")
+OPTIONAL_METRICS = ("optimality",)  # where the run's evaluation had a DP optimum (eval.optimality)
 RUN_COLUMNS = ("figure", "profile", "method", "kind", "seed")
 
 
@@ -49,24 +50,28 @@ def collect_runs(sweep_dir: str | Path) -> list[dict]:
     for run in run_dirs(sweep_dir):
         record, result = _read_json(run / "experiment.json"), _read_json(run / "eval.json")
         rows.append({**{k: record[k] for k in RUN_COLUMNS}, **flat_params(record["params"]),
-                     **{m: result[m] for m in METRICS}, "wall_s": result["wall_s"], "run": os.path.relpath(run)})
+                     **{m: result[m] for m in METRICS}, **{m: result[m] for m in OPTIONAL_METRICS if m in result},
+                     "wall_s": result["wall_s"], "run": os.path.relpath(run)})
     return rows
 
 
 def collect_curves(sweep_dir: str | Path, metric: str = "return") -> list[dict]:
-    """The training curves of the trained runs: one row per (run, episode) from ``train/<metric>.csv``."""
+    """The training curves of the trained runs: one row per (run, episode) from ``train/<metric>.csv``; for
+    the return of a run whose evaluation had a DP optimum, also ``optimality`` (return / that optimum)."""
     rows = []
     for run in run_dirs(sweep_dir):
         record = _read_json(run / "experiment.json")
         if record["kind"] != "train":
             continue
+        optimum = _read_json(run / "eval.json").get("optimum") if metric == "return" else None
         files = sorted(run.glob(f"*/scalars/train/{metric}.csv"))
         if len(files) != 1:
             raise FileNotFoundError(f"expected one */scalars/train/{metric}.csv in {run}, found {len(files)}")
         with open(files[0]) as f:
             for step, value in csv.reader(f):
                 rows.append({**{k: record[k] for k in RUN_COLUMNS}, **flat_params(record["params"]),
-                             "episode": int(float(step)), metric: float(value)})
+                             "episode": int(float(step)), metric: float(value),
+                             **({"optimality": float(value) / optimum} if optimum else {})})
     return rows
 
 
@@ -105,7 +110,8 @@ def aggregate(sweep_dir: str | Path, out_dir: str | Path, figure: dict) -> dict[
     name = figure["name"]
     runs = collect_runs(sweep_dir)
     groups = ["method", *[p for p in figure["params"] if p != "seed"]]
-    summary = [row for metric in METRICS for row in summarize(runs, groups, metric)]
+    metrics = [*METRICS, *(m for m in OPTIONAL_METRICS if all(m in run for run in runs))]
+    summary = [row for metric in metrics for row in summarize(runs, groups, metric)]
     paths = {"runs": out_dir / f"{name}.csv", "summary": out_dir / f"{name}_summary.csv",
              "figure": out_dir / f"{name}.png"}
     write_csv(runs, paths["runs"])

@@ -93,15 +93,20 @@ def smooth(values: np.ndarray, window: int) -> np.ndarray:
 
 def plot_curves(figure: dict, runs: list[dict], curves: list[dict], path: Path) -> None:
     """Training ``figure.metric`` per episode (moving average over ``figure.smooth``), mean over seeds with a
-    95 % CI band; reference methods as horizontal lines at their evaluation mean with a band."""
+    95 % CI band; reference methods as horizontal lines at their evaluation mean with a band. The return is
+    drawn in % of each run's DP optimum, with the 100 % line, where every run has one."""
     metric, window = figure["metric"], figure.get("smooth", 1)
+    y_label, scale = figure["y_label"], 1.0
+    if metric == "return" and curves and all("optimality" in r for r in curves) and all(
+            "optimality" in r and not math.isnan(r["optimality"]) for r in runs):
+        metric, y_label, scale = "optimality", "training return (% of the DP optimum)", 100.0
     fig, (ax,) = _axes(1)
     colors = (f"C{i}" for i in range(100))
     for key, rows in group_rows(curves, figure["series"]).items():
         per_seed = group_rows(rows, ["seed"])
         length = min(len(r) for r in per_seed.values())
-        smoothed = np.stack([smooth(np.array([r[metric] for r in sorted(seed_rows, key=lambda r: r["episode"])]
-                                             [:length]), window) for seed_rows in per_seed.values()])
+        smoothed = scale * np.stack([smooth(np.array([r[metric] for r in sorted(seed_rows, key=lambda r: r["episode"])]
+                                                     [:length]), window) for seed_rows in per_seed.values()])
         episodes = np.arange(1, length + 1)
         stats = [mean_ci(smoothed[:, t]) for t in range(length)]
         mean = np.array([s["mean"] for s in stats])
@@ -111,13 +116,15 @@ def plot_curves(figure: dict, runs: list[dict], curves: list[dict], path: Path) 
                         alpha=0.2)
     references = [r for r in runs if r["kind"] != "train"]
     for key, rows in group_rows(references, figure["series"]).items():
-        s = mean_ci([r[metric] for r in rows])
+        s = mean_ci([scale * r[metric] for r in rows])
         color = next(colors)
         ax.axhline(s["mean"], ls="--", lw=1, color=color, label=f"{series_label(figure, key)} (n = {s['n']})")
         if not math.isnan(s["ci_low"]):
             ax.axhspan(s["ci_low"], s["ci_high"], color=color, alpha=0.1)
+    if metric == "optimality":
+        ax.axhline(100.0, color="k", lw=1, label="DP optimum (100 %)")
     ax.set_xlabel(figure["x_label"])
-    ax.set_ylabel(figure["y_label"])
+    ax.set_ylabel(y_label)
     ax.set_title(figure["title"], fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, title="mean, 95 % CI over seeds", title_fontsize=8)

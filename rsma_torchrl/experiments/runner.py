@@ -1,14 +1,16 @@
 """One experiment job: train an agent, or evaluate a reference policy, and record what the job was.
 
 Every job leaves in its run directory ``eval.json`` (final deterministic evaluation), ``trajectory.json``
-(the first evaluation episode's path) and ``experiment.json`` (figure, profile, method, seed and the
-figure's swept parameters), which is all that ``rsma_torchrl.experiments.aggregate`` reads, with the
-training CSVs.
+(the first evaluation episode's path) and ``experiment.json`` (figure, profile, method, seed, the
+figure's swept parameters and the node that ran it), which is all that ``rsma_torchrl.experiments.aggregate``
+reads, with the training CSVs.
 """
 
 from __future__ import annotations
 
 import json
+import socket
+import sys
 import time
 from pathlib import Path
 
@@ -19,7 +21,7 @@ from tensordict.nn import TensorDictModuleBase
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.solvers import reference_policy
 from rsma_torchrl.trainers.builders import make_eval_env, scenario, seed_everything
-from rsma_torchrl.trainers.evaluation import evaluate, trajectory
+from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, trajectory
 from rsma_torchrl.trainers.loops import train
 
 METHOD_KINDS = ("train", "heuristic", "reference")
@@ -42,11 +44,19 @@ def evaluate_reference(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     seed_everything(cfg.seed)
     start = time.perf_counter()
     env = make_eval_env(cfg)
-    metrics, rollout = evaluate(method_policy(cfg, env), env)
+    metrics, rollout = evaluate(method_policy(cfg, env), env, optima=eval_optima(env) if cfg.eval.optimality else None)
     result = {"agent": cfg.method.name, "wall_s": time.perf_counter() - start, **metrics}
     (run_dir / "eval.json").write_text(json.dumps(result, indent=2))
     (run_dir / "trajectory.json").write_text(json.dumps(trajectory(rollout, env)))
     return result
+
+
+def node_name() -> str:
+    """The Ray node id of the worker running this job (hydra/launcher=ray, ray_cluster), else the host name."""
+    ray = sys.modules.get("ray")
+    if ray is not None and ray.is_initialized():
+        return ray.get_runtime_context().get_node_id()
+    return socket.gethostname()
 
 
 def member_dirs(run_dir: Path, population: int) -> list[Path]:
@@ -81,7 +91,7 @@ def run_experiment(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     for member, directory in enumerate(members):
         directory.mkdir(parents=True, exist_ok=True)
         record = {"figure": cfg.figure.name, "profile": cfg.profile.name, "method": cfg.method.name,
-                  "kind": cfg.method.kind, "seed": cfg.seed + member, "params": params}
+                  "kind": cfg.method.kind, "seed": cfg.seed + member, "params": params, "node": node_name()}
         (directory / "experiment.json").write_text(json.dumps(record, indent=2))
     if cfg.method.kind == "train":
         return train(cfg, run_dir)

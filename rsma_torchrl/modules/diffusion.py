@@ -18,8 +18,13 @@ from torchrl.envs.utils import ExplorationType, exploration_type
 from rsma_torchrl.modules.activations import mish_class
 from rsma_torchrl.modules.population import linear, linear_layer, member_blocks
 
+# The paper's chain: T = 20 denoising steps over the VP schedule beta in [0.1, 10]; the one home of these defaults.
+DENOISING_STEPS = 20
+BETA_MIN = 0.1
+BETA_MAX = 10.0
 
-def vp_schedule(steps: int, beta_min: float = 0.1, beta_max: float = 10.0) -> dict[str, torch.Tensor]:
+
+def vp_schedule(steps: int, beta_min: float = BETA_MIN, beta_max: float = BETA_MAX) -> dict[str, torch.Tensor]:
     """The VP schedule for t = 1..T as tensors of length T.
 
     phi_t = 1 - exp(-b_min/T - (2t-1)/(2T^2) (b_max - b_min)); nu_t = 1 - phi_t;
@@ -103,7 +108,8 @@ class ReverseDiffusion(nn.Module):
     member-major (``modules.population``) and member i's rows go through member i's denoiser.
     """
 
-    def __init__(self, obs_dim: int, z_dim: int, steps: int = 20, beta_min: float = 0.1, beta_max: float = 10.0,
+    def __init__(self, obs_dim: int, z_dim: int, steps: int = DENOISING_STEPS, beta_min: float = BETA_MIN,
+                 beta_max: float = BETA_MAX,
                  eval_seed: int = 0, mish: str = "torch", population: int = 1) -> None:
         super().__init__()
         self.steps, self.z_dim, self.eval_seed, self.population = steps, z_dim, eval_seed, population
@@ -148,8 +154,8 @@ class DiffusionActor(TensorDictModule):
     softmax policy (probability_distribution_softmax) that DiscreteSACLoss trains.
     """
 
-    def __init__(self, obs_dim: int, nvec: Sequence[int], steps: int = 20, beta_min: float = 0.1,
-                 beta_max: float = 10.0, eval_seed: int = 0, in_key: str = "observation",
+    def __init__(self, obs_dim: int, nvec: Sequence[int], steps: int = DENOISING_STEPS, beta_min: float = BETA_MIN,
+                 beta_max: float = BETA_MAX, eval_seed: int = 0, in_key: str = "observation",
                  out_key: str = "logits", mish: str = "torch", population: int = 1) -> None:
         chain = ReverseDiffusion(obs_dim, sum(nvec), steps, beta_min, beta_max, eval_seed, mish, population)
         super().__init__(chain, in_keys=[in_key], out_keys=[out_key])

@@ -23,9 +23,9 @@ def make_dqn(env: RsmaMecEnv, lr: float = 5e-4, gamma: float = 0.95, tau: float 
     the same schedule for every member of a population.
     """
     spec = env.action_spec_unbatched
-    qnet = option_values(env.observation_spec["observation"].shape[-1], env.action_layout.nvec, mish=mish,
+    qnet = option_values(env.observation_spec["observation"].shape[-1], env.action_branches.nvec, mish=mish,
                          population=population)
-    greedy = TensorDictSequential(qnet, QValueModule(spec=spec, var_nums=list(env.action_layout.nvec))).to(env.device)
+    greedy = TensorDictSequential(qnet, QValueModule(spec=spec, var_nums=list(env.action_branches.nvec))).to(env.device)
     exploration = EGreedyModule(spec, eps_init=eps_init, eps_end=eps_end, annealing_num_steps=eps_steps).to(env.device)
     collect = TensorDictSequential(greedy, exploration)
     loss = DQNLoss(greedy, action_space=spec, delay_value=True, double_dqn=double_dqn, loss_function="l2",

@@ -8,13 +8,14 @@ import torch
 from torchrl.objectives import DiscreteSACLoss, SoftUpdate
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.modules.diffusion import BETA_MAX, BETA_MIN, DENOISING_STEPS
 from rsma_torchrl.modules.networks import option_values
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.objectives.policies import make_policy
 
 
-def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 20, beta_min: float = 0.1,
-              beta_max: float = 10.0, lr_actor: float = 5e-4,
+def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = DENOISING_STEPS,
+              beta_min: float = BETA_MIN, beta_max: float = BETA_MAX, lr_actor: float = 5e-4,
               lr_critic: float = 5e-4, gamma: float = 0.95, tau: float = 0.005, alpha: float = 0.05,
               learn_alpha: bool = False, lr_alpha: float = 3e-4, target_entropy_fraction: float = 0.2,
               eval_seed: int = 0, mish: str = "torch", population: int = 1) -> Agent:
@@ -34,9 +35,9 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
                          "learns one temperature, which the members would share")
     policy = make_policy(env, actor, denoising_steps, beta_min, beta_max, eval_seed=eval_seed, mish=mish,
                          population=population)
-    critic = option_values(env.observation_spec["observation"].shape[-1], env.action_layout.nvec,
+    critic = option_values(env.observation_spec["observation"].shape[-1], env.action_branches.nvec,
                            mish=mish, population=population).to(env.device)
-    max_entropy = sum(math.log(n) for n in env.action_layout.nvec)
+    max_entropy = sum(math.log(n) for n in env.action_branches.nvec)
     loss = DiscreteSACLoss(
         policy,
         critic,

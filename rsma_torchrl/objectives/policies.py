@@ -6,20 +6,20 @@ from torchrl.envs.utils import ExplorationType
 from torchrl.modules import ProbabilisticActor
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
-from rsma_torchrl.modules.diffusion import DiffusionActor
+from rsma_torchrl.modules.diffusion import BETA_MAX, BETA_MIN, DENOISING_STEPS, DiffusionActor
 from rsma_torchrl.modules.distribution import FactorizedCategorical
 from rsma_torchrl.modules.networks import mlp_logits
 
 ACTORS = ("diffusion", "mlp")
 
 
-def make_policy(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 20, beta_min: float = 0.1,
-                beta_max: float = 10.0, eval_seed: int = 0, return_log_prob: bool = False, mish: str = "torch",
-                population: int = 1) -> ProbabilisticActor:
+def make_policy(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = DENOISING_STEPS,
+                beta_min: float = BETA_MIN, beta_max: float = BETA_MAX, eval_seed: int = 0,
+                return_log_prob: bool = False, mish: str = "torch", population: int = 1) -> ProbabilisticActor:
     """ProbabilisticActor: logits from the DiffusionActor (GDRS) or an MLP, then FactorizedCategorical;
     ``population`` independent actors on member-major batches (``modules.population``)."""
     obs_dim = env.observation_spec["observation"].shape[-1]
-    nvec = env.action_layout.nvec
+    nvec = env.action_branches.nvec
     if actor == "diffusion":
         logits = DiffusionActor(obs_dim, nvec, denoising_steps, beta_min, beta_max, eval_seed, mish=mish,
                                 population=population)

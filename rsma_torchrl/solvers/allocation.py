@@ -13,7 +13,7 @@ from itertools import product
 
 import torch
 
-from rsma_torchrl.envs.action_space import ActionLayout
+from rsma_torchrl.envs.action_space import ActionBranches
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.grid import grid_position
 from rsma_torchrl.envs.physics.channel import channel_gain
@@ -51,7 +51,7 @@ def choice_rates(cfg: ScenarioConfig, gain: torch.Tensor, choices: torch.Tensor,
     """
     k = cfg.num_gts
     choices = choices.expand(gain.shape[0], *choices.shape[-2:])
-    fractions_table = torch.tensor(ActionLayout.from_config(cfg).power_fractions, dtype=gain.dtype)
+    fractions_table = torch.tensor(ActionBranches.from_config(cfg).power_fractions, dtype=gain.dtype)
     offload = choices[..., :k] == 1
     fractions = fractions_table[choices[..., k:]]
     g = gain[:, None, :].expand(-1, choices.shape[1], -1)
@@ -65,7 +65,7 @@ def choice_rates(cfg: ScenarioConfig, gain: torch.Tensor, choices: torch.Tensor,
 def gt_options(cfg: ScenarioConfig) -> torch.Tensor:
     """One GT's distinct (offload, power) options: local (its power is never transmitted, so power 0
     stands for all n_power equivalent actions) or offload at each power tuple: [1 + n_power, 2]."""
-    n_power = len(ActionLayout.from_config(cfg).power_fractions)
+    n_power = len(ActionBranches.from_config(cfg).power_fractions)
     return torch.tensor([(0, 0)] + [(1, j) for j in range(n_power)], dtype=torch.long)
 
 
@@ -124,7 +124,7 @@ def allocation_table(cfg: ScenarioConfig, gt_position: torch.Tensor, cycles: tor
     grid = position_grid(cfg)
     flat = grid.reshape(-1, 3)
     gain = channel_gain(flat, gt_position.float(), cfg)
-    n_choices = (1 + len(ActionLayout.from_config(cfg).power_fractions)) ** cfg.num_gts
+    n_choices = (1 + len(ActionBranches.from_config(cfg).power_fractions)) ** cfg.num_gts
     exact = n_choices <= EXHAUSTIVE_LIMIT
     parts = []
     if exact:

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import torch
 
-from rsma_torchrl.envs.action_space import ActionLayout
+from rsma_torchrl.envs.action_space import ActionBranches
 from rsma_torchrl.envs.config import MAX_OPTIMAL_MESSAGES, ScenarioConfig
 from rsma_torchrl.envs.grid import grid_position
-from rsma_torchrl.envs.layout import sample_layout
 from rsma_torchrl.envs.physics.channel import channel_gain
 from rsma_torchrl.envs.physics.computing import processed_data
 from rsma_torchrl.envs.physics.multiple_access import all_orders, uplink_rates
+from rsma_torchrl.envs.terminals import sample_terminals
 
 POLICIES = ("priority", "gain", "random", "optimal")
 
@@ -28,23 +28,23 @@ def decoding_study(cfg: ScenarioConfig, samples: int = 2000, seed: int = 0) -> l
     cfg = cfg.replace(access="rsma", decoding="optimal", layout="random", num_gts=num_gts, gt_positions=None,
                       task_cycles=None, task_data=None)
     g = torch.Generator().manual_seed(seed)
-    layout = sample_layout(cfg, torch.Size([samples]), g, "cpu")
+    terminals = sample_terminals(cfg, torch.Size([samples]), g, "cpu")
     n_x, n_y = cfg.n_cells
     cell = torch.stack([torch.randint(n_x, (samples,), generator=g), torch.randint(n_y, (samples,), generator=g)], -1)
     uav = grid_position(cfg, cell, torch.randint(cfg.n_altitudes, (samples,), generator=g))
-    gain = channel_gain(uav, layout.gt_position, cfg)
-    table = torch.tensor(ActionLayout.from_config(cfg).power_fractions)
+    gain = channel_gain(uav, terminals.gt_position, cfg)
+    table = torch.tensor(ActionBranches.from_config(cfg).power_fractions)
     nonzero = torch.nonzero(table.sum(-1) > 0).squeeze(-1)
     fractions = table[nonzero[torch.randint(len(nonzero), (samples, cfg.num_gts), generator=g)]]
     offload = torch.ones(samples, cfg.num_gts, dtype=torch.bool)
     t = torch.ones(samples, 1)
-    inputs = (offload, layout.task_cycles, layout.task_data, t)
+    inputs = (offload, terminals.task_cycles, terminals.task_data, t)
     perms = all_orders(cfg.num_messages)
 
     def processed(policy: str) -> torch.Tensor:
         rate = uplink_rates(gain, offload, fractions, cfg.replace(decoding=policy), generator=g,
                             permutations=perms, optimal_inputs=inputs)
-        return processed_data(offload, rate / cfg.rate_unit, layout.task_cycles, layout.task_data, t,
+        return processed_data(offload, rate / cfg.rate_unit, terminals.task_cycles, terminals.task_data, t,
                               cfg.f_uav, cfg.f_gt).sum(-1)
 
     best = processed("optimal")

@@ -6,7 +6,7 @@ import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 
-from rsma_torchrl.envs.action_space import CLIMB, MOVE, ActionLayout
+from rsma_torchrl.envs.action_space import CLIMB, MOVE, ActionBranches
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.grid import nearest_cell, nearest_level
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
@@ -31,7 +31,7 @@ class TablePolicy(TensorDictModuleBase):
     def __init__(self, cfg: ScenarioConfig, table: AllocationTable, model: MotionModel, motions: torch.Tensor):
         super().__init__()
         self.cfg, self.table, self.model, self.motions = cfg, table, model, motions.long()
-        self.layout = ActionLayout.from_config(cfg)
+        self.branches = ActionBranches.from_config(cfg)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         state = flat_state(self.cfg, tensordict["uav_position"].cpu())
@@ -41,7 +41,7 @@ class TablePolicy(TensorDictModuleBase):
         else:
             motion = self.motions[state]
         action = index_action(self.cfg, self.table, self.model, state, motion)
-        return tensordict.set("action", self.layout.encode(action).to(tensordict.device))
+        return tensordict.set("action", self.branches.encode(action).to(tensordict.device))
 
 
 class CentroidPolicy(TensorDictModuleBase):
@@ -54,11 +54,11 @@ class CentroidPolicy(TensorDictModuleBase):
     def __init__(self, cfg: ScenarioConfig) -> None:
         super().__init__()
         self.cfg = cfg
-        self.layout = ActionLayout.from_config(cfg)
+        self.branches = ActionBranches.from_config(cfg)
         cell = max(cfg.grid_x, cfg.grid_y)
         level = min(cfg.n_duration, max(1, int(-(-cell // (cfg.v_h_max * cfg.duration_step)))))
         self.duration_index = level - 1
-        self.full_power = self.layout.full_power
+        self.full_power = self.branches.full_power
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         cfg = self.cfg
@@ -72,7 +72,7 @@ class CentroidPolicy(TensorDictModuleBase):
         k = cfg.num_gts
         rest = torch.tensor([CLIMB["I"], self.duration_index] + [1] * k + [self.full_power] * k, device=pos.device)
         index = torch.cat([move[..., None], rest.expand(*move.shape, -1)], dim=-1)
-        return tensordict.set("action", self.layout.encode(index))
+        return tensordict.set("action", self.branches.encode(index))
 
 
 class HoverFullPowerPolicy(TensorDictModuleBase):
@@ -87,9 +87,9 @@ class HoverFullPowerPolicy(TensorDictModuleBase):
 
     def __init__(self, env: RsmaMecEnv) -> None:
         super().__init__()
-        layout, k = env.action_layout, env.config.num_gts
-        index = torch.tensor([MOVE["I"], CLIMB["I"], 0] + [1] * k + [layout.full_power] * k, device=env.device)
-        self.register_buffer("action", layout.encode(index))
+        branches, k = env.action_branches, env.config.num_gts
+        index = torch.tensor([MOVE["I"], CLIMB["I"], 0] + [1] * k + [branches.full_power] * k, device=env.device)
+        self.register_buffer("action", branches.encode(index))
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         return tensordict.set("action", self.action.expand(*tensordict.batch_size, -1).clone())

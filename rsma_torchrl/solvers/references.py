@@ -27,8 +27,8 @@ def reference_policy(name: str, env: RsmaMecEnv, discount: float = 1.0) -> Tenso
         return CentroidPolicy(env.config)
     if env.config.layout == "random":
         raise ValueError(f"policy={name!r} solves one layout: env.layout must be 'fixed' or 'explicit', not 'random'")
-    scen, layout = env.config, env.layout
-    table = allocation_table(scen, layout.gt_position[0], layout.task_cycles[0], layout.task_data[0])
+    scen, terminals = env.config, env.terminals
+    table = allocation_table(scen, terminals.gt_position[0], terminals.task_cycles[0], terminals.task_data[0])
     solution = solve(scen, table, discount)
     motions = solution.policy if name == "dp" else greedy_policy(solution.model)
     return TablePolicy(scen, table, solution.model, motions)

@@ -11,9 +11,10 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from rsma_torchrl.envs.config import ScenarioConfig
-from rsma_torchrl.envs.layout import seeded_layouts
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.envs.terminals import seeded_terminals
 from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
+from rsma_torchrl.modules.diffusion import BETA_MAX, BETA_MIN, DENOISING_STEPS
 from rsma_torchrl.modules.population import with_member_state
 from rsma_torchrl.objectives import ACTORS, Agent, make_dqn, make_gdrs, make_ppo
 
@@ -76,6 +77,7 @@ def validate_training_config(cfg: DictConfig) -> None:
         _fail("loss.learn_alpha", True, f"needs population=1 (got population={cfg.population}): DiscreteSACLoss "
               "learns one temperature, which the members would share")
     _boolean(cfg, "flush_denormals")
+    _boolean(cfg, "eval.optimality")
     for field in ("optim.lr_actor", "optim.lr_critic"):
         _number(cfg, field, 0.0, low_open=True)
     _number(cfg, "optim.gamma", 0.0, 1.0)
@@ -85,6 +87,7 @@ def validate_training_config(cfg: DictConfig) -> None:
         _integer(cfg, field, 1)
     _integer(cfg, "collector.init_random_steps", 0)
     _integer(cfg, "eval.layout_seed", 0, MAX_SEED)
+    _integer(cfg, "eval.noise_seeds", 0, 1000)
     if cfg.replay.size < cfg.replay.batch_size:
         _fail("replay.size", cfg.replay.size, f"must be >= replay.batch_size={cfg.replay.batch_size}, or no "
               "minibatch can ever be drawn")
@@ -140,7 +143,7 @@ def make_env(cfg: DictConfig, copies: int, seed: int, population: int = 1) -> Rs
     config = scenario(cfg)
     env = RsmaMecEnv(config, batch_size=copies * population, device=cfg.device, seed=seed)
     if population > 1:
-        env.set_layout(seeded_layouts(config, copies, [seed + i for i in range(population)], env.device))
+        env.set_terminals(seeded_terminals(config, copies, [seed + i for i in range(population)], env.device))
     return env
 
 
@@ -150,7 +153,7 @@ def make_eval_env(cfg: DictConfig, population: int = 1) -> RsmaMecEnv:
     if cfg.env.layout != "random":
         return make_env(cfg, cfg.eval.episodes, cfg.seed, population)
     env = make_env(cfg, cfg.eval.episodes * population, cfg.eval.layout_seed)
-    env.pin_layout(seeded_layouts(env.config, cfg.eval.episodes, [cfg.eval.layout_seed] * population, env.device))
+    env.pin_terminals(seeded_terminals(env.config, cfg.eval.episodes, [cfg.eval.layout_seed] * population, env.device))
     return env
 
 
@@ -172,8 +175,8 @@ def make_agent(cfg: DictConfig, env: RsmaMecEnv, population: int = 1) -> Agent:
 def _build_agent(cfg: DictConfig, env: RsmaMecEnv, population: int) -> Agent:
     optim, loss = cfg.optim, cfg.loss
     if loss.name == "sac":
-        return make_gdrs(env, actor=cfg.actor.name, denoising_steps=cfg.actor.get("denoising_steps", 20),
-                         beta_min=cfg.actor.get("beta_min", 0.1), beta_max=cfg.actor.get("beta_max", 10.0),
+        return make_gdrs(env, actor=cfg.actor.name, denoising_steps=cfg.actor.get("denoising_steps", DENOISING_STEPS),
+                         beta_min=cfg.actor.get("beta_min", BETA_MIN), beta_max=cfg.actor.get("beta_max", BETA_MAX),
                          lr_actor=optim.lr_actor, lr_critic=optim.lr_critic, gamma=optim.gamma, tau=loss.tau,
                          alpha=loss.alpha, learn_alpha=loss.learn_alpha, lr_alpha=loss.lr_alpha,
                          target_entropy_fraction=loss.target_entropy_fraction,

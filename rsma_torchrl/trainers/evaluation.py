@@ -10,38 +10,55 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 from rsma_torchrl.envs.action_space import offload_branches
 from rsma_torchrl.envs.metrics import episode_metrics, summarize
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.solvers.optimum import episode_optima, solvable
 
 
-def rollout_metrics(rollout: TensorDictBase) -> dict[str, float]:
-    """The mean episode metrics of a rollout [B, N], and the spread of eta over its B episodes."""
+def rollout_metrics(rollout: TensorDictBase, optima: torch.Tensor | None = None) -> dict[str, float]:
+    """The mean episode metrics of a rollout [B, N], and the spread of eta over its B episodes; with the DP
+    optimum of each episode's placement (``optima`` [B]), ``optimality``: the mean of return / optimum,
+    paired by placement, and ``optimum``: the mean optimum."""
     episodes = episode_metrics(rollout)
     metrics = summarize(episodes)
     metrics["eta_std"] = float(episodes["eta"].std()) if rollout.shape[0] > 1 else 0.0
+    if optima is not None:
+        metrics["optimality"] = float((episodes["return"].double() / optima).mean())
+        metrics["optimum"] = float(optima.mean())
     return metrics
 
 
-def evaluate_members(policy: TensorDictModuleBase, env: RsmaMecEnv, population: int = 1, deterministic: bool = True
-                     ) -> list[tuple[dict[str, float], TensorDictBase]]:
+def eval_optima(env: RsmaMecEnv) -> torch.Tensor | None:
+    """The DP optimum's return for each copy of an env whose placements stay fixed ([B]), or None where the
+    DP has no optimum (a random decoding order) or the placements change every episode."""
+    cfg = env.config
+    if not solvable(cfg) or (cfg.layout == "random" and not env.terminals_pinned):
+        return None
+    return episode_optima(cfg, env.terminals)
+
+
+def evaluate_members(policy: TensorDictModuleBase, env: RsmaMecEnv, population: int = 1, deterministic: bool = True,
+                     optima: torch.Tensor | None = None) -> list[tuple[dict[str, float], TensorDictBase]]:
     """One episode in each of the env's copies, whose batch is ``population`` member-major blocks; each
-    member's mean metrics and [B / population, N] rollout."""
+    member's mean metrics (with ``optimality`` where the copies' DP optima [B] are given) and
+    [B / population, N] rollout."""
     mode = ExplorationType.DETERMINISTIC if deterministic else ExplorationType.RANDOM
     with torch.no_grad(), set_exploration_type(mode):
         rollout = env.rollout(env.config.num_slots, policy, break_when_any_done=False)
-    members = rollout.reshape(population, -1, rollout.shape[-1])
-    return [(rollout_metrics(member), member) for member in members.unbind(0)]
+    members = rollout.reshape(population, -1, rollout.shape[-1]).unbind(0)
+    optima = [None] * population if optima is None else optima.reshape(population, -1).unbind(0)
+    return [(rollout_metrics(member, optimum), member) for member, optimum in zip(members, optima)]
 
 
-def evaluate(policy: TensorDictModuleBase, env: RsmaMecEnv, deterministic: bool = True
-             ) -> tuple[dict[str, float], TensorDictBase]:
+def evaluate(policy: TensorDictModuleBase, env: RsmaMecEnv, deterministic: bool = True,
+             optima: torch.Tensor | None = None) -> tuple[dict[str, float], TensorDictBase]:
     """One episode in each of the env's B copies; returns mean metrics and the [B, N] rollout."""
-    return evaluate_members(policy, env, 1, deterministic)[0]
+    return evaluate_members(policy, env, 1, deterministic, optima)[0]
 
 
 def trajectory(rollout: TensorDictBase, env: RsmaMecEnv, index: int = 0) -> dict[str, list]:
     """Env ``index``'s path: start and every slot's UAV position (m), GT positions, offload decisions."""
     ep = rollout[index]
     k = env.config.num_gts
-    actions = env.action_layout.decode(ep["action"])
+    actions = env.action_branches.decode(ep["action"])
     path = torch.cat([ep["uav_position"][:1], ep["next", "uav_position"]], dim=0)
     return {
         "uav_position": path.tolist(),

@@ -15,6 +15,7 @@ from torchrl.data import ReplayBuffer
 from tqdm import tqdm
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.modules.diffusion import ReverseDiffusion
 from rsma_torchrl.modules.population import member_state_dict
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.trainers.builders import make_agent, make_eval_env
@@ -31,7 +32,7 @@ from rsma_torchrl.trainers.checkpoint import (
     set_rng_state,
 )
 from rsma_torchrl.trainers.episodes import EpisodeTracker
-from rsma_torchrl.trainers.evaluation import evaluate_members, trajectory
+from rsma_torchrl.trainers.evaluation import eval_optima, evaluate_members, trajectory
 from rsma_torchrl.trainers.loggers import RunLogger
 
 
@@ -63,6 +64,7 @@ class TrainingRun:
         self.tracker = EpisodeTracker(cfg.num_envs * self.population)
         self.member_episodes = [0] * self.population
         self.eval_env = make_eval_env(cfg, self.population)
+        self.eval_optima = None
         self.update_sums: list[dict[str, float]] = [{} for _ in range(self.population)]
         self.update_count = 0
         self.last_eval = self.last_checkpoint = 0
@@ -158,12 +160,40 @@ class TrainingRun:
             self.update_sums, self.update_count = [{} for _ in range(self.population)], 0
 
     def evaluate(self) -> None:
+        """Deterministic episodes on the eval envs; with ``eval.optimality``, each member's return also as a
+        fraction of the DP optimum of its placements (solved at the first evaluation, cached on disk)."""
         self.last_eval = self.counters["episodes"]
-        results = evaluate_members(self.agent.eval_policy, self.eval_env, self.population)
+        if self.cfg.eval.optimality and self.eval_optima is None:
+            self.eval_optima = eval_optima(self.eval_env)
+        results = evaluate_members(self.agent.eval_policy, self.eval_env, self.population, optima=self.eval_optima)
         self.metrics = [metrics for metrics, _ in results]
         self.eval_rollouts = [rollout for _, rollout in results]
+        self._evaluate_noise_seeds()
         for logger, metrics in zip(self.loggers, self.metrics):
             logger.log({f"eval/{k}": v for k, v in metrics.items()}, step=self.counters["episodes"])
+
+    def _evaluate_noise_seeds(self) -> None:
+        """With ``eval.noise_seeds`` = n > 0 and a diffusion actor, evaluate n more times with the chain's noise
+        from ``actor.eval_seed + 1 .. + n`` and report the mean and spread over all n + 1 noise seeds
+        (``return_noise_mean``, ``return_noise_std``, ``optimality_noise_mean``): the policy, not one draw."""
+        chains = [m for m in self.agent.eval_policy.modules() if isinstance(m, ReverseDiffusion)]
+        if not self.cfg.eval.noise_seeds or not chains:
+            return
+        base = chains[0].eval_seed
+        per_seed = [self.metrics]
+        try:
+            for offset in range(1, self.cfg.eval.noise_seeds + 1):
+                chains[0].eval_seed = base + offset
+                results = evaluate_members(self.agent.eval_policy, self.eval_env, self.population,
+                                           optima=self.eval_optima)
+                per_seed.append([metrics for metrics, _ in results])
+        finally:
+            chains[0].eval_seed = base
+        for member, metrics in enumerate(self.metrics):
+            returns = torch.tensor([seed[member]["return"] for seed in per_seed], dtype=torch.float64)
+            metrics["return_noise_mean"], metrics["return_noise_std"] = float(returns.mean()), float(returns.std())
+            if "optimality" in metrics:
+                metrics["optimality_noise_mean"] = sum(seed[member]["optimality"] for seed in per_seed) / len(per_seed)
 
     def checkpoint(self) -> None:
         self.last_checkpoint = self.counters["episodes"]

@@ -15,6 +15,7 @@ optim:
 eval:
   every_episodes: 1000000
   episodes: 2
+  optimality: false      # the DP of the default area takes minutes
 checkpoint:
   every_episodes: 1000000
 logger:

@@ -5,7 +5,7 @@ profile:
   name: paper
   dqn_eps_steps: 20000
 # The 5 seeds 0..4 of a grid point run as one population job (member i: seed i); for one job per
-# seed instead: population=1 'hydra.sweeper.params.seed=0,1,2,3,4'.
+# seed instead: population=1 seed=0,1,2,3,4.
 population: 5
 episodes: 500
 optim:

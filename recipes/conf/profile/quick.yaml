@@ -5,7 +5,7 @@ profile:
   name: quick
   dqn_eps_steps: 800     # DQNRS's epsilon decays over the first 40 % of the frames, as in the paper profile
 # The 3 seeds 0..2 of a grid point run as one population job (member i: seed i); for one job per
-# seed instead: population=1 'hydra.sweeper.params.seed=0,1,2'.
+# seed instead: population=1 seed=0,1,2.
 population: 3
 episodes: 20
 optim:

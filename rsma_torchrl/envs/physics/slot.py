@@ -12,7 +12,7 @@ from rsma_torchrl.envs.action_space import (
     DURATION_BRANCH,
     MOVE_BRANCH,
     MOVE_DELTA,
-    ActionLayout,
+    ActionBranches,
     offload_branches,
     power_branches,
 )
@@ -24,7 +24,7 @@ from rsma_torchrl.envs.physics.multiple_access import all_orders, priority_weigh
 from rsma_torchrl.envs.physics.propulsion import propulsion_energy
 
 
-class Layout(NamedTuple):
+class GroundTerminals(NamedTuple):
     """The GTs: positions [..., K, 2] in m, task cycles C_k [..., K] (kcycles), data D_k [..., K] (kbit)."""
 
     gt_position: torch.Tensor
@@ -70,11 +70,11 @@ class SlotOutcome(NamedTuple):
 
 
 def build_tables(cfg: ScenarioConfig, device: torch.device | str | None = None) -> SlotTables:
-    layout = ActionLayout.from_config(cfg)
+    branches = ActionBranches.from_config(cfg)
     return SlotTables(
         move=torch.tensor(MOVE_DELTA, dtype=torch.long, device=device),
         climb=torch.tensor(CLIMB_DELTA, dtype=torch.long, device=device),
-        power_fractions=torch.tensor(layout.power_fractions, dtype=torch.float32, device=device),
+        power_fractions=torch.tensor(branches.power_fractions, dtype=torch.float32, device=device),
         permutations=all_orders(cfg.num_messages, device) if cfg.decoding == "optimal" else None,
         priority_weights=priority_weights(cfg, device),
         grid_spacing=grid_spacing(cfg, device),
@@ -138,7 +138,7 @@ def slot_reward(processed: torch.Tensor, energy: torch.Tensor, violation: torch.
 def step_slot(
     cfg: ScenarioConfig,
     tables: SlotTables,
-    layout: Layout,
+    terminals: GroundTerminals,
     state: UavState,
     action: torch.Tensor,
     generator: torch.Generator | None = None,
@@ -166,18 +166,18 @@ def step_slot(
 
     offload = action[..., offload_branches(k)] == 1
     fractions = tables.power_fractions[action[..., power_branches(k)]]
-    gain = channel_gain(end, layout.gt_position, cfg)
+    gain = channel_gain(end, terminals.gt_position, cfg)
     t = duration[..., None]
-    optimal_inputs = (offload, layout.task_cycles, layout.task_data, t) if cfg.decoding == "optimal" else None
+    optimal_inputs = (offload, terminals.task_cycles, terminals.task_data, t) if cfg.decoding == "optimal" else None
     rate = uplink_rates(gain, offload, fractions, cfg, generator, tables.permutations, optimal_inputs,
                         tables.priority_weights)
-    processed = processed_data(offload, rate / cfg.rate_unit, layout.task_cycles, layout.task_data, t,
+    processed = processed_data(offload, rate / cfg.rate_unit, terminals.task_cycles, terminals.task_data, t,
                                cfg.f_uav, cfg.f_gt)
 
     slot = state.slot + 1
     processed_total = state.processed_total + processed
     terminated = slot >= cfg.num_slots
-    violation = constraint_violation(v_h, v_v, rate, offload, processed_total, layout.task_data, terminated, cfg)
+    violation = constraint_violation(v_h, v_v, rate, offload, processed_total, terminals.task_data, terminated, cfg)
     reward = slot_reward(processed, energy, violation, cfg)
     new_state = UavState(cell, altitude, duration, slot, processed_total)
     outcome = SlotOutcome(

@@ -1,0 +1,105 @@
+"""The exact DP optimum of one (scenario, placement of the ground terminals), solved once and cached on disk.
+
+The cache key is a SHA-256 of everything the optimum depends on: every ScenarioConfig field, the terminals'
+positions and tasks (their float32 bytes), the discount and ``OPTIMUM_VERSION`` (raised whenever the model
+or the solver changes what an optimum is). A cached file also stores those inputs and is used only if
+they equal the request, so a hash collision or a stale file can never pass one scenario's optimum off as
+another's. The optimum's return is that of the DP policy replayed in RsmaMecEnv, the same evaluation
+code as every agent's, so ``optimality = return / optimum`` is 1 for the DP policy.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import os
+import time
+from pathlib import Path
+
+import torch
+from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.metrics import episode_metrics, summarize
+from rsma_torchrl.envs.physics.slot import GroundTerminals
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.solvers.allocation import allocation_table
+from rsma_torchrl.solvers.dynamic_programming import solve, start_state
+from rsma_torchrl.solvers.policies import TablePolicy
+
+OPTIMUM_VERSION = 1
+CACHE_ENV = "RSMA_TORCHRL_CACHE"
+SOLVABLE_DECODINGS = ("priority", "gain")
+
+
+def cache_dir() -> Path:
+    """``$RSMA_TORCHRL_CACHE``, else ``$XDG_CACHE_HOME/rsma-torchrl``, else ``~/.cache/rsma-torchrl``."""
+    if os.environ.get(CACHE_ENV):
+        return Path(os.environ[CACHE_ENV])
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "rsma-torchrl"
+
+
+def _inputs(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float) -> dict:
+    scenario = json.loads(json.dumps(dataclasses.asdict(cfg), default=list))
+    tensors = {name: value.detach().to("cpu", torch.float32).tolist() for name, value in terminals._asdict().items()}
+    return {"version": OPTIMUM_VERSION, "scenario": scenario, "terminals": tensors, "discount": float(discount)}
+
+
+def optimum_key(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float = 1.0) -> str:
+    """The hash naming the cache file of this optimum (terminals of one env: [K, 2], [K], [K])."""
+    return hashlib.sha256(json.dumps(_inputs(cfg, terminals, discount), sort_keys=True).encode()).hexdigest()
+
+
+def solvable(cfg: ScenarioConfig) -> bool:
+    """Whether the DP has an optimum for this scenario: a deterministic decoding order."""
+    return cfg.decoding in SOLVABLE_DECODINGS
+
+
+def solve_optimum(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float = 1.0) -> dict:
+    """Solve the DP for one placement and replay its policy in RsmaMecEnv: return, eta, value and C2."""
+    start = time.perf_counter()
+    table = allocation_table(cfg, *terminals)
+    solution = solve(cfg, table, discount)
+    env = RsmaMecEnv(cfg, batch_size=1)
+    env.pin_terminals(GroundTerminals(*(value[None] for value in terminals)))
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+        rollout = env.rollout(cfg.num_slots, TablePolicy(cfg, table, solution.model, solution.policy),
+                              break_when_any_done=False)
+    metrics = summarize(episode_metrics(rollout))
+    return {"return": metrics["return"], "eta": metrics["eta"], "c2_satisfied": metrics["c2_satisfied"],
+            "value_from_start": float(solution.values[0, start_state(cfg)]), "exact": table.exact,
+            "solve_s": time.perf_counter() - start}
+
+
+def dp_optimum(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float = 1.0,
+               directory: Path | None = None) -> dict:
+    """The cached optimum of this (scenario, terminals, discount), solved and stored on a miss."""
+    if not solvable(cfg):
+        raise ValueError(f"ScenarioConfig.decoding={cfg.decoding!r} has no DP optimum: the solver needs a "
+                         f"deterministic order, one of {SOLVABLE_DECODINGS}")
+    inputs = _inputs(cfg, terminals, discount)
+    path = (directory or cache_dir()) / "dp" / f"{optimum_key(cfg, terminals, discount)}.json"
+    if path.is_file():
+        stored = json.loads(path.read_text())
+        if stored.get("inputs") == inputs:
+            return stored["optimum"]
+    optimum = solve_optimum(cfg, terminals, discount)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps({"inputs": inputs, "optimum": optimum}))
+    os.replace(tmp, path)
+    return optimum
+
+
+def episode_optima(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float = 1.0) -> torch.Tensor:
+    """The DP optimum's return for each env copy of a batch of terminals [B, ...] (each distinct placement
+    solved once), as a [B] tensor."""
+    optima, cache = [], {}
+    for i in range(terminals.gt_position.shape[0]):
+        one = GroundTerminals(*(value[i] for value in terminals))
+        key = optimum_key(cfg, one, discount)
+        if key not in cache:
+            cache[key] = dp_optimum(cfg, one, discount)["return"]
+        optima.append(cache[key])
+    return torch.tensor(optima, dtype=torch.float64)
