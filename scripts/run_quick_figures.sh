@@ -4,17 +4,19 @@
 #   bash scripts/run_quick_figures.sh                                              # quick, sequential
 #   bash scripts/run_quick_figures.sh hydra/launcher=joblib hydra.launcher.n_jobs=2 threads=1
 #   PROFILE=paper bash scripts/run_quick_figures.sh hydra/launcher=ray
+#   OUT=results/quick_single bash scripts/run_quick_figures.sh population=1 seed=0,1,2   # one job per seed
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
 PROFILE=${PROFILE:-quick}
+OUT=${OUT:-results/$PROFILE}
 FIGURES=${FIGURES:-"fig3_methods fig4_lr fig5_denoising fig6_power fig7_subslots fig8_task fig9_fu_b fig10_trajectories"}
-mkdir -p "results/$PROFILE"
-times="results/$PROFILE/wall_times.csv"
+mkdir -p "$OUT"
+times="$OUT/wall_times.csv"
 [ -f "$times" ] || echo "figure,wall_s,arguments" > "$times"
 for figure in $FIGURES; do
   start=$(date +%s)
-  $PY recipes/experiments.py figure="$figure" profile="$PROFILE" "$@"
+  $PY recipes/experiments.py figure="$figure" profile="$PROFILE" results_dir="$OUT" "$@"
   echo "$figure,$(( $(date +%s) - start )),$*" >> "$times"
 done
-$PY recipes/aggregate.py --claims "results/$PROFILE"
+$PY recipes/aggregate.py --claims "$OUT"

@@ -12,6 +12,7 @@ from rsma_torchrl.solvers import optimum as optimum_module
 from rsma_torchrl.solvers import reference_policy
 from rsma_torchrl.solvers.optimum import dp_optimum, optimum_key, solve_optimum
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate
+from rsma_torchrl.trainers.loops import train
 
 SMALL = ScenarioConfig(area_x=60.0, area_y=60.0, num_slots=6)  # a few grid cells: the DP takes about a second
 
@@ -65,28 +66,25 @@ def test_the_dp_policy_has_optimality_one_and_random_decoding_has_none():
     assert eval_optima(RsmaMecEnv(SMALL.replace(decoding="random"), batch_size=2)) is None
 
 
-def test_training_reports_optimality_in_eval_json_and_csv(tmp_path):
-    proc = run_recipe("gdrs.py", tmp_path, *TINY, "episodes=2", "eval.optimality=true", "env.area_x=60",
-                      "env.area_y=60", "actor=mlp")
-    assert proc.returncode == 0, proc.stderr[-3000:]
+def test_training_reports_optimality_in_eval_json_and_csv(tmp_path, recipe_config):
+    train(recipe_config(*TINY, "episodes=2", "eval.optimality=true", "env.area_x=60", "env.area_y=60", "actor=mlp",
+                        "logger.mode=disabled"), tmp_path)
     result = json.loads((tmp_path / "eval.json").read_text())
     assert 0 < result["optimum"] and result["optimality"] == pytest.approx(result["return"] / result["optimum"])
     assert (tmp_path / "gdrs-mlp" / "scalars" / "eval" / "optimality.csv").is_file()
     assert torch.isfinite(torch.tensor(result["optimality"]))
 
 
-def test_noise_seed_evaluation_reports_the_mean_and_restores_the_chain(tmp_path):
+def test_noise_seed_evaluation_reports_the_mean_and_restores_the_chain(tmp_path, recipe_config):
     """eval.noise_seeds=3: eval.json has the mean and spread over 4 noise seeds; the chain's own eval_seed is
     restored, so evaluating the checkpoint gives the fixed-seed figure again. An MLP actor has no noise."""
-    proc = run_recipe("gdrs.py", tmp_path / "diffusion", *TINY, "episodes=2", "eval.every_episodes=100",
-                      "eval.noise_seeds=3")
-    assert proc.returncode == 0, proc.stderr[-3000:]
+    train(recipe_config(*TINY, "episodes=2", "eval.every_episodes=100", "eval.noise_seeds=3"), tmp_path / "diffusion")
     result = json.loads((tmp_path / "diffusion" / "eval.json").read_text())
     assert result["return_noise_std"] >= 0 and "return_noise_mean" in result
     assert run_recipe("evaluate.py", tmp_path / "eval", f"checkpoint={tmp_path / 'diffusion' / 'checkpoint.pt'}",
                       "episodes=2").returncode == 0
     report = json.loads((tmp_path / "eval" / "metrics.json").read_text())["metrics"]
     assert report["return"] == pytest.approx(result["return"], rel=1e-5)
-    proc = run_recipe("gdrs.py", tmp_path / "mlp", *TINY, "episodes=2", "eval.every_episodes=100", "eval.noise_seeds=3",
-                      "actor=mlp")
-    assert proc.returncode == 0 and "return_noise_mean" not in json.loads((tmp_path / "mlp" / "eval.json").read_text())
+    train(recipe_config(*TINY, "episodes=2", "eval.every_episodes=100", "eval.noise_seeds=3", "actor=mlp"),
+          tmp_path / "mlp")
+    assert "return_noise_mean" not in json.loads((tmp_path / "mlp" / "eval.json").read_text())

@@ -12,6 +12,7 @@ from torchrl.collectors import RandomPolicy
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.envs.metrics import episode_metrics
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
+from rsma_torchrl.trainers.loops import train
 
 TINY = ["env.num_slots=5", "episodes=2", "eval.every_episodes=1", "eval.episodes=2", "checkpoint.every_episodes=1",
         "replay.batch_size=8", "++actor.denoising_steps=3", "logger.log_interval=2",
@@ -85,22 +86,28 @@ def test_evaluate_reference_policies(tmp_path):
     assert all(p == [0.0, 0.0, 200.0] for p in report["trajectory"]["uav_position"])
 
 
+@pytest.mark.parametrize("overrides, message", [(["loss=foo"], "loss"), (["optim.lr_actor=-1"], "optim.lr_actor=-1")])
+def test_bad_recipe_input_fails_at_start_naming_the_field(tmp_path, overrides, message):
+    """From the command line: a config group that does not exist, and a value out of range."""
+    proc = run("gdrs.py", tmp_path, *overrides, check=False)
+    assert proc.returncode != 0
+    assert message in proc.stderr, proc.stderr[-2000:]
+
+
 @pytest.mark.parametrize(
     "overrides, message",
     [
-        (["loss=foo"], "loss"),
-        (["actor=foo"], "actor"),
-        (["optim.lr_actor=-1"], "optim.lr_actor=-1"),
         (["actor.denoising_steps=0"], "actor.denoising_steps=0"),
         (["env.num_gts=0"], "ScenarioConfig.num_gts=0"),
         (["logger.mode=cloud"], "logger.mode='cloud'"),
         (["episodes=0"], "episodes=0"),
     ],
 )
-def test_bad_recipe_input_fails_at_start_naming_the_field(tmp_path, overrides, message):
-    proc = run("gdrs.py", tmp_path, *overrides, check=False)
-    assert proc.returncode != 0
-    assert message in proc.stderr, proc.stderr[-2000:]
+def test_bad_training_values_fail_before_training_naming_the_field(tmp_path, recipe_config, overrides, message):
+    with pytest.raises(ValueError) as err:
+        train(recipe_config(*overrides), tmp_path)
+    assert message in str(err.value)
+    assert not list(tmp_path.rglob("*.csv"))
 
 
 def test_gdrs_learns_on_a_small_scenario(tmp_path):

@@ -1,4 +1,6 @@
 # @package _global_
+eval:
+  optimality: true       # the default scenario on 5 layouts: 5 DP solves, cached
 hydra:
   sweeper:
     params:
