@@ -24,7 +24,7 @@ from rsma_torchrl.plotting import plot_trajectory
 from rsma_torchrl.solvers import REFERENCE_POLICIES, reference_policy
 from rsma_torchrl.trainers.builders import make_agent, make_env, seed_everything
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
-from rsma_torchrl.trainers.evaluation import evaluate, trajectory
+from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, trajectory
 
 POLICIES = ("checkpoint", *REFERENCE_POLICIES)
 
@@ -54,7 +54,8 @@ def main(cfg: DictConfig) -> None:
     run_dir = Path(HydraConfig.get().runtime.output_dir)
     seed_everything(cfg.seed)
     env, policy, name = build(cfg)
-    metrics, rollout = evaluate(policy, env, deterministic=cfg.deterministic)
+    optima = eval_optima(env) if cfg.optimality else None
+    metrics, rollout = evaluate(policy, env, deterministic=cfg.deterministic, optima=optima)
     per_episode = {k: v.float().tolist() for k, v in episode_metrics(rollout).items()}
     path = trajectory(rollout, env)
     report = {"policy": name, "checkpoint": cfg.checkpoint, "scenario": env.config.__dict__, "metrics": metrics,

@@ -127,5 +127,6 @@ def test_garbage_truncated_and_foreign_files_name_the_path(tmp_path, checkpoint)
 
 
 def test_evaluate_reads_a_safe_checkpoint(tmp_path, checkpoint):
-    assert run_recipe("evaluate.py", tmp_path, f"checkpoint={checkpoint}", "episodes=2").returncode == 0
+    proc = run_recipe("evaluate.py", tmp_path, f"checkpoint={checkpoint}", "episodes=2", "optimality=false")
+    assert proc.returncode == 0
     assert json.loads((tmp_path / "metrics.json").read_text())["policy"] == "gdrs-diffusion"

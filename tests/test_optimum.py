@@ -82,7 +82,7 @@ def test_noise_seed_evaluation_reports_the_mean_and_restores_the_chain(tmp_path,
     result = json.loads((tmp_path / "diffusion" / "eval.json").read_text())
     assert result["return_noise_std"] >= 0 and "return_noise_mean" in result
     assert run_recipe("evaluate.py", tmp_path / "eval", f"checkpoint={tmp_path / 'diffusion' / 'checkpoint.pt'}",
-                      "episodes=2").returncode == 0
+                      "episodes=2", "optimality=false").returncode == 0
     report = json.loads((tmp_path / "eval" / "metrics.json").read_text())["metrics"]
     assert report["return"] == pytest.approx(result["return"], rel=1e-5)
     train(recipe_config(*TINY, "episodes=2", "eval.every_episodes=100", "eval.noise_seeds=3", "actor=mlp"),

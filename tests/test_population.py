@@ -198,7 +198,7 @@ def test_population_recipe_writes_single_run_outputs_per_member(tmp_path):
         assert len(json.loads((member / "trajectory.json").read_text())["duration"]) == 5
         evaluation = tmp_path / f"eval_{i}"
         assert run_recipe("evaluate.py", evaluation, f"checkpoint={member / 'checkpoint.pt'}",
-                          "episodes=2").returncode == 0
+                          "episodes=2", "optimality=false").returncode == 0
         report = json.loads((evaluation / "metrics.json").read_text())["metrics"]
         assert report["return"] == pytest.approx(result["return"], rel=1e-5)
         results.append(result["return"])

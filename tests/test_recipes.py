@@ -73,17 +73,20 @@ def test_resume_continues_counters_and_evaluate_writes_json_and_png(tmp_path):
     assert resumed["updates"] > saved["counters"]["updates"]
     episodes_logged = (second / "gdrs-mlp" / "scalars" / "train" / "return.csv").read_text().split()
     assert [int(line.split(",")[0]) for line in episodes_logged] == [3, 4]
-    run("evaluate.py", evaluation, f"checkpoint={second / 'checkpoint.pt'}", "episodes=2")
+    run("evaluate.py", evaluation, f"checkpoint={second / 'checkpoint.pt'}", "episodes=2", "optimality=false")
     report = json.loads((evaluation / "metrics.json").read_text())
     assert report["policy"] == "gdrs-mlp" and len(report["trajectory"]["uav_position"]) == 6
     assert (evaluation / "trajectory.png").stat().st_size > 10_000
 
 
 def test_evaluate_reference_policies(tmp_path):
-    run("evaluate.py", tmp_path, "policy=hover", "env.num_slots=3")
-    report = json.loads((tmp_path / "metrics.json").read_text())
+    run("evaluate.py", tmp_path / "hover", "policy=hover", "env.num_slots=3", "optimality=false")
+    report = json.loads((tmp_path / "hover" / "metrics.json").read_text())
     assert report["metrics"]["violations"] > 0  # 3 slots cannot finish the tasks (C2)
     assert all(p == [0.0, 0.0, 200.0] for p in report["trajectory"]["uav_position"])
+    small = ["env.num_slots=6", "env.area_x=60", "env.area_y=60"]  # a DP of seconds
+    run("evaluate.py", tmp_path / "dp", "policy=dp", *small)
+    assert json.loads((tmp_path / "dp" / "metrics.json").read_text())["metrics"]["optimality"] == pytest.approx(1.0)
 
 
 @pytest.mark.parametrize("overrides, message", [(["loss=foo"], "loss"), (["optim.lr_actor=-1"], "optim.lr_actor=-1")])
