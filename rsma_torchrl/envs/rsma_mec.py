@@ -51,7 +51,6 @@ class RsmaMecEnv(EnvBase):
         self.action_branches = ActionBranches.from_config(self.config)
         self._tables = build_tables(self.config, self.device)
         self._generator = torch.Generator(device=self.device)
-        self._terminals_pinned = False
         self._make_specs()
         self.set_seed(seed)
 

@@ -23,6 +23,7 @@ from rsma_torchrl.solvers import reference_policy
 from rsma_torchrl.trainers.builders import make_eval_env, scenario, seed_everything
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, trajectory
 from rsma_torchrl.trainers.loops import train
+from rsma_torchrl.trainers.run import member_dirs
 
 METHOD_KINDS = ("train", "heuristic", "reference")
 HEURISTICS = ("hover", "centroid")
@@ -57,11 +58,6 @@ def node_name() -> str:
     if ray is not None and ray.is_initialized():
         return ray.get_runtime_context().get_node_id()
     return socket.gethostname()
-
-
-def member_dirs(run_dir: Path, population: int) -> list[Path]:
-    """Where each member of a job writes: the job's directory, or ``member_<i>/`` in it for a population."""
-    return [run_dir] if population == 1 else [run_dir / f"member_{i}" for i in range(population)]
 
 
 def run_experiment(cfg: DictConfig, run_dir: Path) -> dict[str, float]:

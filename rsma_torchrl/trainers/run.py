@@ -36,6 +36,11 @@ from rsma_torchrl.trainers.evaluation import eval_optima, evaluate_members, traj
 from rsma_torchrl.trainers.loggers import RunLogger
 
 
+def member_dirs(run_dir: Path, population: int) -> list[Path]:
+    """Where each member of a run writes: the run directory itself, or ``member_<i>/`` in it for a population."""
+    return [run_dir] if population == 1 else [run_dir / f"member_{i}" for i in range(population)]
+
+
 class TrainingRun:
     """One recipe run: restores a checkpoint (``resume``), logs episodes, updates and speeds, evaluates and
     checkpoints every ``eval.every_episodes`` / ``checkpoint.every_episodes``, and writes eval.json and
@@ -72,8 +77,7 @@ class TrainingRun:
         if cfg.resume:
             self._restore(read_checkpoint(cfg.resume))
         self.name = cfg.exp_name or agent.name
-        self.member_dirs = [run_dir] if self.population == 1 else [run_dir / f"member_{i}"
-                                                                     for i in range(self.population)]
+        self.member_dirs = member_dirs(run_dir, self.population)
         self.member_configs = [self._member_config(i) for i in range(self.population)]
         if self.population > 1:
             with torch.random.fork_rng():  # the template's initial weights must not draw from the run's RNG
