@@ -43,3 +43,38 @@ def plot_trajectory(traj: dict, path: str | Path, title: str = "UAV trajectory",
         fig.tight_layout()
         fig.savefig(path, dpi=120)
         plt.close(fig)
+
+
+def plot_diagnosis(report: dict, path: str | Path) -> None:
+    """``trainers.diagnosis.diagnose_member``'s report: critic error against Q*, per-branch agreement with the
+    optimum and policy entropy over training (one point per snapshot), and the final return lost per branch."""
+    points = report["over_training"]
+    episodes = [p["episodes"] for p in points]
+    sources = [name for name in ("dp_path", "replay") if name in points[0]]
+    fig, axes = plt.subplots(1, 4, figsize=(18, 4))
+    for name in sources:
+        if "critic" in points[0][name]:
+            kind = points[0][name]["critic"]["kind"]
+            axes[0].plot(episodes, [p[name]["critic"]["rmse"] for p in points], "o-", label=f"{name} RMSE")
+            axes[0].plot(episodes, [p[name]["critic"]["bias"] for p in points], "s--", label=f"{name} bias")
+            axes[0].set_title(f"critic {kind} - {kind}* (gamma = {report['gamma']:g})")
+        if points[0][name]["entropy"] is not None:
+            axes[2].plot(episodes, [p[name]["entropy"] for p in points], "o-", label=name)
+    source = sources[-1]
+    for branch in points[0][source]["agreement"]:
+        axes[1].plot(episodes, [p[source]["agreement"][branch] for p in points], "o-", label=branch)
+    axes[1].set_title(f"mode = optimum's option ({source} states)")
+    axes[1].set_ylim(-0.05, 1.05)
+    axes[2].set_title("policy entropy (nats)")
+    lost = report["return_lost"]
+    axes[3].bar(range(len(lost)), list(lost.values()))
+    axes[3].set_xticks(range(len(lost)), list(lost), rotation=60)
+    axes[3].set_title(f"return gained with the optimum's branch (agent {report['return']:.1f}, "
+                      f"optimum {report['optimum']:.1f})", fontsize=9)
+    for ax in axes[:3]:
+        ax.set_xlabel("episodes")
+        ax.legend(fontsize=7)
+    fig.suptitle(f"{report['agent']}, layout seed {report['seed']}: {100 * report['optimality']:.1f} % of the optimum")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

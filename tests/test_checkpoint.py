@@ -21,6 +21,8 @@ AGENTS = {
     "ppors": ["loss=ppo", "loss.steps_per_batch=3", "loss.epochs=2", "loss.minibatch_size=2"],
     "gdrs-population": ["population=2", "env.decoding=random", "optim.updates_per_transition=0.5"],
     "ppors-population": ["population=3", "loss=ppo", "loss.steps_per_batch=3", "loss.minibatch_size=2"],
+    # the checkpoint falls while the n-step transform holds the last 3 steps back
+    "gdrs-n-step-bounded": ["population=2", "optim.n_steps=3", "actor.logit_bound=3"],
 }
 
 

@@ -10,6 +10,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.modules.diffusion import DiffusionActor, ReverseDiffusion, vp_schedule
 from rsma_torchrl.modules.distribution import FactorizedCategorical
+from rsma_torchrl.modules.networks import mlp_logits
 from rsma_torchrl.objectives import make_dqn, make_gdrs, make_ppo
 
 NVEC = (5, 3, 4, 2, 7)
@@ -132,3 +133,43 @@ def test_hover_policy_action():
     assert (td["next", "uav_position"] == torch.tensor([0.0, 0.0, 200.0])).all()
     assert (td["next", "boundary"] == 0).all()
     assert (td["next", "rate"] > 0).all() and not td["next", "violation"].any()
+
+
+def test_a_loose_x0_bound_is_the_paper_chain_and_a_tight_one_bounds_the_logits():
+    obs = torch.rand(6, 14)
+    paper = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=20, eval_seed=1)
+    loose = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=20, eval_seed=1, x0_bound=1e6)
+    tight = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=20, eval_seed=1, x0_bound=2.0)
+    loose.load_state_dict(paper.state_dict())
+    tight.load_state_dict(paper.state_dict())
+    with set_exploration_type(ExplorationType.DETERMINISTIC):
+        z_paper, z_loose, z_tight = paper(obs), loose(obs), tight(obs)
+    # the posterior-mean form equals the eps form to float rounding (|z_0| reaches about 12.5 here)
+    assert torch.allclose(z_loose, z_paper, atol=1e-3, rtol=1e-4)
+    assert z_paper.abs().max() > 2.0 and z_tight.abs().max() < 2.0
+    FactorizedCategorical(tight(obs), NVEC).entropy().sum().backward()
+    assert all(p.grad is not None and p.grad.abs().sum() > 0 for p in tight.parameters())
+    with pytest.raises(ValueError, match="x0_bound=0 is invalid"):
+        ReverseDiffusion(obs_dim=14, z_dim=4, x0_bound=0)
+
+
+def test_the_mlp_logit_bound_keeps_the_logits_inside_it():
+    torch.manual_seed(0)
+    free, bounded = mlp_logits(14, NVEC), mlp_logits(14, NVEC, logit_bound=0.5)
+    obs = 100 * torch.rand(5, 14)
+    assert free.module(obs).abs().max() > 0.5 and bounded.module(obs).abs().max() <= 0.5
+    with pytest.raises(ValueError, match="logit_bound=-1 is invalid"):
+        mlp_logits(14, NVEC, logit_bound=-1)
+
+
+def test_a_bounded_actor_starts_near_the_uniform_policy():
+    env = RsmaMecEnv(ScenarioConfig(num_slots=4), batch_size=32)
+    max_entropy = sum(math.log(n) for n in env.action_branches.nvec)
+    entropies = {}
+    for bound in (None, 1.0):
+        torch.manual_seed(0)
+        policy = make_gdrs(env, denoising_steps=20, logit_bound=bound).collect_policy
+        with torch.no_grad():
+            dist = policy.get_dist(env.reset())
+        entropies[bound] = float(dist.entropy().mean())
+    assert entropies[None] < 0.5 * max_entropy < 0.8 * max_entropy < entropies[1.0]

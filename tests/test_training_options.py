@@ -4,10 +4,13 @@ import pytest
 import torch
 from conftest import TINY
 
+from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.objectives.agent import TrainingDivergedError
 from rsma_torchrl.trainers import loops
 from rsma_torchrl.trainers.builders import validate_training_config
+from rsma_torchrl.trainers.checkpoint import read_checkpoint
 from rsma_torchrl.trainers.loops import train
+from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
 
 
 @pytest.mark.parametrize(
@@ -52,6 +55,10 @@ from rsma_torchrl.trainers.loops import train
         (["loss=ppo", "loss.gae_lambda=-0.1"], "loss.gae_lambda=-0.1"),
         (["loss=ppo", "loss.max_grad_norm=0"], "loss.max_grad_norm=0"),
         (["loss=ppo", "loss.minibatch_size=abc"], "loss.minibatch_size='abc'"),
+        (["optim.n_steps=0"], "optim.n_steps=0"),
+        (["loss=ppo", "optim.n_steps=3"], "optim.n_steps=3 is invalid: must be 1 with loss=ppo"),
+        (["actor.logit_bound=0"], "actor.logit_bound=0"),
+        (["actor=mlp", "actor.logit_bound=-2"], "actor.logit_bound=-2"),
     ],
 )
 def test_bad_training_options_name_the_option_and_the_range(recipe_config, overrides, message):
@@ -90,3 +97,36 @@ def test_training_flushes_denormals_only_while_it_runs(tmp_path, recipe_config, 
     train(recipe_config(*TINY, "episodes=1"), tmp_path)
     assert seen == [0.0]                                   # flushed inside the run (the default)
     assert float(torch.tensor([1e-39]) * 0.5) != 0.0       # the IEEE default again afterwards
+
+
+def test_n_step_transitions_sum_the_next_rewards_and_end_with_the_episode():
+    n, gamma, slots = 3, 0.9, 5
+    env = RsmaMecEnv(ScenarioConfig(num_slots=slots), batch_size=2)
+    torch.manual_seed(0)
+    rollout = env.rollout(2 * slots, break_when_any_done=False)        # [2, 10]: two episodes per copy
+    transform, rows = EpisodeEndMultiStep(n, gamma), []
+    for t in range(2 * slots):                                           # one step per batch, as the collector
+        out = transform.inv(rollout[:, t:t + 1])
+        if out is not None:
+            rows.append(out)
+    rows = torch.cat(rows, dim=1)
+    assert rows.shape == (2, 2 * slots - n)                              # the last n steps wait for more data
+    reward = rollout["next", "reward"].squeeze(-1)
+    for t in range(2 * slots - n):
+        m = min(n, slots - t % slots)                                    # a window stops at its episode's end
+        expected = sum(gamma**j * reward[:, t + j] for j in range(m))
+        assert torch.allclose(rows["next", "reward"][:, t].squeeze(-1), expected)
+        assert (rows["steps_to_next_obs"][:, t] == m).all()
+        assert torch.equal(rows["next", "observation"][:, t], rollout["next", "observation"][:, t + m - 1])
+        # done is the window's last step's: a window reaching the last slot ends, no bootstrap past it
+        assert torch.equal(rows["next", "done"][:, t], rollout["next", "done"][:, t + m - 1])
+    assert rows["next", "done"][:, 2:5].all() and not rollout["next", "done"][:, 2:4].any()
+
+
+def test_the_n_step_option_reaches_the_replay_buffer(tmp_path, recipe_config):
+    steps = {}
+    for n in (1, 3):
+        train(recipe_config(*TINY, "episodes=2", f"optim.n_steps={n}"), tmp_path / str(n))
+        rows = read_checkpoint(tmp_path / str(n) / "checkpoint.pt")["buffer"]["rows"]
+        steps[n] = rows.get("steps_to_next_obs")
+    assert steps[1] is None and int(steps[3].max()) == 3

@@ -26,6 +26,7 @@ optim:
   lr_critic: 5.0e-4
   gamma: 0.95
   updates_per_transition: 1.0
+  n_steps: 1           # n-step TD targets from the replay buffer (MultiStepTransform); 1: the paper's one-step target
 eval:
   every_episodes: 50
   episodes: 4          # evaluation copies; held-out layouts from layout_seed when env.layout=random
@@ -38,6 +39,7 @@ logger:
   log_interval: 100    # updates between two logged means of the update scalars
 checkpoint:
   every_episodes: 50
+  snapshots: false     # also keep every checkpoint's weights in snapshots/ (recipes/diagnose.py plots them over training)
 resume: null           # path of a checkpoint.pt to continue from
 
 hydra:

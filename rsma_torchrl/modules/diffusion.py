@@ -42,6 +42,15 @@ def vp_schedule(steps: int, beta_min: float = BETA_MIN, beta_max: float = BETA_M
     return {k: v.float() for k, v in dict(phi=phi, nu=nu, nu_bar=nu_bar, phi_tilde=phi_tilde).items()}
 
 
+def posterior_coefficients(schedule: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    """The DDPM posterior mean's weights of x0 and z_t for t = 1..T: sqrt(nu_bar_{t-1}) phi_t / (1 - nu_bar_t)
+    and sqrt(nu_t) (1 - nu_bar_{t-1}) / (1 - nu_bar_t), with nu_bar_0 = 1 (so t = 1 returns x0)."""
+    phi, nu, nu_bar = (schedule[k].double() for k in ("phi", "nu", "nu_bar"))
+    nu_bar_prev = torch.cat([torch.ones(1, dtype=torch.float64), nu_bar[:-1]])
+    return {"x0_coef": (nu_bar_prev.sqrt() * phi / (1 - nu_bar)).float(),
+            "z_coef": (nu.sqrt() * (1 - nu_bar_prev) / (1 - nu_bar)).float()}
+
+
 class SinusoidalEmbedding(nn.Module):
     """Transformer-style sin/cos embedding of the denoising step t."""
 
@@ -102,20 +111,31 @@ class ReverseDiffusion(nn.Module):
 
     mean = (z_t - phi_t tanh(eps) / sqrt(1 - nu_bar_t)) / sqrt(nu_t) (mean_of_reverse_process),
     z_{t-1} = mean + sqrt(phi_tilde_t) * noise, no noise at the last step (update_rule, reading
-    the paper's (phi_tilde/2)^2 as the DDPM std sqrt(phi_tilde)). In deterministic exploration
+    the paper's (phi_tilde/2)^2 as the DDPM std sqrt(phi_tilde)). With ``x0_bound`` = c (not the
+    paper's chain, an option) every step forms DDPM's estimate x0 = (z_t - sqrt(1 - nu_bar_t) eps) /
+    sqrt(nu_bar_t), bounds it smoothly, c tanh(x0 / c) (clip_denoised without its dead gradients), and
+    takes the posterior mean sqrt(nu_bar_{t-1}) phi_t / (1 - nu_bar_t) x0 + sqrt(nu_t) (1 - nu_bar_{t-1})
+    / (1 - nu_bar_t) z_t, which equals the mean above for the unbounded x0; z_0 is then the bounded
+    x0 itself, so the logits lie in (-c, c). In deterministic exploration
     the noise comes from a generator re-seeded with ``eval_seed`` at every call, so the output is
     a reproducible function of the observation. With ``population`` = P > 1 the observations are
     member-major (``modules.population``) and member i's rows go through member i's denoiser.
     """
 
     def __init__(self, obs_dim: int, z_dim: int, steps: int = DENOISING_STEPS, beta_min: float = BETA_MIN,
-                 beta_max: float = BETA_MAX,
-                 eval_seed: int = 0, mish: str = "torch", population: int = 1) -> None:
+                 beta_max: float = BETA_MAX, eval_seed: int = 0, mish: str = "torch", population: int = 1,
+                 x0_bound: float | None = None) -> None:
         super().__init__()
+        if x0_bound is not None and not x0_bound > 0:
+            raise ValueError(f"x0_bound={x0_bound} is invalid: must be null or a number > 0")
         self.steps, self.z_dim, self.eval_seed, self.population = steps, z_dim, eval_seed, population
+        self.x0_bound = x0_bound
         self.denoiser = Denoiser(obs_dim, z_dim, mish=mish, population=population)
-        for name, value in vp_schedule(steps, beta_min, beta_max).items():
+        schedule = vp_schedule(steps, beta_min, beta_max)
+        for name, value in schedule.items():
             self.register_buffer(name, value)
+        for name, value in posterior_coefficients(schedule).items():
+            self.register_buffer(name, value, persistent=False)
 
     def _noise_source(self, device: torch.device) -> torch.Generator | None:
         if exploration_type() not in (ExplorationType.DETERMINISTIC, ExplorationType.MODE):
@@ -140,7 +160,12 @@ class ReverseDiffusion(nn.Module):
         obs_part, time_part = self.denoiser.condition(obs, self.steps)
         for i in reversed(range(self.steps)):
             eps = torch.tanh(self.denoiser.step(z, obs_part, time_part.select(-2, i).unsqueeze(-2)))
-            z = (z - self.phi[i] * eps / torch.sqrt(1 - self.nu_bar[i])) / torch.sqrt(self.nu[i])
+            if self.x0_bound is None:
+                z = (z - self.phi[i] * eps / torch.sqrt(1 - self.nu_bar[i])) / torch.sqrt(self.nu[i])
+            else:
+                x0 = (z - torch.sqrt(1 - self.nu_bar[i]) * eps) / torch.sqrt(self.nu_bar[i])
+                x0 = self.x0_bound * torch.tanh(x0 / self.x0_bound)
+                z = self.x0_coef[i] * x0 + self.z_coef[i] * z
             if i > 0:
                 noise = self._noise(shape, generator, obs)
                 z = z + torch.sqrt(self.phi_tilde[i]) * noise
@@ -156,6 +181,7 @@ class DiffusionActor(TensorDictModule):
 
     def __init__(self, obs_dim: int, nvec: Sequence[int], steps: int = DENOISING_STEPS, beta_min: float = BETA_MIN,
                  beta_max: float = BETA_MAX, eval_seed: int = 0, in_key: str = "observation",
-                 out_key: str = "logits", mish: str = "torch", population: int = 1) -> None:
-        chain = ReverseDiffusion(obs_dim, sum(nvec), steps, beta_min, beta_max, eval_seed, mish, population)
+                 out_key: str = "logits", mish: str = "torch", population: int = 1,
+                 x0_bound: float | None = None) -> None:
+        chain = ReverseDiffusion(obs_dim, sum(nvec), steps, beta_min, beta_max, eval_seed, mish, population, x0_bound)
         super().__init__(chain, in_keys=[in_key], out_keys=[out_key])

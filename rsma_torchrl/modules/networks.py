@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import torch
 from tensordict.nn import TensorDictModule
 from torch import nn
 from torchrl.modules import MLP
@@ -24,11 +25,27 @@ def mlp(in_dim: int, out_dim: int, hidden: Sequence[int] = (256, 256), mish: str
     return MLP(in_features=in_dim, out_features=out_dim, num_cells=list(hidden), activation_class=mish_class(mish))
 
 
+class SoftBound(nn.Module):
+    """x -> c tanh(x / c): logits kept inside (-c, c), the identity near 0 (the MLP actor's ``logit_bound``)."""
+
+    def __init__(self, bound: float) -> None:
+        super().__init__()
+        if not bound > 0:
+            raise ValueError(f"logit_bound={bound} is invalid: must be null or a number > 0")
+        self.bound = bound
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.bound * torch.tanh(x / self.bound)
+
+
 def mlp_logits(obs_dim: int, nvec: Sequence[int], hidden: Sequence[int] = (256, 256), mish: str = "torch",
-               population: int = 1) -> TensorDictModule:
-    """observation -> concatenated branch logits (the PPORS policy and the MLP-actor ablation)."""
-    return TensorDictModule(mlp(obs_dim, sum(nvec), hidden, mish, population), in_keys=["observation"],
-                            out_keys=["logits"])
+               population: int = 1, logit_bound: float | None = None) -> TensorDictModule:
+    """observation -> concatenated branch logits (the PPORS policy and the MLP-actor ablation), bounded
+    to (-logit_bound, logit_bound) by ``SoftBound`` when one is given."""
+    net = mlp(obs_dim, sum(nvec), hidden, mish, population)
+    if logit_bound is not None:
+        net = nn.Sequential(net, SoftBound(logit_bound))
+    return TensorDictModule(net, in_keys=["observation"], out_keys=["logits"])
 
 
 def option_values(obs_dim: int, nvec: Sequence[int], hidden: Sequence[int] = (256, 256), mish: str = "torch",

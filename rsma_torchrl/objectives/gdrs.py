@@ -18,7 +18,8 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
               beta_min: float = BETA_MIN, beta_max: float = BETA_MAX, lr_actor: float = 5e-4,
               lr_critic: float = 5e-4, gamma: float = 0.95, tau: float = 0.005, alpha: float = 0.05,
               learn_alpha: bool = False, lr_alpha: float = 3e-4, target_entropy_fraction: float = 0.2,
-              eval_seed: int = 0, mish: str = "torch", population: int = 1) -> Agent:
+              eval_seed: int = 0, mish: str = "torch", population: int = 1,
+              logit_bound: float | None = None) -> Agent:
     """Discrete SAC on the factorised action (docs/system_model.md section 6).
 
     Q(s, a) = sum over branches of the chosen options' critic outputs, the policy entropy is the
@@ -28,13 +29,14 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     target entropy is ``target_entropy_fraction`` * sum_b log n_b. ``mish`` picks the activation's
     implementation ('fast' or 'torch', the same function) in the actor and the critics.
     ``population`` > 1 trains that many independent agents at once; the temperature of DiscreteSACLoss is
-    one scalar for all of them, so a learned one (``learn_alpha``) needs population=1.
+    one scalar for all of them, so a learned one (``learn_alpha``) needs population=1. ``logit_bound``
+    (``objectives.policies.make_policy``) bounds the actor's logits; None is the paper's actor.
     """
     if learn_alpha and population > 1:
         raise ValueError(f"learn_alpha=True needs population=1 (got population={population}): DiscreteSACLoss "
                          "learns one temperature, which the members would share")
     policy = make_policy(env, actor, denoising_steps, beta_min, beta_max, eval_seed=eval_seed, mish=mish,
-                         population=population)
+                         population=population, logit_bound=logit_bound)
     critic = option_values(env.observation_spec["observation"].shape[-1], env.action_branches.nvec,
                            mish=mish, population=population).to(env.device)
     max_entropy = sum(math.log(n) for n in env.action_branches.nvec)

@@ -14,13 +14,15 @@ from rsma_torchrl.objectives.policies import make_policy
 
 def make_ppo(env: RsmaMecEnv, lr: float = 5e-4, gamma: float = 0.95, gae_lambda: float = 0.95,
              clip_epsilon: float = 0.2, entropy_coeff: float = 0.01, critic_coeff: float = 0.5,
-             mish: str = "torch", population: int = 1) -> Agent:
+             mish: str = "torch", population: int = 1, logit_bound: float | None = None) -> Agent:
     """Clipped PPO; the GAE module is returned in ``extras['advantage']`` for the recipe to apply per batch.
 
     A population's minibatches are [P, B] (P = ``population``); advantages are normalised over each
-    member's row (``normalize_advantage_exclude_dims=(0,)``), never across members.
+    member's row (``normalize_advantage_exclude_dims=(0,)``), never across members. ``logit_bound``
+    bounds the policy's logits (``objectives.policies.make_policy``).
     """
-    policy = make_policy(env, "mlp", return_log_prob=True, mish=mish, population=population)
+    policy = make_policy(env, "mlp", return_log_prob=True, mish=mish, population=population,
+                         logit_bound=logit_bound)
     value = state_value(env.observation_spec["observation"].shape[-1], mish=mish, population=population).to(env.device)
     loss = ClipPPOLoss(policy, value, clip_epsilon=clip_epsilon, entropy_coeff=entropy_coeff,
                        critic_coeff=critic_coeff, normalize_advantage=True,

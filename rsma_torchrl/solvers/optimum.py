@@ -24,7 +24,7 @@ from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.metrics import episode_metrics, summarize
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
-from rsma_torchrl.solvers.allocation import allocation_table
+from rsma_torchrl.solvers.allocation import AllocationTable, allocation_table
 from rsma_torchrl.solvers.dynamic_programming import solve, start_state
 from rsma_torchrl.solvers.policies import TablePolicy
 
@@ -56,10 +56,29 @@ def solvable(cfg: ScenarioConfig) -> bool:
     return cfg.decoding in SOLVABLE_DECODINGS
 
 
+def cached_allocation_table(cfg: ScenarioConfig, terminals: GroundTerminals,
+                            directory: Path | None = None) -> AllocationTable:
+    """The per-position best choices of one placement (minutes for the default area), cached on disk
+    under the same key rules as the optimum (``table/<key>.pt``, its inputs checked on every read)."""
+    inputs = {k: v for k, v in _inputs(cfg, terminals, 0.0).items() if k != "discount"} | {"kind": "allocation_table"}
+    key = hashlib.sha256(json.dumps(inputs, sort_keys=True).encode()).hexdigest()
+    path = (directory or cache_dir()) / "table" / f"{key}.pt"
+    if path.is_file():
+        stored = torch.load(path, weights_only=True)
+        if json.loads(stored["inputs"]) == inputs:
+            return AllocationTable(**stored["table"])
+    table = allocation_table(cfg, *terminals)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+    torch.save({"inputs": json.dumps(inputs), "table": dataclasses.asdict(table)}, tmp)
+    os.replace(tmp, path)
+    return table
+
+
 def solve_optimum(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float = 1.0) -> dict:
     """Solve the DP for one placement and replay its policy in RsmaMecEnv: return, eta, value and C2."""
     start = time.perf_counter()
-    table = allocation_table(cfg, *terminals)
+    table = cached_allocation_table(cfg, terminals)
     solution = solve(cfg, table, discount)
     env = RsmaMecEnv(cfg, batch_size=1)
     env.pin_terminals(GroundTerminals(*(value[None] for value in terminals)))

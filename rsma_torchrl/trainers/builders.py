@@ -69,6 +69,8 @@ def validate_training_config(cfg: DictConfig) -> None:
         _integer(cfg, "actor.eval_seed", 0, MAX_SEED)
         _number(cfg, "actor.beta_min", 0.0, 1e3, low_open=True)
         _number(cfg, "actor.beta_max", cfg.actor.beta_min, 1e3)
+    if cfg.loss.name in ("sac", "ppo") and cfg.actor.get("logit_bound") is not None:
+        _number(cfg, "actor.logit_bound", 0.0, 1e3, low_open=True)
     _integer(cfg, "seed", 0, MAX_SEED)
     _integer(cfg, "population", 1, MAX_POPULATION)
     if cfg.seed + cfg.population - 1 > MAX_SEED:
@@ -78,10 +80,15 @@ def validate_training_config(cfg: DictConfig) -> None:
               "learns one temperature, which the members would share")
     _boolean(cfg, "flush_denormals")
     _boolean(cfg, "eval.optimality")
+    _boolean(cfg, "checkpoint.snapshots")
     for field in ("optim.lr_actor", "optim.lr_critic"):
         _number(cfg, field, 0.0, low_open=True)
     _number(cfg, "optim.gamma", 0.0, 1.0)
     _number(cfg, "optim.updates_per_transition", 0.0, 1e4)
+    _integer(cfg, "optim.n_steps", 1, 1000)
+    if cfg.loss.name == "ppo" and cfg.optim.n_steps != 1:
+        _fail("optim.n_steps", cfg.optim.n_steps,
+              "must be 1 with loss=ppo: PPORS's returns are GAE's (loss.gae_lambda)")
     for field in ("episodes", "num_envs", "replay.batch_size", "replay.size", "collector.steps_per_batch",
                   "eval.episodes", "eval.every_episodes", "checkpoint.every_episodes", "logger.log_interval"):
         _integer(cfg, field, 1)
@@ -180,11 +187,12 @@ def _build_agent(cfg: DictConfig, env: RsmaMecEnv, population: int) -> Agent:
                          lr_actor=optim.lr_actor, lr_critic=optim.lr_critic, gamma=optim.gamma, tau=loss.tau,
                          alpha=loss.alpha, learn_alpha=loss.learn_alpha, lr_alpha=loss.lr_alpha,
                          target_entropy_fraction=loss.target_entropy_fraction,
-                         eval_seed=cfg.actor.get("eval_seed", 0), mish=cfg.mish, population=population)
+                         eval_seed=cfg.actor.get("eval_seed", 0), mish=cfg.mish, population=population,
+                         logit_bound=cfg.actor.get("logit_bound"))
     if loss.name == "dqn":
         return make_dqn(env, lr=optim.lr_critic, gamma=optim.gamma, tau=loss.tau, double_dqn=loss.double_dqn,
                         eps_init=loss.eps_init, eps_end=loss.eps_end, eps_steps=loss.eps_steps, mish=cfg.mish,
                         population=population)
     return make_ppo(env, lr=optim.lr_actor, gamma=optim.gamma, gae_lambda=loss.gae_lambda,
                     clip_epsilon=loss.clip_epsilon, entropy_coeff=loss.entropy_coeff, critic_coeff=loss.critic_coeff,
-                    mish=cfg.mish, population=population)
+                    mish=cfg.mish, population=population, logit_bound=cfg.actor.get("logit_bound"))

@@ -21,6 +21,7 @@ from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.distribution import NonFiniteLogitsError
 from rsma_torchrl.objectives.agent import Agent, TrainingDivergedError
 from rsma_torchrl.trainers.builders import make_agent, make_env, seed_everything, validate_training_config
+from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
 from rsma_torchrl.trainers.run import TrainingRun
 
 
@@ -63,12 +64,16 @@ def _setup(cfg: DictConfig) -> tuple[RsmaMecEnv, Agent]:
 def train_off_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     """Algorithm 1 of the paper: a Collector steps the batched env, transitions go to a replay buffer,
     and every collected transition is followed by ``optim.updates_per_transition`` gradient steps
-    (for a population: per member transition, each step updating every member on its own rows)."""
+    (for a population: per member transition, each step updating every member on its own rows). With
+    ``optim.n_steps`` = n > 1 the buffer stores n-step transitions, each written once its n steps are
+    collected."""
     env, agent = _setup(cfg)
     population = agent.population
     buffer = ReplayBuffer(storage=LazyTensorStorage(cfg.replay.size, device=cfg.device),
                           sampler=RandomSampler(), batch_size=cfg.replay.batch_size)
-    run = TrainingRun(cfg, run_dir, agent, env, buffer)
+    n_steps = cfg.optim.get("n_steps", 1)
+    n_step = EpisodeEndMultiStep(n_steps, cfg.optim.gamma) if n_steps > 1 else None
+    run = TrainingRun(cfg, run_dir, agent, env, buffer, n_step)
     frames_per_batch = cfg.collector.steps_per_batch * cfg.num_envs * population
     random_frames = cfg.collector.init_random_steps * cfg.num_envs
     collector = Collector(
@@ -83,7 +88,9 @@ def train_off_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
 
     def loop() -> None:
         for batch in collector:
-            buffer.extend(member_rows(batch, population))
+            rows = batch if n_step is None else n_step.inv(batch)
+            if rows is not None:
+                buffer.extend(member_rows(rows, population))
             run.collected(batch)
             transitions = batch.numel() // population
             if agent.exploration is not None:

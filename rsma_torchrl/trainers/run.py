@@ -9,9 +9,10 @@ from typing import Any
 
 import torch
 from omegaconf import DictConfig, OmegaConf
-from tensordict import TensorDictBase
+from tensordict import TensorDict, TensorDictBase
 from torchrl.collectors import Collector
 from torchrl.data import ReplayBuffer
+from torchrl.envs.transforms import MultiStepTransform
 from tqdm import tqdm
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
@@ -47,8 +48,9 @@ class TrainingRun:
     trajectory.json (the final evaluation's first episode).
 
     A resume is exact: the checkpoint holds everything the run's future depends on (weights, optimisers,
-    replay rows, RNG states, the env's and the collector's runtime state, partial log sums, the loop's
-    pending fractional updates), so N episodes + a resume to 2N give the numbers of 2N uninterrupted.
+    replay rows, the steps an n-step transform holds back, RNG states, the env's and the collector's
+    runtime state, partial log sums, the loop's pending fractional updates), so N episodes + a resume
+    to 2N give the numbers of 2N uninterrupted.
     Call ``attach`` once the collector exists: it restores the state that the collector's construction
     would otherwise overwrite or draw from.
 
@@ -60,8 +62,9 @@ class TrainingRun:
     """
 
     def __init__(self, cfg: DictConfig, run_dir: Path, agent: Agent, env: RsmaMecEnv,
-                 buffer: ReplayBuffer | None = None) -> None:
+                 buffer: ReplayBuffer | None = None, n_step: MultiStepTransform | None = None) -> None:
         self.cfg, self.run_dir, self.agent, self.env, self.buffer = cfg, run_dir, agent, env, buffer
+        self.n_step = n_step
         self.population = agent.population
         self.config = OmegaConf.to_container(cfg, resolve=True)
         self.counters = {"frames": 0, "updates": 0, "episodes": 0}
@@ -108,6 +111,9 @@ class TrainingRun:
         self.agent.load_state_dict(saved["agent_state"])
         if self.buffer is not None and saved["buffer"] is not None:
             load_buffer_state(self.buffer, saved["buffer"])
+        if self.n_step is not None and saved.get("n_step_window") is not None:
+            window = saved["n_step_window"]
+            self.n_step._buffer = TensorDict(window["rows"], batch_size=window["batch_shape"])
         self.counters = dict(saved["counters"])
         self.member_episodes = list(saved["member_episodes"])
         self.loop_state = dict(saved["loop"])
@@ -206,6 +212,7 @@ class TrainingRun:
             "agent": self.agent.name,
             "agent_state": self.agent.state_dict(),
             "buffer": buffer_state(self.buffer) if self.buffer is not None else None,
+            "n_step_window": self._n_step_window(),
             "counters": dict(self.counters),
             "member_episodes": list(self.member_episodes),
             "loop": dict(self.loop_state),
@@ -222,15 +229,42 @@ class TrainingRun:
         })
         if self.population > 1:
             self._checkpoint_members(path)
+        if self.cfg.checkpoint.get("snapshots", False):
+            self.snapshot()
+
+    def _n_step_window(self) -> dict[str, Any] | None:
+        """The last n collected steps that the n-step transform holds back (their transitions are not written yet)."""
+        window = None if self.n_step is None else self.n_step._buffer
+        if window is None:
+            return None
+        return {"rows": window.to_dict(), "batch_shape": list(window.batch_size)}
+
+    def _member_weights(self) -> list[dict[str, Any]]:
+        """Each member's loss weights in the layout of a single run's loss."""
+        state = self.agent.loss.state_dict()
+        if self.population == 1:
+            return [state]
+        return [member_state_dict(state, self.member_template, member, self.population)
+                for member in range(self.population)]
 
     def _checkpoint_members(self, population_path: Path) -> None:
-        """Each member's own weights, in the layout of a single run's loss, with its config (for evaluation)."""
-        state = self.agent.loss.state_dict()
-        for member, (directory, config) in enumerate(zip(self.member_dirs, self.member_configs)):
-            loss_state = member_state_dict(state, self.member_template, member, self.population)
+        """Each member's own weights with its config (for evaluation)."""
+        for member, (directory, config, loss_state) in enumerate(
+                zip(self.member_dirs, self.member_configs, self._member_weights())):
             save_checkpoint(directory / "checkpoint.pt", {
                 "agent": self.agent.name, "agent_state": {"loss": loss_state}, "counters": dict(self.counters),
                 "config": config, "rng": rng_state(), "member": member, "member_of": str(population_path),
+            })
+
+    def snapshot(self) -> None:
+        """Keep each member's weights of this episode in ``snapshots/episode_<E>.pt`` (``checkpoint.snapshots``),
+        the checkpoints ``recipes/diagnose.py`` follows over training."""
+        for member, (directory, config, loss_state) in enumerate(
+                zip(self.member_dirs, self.member_configs, self._member_weights())):
+            (directory / "snapshots").mkdir(parents=True, exist_ok=True)
+            save_checkpoint(directory / "snapshots" / f"episode_{self.counters['episodes']:06d}.pt", {
+                "agent": self.agent.name, "agent_state": {"loss": loss_state}, "counters": dict(self.counters),
+                "config": config, "rng": rng_state(), "member": member,
             })
 
     def after_batch(self) -> bool:

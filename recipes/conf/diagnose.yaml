@@ -1,0 +1,10 @@
+# recipes/diagnose.py: a trained run against the exact DP of its layout.
+run: null              # a run directory (single run, a population's run directory, or one member_<i>/)
+replay_states: 4096    # replay rows diagnosed per agent, evenly spaced over the buffer
+
+hydra:
+  run:
+    dir: ${run}
+  output_subdir: null
+  job:
+    chdir: false

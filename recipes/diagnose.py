@@ -1,0 +1,40 @@
+"""Diagnose trained agents against the exact DP optimum of their layout.
+
+    python recipes/diagnose.py run=runs/gdrs/<date>        # a single run, a population's run dir, or member_<i>/
+
+For each agent it writes diagnosis.json and diagnosis.png next to its checkpoint: (a) the critic's bias and
+RMSE against the exact Q* (PPO: V*) with the agent's discount, (b) how often the policy's mode takes the
+optimum's option in each branch, (c) the policy entropy, on states from the optimum's own path and from the
+replay buffer; over training when the run kept snapshots (``checkpoint.snapshots=true``), and (d) the return
+the agent's evaluation episode gains when one branch follows the optimum. Needs a fixed or explicit layout
+and a deterministic decoding order; the DP's allocation table is cached on disk (minutes on first use).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import hydra
+from omegaconf import DictConfig
+
+from rsma_torchrl.plotting import plot_diagnosis
+from rsma_torchrl.trainers.diagnosis import diagnose_member, member_runs
+
+
+@hydra.main(config_path="conf", config_name="diagnose", version_base=None)
+def main(cfg: DictConfig) -> None:
+    if cfg.run is None:
+        raise ValueError("run=None is invalid: give run=<a run directory holding checkpoint.pt>")
+    for member in member_runs(Path(cfg.run)):
+        report = diagnose_member(member, cfg.replay_states)
+        (member.directory / "diagnosis.json").write_text(json.dumps(report, indent=2))
+        plot_diagnosis(report, member.directory / "diagnosis.png")
+        final = report["final"]
+        print(json.dumps({"dir": str(member.directory), "optimality": report["optimality"],
+                          "return_lost": report["return_lost"],
+                          **{name: final[name] for name in ("dp_path", "replay") if name in final}}))
+
+
+if __name__ == "__main__":
+    main()

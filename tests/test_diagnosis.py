@@ -1,0 +1,96 @@
+"""The diagnosis against the DP: Q* against brute force, the optimum diagnosing itself, the recipe end to end."""
+
+import json
+from itertools import product
+from types import SimpleNamespace
+
+import pytest
+import torch
+from conftest import TINY, run_recipe
+from test_solvers import TINY as TINY_SCENARIO
+
+from rsma_torchrl import RsmaMecEnv, ScenarioConfig
+from rsma_torchrl.envs.physics.slot import GroundTerminals
+from rsma_torchrl.solvers.policies import TablePolicy
+from rsma_torchrl.trainers.diagnosis import (
+    diagnose_member,
+    dp_reference,
+    member_runs,
+    optimal_path,
+    q_star,
+    return_lost_per_branch,
+    transition_diagnosis,
+)
+from rsma_torchrl.trainers.loops import train
+
+SMALL_AREA = ["env.area_x=100", "env.area_y=100"]
+
+
+def one_layout(env):
+    return GroundTerminals(*(value[0] for value in env.terminals))
+
+
+def test_q_star_equals_brute_force_over_every_continuation():
+    gamma = 0.9
+    env = RsmaMecEnv(TINY_SCENARIO, batch_size=1)
+    ref = dp_reference(TINY_SCENARIO, one_layout(env), gamma)
+    singles = torch.tensor(list(product(*[range(n) for n in env.action_branches.nvec])))
+    n = len(singles)
+    brute = RsmaMecEnv(TINY_SCENARIO, batch_size=n * n)
+    td = brute.reset()
+    td["action"] = brute.action_branches.encode(singles.repeat_interleave(n, 0))
+    first = brute.step(td)
+    second = first["next"].clone()
+    second["action"] = brute.action_branches.encode(singles.repeat(n, 1))
+    second = brute.step(second)
+    returns = first["next", "reward"].squeeze(-1) + gamma * second["next", "reward"].squeeze(-1)
+    brute_q = returns.view(n, n).max(1).values.double()                  # best continuation of each first action
+    assert torch.allclose(q_star(ref, first[::n]), brute_q, rtol=1e-5, atol=1e-6)
+    # and of each second-slot action from wherever the first one led: V*_N = 0
+    assert torch.allclose(q_star(ref, second), second["next", "reward"].squeeze(-1).double(), rtol=1e-5, atol=1e-6)
+
+
+def test_the_optimum_agrees_with_itself_and_loses_nothing_in_any_branch():
+    cfg = ScenarioConfig(area_x=100.0, area_y=100.0, num_slots=8)
+    env = RsmaMecEnv(cfg, batch_size=1)
+    ref = dp_reference(cfg, one_layout(env), 1.0)
+    table_policy = TablePolicy(cfg, ref.table, ref.optimal.model, ref.optimal.policy)
+    optimum = SimpleNamespace(loss=None, eval_policy=table_policy, collect_policy=table_policy)
+    path = optimal_path(env, ref)
+    result = transition_diagnosis(optimum, env, ref, path)
+    assert all(value == 1.0 for value in result["agreement"].values() if value == value), result["agreement"]
+    assert "critic" not in result and result["entropy"] is None
+    lost = return_lost_per_branch(optimum, env, ref)
+    assert lost["agent"] == pytest.approx(float(path["next", "reward"].sum()), rel=1e-6)
+    assert all(abs(v) < 1e-4 for k, v in lost.items() if k != "agent"), lost
+
+
+@pytest.mark.parametrize("agent", [[], ["loss=dqn"], ["loss=ppo", "loss.steps_per_batch=5", "loss.minibatch_size=4"]])
+def test_every_agent_of_a_population_is_diagnosed_over_its_snapshots(tmp_path, recipe_config, agent):
+    train(recipe_config(*TINY, *SMALL_AREA, *agent, "episodes=4", "population=2", "checkpoint.snapshots=true"),
+          tmp_path)
+    members = member_runs(tmp_path)
+    assert [m.directory.name for m in members] == ["member_0", "member_1"]
+    reports = [diagnose_member(m) for m in members]
+    for report, seed in zip(reports, (0, 1)):
+        assert report["seed"] == seed and [p["episodes"] for p in report["over_training"]] == [2, 4]
+        assert 0 < report["optimum"] and report["return"] == pytest.approx(report["optimality"] * report["optimum"])
+        kind = report["final"]["dp_path"]["critic"]["kind"]
+        assert kind == ("V" if "loss=ppo" in agent else "Q")
+        assert ("replay" in report["final"]) == ("loss=ppo" not in agent)   # PPO keeps no replay buffer
+        assert (report["final"]["dp_path"]["entropy"] is None) == ("loss=dqn" in agent)
+    assert reports[0]["optimum"] != reports[1]["optimum"]                # each member on its own layout
+
+
+def test_the_diagnose_recipe_writes_json_and_png_and_random_layouts_are_refused(tmp_path, recipe_config):
+    run_dir = tmp_path / "run"
+    train(recipe_config(*TINY, *SMALL_AREA, "episodes=2"), run_dir)
+    done = run_recipe("diagnose.py", run_dir, f"run={run_dir}")
+    assert done.returncode == 0, done.stderr[-2000:]
+    report = json.loads((run_dir / "diagnosis.json").read_text())
+    assert set(report["return_lost"]) == {"move", "altitude", "duration", "offload_0", "offload_1", "offload_2",
+                                          "power_0", "power_1", "power_2"}
+    assert (run_dir / "diagnosis.png").stat().st_size > 10_000
+    train(recipe_config(*TINY, *SMALL_AREA, "episodes=2", "env.layout=random"), tmp_path / "random")
+    with pytest.raises(ValueError, match="env.layout='random' is invalid for the diagnosis"):
+        diagnose_member(member_runs(tmp_path / "random")[0])
