@@ -7,7 +7,7 @@ from conftest import TINY
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.objectives.agent import TrainingDivergedError
 from rsma_torchrl.trainers import loops
-from rsma_torchrl.trainers.builders import validate_training_config
+from rsma_torchrl.trainers.builders import make_agent, make_env, validate_training_config
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
 from rsma_torchrl.trainers.loops import train
 from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
@@ -56,6 +56,7 @@ from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
         (["loss=ppo", "loss.max_grad_norm=0"], "loss.max_grad_norm=0"),
         (["loss=ppo", "loss.minibatch_size=abc"], "loss.minibatch_size='abc'"),
         (["optim.n_steps=0"], "optim.n_steps=0"),
+        (["loss.num_critics=0"], "loss.num_critics=0"),
         (["loss=ppo", "optim.n_steps=3"], "optim.n_steps=3 is invalid: must be 1 with loss=ppo"),
         (["actor.logit_bound=0"], "actor.logit_bound=0"),
         (["actor=mlp", "actor.logit_bound=-2"], "actor.logit_bound=-2"),
@@ -130,3 +131,12 @@ def test_the_n_step_option_reaches_the_replay_buffer(tmp_path, recipe_config):
         rows = read_checkpoint(tmp_path / str(n) / "checkpoint.pt")["buffer"]["rows"]
         steps[n] = rows.get("steps_to_next_obs")
     assert steps[1] is None and int(steps[3].max()) == 3
+
+
+@pytest.mark.parametrize("critics", [1, 2])
+def test_the_number_of_critics_reaches_the_loss(recipe_config, critics):
+    cfg = recipe_config(*TINY, f"loss.num_critics={critics}")
+    env = make_env(cfg, 1, 0)
+    loss = make_agent(cfg, env).loss
+    assert loss.num_qvalue_nets == critics
+    assert next(iter(loss.qvalue_network_params.values(True, True))).shape[0] == critics

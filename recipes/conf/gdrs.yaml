@@ -6,6 +6,7 @@ defaults:
   - actor: diffusion
   - loss: sac
   - _self_
+  - agent: null        # a named tuned configuration, e.g. agent=gdrs_tuned (recipes/conf/agent/); null: the paper's
 
 exp_name: null         # name of the CSV / wandb run; null: the agent's name (gdrs-diffusion, gdrs-mlp, dqnrs, ppors)
 seed: 0

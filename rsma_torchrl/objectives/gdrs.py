@@ -19,15 +19,16 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
               lr_critic: float = 5e-4, gamma: float = 0.95, tau: float = 0.005, alpha: float = 0.05,
               learn_alpha: bool = False, lr_alpha: float = 3e-4, target_entropy_fraction: float = 0.2,
               eval_seed: int = 0, mish: str = "torch", population: int = 1,
-              logit_bound: float | None = None) -> Agent:
+              logit_bound: float | None = None, num_critics: int = 2) -> Agent:
     """Discrete SAC on the factorised action (docs/system_model.md section 6).
 
     Q(s, a) = sum over branches of the chosen options' critic outputs, the policy entropy is the
-    sum of the branch entropies. DiscreteSACLoss takes the minimum of the two critics per option
-    before the expectation over the policy, a slightly more pessimistic variant of the paper's
-    min over the two Q(s, a). The temperature is fixed at ``alpha`` unless ``learn_alpha``; the
-    target entropy is ``target_entropy_fraction`` * sum_b log n_b. ``mish`` picks the activation's
-    implementation ('fast' or 'torch', the same function) in the actor and the critics.
+    sum of the branch entropies. DiscreteSACLoss takes the minimum of the ``num_critics`` critics per
+    option before the expectation over the policy, a more pessimistic variant of the paper's min over
+    the two Q(s, a): the per-option minima of the 9 branches add up, and bootstrapping compounds
+    them. ``num_critics=1`` (an option; the paper has 2) drops the minimum. The temperature is fixed
+    at ``alpha`` unless ``learn_alpha``; the target entropy is ``target_entropy_fraction`` * sum_b log n_b.
+    ``mish`` picks the activation's implementation ('fast' or 'torch', the same function) in the actor and the critics.
     ``population`` > 1 trains that many independent agents at once; the temperature of DiscreteSACLoss is
     one scalar for all of them, so a learned one (``learn_alpha``) needs population=1. ``logit_bound``
     (``objectives.policies.make_policy``) bounds the actor's logits; None is the paper's actor.
@@ -44,7 +45,7 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
         policy,
         critic,
         action_space=env.action_spec_unbatched,
-        num_qvalue_nets=2,
+        num_qvalue_nets=num_critics,
         loss_function="l2",
         alpha_init=alpha,
         fixed_alpha=not learn_alpha,

@@ -5,9 +5,10 @@ from __future__ import annotations
 from tensordict.nn import TensorDictModuleBase
 from torchrl.collectors import RandomPolicy
 
+from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
-from rsma_torchrl.solvers.allocation import allocation_table
 from rsma_torchrl.solvers.dynamic_programming import greedy_policy, solve
+from rsma_torchrl.solvers.optimum import cached_allocation_table
 from rsma_torchrl.solvers.policies import CentroidPolicy, HoverFullPowerPolicy, TablePolicy
 
 REFERENCE_POLICIES = ("random", "hover", "centroid", "greedy", "dp")
@@ -16,7 +17,8 @@ SOLVED_POLICIES = ("greedy", "dp")
 
 def reference_policy(name: str, env: RsmaMecEnv, discount: float = 1.0) -> TensorDictModuleBase:
     """The reference policy ``name`` on ``env``: uniform random actions, hovering at full power, the centroid
-    heuristic, or the one-step greedy / exact DP policy of the env's layout (solved here, with ``discount``)."""
+    heuristic, or the one-step greedy / exact DP policy of the env's layout (solved here, with ``discount``, on
+    the allocation table of the disk cache)."""
     if name not in REFERENCE_POLICIES:
         raise ValueError(f"policy={name!r} is invalid: must be one of {REFERENCE_POLICIES}")
     if name == "random":
@@ -28,7 +30,7 @@ def reference_policy(name: str, env: RsmaMecEnv, discount: float = 1.0) -> Tenso
     if env.config.layout == "random":
         raise ValueError(f"policy={name!r} solves one layout: env.layout must be 'fixed' or 'explicit', not 'random'")
     scen, terminals = env.config, env.terminals
-    table = allocation_table(scen, terminals.gt_position[0], terminals.task_cycles[0], terminals.task_data[0])
+    table = cached_allocation_table(scen, GroundTerminals(*(value[0] for value in terminals)))
     solution = solve(scen, table, discount)
     motions = solution.policy if name == "dp" else greedy_policy(solution.model)
     return TablePolicy(scen, table, solution.model, motions)

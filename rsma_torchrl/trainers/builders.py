@@ -117,6 +117,7 @@ def _validate_loss(cfg: DictConfig) -> None:
         _boolean(cfg, "loss.learn_alpha")
         _number(cfg, "loss.lr_alpha", 0.0, low_open=True)
         _number(cfg, "loss.target_entropy_fraction", 0.0, 1.0)
+        _integer(cfg, "loss.num_critics", 1, 10)
     elif name == "dqn":
         _boolean(cfg, "loss.double_dqn")
         _number(cfg, "loss.eps_init", 0.0, 1.0)
@@ -188,7 +189,7 @@ def _build_agent(cfg: DictConfig, env: RsmaMecEnv, population: int) -> Agent:
                          alpha=loss.alpha, learn_alpha=loss.learn_alpha, lr_alpha=loss.lr_alpha,
                          target_entropy_fraction=loss.target_entropy_fraction,
                          eval_seed=cfg.actor.get("eval_seed", 0), mish=cfg.mish, population=population,
-                         logit_bound=cfg.actor.get("logit_bound"))
+                         logit_bound=cfg.actor.get("logit_bound"), num_critics=loss.get("num_critics", 2))
     if loss.name == "dqn":
         return make_dqn(env, lr=optim.lr_critic, gamma=optim.gamma, tau=loss.tau, double_dqn=loss.double_dqn,
                         eps_init=loss.eps_init, eps_end=loss.eps_end, eps_steps=loss.eps_steps, mish=cfg.mish,

@@ -5,3 +5,4 @@ learn_alpha: false
 lr_alpha: 3.0e-4
 target_entropy_fraction: 0.2
 tau: 0.005
+num_critics: 2         # critics whose per-option minimum the targets and the actor use (the paper's double critics); 1: no minimum

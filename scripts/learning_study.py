@@ -1,0 +1,146 @@
+"""The learning study against the DP optimum: the ablation of each agent option, and the final table.
+
+Every configuration trains a population through its recipe, member i on the fixed layout of seed i, with
+DP-optimality in every evaluation. Each part writes, under results/learning/<part>/, one run directory per
+configuration, a table (one row per member: method, layout_seed, return, optimality, the mean and range of
+its last three evaluations) and the learning curves in % of the optimum, with the centroid heuristic of
+the same layouts. Runs whose eval.json exists are not run again, so a part can be completed over several
+sessions; each configuration is one process, run one after the other.
+
+    python scripts/learning_study.py ablation                       # short budget, 3 layouts
+    python scripts/learning_study.py ablation --only gdrs-paper gdrs-bound3
+    python scripts/learning_study.py final --only gdrs-tuned        # the paper's budget, 5 layouts
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import torch
+
+from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.plotting import plot_optimality_curves
+from rsma_torchrl.solvers import reference_policy
+from rsma_torchrl.trainers.evaluation import eval_optima, evaluate
+
+ROOT = Path(__file__).resolve().parents[1]
+# name -> (recipe, overrides): the ablation changes one option of the paper's configuration per row
+ABLATIONS = {
+    "gdrs-paper": ("gdrs.py", []),
+    "gdrs-bound3": ("gdrs.py", ["actor.logit_bound=3"]),
+    "gdrs-nstep3": ("gdrs.py", ["optim.n_steps=3"]),
+    "gdrs-gamma0.99": ("gdrs.py", ["optim.gamma=0.99"]),
+    "gdrs-alpha0.01": ("gdrs.py", ["loss.alpha=0.01"]),
+    "gdrs-alpha0.2": ("gdrs.py", ["loss.alpha=0.2"]),
+    "gdrs-lr1e-4": ("gdrs.py", ["optim.lr_actor=1e-4", "optim.lr_critic=1e-4"]),
+    "gdrs-T5": ("gdrs.py", ["actor.denoising_steps=5"]),
+    "gdrs-critics1": ("gdrs.py", ["loss.num_critics=1"]),
+    "gdrs-tuned": ("gdrs.py", ["agent=gdrs_tuned"]),
+    "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
+    "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
+    "sac-mlp-nstep3": ("gdrs.py", ["actor=mlp", "optim.n_steps=3"]),
+    "sac-mlp-critics1": ("gdrs.py", ["actor=mlp", "loss.num_critics=1"]),
+    "sac-mlp-tuned": ("gdrs.py", ["agent=sac_mlp_tuned"]),
+    "dqnrs-paper": ("dqn.py", []),
+    "dqnrs-nstep3": ("dqn.py", ["optim.n_steps=3"]),
+    "dqnrs-double": ("dqn.py", ["loss.double_dqn=true"]),
+    "dqnrs-tuned": ("dqn.py", ["agent=dqnrs_tuned"]),
+    "ppors-paper": ("ppo.py", []),
+    "ppors-batch250": ("ppo.py", ["loss.steps_per_batch=250"]),
+    "ppors-ent0": ("ppo.py", ["loss.entropy_coeff=0"]),
+    "ppors-tuned": ("ppo.py", ["agent=ppors_tuned"]),
+}
+FINAL = ("gdrs-paper", "gdrs-tuned", "sac-mlp-paper", "sac-mlp-tuned", "dqnrs-paper", "dqnrs-tuned",
+         "ppors-paper", "ppors-tuned")
+PARTS = {  # part -> (configurations, episodes, layouts, episodes between evaluations)
+    "ablation": (tuple(ABLATIONS), 60, 3, 10),
+    "final": (FINAL, 500, 5, 25),
+}
+FIELDS = ("method", "layout_seed", "return", "optimality", "optimality_last3_mean", "optimality_last3_range",
+          "optimum", "episodes", "updates", "wall_s")
+
+
+def run(name: str, out: Path, episodes: int, population: int, every: int, extra: list[str]) -> None:
+    recipe, overrides = ABLATIONS[name]
+    run_dir = out / name
+    if (run_dir / "member_0" / "eval.json").is_file():
+        return
+    cmd = [sys.executable, str(ROOT / "recipes" / recipe), f"hydra.run.dir={run_dir}", f"episodes={episodes}",
+           f"population={population}", "seed=0", f"eval.every_episodes={every}",
+           f"checkpoint.every_episodes={episodes}", "logger.mode=disabled", "eval.optimality=true", *overrides, *extra]
+    print(" ".join(cmd[1:]), flush=True)
+    subprocess.run(cmd, cwd=ROOT, check=True, env={**os.environ, "WANDB_SILENT": "true"})
+
+
+def eval_curve(member_dir: Path) -> list[tuple[int, float]]:
+    """The member's deterministic evaluations: (episode, optimality), from its CSVLogger file (step,value lines)."""
+    (path,) = member_dir.glob("*/scalars/eval/optimality.csv")
+    points = [line.split(",") for line in path.read_text().splitlines() if line]
+    return [(int(float(step)), float(value)) for step, value in points]
+
+
+def member_rows(out: Path, names: tuple[str, ...]) -> list[dict]:
+    rows = []
+    for name in names:
+        for member_dir in sorted((out / name).glob("member_*")):
+            if not (member_dir / "eval.json").is_file():
+                continue
+            result = json.loads((member_dir / "eval.json").read_text())
+            last = [value for _, value in eval_curve(member_dir)[-3:]]
+            rows.append({"method": name, "layout_seed": int(member_dir.name.split("_")[1]),
+                         "return": result["return"], "optimality": result["optimality"],
+                         "optimality_last3_mean": sum(last) / len(last),
+                         "optimality_last3_range": max(last) - min(last), "optimum": result["optimum"],
+                         "episodes": result["episodes"], "updates": result["updates"], "wall_s": result["wall_s"]})
+    return rows
+
+
+def centroid_rows(layouts: int) -> list[dict]:
+    """The centroid heuristic's deterministic episode on each layout, as a fraction of that layout's optimum."""
+    rows, cfg = [], ScenarioConfig()
+    for seed in range(layouts):
+        env = RsmaMecEnv(cfg, batch_size=1, seed=seed)
+        metrics, _ = evaluate(reference_policy("centroid", env), env, optima=eval_optima(env))
+        rows.append({"method": "centroid", "layout_seed": seed, "return": metrics["return"],
+                     "optimality": metrics["optimality"], "optimality_last3_mean": metrics["optimality"],
+                     "optimality_last3_range": 0.0, "optimum": metrics["optimum"], "episodes": 0, "updates": 0,
+                     "wall_s": 0.0})
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("part", choices=list(PARTS))
+    parser.add_argument("--only", nargs="*", choices=list(ABLATIONS))
+    parser.add_argument("--out", type=Path, help="default: results/learning/<part>")
+    parser.add_argument("overrides", nargs="*", help="extra recipe overrides for every run")
+    args = parser.parse_args()
+    names, episodes, layouts, every = PARTS[args.part]
+    out = args.out or ROOT / "results" / "learning" / args.part
+    for name in args.only if args.only is not None else names:
+        run(name, out, episodes, layouts, every, args.overrides)
+    torch.set_num_threads(1)
+    rows = member_rows(out, tuple(ABLATIONS)) + centroid_rows(layouts)
+    with (out / "runs.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=FIELDS)
+        writer.writeheader()
+        writer.writerows(rows)
+    curves = {name: [eval_curve(d) for d in sorted((out / name).glob("member_*")) if (d / "eval.json").is_file()]
+              for name in ABLATIONS if (out / name).is_dir()}
+    centroid = sum(r["optimality"] for r in rows if r["method"] == "centroid") / layouts
+    plot_optimality_curves({k: v for k, v in curves.items() if v}, centroid, out / "curves.png",
+                           title=f"{args.part}: deterministic evaluations, {layouts} layouts")
+    for row in rows:
+        print(f"{row['method']:16s} layout {row['layout_seed']}  optimality {row['optimality']:.3f}  "
+              f"last3 {row['optimality_last3_mean']:.3f} (range {row['optimality_last3_range']:.3f})")
+
+
+if __name__ == "__main__":
+    main()
