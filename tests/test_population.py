@@ -24,6 +24,7 @@ P = 3
 AGENTS = {
     "gdrs": [],
     "gdrs-mlp": ["actor=mlp"],
+    "gdrs-mlp-learned-alpha": ["actor=mlp", "loss.learn_alpha=true"],  # one temperature per member
     "dqnrs": ["loss=dqn"],
     "ppors": ["loss=ppo", "loss.max_grad_norm=0.05"],  # a small clip: every member's gradient is clipped
 }
@@ -130,7 +131,7 @@ def _grads(agent):
     return {name: p.grad.clone() for name, p in agent.loss.named_parameters() if p.grad is not None}
 
 
-@pytest.mark.parametrize("agent", ["gdrs-mlp", "dqnrs", "ppors"])
+@pytest.mark.parametrize("agent", ["gdrs-mlp", "gdrs-mlp-learned-alpha", "dqnrs", "ppors"])
 def test_each_members_gradient_is_that_of_its_own_loss_alone(recipe_config, agent):
     """Without noise in the loss (MLP actor, DQN, PPO), member i's gradient after the population's step
     equals the gradient a single agent with member i's weights gets from member i's rows."""
@@ -216,7 +217,6 @@ def test_a_member_checkpoint_is_not_resumable(tmp_path, recipe_config):
     "overrides, message",
     [
         (["population=0"], "population=0 is invalid: must be an integer >= 1"),
-        (["population=2", "loss.learn_alpha=true"], "loss.learn_alpha=True is invalid: needs population=1"),
     ],
 )
 def test_bad_population_is_refused(tmp_path, recipe_config, overrides, message):

@@ -89,7 +89,7 @@ def population_dim(name: str, population_shape: torch.Size, member_shape: torch.
     A PopulationLinear's weight is [P, out, in] and its bias [P, out]; a loss may stack several copies in
     front (DiscreteSACLoss's twin critics: [2, P, out, in]), so the dim is counted from the back.
     """
-    own = 2 if name.endswith("weight") else 1
+    own = min(2 if name.endswith("weight") else 1, len(member_shape))  # a member's scalar (log_alpha) owns none
     dim = len(population_shape) - 1 - own
     ok = (dim >= 0 and population_shape[dim] == population
           and population_shape[:dim] + population_shape[dim + 1:] == member_shape)

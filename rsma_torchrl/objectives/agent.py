@@ -61,8 +61,9 @@ class Agent:
         The loss terms (``loss``/``loss_*``) are per sample, [P, B]: member i's loss is the mean of its row,
         and the backward runs on the sum over members, so each member's gradient is exactly that of its
         own loss (a mean over P * B would scale it by 1 / P, which Adam's eps would then feel). The
-        loss's other scalars (SAC's alpha and entropy, PPO's KL) are means over the whole batch, so they
-        are reported for a single agent only. A non-finite loss term stops training with
+        loss's other scalars are reported where they are one per member: all of them for a single agent,
+        a learned temperature per member for a population (SAC's entropy and PPO's KL are means over the
+        whole batch). A non-finite loss term stops training with
         TrainingDivergedError naming the term and ``update`` (the number of this gradient step), before
         it can spread into the weights.
         """
@@ -90,10 +91,10 @@ class Agent:
             self.target_updater.step()
         values = torch.stack(list(terms.values())).detach().tolist()
         members = [{k: column[i] for k, column in zip(terms, values)} for i in range(population)]
-        if population == 1:
-            for key, value in loss_td.items():
-                if key not in terms:
-                    value = value.data if isinstance(value, NonTensorData) else value
-                    if torch.as_tensor(value).numel() == 1:
-                        members[0][key] = float(value)
+        for key, value in loss_td.items():
+            if key not in terms:
+                value = torch.as_tensor(value.data if isinstance(value, NonTensorData) else value).detach()
+                if value.numel() == population:  # one per member (a member's learned temperature)
+                    for member, item in zip(members, value.flatten().tolist()):
+                        member[key] = item
         return members

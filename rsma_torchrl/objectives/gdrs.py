@@ -14,6 +14,28 @@ from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.objectives.policies import make_policy
 
 
+class MemberTemperatureSACLoss(DiscreteSACLoss):
+    """DiscreteSACLoss with one learned temperature per member of a population: ``log_alpha`` [P].
+
+    torchrl's loss learns one scalar, which the members would share; here member i's alpha scales member i's
+    [B, options] log-probabilities and its loss term -log_alpha_i (log pi_i + target entropy) is member
+    i's own, so each temperature follows its own member's entropy.
+    """
+
+    def stack_temperature(self, population: int) -> None:
+        value = self.log_alpha.detach().expand(population).clone()
+        del self.log_alpha
+        self.log_alpha = torch.nn.Parameter(value)
+
+    @property
+    def _alpha(self) -> torch.Tensor:
+        with torch.no_grad():
+            return self.log_alpha.exp()[:, None, None]
+
+    def _alpha_loss(self, log_prob: torch.Tensor) -> torch.Tensor:
+        return -self.log_alpha[:, None] * (log_prob + self.target_entropy)
+
+
 def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = DENOISING_STEPS,
               beta_min: float = BETA_MIN, beta_max: float = BETA_MAX, lr_actor: float = 5e-4,
               lr_critic: float = 5e-4, gamma: float = 0.95, tau: float = 0.005, alpha: float = 0.05,
@@ -29,19 +51,17 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     them. ``num_critics=1`` (an option; the paper has 2) drops the minimum. The temperature is fixed
     at ``alpha`` unless ``learn_alpha``; the target entropy is ``target_entropy_fraction`` * sum_b log n_b.
     ``mish`` picks the activation's implementation ('fast' or 'torch', the same function) in the actor and the critics.
-    ``population`` > 1 trains that many independent agents at once; the temperature of DiscreteSACLoss is
-    one scalar for all of them, so a learned one (``learn_alpha``) needs population=1. ``logit_bound``
+    ``population`` > 1 trains that many independent agents at once; a learned temperature is then one per
+    member (``MemberTemperatureSACLoss``). ``logit_bound``
     (``objectives.policies.make_policy``) bounds the actor's logits; None is the paper's actor.
     """
-    if learn_alpha and population > 1:
-        raise ValueError(f"learn_alpha=True needs population=1 (got population={population}): DiscreteSACLoss "
-                         "learns one temperature, which the members would share")
     policy = make_policy(env, actor, denoising_steps, beta_min, beta_max, eval_seed=eval_seed, mish=mish,
                          population=population, logit_bound=logit_bound)
     critic = option_values(env.observation_spec["observation"].shape[-1], env.action_branches.nvec,
                            mish=mish, population=population).to(env.device)
     max_entropy = sum(math.log(n) for n in env.action_branches.nvec)
-    loss = DiscreteSACLoss(
+    loss_class = MemberTemperatureSACLoss if learn_alpha and population > 1 else DiscreteSACLoss
+    loss = loss_class(
         policy,
         critic,
         action_space=env.action_spec_unbatched,
@@ -54,6 +74,8 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
         reduction="none",
         scalar_output_mode="non_tensor",
     )
+    if loss_class is MemberTemperatureSACLoss:
+        loss.stack_temperature(population)
     loss.make_value_estimator(gamma=gamma)
     optimizers = {
         "actor": torch.optim.Adam(loss.actor_network_params.flatten_keys().values(), lr=lr_actor),

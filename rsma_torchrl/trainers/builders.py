@@ -75,9 +75,6 @@ def validate_training_config(cfg: DictConfig) -> None:
     _integer(cfg, "population", 1, MAX_POPULATION)
     if cfg.seed + cfg.population - 1 > MAX_SEED:
         _fail("seed", cfg.seed, f"must be <= {MAX_SEED} - (population - 1): member i trains with seed + i")
-    if cfg.loss.name == "sac" and cfg.loss.learn_alpha is True and cfg.population > 1:
-        _fail("loss.learn_alpha", True, f"needs population=1 (got population={cfg.population}): DiscreteSACLoss "
-              "learns one temperature, which the members would share")
     _boolean(cfg, "flush_denormals")
     _boolean(cfg, "eval.optimality")
     _boolean(cfg, "checkpoint.snapshots")
