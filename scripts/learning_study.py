@@ -42,6 +42,7 @@ ABLATIONS = {
     "gdrs-lr1e-4": ("gdrs.py", ["optim.lr_actor=1e-4", "optim.lr_critic=1e-4"]),
     "gdrs-T5": ("gdrs.py", ["actor.denoising_steps=5"]),
     "gdrs-critics1": ("gdrs.py", ["loss.num_critics=1"]),
+    "gdrs-learned-alpha": ("gdrs.py", ["loss.learn_alpha=true"]),
     "gdrs-tuned": ("gdrs.py", ["agent=gdrs_tuned"]),
     "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
