@@ -7,8 +7,15 @@ from conftest import TINY
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.objectives.agent import TrainingDivergedError
 from rsma_torchrl.trainers import loops
-from rsma_torchrl.trainers.builders import make_agent, make_env, validate_training_config
+from rsma_torchrl.trainers.builders import (
+    make_agent,
+    make_env,
+    make_eval_env,
+    seed_everything,
+    validate_training_config,
+)
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
+from rsma_torchrl.trainers.evaluation import evaluate
 from rsma_torchrl.trainers.loops import train
 from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
 
@@ -140,3 +147,28 @@ def test_the_number_of_critics_reaches_the_loss(recipe_config, critics):
     loss = make_agent(cfg, env).loss
     assert loss.num_qvalue_nets == critics
     assert next(iter(loss.qvalue_network_params.values(True, True))).shape[0] == critics
+
+
+@pytest.mark.parametrize("name, paper", [
+    ("gdrs_tuned", []), ("sac_mlp_tuned", ["actor=mlp"]), ("dqnrs_tuned", ["loss=dqn"]),
+    ("ppors_tuned", ["loss=ppo", "actor=mlp"]),
+])
+def test_a_named_tuned_agent_is_its_paper_agent_with_other_options(recipe_config, name, paper):
+    tuned, reference = recipe_config(f"agent={name}"), recipe_config(*paper)
+    validate_training_config(tuned)
+    assert (tuned.loss.name, tuned.actor.name) == (reference.loss.name, reference.actor.name)
+    changed = {key for key in ("optim", "loss", "actor", "replay") if tuned[key] != reference[key]}
+    assert changed, f"agent={name} changes nothing"
+
+
+def test_a_short_tuned_run_improves_on_a_small_scenario(tmp_path, recipe_config):
+    """K = 2, N = 20, 20 episodes of the tuned GDRS (a 5-step chain): its deterministic evaluation beats its
+    untrained self."""
+    cfg = recipe_config("agent=gdrs_tuned", "env.num_gts=2", "env.num_slots=20", "episodes=20",
+                        "actor.denoising_steps=5", "eval.every_episodes=100", "eval.optimality=false",
+                        "eval.noise_seeds=0", "logger.mode=disabled", "seed=0")
+    seed_everything(cfg.seed)
+    untrained = make_agent(cfg, make_env(cfg, 1, cfg.seed))
+    before = evaluate(untrained.eval_policy, make_eval_env(cfg))[0]["return"]
+    after = train(cfg, tmp_path)["return"]
+    assert after > before + 0.2 * abs(before), (before, after)
