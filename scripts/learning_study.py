@@ -43,6 +43,7 @@ ABLATIONS = {
     "gdrs-T5": ("gdrs.py", ["actor.denoising_steps=5"]),
     "gdrs-critics1": ("gdrs.py", ["loss.num_critics=1"]),
     "gdrs-learned-alpha": ("gdrs.py", ["loss.learn_alpha=true"]),
+    "gdrs-nstep3-critics1": ("gdrs.py", ["optim.n_steps=3", "loss.num_critics=1"]),
     "gdrs-tuned": ("gdrs.py", ["agent=gdrs_tuned"]),
     "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
