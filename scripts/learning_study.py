@@ -26,6 +26,7 @@ import torch
 
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.experiments.stats import mean_ci, paired_difference
 from rsma_torchrl.plotting import plot_optimality_curves
 from rsma_torchrl.solvers import reference_policy
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate
@@ -65,6 +66,11 @@ PARTS = {  # part -> (configurations, episodes, layouts, episodes between evalua
     "ablation": (tuple(ABLATIONS), 60, 3, 10),
     "final": (FINAL, 500, 5, 25),
 }
+# the diffusion actor against the MLP actor at equal tuning: (GDRS row, MLP-actor row)
+ACTOR_PAIRS = (("gdrs-paper", "sac-mlp-paper"), ("gdrs-bound3", "sac-mlp-bound3"), ("gdrs-nstep3", "sac-mlp-nstep3"),
+               ("gdrs-critics1", "sac-mlp-critics1"), ("gdrs-tuned", "sac-mlp-tuned"))
+SUMMARY_FIELDS = ("method", "n", "optimality_mean", "optimality_min", "last3_range_max", "vs", "diff_mean",
+                  "diff_ci_low", "diff_ci_high")
 FIELDS = ("method", "layout_seed", "return", "optimality", "optimality_last3_mean", "optimality_last3_range",
           "optimum", "episodes", "updates", "wall_s")
 
@@ -104,6 +110,31 @@ def member_rows(out: Path, names: tuple[str, ...]) -> list[dict]:
     return rows
 
 
+def family_paper(name: str) -> str:
+    """The paper configuration of a row's agent (gdrs-nstep3 -> gdrs-paper)."""
+    return next(f"{family}-paper" for family in ("sac-mlp", "gdrs", "dqnrs", "ppors") if name.startswith(family))
+
+
+def summary_rows(rows: list[dict]) -> list[dict]:
+    """Per configuration: the mean and minimum optimality over its layouts, the largest range of a layout's
+    last three evaluations, and the paired difference (same layout) against its agent's paper configuration,
+    the centroid heuristic, and (for the actor pairs) the MLP actor at the same tuning, as a 95 % t interval."""
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    comparisons = [(m, family_paper(m)) for m in methods if m != "centroid" and not m.endswith("-paper")]
+    comparisons += [(m, "centroid") for m in methods if m != "centroid"]
+    comparisons += [pair for pair in ACTOR_PAIRS if pair[0] in methods and pair[1] in methods]
+    out = []
+    for method, other in comparisons:
+        own = [r for r in rows if r["method"] == method]
+        stats = mean_ci([r["optimality"] for r in own])
+        diff = paired_difference(rows, "optimality", {"method": method}, {"method": other}, pair_on=("layout_seed",))
+        out.append({"method": method, "n": stats["n"], "optimality_mean": stats["mean"],
+                    "optimality_min": min(r["optimality"] for r in own),
+                    "last3_range_max": max(r["optimality_last3_range"] for r in own), "vs": other,
+                    "diff_mean": diff["mean"], "diff_ci_low": diff["ci_low"], "diff_ci_high": diff["ci_high"]})
+    return out
+
+
 def centroid_rows(layouts: int) -> list[dict]:
     """The centroid heuristic's deterministic episode on each layout, as a fraction of that layout's optimum."""
     rows, cfg = [], ScenarioConfig()
@@ -134,6 +165,10 @@ def main() -> None:
         writer = csv.DictWriter(f, fieldnames=FIELDS)
         writer.writeheader()
         writer.writerows(rows)
+    with (out / "summary.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=SUMMARY_FIELDS)
+        writer.writeheader()
+        writer.writerows(summary_rows(rows))
     curves = {name: [eval_curve(d) for d in sorted((out / name).glob("member_*")) if (d / "eval.json").is_file()]
               for name in ABLATIONS if (out / name).is_dir()}
     centroid = sum(r["optimality"] for r in rows if r["method"] == "centroid") / layouts
