@@ -92,9 +92,9 @@ class Agent:
         values = torch.stack(list(terms.values())).detach().tolist()
         members = [{k: column[i] for k, column in zip(terms, values)} for i in range(population)]
         for key, value in loss_td.items():
-            if key not in terms:
+            if key not in terms and (population == 1 or key == "alpha"):  # a population: alpha is per member
                 value = torch.as_tensor(value.data if isinstance(value, NonTensorData) else value).detach()
-                if value.numel() == population:  # one per member (a member's learned temperature)
+                if value.numel() == population:
                     for member, item in zip(members, value.flatten().tolist()):
                         member[key] = item
         return members

@@ -1,5 +1,6 @@
 # @package _global_
-# DQNRS tuned with the same study: n-step TD targets.
+# DQNRS tuned with the learning study (scripts/learning_study.py ablation, RESULTS.md): 3-step TD targets.
+# Everything else is the paper's.
 defaults:
   - override /loss: dqn
 optim:

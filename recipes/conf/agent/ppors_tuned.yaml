@@ -1,5 +1,6 @@
 # @package _global_
-# PPORS tuned with the same study: shorter collection batches (more policy updates in the same budget).
+# PPORS tuned with the learning study (scripts/learning_study.py ablation, RESULTS.md): collection batches of
+# 250 steps instead of 1,000, so the same budget gets four times the policy updates. Everything else is the paper's.
 defaults:
   - override /loss: ppo
   - override /actor: mlp
