@@ -91,6 +91,8 @@ def test_the_diagnose_recipe_writes_json_and_png_and_random_layouts_are_refused(
     assert set(report["return_lost"]) == {"move", "altitude", "duration", "offload_0", "offload_1", "offload_2",
                                           "power_0", "power_1", "power_2"}
     assert (run_dir / "diagnosis.png").stat().st_size > 10_000
+    # (d) replays the run's own evaluation episodes: the agent's return is its eval.json's
+    assert report["return"] == pytest.approx(json.loads((run_dir / "eval.json").read_text())["return"], rel=1e-5)
     train(recipe_config(*TINY, *SMALL_AREA, "episodes=2", "env.layout=random"), tmp_path / "random")
     with pytest.raises(ValueError, match="env.layout='random' is invalid for the diagnosis"):
         diagnose_member(member_runs(tmp_path / "random")[0])

@@ -40,7 +40,7 @@ from rsma_torchrl.solvers.allocation import AllocationTable
 from rsma_torchrl.solvers.dynamic_programming import DPSolution, index_action, solve
 from rsma_torchrl.solvers.optimum import cached_allocation_table, solvable
 from rsma_torchrl.solvers.policies import TablePolicy, flat_state
-from rsma_torchrl.trainers.builders import make_agent, make_env, scenario
+from rsma_torchrl.trainers.builders import make_agent, make_env, make_eval_env, scenario
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
 from rsma_torchrl.trainers.evaluation import evaluate
 from rsma_torchrl.trainers.run import member_dirs
@@ -186,8 +186,9 @@ def optimal_path(env: RsmaMecEnv, ref: DPReference) -> TensorDictBase:
 
 
 def return_lost_per_branch(agent: Agent, env: RsmaMecEnv, ref: DPReference) -> dict[str, float]:
-    """(d) For each branch, the return the agent's evaluation episode gains when that branch alone follows
-    the optimum's policy (the return the agent's own choices in it lose); ``agent`` is the episode's return."""
+    """(d) For each branch, the return the agent's evaluation episodes (one per copy of ``env``, all on the
+    layout of ``ref``) gain on average when that branch alone follows the optimum's policy (the return the
+    agent's own choices in it lose); ``agent`` is their mean return."""
     base = evaluate(agent.eval_policy, env)[0]["return"]
     lost = {"agent": base}
     for b, name in enumerate(env.action_branches.names):
@@ -242,7 +243,8 @@ def _evenly_spaced(rows: TensorDictBase | None, count: int) -> TensorDictBase | 
 
 def diagnose_member(member: MemberRun, replay_states: int = 4096) -> dict:
     """The diagnosis of one agent: (a)-(c) on the optimum's path and on replay states for its final weights and
-    every snapshot (``checkpoint.snapshots``), and (d) for its final weights."""
+    every snapshot (``checkpoint.snapshots``), and (d) for its final weights on the run's own evaluation envs
+    (``eval.episodes`` copies, the chain noise of its evaluations: the agent's return is its eval.json's)."""
     cfg = OmegaConf.create(member.checkpoint["config"])
     _check_diagnosable(cfg)
     env = make_env(cfg, 1, cfg.seed)
@@ -261,7 +263,7 @@ def diagnose_member(member: MemberRun, replay_states: int = 4096) -> dict:
         agent.loss.load_state_dict(state)
         over_training.append({"episodes": episodes, **{name: transition_diagnosis(agent, env, ref, rows)
                                                        for name, rows in sources.items()}})
-    lost = return_lost_per_branch(agent, env, ref)
+    lost = return_lost_per_branch(agent, make_eval_env(cfg), ref)
     agent_return = lost.pop("agent")
     return {"agent": agent.name, "seed": cfg.seed, "episodes": final_episodes, "gamma": ref.gamma,
             "optimum": optimum, "return": agent_return, "optimality": agent_return / optimum,
