@@ -45,6 +45,7 @@ ABLATIONS = {
     "gdrs-critics1": ("gdrs.py", ["loss.num_critics=1"]),
     "gdrs-learned-alpha": ("gdrs.py", ["loss.learn_alpha=true"]),
     "gdrs-nstep3-critics1": ("gdrs.py", ["optim.n_steps=3", "loss.num_critics=1"]),
+    "gdrs-nstep3-learned-alpha": ("gdrs.py", ["optim.n_steps=3", "loss.learn_alpha=true"]),
     "gdrs-tuned": ("gdrs.py", ["agent=gdrs_tuned"]),
     "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
