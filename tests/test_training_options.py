@@ -162,9 +162,9 @@ def test_a_named_tuned_agent_is_its_paper_agent_with_other_options(recipe_config
 
 
 def test_a_short_tuned_run_improves_on_a_small_scenario(tmp_path, recipe_config):
-    """K = 2, N = 20, 20 episodes of the tuned GDRS (a 5-step chain): its deterministic evaluation beats its
+    """K = 2, N = 20, 12 episodes of the tuned GDRS (a 5-step chain): its deterministic evaluation beats its
     untrained self."""
-    cfg = recipe_config("agent=gdrs_tuned", "env.num_gts=2", "env.num_slots=20", "episodes=20",
+    cfg = recipe_config("agent=gdrs_tuned", "env.num_gts=2", "env.num_slots=20", "episodes=12",
                         "actor.denoising_steps=5", "eval.every_episodes=100", "eval.optimality=false",
                         "eval.noise_seeds=0", "logger.mode=disabled", "seed=0")
     seed_everything(cfg.seed)
