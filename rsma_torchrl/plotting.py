@@ -81,22 +81,28 @@ def plot_diagnosis(report: dict, path: str | Path) -> None:
 
 
 def plot_optimality_curves(curves: dict[str, list[list[tuple[int, float]]]], centroid: float, path: str | Path,
-                           title: str = "") -> None:
-    """Learning curves in % of the DP optimum: per configuration the mean over its layouts (members) of the
-    deterministic evaluations, with the range over layouts shaded; the centroid heuristic and 100 % as lines."""
-    fig, ax = plt.subplots(figsize=(9, 5))
-    for name, members in curves.items():
-        length = min(len(member) for member in members)
-        episodes = [member_points[0] for member_points in members[0][:length]]
-        values = np.array([[100 * value for _, value in member[:length]] for member in members])
-        line, = ax.plot(episodes, values.mean(0), "o-", markersize=3, label=f"{name} ({len(members)} layouts)")
-        ax.fill_between(episodes, values.min(0), values.max(0), color=line.get_color(), alpha=0.15)
-    ax.axhline(100, color="black", lw=1, label="DP optimum")
-    ax.axhline(100 * centroid, color="grey", ls="--", lw=1, label=f"centroid heuristic ({100 * centroid:.1f} %)")
-    ax.set_xlabel("training episodes")
-    ax.set_ylabel("return, % of the DP optimum")
-    ax.set_title(title)
-    ax.legend(fontsize=7, ncol=2)
+                           panel_of=lambda name: name, title: str = "") -> None:
+    """Learning curves in % of the DP optimum, one panel per ``panel_of(configuration name)`` (an agent): per
+    configuration the mean over its layouts (members) of the deterministic evaluations,
+    with the range over layouts shaded; the centroid heuristic and 100 % as lines."""
+    agents = list(dict.fromkeys(panel_of(name) for name in curves))
+    fig, axes = plt.subplots(1, len(agents), figsize=(5 * len(agents), 4.5), squeeze=False, sharey=True)
+    for ax, agent in zip(axes[0], agents):
+        for name, members in curves.items():
+            if panel_of(name) != agent:
+                continue
+            length = min(len(member) for member in members)
+            episodes = [step for step, _ in members[0][:length]]
+            values = np.array([[100 * value for _, value in member[:length]] for member in members])
+            line, = ax.plot(episodes, values.mean(0), "o-", markersize=3, label=f"{name} ({len(members)} layouts)")
+            ax.fill_between(episodes, values.min(0), values.max(0), color=line.get_color(), alpha=0.15)
+        ax.axhline(100, color="black", lw=1, label="DP optimum")
+        ax.axhline(100 * centroid, color="grey", ls="--", lw=1, label=f"centroid ({100 * centroid:.1f} %)")
+        ax.set_xlabel("training episodes")
+        ax.set_title(agent)
+        ax.legend(fontsize=7)
+    axes[0][0].set_ylabel("return, % of the DP optimum")
+    fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

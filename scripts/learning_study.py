@@ -174,6 +174,7 @@ def main() -> None:
               for name in ABLATIONS if (out / name).is_dir()}
     centroid = sum(r["optimality"] for r in rows if r["method"] == "centroid") / layouts
     plot_optimality_curves({k: v for k, v in curves.items() if v}, centroid, out / "curves.png",
+                           panel_of=lambda name: family_paper(name).removesuffix("-paper"),
                            title=f"{args.part}: deterministic evaluations, {layouts} layouts")
     for row in rows:
         print(f"{row['method']:16s} layout {row['layout_seed']}  optimality {row['optimality']:.3f}  "
