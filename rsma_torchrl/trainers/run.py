@@ -227,10 +227,14 @@ class TrainingRun:
             "eval_env": self.eval_env.runtime_state(),
             "collector": collector_state(self.collector),
         })
-        if self.population > 1:
-            self._checkpoint_members(path)
-        if self.cfg.checkpoint.get("snapshots", False):
-            self.snapshot()
+        snapshots = self.cfg.checkpoint.get("snapshots", False)
+        if self.population == 1 and not snapshots:
+            return
+        weights = self._member_weights()
+        if self.population > 1:  # each member's own weights, for evaluation
+            self._save_member_weights(weights, "checkpoint.pt", member_of=str(path))
+        if snapshots:  # the checkpoints recipes/diagnose.py follows over training
+            self._save_member_weights(weights, f"snapshots/episode_{self.counters['episodes']:06d}.pt")
 
     def _n_step_window(self) -> dict[str, Any] | None:
         """The last n collected steps that the n-step transform holds back (their transitions are not written yet)."""
@@ -247,24 +251,14 @@ class TrainingRun:
         return [member_state_dict(state, self.member_template, member, self.population)
                 for member in range(self.population)]
 
-    def _checkpoint_members(self, population_path: Path) -> None:
-        """Each member's own weights with its config (for evaluation)."""
-        for member, (directory, config, loss_state) in enumerate(
-                zip(self.member_dirs, self.member_configs, self._member_weights())):
-            save_checkpoint(directory / "checkpoint.pt", {
+    def _save_member_weights(self, weights: list[dict[str, Any]], relative: str, **extra: Any) -> None:
+        """Each member's ``weights`` (``_member_weights``) with its config at ``<member dir>/<relative>``."""
+        for member, (directory, config, loss_state) in enumerate(zip(self.member_dirs, self.member_configs, weights)):
+            path = directory / relative
+            path.parent.mkdir(parents=True, exist_ok=True)
+            save_checkpoint(path, {
                 "agent": self.agent.name, "agent_state": {"loss": loss_state}, "counters": dict(self.counters),
-                "config": config, "rng": rng_state(), "member": member, "member_of": str(population_path),
-            })
-
-    def snapshot(self) -> None:
-        """Keep each member's weights of this episode in ``snapshots/episode_<E>.pt`` (``checkpoint.snapshots``),
-        the checkpoints ``recipes/diagnose.py`` follows over training."""
-        for member, (directory, config, loss_state) in enumerate(
-                zip(self.member_dirs, self.member_configs, self._member_weights())):
-            (directory / "snapshots").mkdir(parents=True, exist_ok=True)
-            save_checkpoint(directory / "snapshots" / f"episode_{self.counters['episodes']:06d}.pt", {
-                "agent": self.agent.name, "agent_state": {"loss": loss_state}, "counters": dict(self.counters),
-                "config": config, "rng": rng_state(), "member": member,
+                "config": config, "rng": rng_state(), "member": member, **extra,
             })
 
     def after_batch(self) -> bool:
