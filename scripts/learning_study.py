@@ -4,8 +4,10 @@ Every configuration trains a population through its recipe, member i on the fixe
 DP-optimality in every evaluation. Each part writes, under results/learning/<part>/, one run directory per
 configuration, a table (one row per member: method, layout_seed, return, optimality, the mean and range of
 its last three evaluations) and the learning curves in % of the optimum, with the centroid heuristic of
-the same layouts. Runs whose eval.json exists are not run again, so a part can be completed over several
-sessions; each configuration is one process, run one after the other.
+the same layouts. A configuration trains in processes of a bounded number of episodes, each resuming the
+last one's checkpoint (exact), and finished configurations are not run again, so a part can be completed
+over several sessions (rerun the same command); configurations run one after the other. runs.csv and the
+curves also show the runs in progress (their ``episodes`` so far), summary.csv only the finished ones.
 
     python scripts/learning_study.py ablation                       # short budget, 3 layouts
     python scripts/learning_study.py ablation --only gdrs-paper gdrs-bound3
@@ -29,6 +31,7 @@ from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.experiments.stats import mean_ci, paired_difference
 from rsma_torchrl.plotting import plot_optimality_curves
 from rsma_torchrl.solvers import reference_policy
+from rsma_torchrl.trainers.checkpoint import read_checkpoint
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -63,9 +66,9 @@ ABLATIONS = {
 }
 FINAL = ("gdrs-paper", "gdrs-tuned", "sac-mlp-paper", "sac-mlp-tuned", "dqnrs-paper", "dqnrs-tuned",
          "ppors-paper", "ppors-tuned")
-PARTS = {  # part -> (configurations, episodes, layouts, episodes between evaluations)
-    "ablation": (tuple(ABLATIONS), 60, 3, 10),
-    "final": (FINAL, 500, 5, 25),
+PARTS = {  # part -> (configurations, episodes, layouts, episodes between evaluations, episodes per process)
+    "ablation": (tuple(ABLATIONS), 60, 3, 10, 60),
+    "final": (FINAL, 500, 5, 25, 100),
 }
 # the diffusion actor against the MLP actor at equal tuning: (GDRS row, MLP-actor row)
 ACTOR_PAIRS = (("gdrs-paper", "sac-mlp-paper"), ("gdrs-bound3", "sac-mlp-bound3"), ("gdrs-nstep3", "sac-mlp-nstep3"),
@@ -76,23 +79,38 @@ FIELDS = ("method", "layout_seed", "return", "optimality", "optimality_last3_mea
           "optimum", "episodes", "updates", "wall_s")
 
 
-def run(name: str, out: Path, episodes: int, population: int, every: int, extra: list[str]) -> None:
+def episodes_done(run_dir: Path) -> int:
+    """Episodes the configuration's population has trained: the counters of its last checkpoint (member 0's
+    weights-only copy, small to read), 0 before the first."""
+    path = run_dir / "member_0" / "checkpoint.pt"
+    return read_checkpoint(path)["counters"]["episodes"] if path.is_file() else 0
+
+
+def run(name: str, out: Path, episodes: int, population: int, every: int, chunk: int, extra: list[str]) -> None:
+    """Train one configuration to ``episodes`` in processes of at most ``chunk`` episodes each, every one
+    resuming the last's checkpoint (exact, so the result equals one uninterrupted run); a process stopped
+    midway loses at most ``every`` episodes. Done when member 0's eval.json is at ``episodes``."""
     recipe, overrides = ABLATIONS[name]
     run_dir = out / name
-    if (run_dir / "member_0" / "eval.json").is_file():
-        return
-    cmd = [sys.executable, str(ROOT / "recipes" / recipe), f"hydra.run.dir={run_dir}", f"episodes={episodes}",
-           f"population={population}", "seed=0", f"eval.every_episodes={every}",
-           f"checkpoint.every_episodes={episodes}", "logger.mode=disabled", "eval.optimality=true", *overrides, *extra]
-    print(" ".join(cmd[1:]), flush=True)
-    subprocess.run(cmd, cwd=ROOT, check=True, env={**os.environ, "WANDB_SILENT": "true"})
+    result = run_dir / "member_0" / "eval.json"
+    while not (result.is_file() and json.loads(result.read_text())["episodes"] >= episodes):
+        done = episodes_done(run_dir)
+        resume = [f"resume={run_dir / 'checkpoint.pt'}"] if done else []
+        cmd = [sys.executable, str(ROOT / "recipes" / recipe), f"hydra.run.dir={run_dir}",
+               f"episodes={min(done + chunk, episodes)}", f"population={population}", "seed=0",
+               f"eval.every_episodes={every}", f"checkpoint.every_episodes={every}", "logger.mode=disabled",
+               "eval.optimality=true", *overrides, *extra, *resume]
+        print(" ".join(cmd[1:]), flush=True)
+        subprocess.run(cmd, cwd=ROOT, check=True, env={**os.environ, "WANDB_SILENT": "true"})
 
 
 def eval_curve(member_dir: Path) -> list[tuple[int, float]]:
-    """The member's deterministic evaluations: (episode, optimality), from its CSVLogger file (step,value lines)."""
+    """The member's deterministic evaluations: (episode, optimality), from its CSVLogger file (step,value lines);
+    an episode logged twice (a process stopped after an evaluation and before its checkpoint) counts once,
+    its last value: the one its resume wrote."""
     (path,) = member_dir.glob("*/scalars/eval/optimality.csv")
-    points = [line.split(",") for line in path.read_text().splitlines() if line]
-    return [(int(float(step)), float(value)) for step, value in points]
+    points = dict(line.split(",") for line in path.read_text().splitlines() if line)
+    return sorted((int(float(step)), float(value)) for step, value in points.items())
 
 
 def member_rows(out: Path, names: tuple[str, ...]) -> list[dict]:
@@ -136,9 +154,18 @@ def summary_rows(rows: list[dict]) -> list[dict]:
     return out
 
 
-def centroid_rows(layouts: int) -> list[dict]:
+def study_scenario(out: Path) -> ScenarioConfig:
+    """The scenario every run of the part trained on (from their checkpoints; the default before any ran)."""
+    configs = {json.dumps(read_checkpoint(path)["config"]["env"], sort_keys=True)
+               for path in out.glob("*/member_0/checkpoint.pt")}
+    if len(configs) > 1:
+        raise ValueError(f"--out={out} is invalid: its runs trained on {len(configs)} different scenarios, one allowed")
+    return ScenarioConfig.from_dict(json.loads(configs.pop())) if configs else ScenarioConfig()
+
+
+def centroid_rows(layouts: int, cfg: ScenarioConfig) -> list[dict]:
     """The centroid heuristic's deterministic episode on each layout, as a fraction of that layout's optimum."""
-    rows, cfg = [], ScenarioConfig()
+    rows = []
     for seed in range(layouts):
         env = RsmaMecEnv(cfg, batch_size=1, seed=seed)
         metrics, _ = evaluate(reference_policy("centroid", env), env, optima=eval_optima(env))
@@ -154,14 +181,18 @@ def main() -> None:
     parser.add_argument("part", choices=list(PARTS))
     parser.add_argument("--only", nargs="*", choices=list(ABLATIONS))
     parser.add_argument("--out", type=Path, help="default: results/learning/<part>")
+    for option in ("episodes", "layouts", "every", "chunk"):
+        parser.add_argument(f"--{option}", type=int, help="default: the part's (PARTS)")
     parser.add_argument("overrides", nargs="*", help="extra recipe overrides for every run")
-    args = parser.parse_args()
-    names, episodes, layouts, every = PARTS[args.part]
+    args = parser.parse_intermixed_args()
+    names, *budget = PARTS[args.part]
+    given = (args.episodes, args.layouts, args.every, args.chunk)
+    episodes, layouts, every, chunk = (default if value is None else value for value, default in zip(given, budget))
     out = args.out or ROOT / "results" / "learning" / args.part
     for name in args.only if args.only is not None else names:
-        run(name, out, episodes, layouts, every, args.overrides)
+        run(name, out, episodes, layouts, every, chunk, args.overrides)
     torch.set_num_threads(1)
-    rows = member_rows(out, tuple(ABLATIONS)) + centroid_rows(layouts)
+    rows = member_rows(out, tuple(ABLATIONS)) + centroid_rows(layouts, study_scenario(out))
     with (out / "runs.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=FIELDS)
         writer.writeheader()
@@ -169,7 +200,7 @@ def main() -> None:
     with (out / "summary.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=SUMMARY_FIELDS)
         writer.writeheader()
-        writer.writerows(summary_rows(rows))
+        writer.writerows(summary_rows([r for r in rows if r["method"] == "centroid" or r["episodes"] == episodes]))
     curves = {name: [eval_curve(d) for d in sorted((out / name).glob("member_*")) if (d / "eval.json").is_file()]
               for name in ABLATIONS if (out / name).is_dir()}
     centroid = sum(r["optimality"] for r in rows if r["method"] == "centroid") / layouts

@@ -1,5 +1,6 @@
 """Checkpoints: exact resume, refused config changes, safe loading, only the written replay rows."""
 
+import io
 import json
 import os
 from pathlib import Path
@@ -37,7 +38,7 @@ def scalars(run_dir: Path) -> dict[str, bytes]:
 def test_resume_equals_the_uninterrupted_run_byte_for_byte(tmp_path, recipe_config, agent):
     overrides = [*TINY, *AGENTS[agent]]
     full = train(recipe_config(*overrides, "episodes=8"), tmp_path / "full")
-    train(recipe_config(*overrides, "episodes=4"), tmp_path / "first")
+    first_half = train(recipe_config(*overrides, "episodes=4"), tmp_path / "first")
     resumed = train(recipe_config(*overrides, "episodes=8", f"resume={tmp_path / 'first' / 'checkpoint.pt'}"),
                     tmp_path / "second")
     whole, first, second = (scalars(tmp_path / name) for name in ("full", "first", "second"))
@@ -45,6 +46,7 @@ def test_resume_equals_the_uninterrupted_run_byte_for_byte(tmp_path, recipe_conf
     for name, content in whole.items():
         assert first.get(name, b"") + second.get(name, b"") == content, name
     assert {k: v for k, v in full.items() if k != "wall_s"} == {k: v for k, v in resumed.items() if k != "wall_s"}
+    assert resumed["wall_s"] > first_half["wall_s"] > 0  # the wall time counts every process of the run
 
 
 @pytest.fixture(scope="module")
@@ -91,8 +93,17 @@ def test_checkpoint_holds_only_written_rows_and_is_reproducible(tmp_path, recipe
     weights = sum(p.numel() * p.element_size() for p in state["agent_state"]["loss"].values())
     assert checkpoint.stat().st_size < 4 * weights  # weights, Adam moments, the 20 rows and small state
     assert run_recipe("gdrs.py", tmp_path, *TINY, "episodes=4").returncode == 0
-    assert (tmp_path / "checkpoint.pt").read_bytes() == checkpoint.read_bytes()
+    assert serialized_without_wall_time(tmp_path / "checkpoint.pt") == serialized_without_wall_time(checkpoint)
     assert not list(tmp_path.glob("*.tmp"))
+
+
+def serialized_without_wall_time(path: Path) -> bytes:
+    """The checkpoint's content saved again without its wall time (the one field two identical runs differ in)."""
+    state = read_checkpoint(path)
+    assert state.pop("wall_s") > 0
+    buffer = io.BytesIO()
+    torch.save(state, buffer)
+    return buffer.getvalue()
 
 
 class RunsAShellCommand:

@@ -45,7 +45,7 @@ def member_dirs(run_dir: Path, population: int) -> list[Path]:
 class TrainingRun:
     """One recipe run: restores a checkpoint (``resume``), logs episodes, updates and speeds, evaluates and
     checkpoints every ``eval.every_episodes`` / ``checkpoint.every_episodes``, and writes eval.json and
-    trajectory.json (the final evaluation's first episode).
+    trajectory.json (the final evaluation's first episode); eval.json's ``wall_s`` spans every resumed process.
 
     A resume is exact: the checkpoint holds everything the run's future depends on (weights, optimisers,
     replay rows, the steps an n-step transform holds back, RNG states, the env's and the collector's
@@ -76,6 +76,7 @@ class TrainingRun:
         self.update_sums: list[dict[str, float]] = [{} for _ in range(self.population)]
         self.update_count = 0
         self.last_eval = self.last_checkpoint = 0
+        self.wall_before = 0.0  # training wall time of the processes this run resumed from
         self.saved: dict[str, Any] | None = None
         if cfg.resume:
             self._restore(read_checkpoint(cfg.resume))
@@ -120,6 +121,7 @@ class TrainingRun:
         self.tracker.load_state_dict(saved["tracker"])
         self.update_sums, self.update_count = [dict(sums) for sums in saved["update_sums"]], saved["update_count"]
         self.last_eval, self.last_checkpoint = saved["last_eval"], saved["last_checkpoint"]
+        self.wall_before = saved.get("wall_s", 0.0)
         self.saved = saved
 
     def attach(self, collector: Collector) -> None:
@@ -221,6 +223,7 @@ class TrainingRun:
             "update_count": self.update_count,
             "last_eval": self.last_eval,
             "last_checkpoint": self.last_checkpoint,
+            "wall_s": self.wall_s(),
             "config": self.config,
             "rng": rng_state(),
             "env": self.env.runtime_state(),
@@ -235,6 +238,10 @@ class TrainingRun:
             self._save_member_weights(weights, "checkpoint.pt", member_of=str(path))
         if snapshots:  # the checkpoints recipes/diagnose.py follows over training
             self._save_member_weights(weights, f"snapshots/episode_{self.counters['episodes']:06d}.pt")
+
+    def wall_s(self) -> float:
+        """Wall time of the whole run so far, over every process it was resumed through."""
+        return self.wall_before + time.perf_counter() - self.start
 
     def _n_step_window(self) -> dict[str, Any] | None:
         """The last n collected steps that the n-step transform holds back (their transitions are not written yet)."""
@@ -282,7 +289,7 @@ class TrainingRun:
         if self.last_eval != self.counters["episodes"] or not self.metrics:
             self.evaluate()
         self.checkpoint()
-        wall = time.perf_counter() - self.start
+        wall = self.wall_s()
         results = []
         for directory, metrics, rollout in zip(self.member_dirs, self.metrics, self.eval_rollouts):
             result = {"agent": self.agent.name, **self.counters, "wall_s": wall, **metrics}
