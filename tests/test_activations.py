@@ -60,6 +60,8 @@ def test_every_path_agrees(recwarn):
     stacked = big.reshape(2, -1)
     batched = torch.vmap(fast_mish)(stacked)
     torch.testing.assert_close(batched, F.mish(stacked), rtol=2e-6, atol=2e-6)
+    with torch.no_grad():  # the closed form as plain ops inside vmap (target critics)
+        torch.testing.assert_close(torch.vmap(fast_mish)(stacked), F.mish(stacked), rtol=2e-6, atol=2e-6)
     x = stacked.clone().requires_grad_()
     (grad,) = torch.autograd.grad(torch.vmap(fast_mish)(x).sum(), x)
     _, grad_ref = mish_and_grad(F.mish, stacked)
