@@ -34,12 +34,11 @@ def scalars(run_dir: Path) -> dict[str, bytes]:
             if p.parent.name != "speed"}
 
 
-@pytest.mark.parametrize("agent", AGENTS)
-def test_resume_equals_the_uninterrupted_run_byte_for_byte(tmp_path, recipe_config, agent):
-    overrides = [*TINY, *AGENTS[agent]]
-    full = train(recipe_config(*overrides, "episodes=8"), tmp_path / "full")
-    first_half = train(recipe_config(*overrides, "episodes=4"), tmp_path / "first")
-    resumed = train(recipe_config(*overrides, "episodes=8", f"resume={tmp_path / 'first' / 'checkpoint.pt'}"),
+def assert_resume_is_exact(tmp_path, recipe_config, overrides, first_episodes, episodes):
+    """``first_episodes`` then a resume to ``episodes`` log the bytes of ``episodes`` uninterrupted."""
+    full = train(recipe_config(*overrides, f"episodes={episodes}"), tmp_path / "full")
+    first_half = train(recipe_config(*overrides, f"episodes={first_episodes}"), tmp_path / "first")
+    resumed = train(recipe_config(*overrides, f"episodes={episodes}", f"resume={tmp_path / 'first' / 'checkpoint.pt'}"),
                     tmp_path / "second")
     whole, first, second = (scalars(tmp_path / name) for name in ("full", "first", "second"))
     assert set(whole) == set(first) | set(second) and any("/update/" in name for name in whole)
@@ -47,6 +46,22 @@ def test_resume_equals_the_uninterrupted_run_byte_for_byte(tmp_path, recipe_conf
         assert first.get(name, b"") + second.get(name, b"") == content, name
     assert {k: v for k, v in full.items() if k != "wall_s"} == {k: v for k, v in resumed.items() if k != "wall_s"}
     assert resumed["wall_s"] > first_half["wall_s"] > 0  # the wall time counts every process of the run
+
+
+@pytest.mark.parametrize("agent", AGENTS)
+def test_resume_equals_the_uninterrupted_run_byte_for_byte(tmp_path, recipe_config, agent):
+    assert_resume_is_exact(tmp_path, recipe_config, [*TINY, *AGENTS[agent]], 4, 8)
+
+
+def test_a_resume_keeps_the_evaluation_schedule_of_batches_of_several_episodes(tmp_path, recipe_config):
+    """PPO batches of 2 episodes, evaluations every 3: the uninterrupted run evaluates at 4, 6, 10 and 12
+    (each multiple's first batch end), and so does 6 + a resume to 12, whose end at 6 is one of them."""
+    overrides = [*TINY, "loss=ppo", "loss.steps_per_batch=10", "loss.minibatch_size=5", "loss.epochs=1",
+                 "eval.every_episodes=3", "checkpoint.every_episodes=3"]
+    assert_resume_is_exact(tmp_path, recipe_config, overrides, 6, 12)
+    (returns,) = tmp_path.glob("full/*/scalars/eval/return.csv")
+    evaluated = [line.split(",")[0] for line in returns.read_text().split()]
+    assert evaluated == ["4", "6", "10", "12"]
 
 
 @pytest.fixture(scope="module")

@@ -29,7 +29,7 @@ optim:
   updates_per_transition: 1.0
   n_steps: 1           # n-step TD targets from the replay buffer (MultiStepTransform); 1: the paper's one-step target
 eval:
-  every_episodes: 50
+  every_episodes: 50   # evaluate at the first batch end at or after every multiple of this many episodes
   episodes: 4          # evaluation copies; held-out layouts from layout_seed when env.layout=random
   layout_seed: 100000
   noise_seeds: 4       # diffusion actor: also evaluate with eval_seed + 1..4 and report the mean over the 5 noise seeds

@@ -44,8 +44,9 @@ def member_dirs(run_dir: Path, population: int) -> list[Path]:
 
 class TrainingRun:
     """One recipe run: restores a checkpoint (``resume``), logs episodes, updates and speeds, evaluates and
-    checkpoints every ``eval.every_episodes`` / ``checkpoint.every_episodes``, and writes eval.json and
-    trajectory.json (the final evaluation's first episode); eval.json's ``wall_s`` spans every resumed process.
+    checkpoints at every multiple of ``eval.every_episodes`` / ``checkpoint.every_episodes``, and writes
+    eval.json and trajectory.json (the final evaluation's first episode); eval.json's ``wall_s`` spans every
+    resumed process.
 
     A resume is exact: the checkpoint holds everything the run's future depends on (weights, optimisers,
     replay rows, the steps an n-step transform holds back, RNG states, the env's and the collector's
@@ -270,11 +271,18 @@ class TrainingRun:
 
     def after_batch(self) -> bool:
         """Evaluate / checkpoint when due; True once the episode budget is spent."""
-        if self.counters["episodes"] - self.last_eval >= self.cfg.eval.every_episodes:
+        if self._crossed(self.last_eval, self.cfg.eval.every_episodes):
             self.evaluate()
-        if self.counters["episodes"] - self.last_checkpoint >= self.cfg.checkpoint.every_episodes:
+        if self._crossed(self.last_checkpoint, self.cfg.checkpoint.every_episodes):
             self.checkpoint()
         return self.counters["episodes"] >= self.cfg.episodes
+
+    def _crossed(self, last: int, every: int) -> bool:
+        """Whether the episode count has passed a multiple of ``every`` since ``last``: the schedule is
+        absolute (the first batch end at or after each multiple), so an extra evaluation or checkpoint, as a
+        run's end makes, does not shift the later ones, and a run resumed from a budget that is a multiple of
+        ``every`` evaluates where the uninterrupted run does, also when a batch holds several episodes (PPO)."""
+        return self.counters["episodes"] // every > last // every
 
     def close(self) -> None:
         """Close the progress bar and the loggers of a run that stops early (an error)."""
