@@ -105,12 +105,10 @@ def run(name: str, out: Path, episodes: int, population: int, every: int, chunk:
 
 
 def eval_curve(member_dir: Path) -> list[tuple[int, float]]:
-    """The member's deterministic evaluations: (episode, optimality), from its CSVLogger file (step,value lines);
-    an episode logged twice (a process stopped after an evaluation and before its checkpoint) counts once,
-    its last value: the one its resume wrote."""
+    """The member's deterministic evaluations: (episode, optimality), from its CSVLogger file (step,value lines)."""
     (path,) = member_dir.glob("*/scalars/eval/optimality.csv")
-    points = dict(line.split(",") for line in path.read_text().splitlines() if line)
-    return sorted((int(float(step)), float(value)) for step, value in points.items())
+    points = [line.split(",") for line in path.read_text().splitlines() if line]
+    return [(int(float(step)), float(value)) for step, value in points]
 
 
 def member_rows(out: Path, names: tuple[str, ...]) -> list[dict]:

@@ -64,6 +64,20 @@ def test_a_resume_keeps_the_evaluation_schedule_of_batches_of_several_episodes(t
     assert evaluated == ["4", "6", "10", "12"]
 
 
+def test_a_resume_into_the_directory_of_a_stopped_run_drops_what_it_logged_after_its_checkpoint(tmp_path,
+                                                                                               recipe_config):
+    """A process stopped after its checkpoint at 2 episodes had logged episodes 3 and 4 (here: the same run
+    continued to 4); resumed into its own directory from that checkpoint, its files are those of one run."""
+    overrides = [*TINY, "population=2", "loss=dqn"]
+    train(recipe_config(*overrides, "episodes=6"), tmp_path / "full")
+    stopped = tmp_path / "stopped"
+    train(recipe_config(*overrides, "episodes=2"), stopped)
+    (stopped / "checkpoint.pt").rename(tmp_path / "at_2.pt")
+    train(recipe_config(*overrides, "episodes=4", f"resume={tmp_path / 'at_2.pt'}"), stopped)
+    train(recipe_config(*overrides, "episodes=6", f"resume={tmp_path / 'at_2.pt'}"), stopped)
+    assert scalars(stopped) == scalars(tmp_path / "full") and any("/train/" in name for name in scalars(stopped))
+
+
 @pytest.fixture(scope="module")
 def checkpoint(tmp_path_factory):
     """A 4-episode GDRS checkpoint, made by the recipe."""

@@ -4,6 +4,7 @@ import math
 
 import pytest
 import torch
+from tensordict import TensorDict
 from torch.distributions import Categorical
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
@@ -173,3 +174,22 @@ def test_a_bounded_actor_starts_near_the_uniform_policy():
             dist = policy.get_dist(env.reset())
         entropies[bound] = float(dist.entropy().mean())
     assert entropies[None] < 0.5 * max_entropy < 0.8 * max_entropy < entropies[1.0]
+
+
+def test_tied_q_values_give_one_option_per_branch_and_the_env_accepts_the_action():
+    """torchrl's QValueModule sets every tied option; the DQN actor's takes the first, and the chosen value
+    (the DQN target) is the maximum once, not once per tie."""
+    env = RsmaMecEnv(ScenarioConfig(), batch_size=2)
+    agent = make_dqn(env)
+    qmodule = agent.eval_policy[-1]
+    nvec = env.action_branches.nvec
+    values = torch.randn(2, sum(nvec))
+    values[:, 0:2] = 7.0  # the first branch's first two options tie for its maximum
+    values[1] = 3.0  # every option of every branch ties
+    td = qmodule(TensorDict({"action_value": values}, batch_size=[2]))
+    blocks = td["action"].split(list(nvec), dim=-1)
+    assert all(torch.equal(block.sum(-1), torch.ones(2, dtype=block.dtype)) for block in blocks)
+    assert blocks[0][0, 0] == 1 and all(block[1, 0] == 1 for block in blocks)
+    maxima = torch.stack([v.max(-1).values for v in values.split(list(nvec), dim=-1)]).sum(0)
+    torch.testing.assert_close(td["chosen_action_value"].squeeze(-1), maxima)
+    env.step(env.reset().update({"action": td["action"]}))

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import torch
 from tensordict.nn import TensorDictSequential
-from torchrl.modules import EGreedyModule, QValueModule
+from torchrl.modules import EGreedyModule
 from torchrl.objectives import DQNLoss, SoftUpdate
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.networks import option_values
+from rsma_torchrl.modules.qvalue import FirstMaxQValueModule
 from rsma_torchrl.objectives.agent import Agent
 
 
@@ -17,15 +18,16 @@ def make_dqn(env: RsmaMecEnv, lr: float = 5e-4, gamma: float = 0.95, tau: float 
              population: int = 1) -> Agent:
     """Q-network with one output per branch option; the greedy action is the per-branch argmax.
 
-    ``QValueActor`` does not pass ``var_nums`` for MultiOneHot, so the actor is spelled out as
-    qnet followed by ``QValueModule(var_nums=nvec)``; DQNLoss then computes the
-    branch-decomposed target. ``EGreedyModule`` resamples the whole joint action; its epsilon follows
+    ``QValueActor`` does not pass ``var_nums`` for MultiOneHot, so the actor is spelled out as qnet followed
+    by ``QValueModule(var_nums=nvec)`` (as ``FirstMaxQValueModule``, which breaks ties to one option); DQNLoss
+    then computes the branch-decomposed target. ``EGreedyModule`` resamples the whole joint action; its epsilon follows
     the same schedule for every member of a population.
     """
     spec = env.action_spec_unbatched
     qnet = option_values(env.observation_spec["observation"].shape[-1], env.action_branches.nvec, mish=mish,
                          population=population)
-    greedy = TensorDictSequential(qnet, QValueModule(spec=spec, var_nums=list(env.action_branches.nvec))).to(env.device)
+    greedy = TensorDictSequential(qnet, FirstMaxQValueModule(spec=spec, var_nums=list(env.action_branches.nvec)))
+    greedy = greedy.to(env.device)
     exploration = EGreedyModule(spec, eps_init=eps_init, eps_end=eps_end, annealing_num_steps=eps_steps).to(env.device)
     collect = TensorDictSequential(greedy, exploration)
     loss = DQNLoss(greedy, action_space=spec, delay_value=True, double_dqn=double_dqn, loss_function="l2",

@@ -88,6 +88,8 @@ class TrainingRun:
             with torch.random.fork_rng():  # the template's initial weights must not draw from the run's RNG
                 self.member_template = make_agent(OmegaConf.create(self.member_configs[0]),
                                                   RsmaMecEnv(env.config, device=env.device)).loss.state_dict()
+        if self.saved is not None:
+            self._drop_rows_after_checkpoint()
         self.loggers = [RunLogger(d, self.name, cfg.logger.mode, cfg.logger.project, c)
                         for d, c in zip(self.member_dirs, self.member_configs)]
         self.progress = tqdm(total=cfg.episodes, initial=self.counters["episodes"], desc=self.name, unit="ep")
@@ -124,6 +126,20 @@ class TrainingRun:
         self.last_eval, self.last_checkpoint = saved["last_eval"], saved["last_checkpoint"]
         self.wall_before = saved.get("wall_s", 0.0)
         self.saved = saved
+
+    def _drop_rows_after_checkpoint(self) -> None:
+        """Resumed into the directory of a run that was stopped after its last checkpoint: drop the CSV rows
+        that the stopped process logged past that checkpoint (the resumed run logs them again), so that the
+        files read as one uninterrupted run. Each family's step is the counter it is logged at."""
+        steps = {"eval": self.counters["episodes"], "update": self.counters["updates"],
+                 "speed": self.counters["updates"]}
+        for member, directory in enumerate(self.member_dirs):
+            for path in (directory / self.name / "scalars").glob("*/*.csv"):
+                last = self.member_episodes[member] if path.parent.name == "train" else steps[path.parent.name]
+                lines = path.read_text().splitlines(keepends=True)
+                kept = [line for line in lines if float(line.split(",", 1)[0]) <= last]
+                if len(kept) < len(lines):
+                    path.write_text("".join(kept))
 
     def attach(self, collector: Collector) -> None:
         """Remember the collector; on resume restore its carrier, the envs' runtime state and every RNG."""
