@@ -112,13 +112,15 @@ def eval_curve(member_dir: Path) -> list[tuple[int, float]]:
 
 
 def member_rows(out: Path, names: tuple[str, ...]) -> list[dict]:
+    """One row per member with an eval.json: its final evaluation and the last three evaluations up to it (a
+    run in progress has evaluated past the eval.json of its last finished process)."""
     rows = []
     for name in names:
         for member_dir in sorted((out / name).glob("member_*")):
             if not (member_dir / "eval.json").is_file():
                 continue
             result = json.loads((member_dir / "eval.json").read_text())
-            last = [value for _, value in eval_curve(member_dir)[-3:]]
+            last = [value for episode, value in eval_curve(member_dir) if episode <= result["episodes"]][-3:]
             rows.append({"method": name, "layout_seed": int(member_dir.name.split("_")[1]),
                          "return": result["return"], "optimality": result["optimality"],
                          "optimality_last3_mean": sum(last) / len(last),
