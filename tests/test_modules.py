@@ -79,9 +79,29 @@ def test_reverse_chain_shape_and_gradient_reaches_every_parameter(steps):
 def test_chain_step_equals_plain_denoiser():
     chain = ReverseDiffusion(obs_dim=14, z_dim=21, steps=10)
     obs, z = torch.rand(4, 14), torch.randn(4, 21)
-    obs_part, time_part = chain.denoiser.condition(obs, 10)
+    condition = chain.denoiser.condition(obs, 10)
     plain = chain.denoiser(z, torch.tensor([4.0]), obs)
-    assert torch.allclose(chain.denoiser.step(z, obs_part, time_part[3]), plain, atol=1e-5)
+    assert torch.allclose(chain.denoiser.step(z, condition[3]), plain, atol=1e-5)
+
+
+def test_reverse_chain_is_the_papers_update_rule_with_the_plain_denoiser():
+    """The fused chain against the equations written out step by step (mean_of_reverse_process and
+    update_rule, float64 schedule), with the same draws: z_T, then the noise of t = T..2."""
+    torch.manual_seed(0)
+    steps, obs = 8, torch.rand(5, 14)
+    chain = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=steps, eval_seed=7)
+    s = vp_schedule(steps, dtype=torch.float64)
+    draws = torch.randn((steps, 5, sum(NVEC)), generator=torch.Generator().manual_seed(7))
+    z = draws[0]
+    for k, t in enumerate(range(steps, 0, -1)):
+        eps = torch.tanh(chain.denoiser(z, torch.tensor([float(t)]), obs))
+        phi, nu, nu_bar = (float(s[key][t - 1]) for key in ("phi", "nu", "nu_bar"))
+        z = (z - phi * eps / (1 - nu_bar) ** 0.5) / nu ** 0.5
+        if t > 1:
+            z = z + float(s["phi_tilde"][t - 1]) ** 0.5 * draws[k + 1]
+    with set_exploration_type(ExplorationType.DETERMINISTIC):
+        fused = chain(obs)
+    assert torch.allclose(fused, z, rtol=1e-4, atol=1e-4)
 
 
 def test_deterministic_mode_is_reproducible_and_random_mode_is_not():

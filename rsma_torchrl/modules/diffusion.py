@@ -24,8 +24,9 @@ BETA_MIN = 0.1
 BETA_MAX = 10.0
 
 
-def vp_schedule(steps: int, beta_min: float = BETA_MIN, beta_max: float = BETA_MAX) -> dict[str, torch.Tensor]:
-    """The VP schedule for t = 1..T as tensors of length T.
+def vp_schedule(steps: int, beta_min: float = BETA_MIN, beta_max: float = BETA_MAX,
+                dtype: torch.dtype = torch.float32) -> dict[str, torch.Tensor]:
+    """The VP schedule for t = 1..T as tensors of length T (computed in float64, returned in ``dtype``).
 
     phi_t = 1 - exp(-b_min/T - (2t-1)/(2T^2) (b_max - b_min)); nu_t = 1 - phi_t;
     nu_bar_t = prod_{k<=t} nu_k; phi_tilde_t = (1 - nu_bar_{t-1}) / (1 - nu_bar_t) phi_t
@@ -39,16 +40,40 @@ def vp_schedule(steps: int, beta_min: float = BETA_MIN, beta_max: float = BETA_M
     nu_bar = torch.cumprod(nu, 0)
     nu_bar_prev = torch.cat([torch.ones(1, dtype=torch.float64), nu_bar[:-1]])
     phi_tilde = (1 - nu_bar_prev) / (1 - nu_bar) * phi
-    return {k: v.float() for k, v in dict(phi=phi, nu=nu, nu_bar=nu_bar, phi_tilde=phi_tilde).items()}
+    return {k: v.to(dtype) for k, v in dict(phi=phi, nu=nu, nu_bar=nu_bar, phi_tilde=phi_tilde).items()}
 
 
 def posterior_coefficients(schedule: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
     """The DDPM posterior mean's weights of x0 and z_t for t = 1..T: sqrt(nu_bar_{t-1}) phi_t / (1 - nu_bar_t)
-    and sqrt(nu_t) (1 - nu_bar_{t-1}) / (1 - nu_bar_t), with nu_bar_0 = 1 (so t = 1 returns x0)."""
-    phi, nu, nu_bar = (schedule[k].double() for k in ("phi", "nu", "nu_bar"))
-    nu_bar_prev = torch.cat([torch.ones(1, dtype=torch.float64), nu_bar[:-1]])
-    return {"x0_coef": (nu_bar_prev.sqrt() * phi / (1 - nu_bar)).float(),
-            "z_coef": (nu.sqrt() * (1 - nu_bar_prev) / (1 - nu_bar)).float()}
+    and sqrt(nu_t) (1 - nu_bar_{t-1}) / (1 - nu_bar_t), with nu_bar_0 = 1 (so t = 1 returns x0), in the
+    schedule's dtype."""
+    phi, nu, nu_bar = (schedule[k] for k in ("phi", "nu", "nu_bar"))
+    nu_bar_prev = torch.cat([torch.ones(1, dtype=nu_bar.dtype), nu_bar[:-1]])
+    return {"x0_coef": nu_bar_prev.sqrt() * phi / (1 - nu_bar), "z_coef": nu.sqrt() * (1 - nu_bar_prev) / (1 - nu_bar)}
+
+
+def chain_weights(schedule: dict[str, torch.Tensor], x0_bound: float | None = None
+                  ) -> list[tuple[float, float, float, float, float]]:
+    """The reverse chain's update weights (a, b, scale, x0_weight, noise_weight) for t = T..1, as Python
+    floats from a float64 schedule, so that a step is a few fused tensor ops.
+
+    Unbounded (mean_of_reverse_process): z <- a z - b eps with a = 1 / sqrt(nu_t) and b = phi_t /
+    sqrt((1 - nu_bar_t) nu_t). Bounded by c: x0 = c tanh((z - b eps) * scale) with b = sqrt(1 - nu_bar_t)
+    and scale = 1 / (c sqrt(nu_bar_t)), then z <- a z + x0_weight tanh(...) with a = z_coef and x0_weight
+    = x0_coef c (``posterior_coefficients``). Then (update_rule) z <- z + noise_weight noise, noise_weight
+    = sqrt(phi_tilde_t), 0 at t = 1.
+    """
+    phi, nu, nu_bar, phi_tilde = (schedule[k] for k in ("phi", "nu", "nu_bar", "phi_tilde"))
+    post = posterior_coefficients(schedule)
+    weights = []
+    for i in reversed(range(len(phi))):
+        if x0_bound is None:
+            update = (1 / nu[i].sqrt(), phi[i] / ((1 - nu_bar[i]) * nu[i]).sqrt(), 0.0, 0.0)
+        else:
+            update = (post["z_coef"][i], (1 - nu_bar[i]).sqrt(), 1 / (x0_bound * nu_bar[i].sqrt()),
+                      post["x0_coef"][i] * x0_bound)
+        weights.append(tuple(float(w) for w in (*update, phi_tilde[i].sqrt() if i > 0 else 0.0)))
+    return weights
 
 
 class SinusoidalEmbedding(nn.Module):
@@ -90,20 +115,26 @@ class Denoiser(nn.Module):
     def forward(self, z: torch.Tensor, t: torch.Tensor, obs: torch.Tensor) -> torch.Tensor:
         return self.out(self.inp(torch.cat([z, self.time_mlp(t).expand(*z.shape[:-1], -1), obs], dim=-1)))
 
-    def condition(self, obs: torch.Tensor, steps: int) -> tuple[torch.Tensor, torch.Tensor]:
-        """First-layer contributions of the observation [..., H] (with the bias) and of t = 1..T: [T, H],
-        or [P, T, H] for a population."""
+    def condition(self, obs: torch.Tensor, steps: int) -> torch.Tensor:
+        """First-layer contributions of the observation [m, obs_dim] (with the bias) and of t = 1..T, added:
+        [T, m, H], or [T, P, m, H] for a population's [P, m, obs_dim]; row t - 1 is the part of step t."""
         w = self.inp.weight
         t = torch.arange(1, steps + 1, device=obs.device, dtype=obs.dtype)
         if self.population > 1:
             t = t.expand(self.population, steps)
         time_part = linear(self.time_mlp(t), w[..., self.z_dim:self.z_dim + self.time_dim])
         obs_part = linear(obs, w[..., self.z_dim + self.time_dim:], self.inp.bias)
-        return obs_part, time_part
+        if self.population > 1:
+            return obs_part + time_part.transpose(0, 1).unsqueeze(-2)
+        return obs_part + time_part.unsqueeze(-2)
 
-    def step(self, z: torch.Tensor, obs_part: torch.Tensor, time_part: torch.Tensor) -> torch.Tensor:
-        """forward(z, t, obs) given ``condition``'s parts for that obs and t ([H], or [P, 1, H])."""
-        return self.out(linear(z, self.inp.weight[..., :self.z_dim]) + obs_part + time_part)
+    def step(self, z: torch.Tensor, condition: torch.Tensor) -> torch.Tensor:
+        """forward(z, t, obs) for z [m, z_dim] (or [P, m, z_dim]) given ``condition``'s row of that obs and t:
+        one fused multiply-add (addmm / baddbmm) for the whole first layer."""
+        w = self.inp.weight[..., :self.z_dim]
+        if self.population > 1:
+            return self.out(torch.baddbmm(condition, z, w.transpose(1, 2)))
+        return self.out(torch.addmm(condition, z, w.t()))
 
 
 class ReverseDiffusion(nn.Module):
@@ -131,11 +162,9 @@ class ReverseDiffusion(nn.Module):
         self.steps, self.z_dim, self.eval_seed, self.population = steps, z_dim, eval_seed, population
         self.x0_bound = x0_bound
         self.denoiser = Denoiser(obs_dim, z_dim, mish=mish, population=population)
-        schedule = vp_schedule(steps, beta_min, beta_max)
-        for name, value in schedule.items():
+        for name, value in vp_schedule(steps, beta_min, beta_max).items():
             self.register_buffer(name, value)
-        for name, value in posterior_coefficients(schedule).items():
-            self.register_buffer(name, value, persistent=False)
+        self.step_weights = chain_weights(vp_schedule(steps, beta_min, beta_max, torch.float64), x0_bound)
 
     def _noise_source(self, device: torch.device) -> torch.Generator | None:
         if exploration_type() not in (ExplorationType.DETERMINISTIC, ExplorationType.MODE):
@@ -143,32 +172,30 @@ class ReverseDiffusion(nn.Module):
         return torch.Generator(device=device).manual_seed(self.eval_seed)
 
     def _noise(self, shape: tuple[int, ...], generator: torch.Generator | None, obs: torch.Tensor) -> torch.Tensor:
-        """N(0, I) of ``shape``; the evaluation noise of a population is one draw for [m, dim] shared by every
-        member, the draw a single agent evaluating the same m observations gets."""
+        """All the chain's N(0, I) draws at once, [T, *shape]: z_T first, then the noise of steps T..2. The
+        evaluation noise of a population is one draw for [m, dim] shared by every member, the draw a single
+        agent evaluating the same m observations gets."""
         if generator is not None and self.population > 1:
-            one = torch.randn(shape[1:], generator=generator, device=obs.device, dtype=obs.dtype)
-            return one.expand(shape)
-        return torch.randn(shape, generator=generator, device=obs.device, dtype=obs.dtype)
+            one = torch.randn((self.steps, *shape[1:]), generator=generator, device=obs.device, dtype=obs.dtype)
+            return one.unsqueeze(1).expand(self.steps, *shape)
+        return torch.randn((self.steps, *shape), generator=generator, device=obs.device, dtype=obs.dtype)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         batch_shape = obs.shape[:-1]
-        if self.population > 1:
-            obs = member_blocks(obs, self.population)
-        generator = self._noise_source(obs.device)
+        obs = member_blocks(obs, self.population) if self.population > 1 else obs.reshape(-1, obs.shape[-1])
         shape = (*obs.shape[:-1], self.z_dim)
-        z = self._noise(shape, generator, obs)
-        obs_part, time_part = self.denoiser.condition(obs, self.steps)
-        for i in reversed(range(self.steps)):
-            eps = torch.tanh(self.denoiser.step(z, obs_part, time_part.select(-2, i).unsqueeze(-2)))
+        noise = self._noise(shape, self._noise_source(obs.device), obs)
+        conditions = self.denoiser.condition(obs, self.steps).unbind(0)  # unbind: one gradient op for all rows
+        z = noise[0]
+        for k, (a, b, scale, x0_weight, noise_weight) in enumerate(self.step_weights):
+            eps = torch.tanh(self.denoiser.step(z, conditions[self.steps - 1 - k]))
             if self.x0_bound is None:
-                z = (z - self.phi[i] * eps / torch.sqrt(1 - self.nu_bar[i])) / torch.sqrt(self.nu[i])
+                z = torch.add(z * a, eps, alpha=-b)
             else:
-                x0 = (z - torch.sqrt(1 - self.nu_bar[i]) * eps) / torch.sqrt(self.nu_bar[i])
-                x0 = self.x0_bound * torch.tanh(x0 / self.x0_bound)
-                z = self.x0_coef[i] * x0 + self.z_coef[i] * z
-            if i > 0:
-                noise = self._noise(shape, generator, obs)
-                z = z + torch.sqrt(self.phi_tilde[i]) * noise
+                x0 = torch.tanh(torch.add(z, eps, alpha=-b) * scale)
+                z = torch.add(z * a, x0, alpha=x0_weight)
+            if noise_weight:
+                z = torch.add(z, noise[k + 1], alpha=noise_weight)
         return z.reshape(*batch_shape, self.z_dim)
 
 
