@@ -79,22 +79,34 @@ FIELDS = ("method", "layout_seed", "return", "optimality", "optimality_last3_mea
           "optimum", "episodes", "updates", "wall_s")
 
 
+def layout_dirs(run_dir: Path) -> list[Path]:
+    """Where a configuration's runs write, layout i at index i: member_<i>/ of a population, or the run
+    directory itself for a single layout (``--layouts 1``)."""
+    members = sorted(run_dir.glob("member_*"), key=lambda d: int(d.name.split("_")[1]))
+    return members or ([run_dir] if run_dir.is_dir() else [])
+
+
 def episodes_done(run_dir: Path) -> int:
-    """Episodes the configuration's population has trained: the counters of its last checkpoint (member 0's
-    weights-only copy, small to read), 0 before the first."""
-    path = run_dir / "member_0" / "checkpoint.pt"
+    """Episodes the configuration's population has trained: the counters of its last checkpoint (layout 0's,
+    for a population its weights-only copy, small to read), 0 before the first."""
+    dirs = layout_dirs(run_dir)
+    path = dirs[0] / "checkpoint.pt" if dirs else run_dir / "checkpoint.pt"
     return read_checkpoint(path)["counters"]["episodes"] if path.is_file() else 0
 
 
 def run(name: str, out: Path, episodes: int, population: int, every: int, chunk: int, extra: list[str]) -> None:
     """Train one configuration to ``episodes`` in processes of at most ``chunk`` episodes each, every one
     resuming the last's checkpoint (exact, so the result equals one uninterrupted run); a process stopped
-    midway loses at most ``every`` episodes. Done when member 0's eval.json is at ``episodes``."""
+    midway loses at most ``every`` episodes. Done when layout 0's eval.json is at ``episodes``. Results
+    without a checkpoint (checkpoints are not committed) cannot be continued, and are not overwritten."""
     recipe, overrides = ABLATIONS[name]
     run_dir = out / name
-    result = run_dir / "member_0" / "eval.json"
+    result = run_dir / ("member_0" if population > 1 else "") / "eval.json"
     while not (result.is_file() and json.loads(result.read_text())["episodes"] >= episodes):
         done = episodes_done(run_dir)
+        if not done and run_dir.is_dir() and any(run_dir.rglob("*.csv")):
+            raise SystemExit(f"{run_dir} holds results but no checkpoint to continue them from (checkpoints are "
+                             f"not committed): delete the directory to train {name} from the start")
         resume = [f"resume={run_dir / 'checkpoint.pt'}"] if done else []
         cmd = [sys.executable, str(ROOT / "recipes" / recipe), f"hydra.run.dir={run_dir}",
                f"episodes={min(done + chunk, episodes)}", f"population={population}", "seed=0",
@@ -116,12 +128,12 @@ def member_rows(out: Path, names: tuple[str, ...]) -> list[dict]:
     run in progress has evaluated past the eval.json of its last finished process)."""
     rows = []
     for name in names:
-        for member_dir in sorted((out / name).glob("member_*")):
+        for seed, member_dir in enumerate(layout_dirs(out / name)):
             if not (member_dir / "eval.json").is_file():
                 continue
             result = json.loads((member_dir / "eval.json").read_text())
             last = [value for episode, value in eval_curve(member_dir) if episode <= result["episodes"]][-3:]
-            rows.append({"method": name, "layout_seed": int(member_dir.name.split("_")[1]),
+            rows.append({"method": name, "layout_seed": seed,
                          "return": result["return"], "optimality": result["optimality"],
                          "optimality_last3_mean": sum(last) / len(last),
                          "optimality_last3_range": max(last) - min(last), "optimum": result["optimum"],
@@ -157,7 +169,8 @@ def summary_rows(rows: list[dict]) -> list[dict]:
 def study_scenario(out: Path) -> ScenarioConfig:
     """The scenario every run of the part trained on (from their checkpoints; the default before any ran)."""
     configs = {json.dumps(read_checkpoint(path)["config"]["env"], sort_keys=True)
-               for path in out.glob("*/member_0/checkpoint.pt")}
+               for path in (layout_dirs(d)[0] / "checkpoint.pt" for d in out.iterdir() if layout_dirs(d))
+               if path.is_file()}
     if len(configs) > 1:
         raise ValueError(f"--out={out} is invalid: its runs trained on {len(configs)} different scenarios, one allowed")
     return ScenarioConfig.from_dict(json.loads(configs.pop())) if configs else ScenarioConfig()
@@ -201,7 +214,7 @@ def main() -> None:
         writer = csv.DictWriter(f, fieldnames=SUMMARY_FIELDS)
         writer.writeheader()
         writer.writerows(summary_rows([r for r in rows if r["method"] == "centroid" or r["episodes"] == episodes]))
-    curves = {name: [eval_curve(d) for d in sorted((out / name).glob("member_*")) if (d / "eval.json").is_file()]
+    curves = {name: [eval_curve(d) for d in layout_dirs(out / name) if (d / "eval.json").is_file()]
               for name in ABLATIONS if (out / name).is_dir()}
     centroid = sum(r["optimality"] for r in rows if r["method"] == "centroid") / layouts
     plot_optimality_curves({k: v for k, v in curves.items() if v}, centroid, out / "curves.png",

@@ -1,11 +1,13 @@
 """The learning study: a configuration trained in resumed chunks ends as one uninterrupted run, tabulated."""
 
 import csv
+import importlib.util
 import json
 import os
 import subprocess
 import sys
 
+import pytest
 from conftest import ROOT, TINY
 
 from rsma_torchrl.trainers.loops import train
@@ -40,3 +42,23 @@ def test_chunked_training_resumes_to_the_uninterrupted_run_and_tabulates_it(tmp_
     summary = list(csv.DictReader((out / "summary.csv").open()))
     assert {(row["method"], row["vs"]) for row in summary} == {("dqnrs-paper", "centroid")}
     assert (out / "curves.png").stat().st_size > 10_000
+
+
+def load_study():
+    spec = importlib.util.spec_from_file_location("learning_study", ROOT / "scripts" / "learning_study.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_a_single_layout_run_is_tabulated_and_results_without_a_checkpoint_are_not_overwritten(tmp_path):
+    study = load_study()
+    run_dir = tmp_path / "dqnrs-paper"  # what population=1 writes: the run directory itself
+    (run_dir / "dqnrs" / "scalars" / "eval").mkdir(parents=True)
+    (run_dir / "dqnrs" / "scalars" / "eval" / "optimality.csv").write_text("2,0.5\n4,0.75\n")
+    (run_dir / "eval.json").write_text(json.dumps({"return": 3.0, "optimality": 0.75, "optimum": 4.0,
+                                                   "episodes": 4, "updates": 8, "wall_s": 1.0}))
+    (row,) = study.member_rows(tmp_path, ("dqnrs-paper",))
+    assert (row["layout_seed"], row["optimality"], row["optimality_last3_mean"]) == (0, 0.75, 0.625)
+    with pytest.raises(SystemExit, match="no checkpoint to continue them from"):
+        study.run("dqnrs-paper", tmp_path, 8, 1, 2, 2, [])
