@@ -6,7 +6,7 @@ and the projected paper-schedule GDRS run.
 Each agent's stock TorchRL loss is stepped on [P, 64] batches sampled from a replay buffer of its own rollouts
 (PPO: minibatches of 64 per member with GAE), for every population size P; a step updates all P members, so
 member-updates/s = P x steps/s. P = 1 with torch's ``nn.Mish`` is the configuration of a single run (the
-default); GDRS is also timed with the closed-form Mish of ``rsma_torchrl.modules.activations`` (mish=fast),
+default); GDRS is also timed with the closed-form Mish of ``rsma_torchrl.modules. activations`` (mish=fast),
 and with that Mish and the reverse chain through ``torch.compile`` (actor.compile=true; its compile time is in
 the warm-up, not in the rate). The configurations are timed in interleaved rounds and the median round is
 reported, so a noisy machine slows every configuration alike. The roofline divides the matmul FLOPs of one
