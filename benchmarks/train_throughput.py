@@ -3,18 +3,17 @@ and the projected paper-schedule GDRS run.
 
     python benchmarks/train_throughput.py [--seconds 6] [--rounds 3] [--populations 1 2 5 10 20]
 
-Each agent's stock TorchRL loss is stepped on [P, 64] batches sampled from a replay buffer of its own rollouts
-(PPO: minibatches of 64 per member with GAE), for every population size P; a step updates all P members, so
-member-updates/s = P x steps/s. P = 1 with torch's ``nn.Mish`` is the configuration of a single run (the
-default); GDRS is also timed with the closed-form Mish of ``rsma_torchrl.modules. activations`` (mish=fast),
-and with that Mish and the reverse chain through ``torch.compile`` (actor.compile=true; its compile time is in
-the warm-up, not in the rate). The configurations are timed in interleaved rounds and the median round is
-reported, so a noisy machine slows every configuration alike. The roofline divides the matmul FLOPs of one
-GDRS update (counted by ``torch.utils.flop_counter``: the reverse chain with gradients and the target chain,
-the critics, forward and backward) by its time, next to a 2048^3 sgemm measured in the same run. The
-projection of a full GDRS run (500 episodes x 100 slots, T = 20, K = 3, one update per transition,
-recipes/gdrs.py defaults) adds the measured cost of one collection step (policy forward + env step, through
-the torchrl Collector) to the cost of one update, times 50,000 transitions, per member.
+Each agent's stock TorchRL loss is stepped on [P, 64] batches sampled from a replay buffer of its own
+rollouts (PPO: minibatches of 64 per member with GAE), for every population size P; a step updates all
+P members, so member-updates/s = P x steps/s. P = 1 with torch's ``nn.Mish`` is the configuration of a
+single run (the default); GDRS is also timed with the closed-form Mish of ``rsma_torchrl.modules.
+activations`` (mish=fast). The configurations are timed in interleaved rounds and the median round is
+reported, so a noisy machine slows every configuration alike. The roofline divides the matmul FLOPs of
+one GDRS update (counted by ``torch.utils.flop_counter``: the reverse chain with gradients and the target
+chain, the critics, forward and backward) by its time, next to a 2048^3 sgemm measured in the same run.
+The projection of a full GDRS run (500 episodes x 100 slots, T = 20, K = 3, one update per transition,
+recipes/gdrs.py defaults) adds the measured cost of one collection step (policy forward + env step,
+through the torchrl Collector) to the cost of one update, times 50,000 transitions, per member.
 """
 
 from __future__ import annotations
@@ -124,8 +123,6 @@ def main() -> None:
     builders = {
         "GDRS T=20": lambda p: make_gdrs(spec_env, denoising_steps=20, population=p),
         "GDRS T=20, mish=fast": lambda p: make_gdrs(spec_env, denoising_steps=20, mish="fast", population=p),
-        "GDRS T=20, mish=fast, compiled chain": lambda p: make_gdrs(spec_env, denoising_steps=20, mish="fast",
-                                                                   population=p, compile_chain=True),
         "SAC, MLP actor": lambda p: make_gdrs(spec_env, actor="mlp", population=p),
         "PPORS": lambda p: make_ppo(spec_env, population=p),
         "DQNRS": lambda p: make_dqn(spec_env, population=p),

@@ -5,7 +5,6 @@ import math
 import pytest
 import torch
 from tensordict import TensorDict
-from torch._dynamo.utils import counters
 from torch.distributions import Categorical
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
@@ -214,20 +213,3 @@ def test_tied_q_values_give_one_option_per_branch_and_the_env_accepts_the_action
     maxima = torch.stack([v.max(-1).values for v in values.split(list(nvec), dim=-1)]).sum(0)
     torch.testing.assert_close(td["chosen_action_value"].squeeze(-1), maxima)
     env.step(env.reset().update({"action": td["action"]}))
-
-
-def test_the_compiled_chain_is_the_eager_chain_in_values_and_gradients():
-    torch.manual_seed(0)
-    obs = torch.rand(3, 14)
-    eager = ReverseDiffusion(obs_dim=14, z_dim=6, steps=2, eval_seed=2, x0_bound=3.0)
-    compiled = ReverseDiffusion(obs_dim=14, z_dim=6, steps=2, eval_seed=2, x0_bound=3.0, compile_chain=True)
-    compiled.load_state_dict(eager.state_dict())
-    graphs = counters["stats"]["unique_graphs"]
-    with set_exploration_type(ExplorationType.DETERMINISTIC):
-        z_eager, z_compiled = eager(obs), compiled(obs)
-    assert counters["stats"]["unique_graphs"] > graphs  # the chain went through dynamo
-    z_eager.square().sum().backward()
-    z_compiled.square().sum().backward()
-    assert torch.allclose(z_compiled, z_eager, rtol=1e-5, atol=1e-6)
-    for (name, p), q in zip(eager.named_parameters(), compiled.parameters()):
-        assert torch.allclose(q.grad, p.grad, rtol=1e-4, atol=1e-6), name

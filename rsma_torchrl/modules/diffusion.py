@@ -7,7 +7,6 @@ loss, with gradients flowing through every denoising step, so this project write
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Sequence
 
@@ -152,17 +151,16 @@ class ReverseDiffusion(nn.Module):
     the noise comes from a generator re-seeded with ``eval_seed`` at every call, so the output is
     a reproducible function of the observation. With ``population`` = P > 1 the observations are
     member-major (``modules.population``) and member i's rows go through member i's denoiser.
-    ``compile_chain`` runs the chain through ``torch.compile`` (the same function; the first calls compile it).
     """
 
     def __init__(self, obs_dim: int, z_dim: int, steps: int = DENOISING_STEPS, beta_min: float = BETA_MIN,
                  beta_max: float = BETA_MAX, eval_seed: int = 0, mish: str = "torch", population: int = 1,
-                 x0_bound: float | None = None, compile_chain: bool = False) -> None:
+                 x0_bound: float | None = None) -> None:
         super().__init__()
         if x0_bound is not None and not x0_bound > 0:
             raise ValueError(f"x0_bound={x0_bound} is invalid: must be null or a number > 0")
         self.steps, self.z_dim, self.eval_seed, self.population = steps, z_dim, eval_seed, population
-        self.x0_bound, self.compile_chain = x0_bound, compile_chain
+        self.x0_bound = x0_bound
         self.denoiser = Denoiser(obs_dim, z_dim, mish=mish, population=population)
         for name, value in vp_schedule(steps, beta_min, beta_max).items():
             self.register_buffer(name, value)
@@ -187,36 +185,18 @@ class ReverseDiffusion(nn.Module):
         obs = member_blocks(obs, self.population) if self.population > 1 else obs.reshape(-1, obs.shape[-1])
         shape = (*obs.shape[:-1], self.z_dim)
         noise = self._noise(shape, self._noise_source(obs.device), obs)
-        conditions = self.denoiser.condition(obs, self.steps)
-        chain = compiled_reverse_chain() if self.compile_chain else reverse_chain
-        z = chain(self.denoiser, self.step_weights, self.x0_bound is not None, noise, conditions)
+        conditions = self.denoiser.condition(obs, self.steps).unbind(0)  # unbind: one gradient op for all rows
+        z = noise[0]
+        for k, (a, b, scale, x0_weight, noise_weight) in enumerate(self.step_weights):
+            eps = torch.tanh(self.denoiser.step(z, conditions[self.steps - 1 - k]))
+            if self.x0_bound is None:
+                z = torch.add(z * a, eps, alpha=-b)
+            else:
+                x0 = torch.tanh(torch.add(z, eps, alpha=-b) * scale)
+                z = torch.add(z * a, x0, alpha=x0_weight)
+            if noise_weight:
+                z = torch.add(z, noise[k + 1], alpha=noise_weight)
         return z.reshape(*batch_shape, self.z_dim)
-
-
-def reverse_chain(denoiser: Denoiser, step_weights: list[tuple[float, ...]], bounded: bool, noise: torch.Tensor,
-                  conditions: torch.Tensor) -> torch.Tensor:
-    """The chain's T steps from z_T = noise[0] (``ReverseDiffusion``): a pure function of the denoiser, the
-    step weights (``chain_weights``), the draws [T, ...] and the first layer's conditions [T, ...], so it
-    can be compiled as a whole."""
-    steps = len(step_weights)
-    conditions = conditions.unbind(0)  # unbind: one gradient op for all rows, not a zero-filled one per row
-    z = noise[0]
-    for k, (a, b, scale, x0_weight, noise_weight) in enumerate(step_weights):
-        eps = torch.tanh(denoiser.step(z, conditions[steps - 1 - k]))
-        if bounded:
-            z = torch.add(z * a, torch.tanh(torch.add(z, eps, alpha=-b) * scale), alpha=x0_weight)
-        else:
-            z = torch.add(z * a, eps, alpha=-b)
-        if noise_weight:
-            z = torch.add(z, noise[k + 1], alpha=noise_weight)
-    return z
-
-
-@functools.cache
-def compiled_reverse_chain():
-    """``reverse_chain`` through ``torch.compile`` (one compiled function for every chain; a new input
-    shape or gradient mode compiles once more), so its elementwise ops fuse into a few kernels."""
-    return torch.compile(reverse_chain, dynamic=False)
 
 
 class DiffusionActor(TensorDictModule):
@@ -229,7 +209,6 @@ class DiffusionActor(TensorDictModule):
     def __init__(self, obs_dim: int, nvec: Sequence[int], steps: int = DENOISING_STEPS, beta_min: float = BETA_MIN,
                  beta_max: float = BETA_MAX, eval_seed: int = 0, in_key: str = "observation",
                  out_key: str = "logits", mish: str = "torch", population: int = 1,
-                 x0_bound: float | None = None, compile_chain: bool = False) -> None:
-        chain = ReverseDiffusion(obs_dim, sum(nvec), steps, beta_min, beta_max, eval_seed, mish, population, x0_bound,
-                                 compile_chain)
+                 x0_bound: float | None = None) -> None:
+        chain = ReverseDiffusion(obs_dim, sum(nvec), steps, beta_min, beta_max, eval_seed, mish, population, x0_bound)
         super().__init__(chain, in_keys=[in_key], out_keys=[out_key])

@@ -16,16 +16,15 @@ ACTORS = ("diffusion", "mlp")
 def make_policy(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = DENOISING_STEPS,
                 beta_min: float = BETA_MIN, beta_max: float = BETA_MAX, eval_seed: int = 0,
                 return_log_prob: bool = False, mish: str = "torch", population: int = 1,
-                logit_bound: float | None = None, compile_chain: bool = False) -> ProbabilisticActor:
+                logit_bound: float | None = None) -> ProbabilisticActor:
     """ProbabilisticActor: logits from the DiffusionActor (GDRS) or an MLP, then FactorizedCategorical;
     ``population`` independent actors on member-major batches (``modules.population``). ``logit_bound`` = c
-    keeps the logits in (-c, c): the diffusion chain bounds its x0 estimate, the MLP ends in c tanh(x / c).
-    ``compile_chain`` compiles the diffusion actor's reverse chain (``modules.diffusion.reverse_chain``)."""
+    keeps the logits in (-c, c): the diffusion chain bounds its x0 estimate, the MLP ends in c tanh(x / c)."""
     obs_dim = env.observation_spec["observation"].shape[-1]
     nvec = env.action_branches.nvec
     if actor == "diffusion":
         logits = DiffusionActor(obs_dim, nvec, denoising_steps, beta_min, beta_max, eval_seed, mish=mish,
-                                population=population, x0_bound=logit_bound, compile_chain=compile_chain)
+                                population=population, x0_bound=logit_bound)
     elif actor == "mlp":
         logits = mlp_logits(obs_dim, nvec, mish=mish, population=population, logit_bound=logit_bound)
     else:

@@ -69,8 +69,6 @@ def validate_training_config(cfg: DictConfig) -> None:
         _integer(cfg, "actor.eval_seed", 0, MAX_SEED)
         _number(cfg, "actor.beta_min", 0.0, 1e3, low_open=True)
         _number(cfg, "actor.beta_max", cfg.actor.beta_min, 1e3)
-        if "compile" in cfg.actor:
-            _boolean(cfg, "actor.compile")
     if cfg.loss.name in ("sac", "ppo") and cfg.actor.get("logit_bound") is not None:
         _number(cfg, "actor.logit_bound", 0.0, 1e3, low_open=True)
     _integer(cfg, "seed", 0, MAX_SEED)
@@ -188,8 +186,7 @@ def _build_agent(cfg: DictConfig, env: RsmaMecEnv, population: int) -> Agent:
                          alpha=loss.alpha, learn_alpha=loss.learn_alpha, lr_alpha=loss.lr_alpha,
                          target_entropy_fraction=loss.target_entropy_fraction,
                          eval_seed=cfg.actor.get("eval_seed", 0), mish=cfg.mish, population=population,
-                         logit_bound=cfg.actor.get("logit_bound"), num_critics=loss.get("num_critics", 2),
-                         compile_chain=cfg.actor.get("compile", False))
+                         logit_bound=cfg.actor.get("logit_bound"), num_critics=loss.get("num_critics", 2))
     if loss.name == "dqn":
         return make_dqn(env, lr=optim.lr_critic, gamma=optim.gamma, tau=loss.tau, double_dqn=loss.double_dqn,
                         eps_init=loss.eps_init, eps_end=loss.eps_end, eps_steps=loss.eps_steps, mish=cfg.mish,

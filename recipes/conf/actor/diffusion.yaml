@@ -4,5 +4,4 @@ denoising_steps: 20
 beta_min: 0.1
 beta_max: 10.0
 eval_seed: 0
-compile: false         # true: the reverse chain through torch.compile (the same function, fused kernels; the first calls compile)
 logit_bound: null      # c > 0: logits kept in (-c, c) (diffusion: bounded x0 estimate at every step; mlp: c tanh(x / c)); null: the paper's
