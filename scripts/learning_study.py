@@ -149,9 +149,11 @@ def family_paper(name: str) -> str:
 def summary_rows(rows: list[dict]) -> list[dict]:
     """Per configuration: the mean and minimum optimality over its layouts, the largest range of a layout's
     last three evaluations, and the paired difference (same layout) against its agent's paper configuration,
-    the centroid heuristic, and (for the actor pairs) the MLP actor at the same tuning, as a 95 % t interval."""
+    the centroid heuristic, and (for the actor pairs) the MLP actor at the same tuning, as a 95 % t interval;
+    a comparison with a configuration that has no rows (not finished) is left out."""
     methods = list(dict.fromkeys(r["method"] for r in rows))
-    comparisons = [(m, family_paper(m)) for m in methods if m != "centroid" and not m.endswith("-paper")]
+    comparisons = [(m, family_paper(m)) for m in methods
+                   if m != "centroid" and not m.endswith("-paper") and family_paper(m) in methods]
     comparisons += [(m, "centroid") for m in methods if m != "centroid"]
     comparisons += [pair for pair in ACTOR_PAIRS if pair[0] in methods and pair[1] in methods]
     out = []

@@ -62,3 +62,13 @@ def test_a_single_layout_run_is_tabulated_and_results_without_a_checkpoint_are_n
     assert (row["layout_seed"], row["optimality"], row["optimality_last3_mean"]) == (0, 0.75, 0.625)
     with pytest.raises(SystemExit, match="no checkpoint to continue them from"):
         study.run("dqnrs-paper", tmp_path, 8, 1, 2, 2, [])
+
+
+def test_the_summary_leaves_out_comparisons_with_unfinished_configurations():
+    study = load_study()
+    rows = [{"method": method, "layout_seed": seed, "optimality": value, "optimality_last3_range": 0.0}
+            for method, values in (("gdrs-tuned", (0.9, 0.8)), ("centroid", (0.95, 0.97))) for seed, value in
+            enumerate(values)]
+    (row,) = study.summary_rows(rows)  # gdrs-paper has no finished rows: only the centroid comparison
+    assert (row["method"], row["vs"]) == ("gdrs-tuned", "centroid")
+    assert abs(row["diff_mean"] - (-0.11)) < 1e-12
