@@ -89,8 +89,8 @@ def layout_dirs(run_dir: Path) -> list[Path]:
 def episodes_done(run_dir: Path) -> int:
     """Episodes the configuration's population has trained: the counters of its last checkpoint (layout 0's,
     for a population its weights-only copy, small to read), 0 before the first."""
-    dirs = layout_dirs(run_dir)
-    path = dirs[0] / "checkpoint.pt" if dirs else run_dir / "checkpoint.pt"
+    path = run_dir / "member_0" / "checkpoint.pt"
+    path = path if path.is_file() else run_dir / "checkpoint.pt"
     return read_checkpoint(path)["counters"]["episodes"] if path.is_file() else 0
 
 

@@ -162,9 +162,10 @@ class ReverseDiffusion(nn.Module):
         self.steps, self.z_dim, self.eval_seed, self.population = steps, z_dim, eval_seed, population
         self.x0_bound = x0_bound
         self.denoiser = Denoiser(obs_dim, z_dim, mish=mish, population=population)
-        for name, value in vp_schedule(steps, beta_min, beta_max).items():
-            self.register_buffer(name, value)
-        self.step_weights = chain_weights(vp_schedule(steps, beta_min, beta_max, torch.float64), x0_bound)
+        schedule = vp_schedule(steps, beta_min, beta_max, torch.float64)
+        for name, value in schedule.items():
+            self.register_buffer(name, value.float())
+        self.step_weights = chain_weights(schedule, x0_bound)
 
     def _noise_source(self, device: torch.device) -> torch.Generator | None:
         if exploration_type() not in (ExplorationType.DETERMINISTIC, ExplorationType.MODE):
