@@ -49,7 +49,9 @@ ABLATIONS = {
     "gdrs-learned-alpha": ("gdrs.py", ["loss.learn_alpha=true"]),
     "gdrs-nstep3-critics1": ("gdrs.py", ["optim.n_steps=3", "loss.num_critics=1"]),
     "gdrs-nstep3-learned-alpha": ("gdrs.py", ["optim.n_steps=3", "loss.learn_alpha=true"]),
+    "gdrs-scale": ("gdrs.py", ["actor.logit_scale=0.04"]),
     "gdrs-tuned": ("gdrs.py", ["agent=gdrs_tuned"]),
+    "gdrs-tuned-scale": ("gdrs.py", ["agent=gdrs_tuned", "actor.logit_scale=0.04"]),
     "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
     "sac-mlp-nstep3": ("gdrs.py", ["actor=mlp", "optim.n_steps=3"]),
@@ -64,15 +66,17 @@ ABLATIONS = {
     "ppors-ent0": ("ppo.py", ["loss.entropy_coeff=0"]),
     "ppors-tuned": ("ppo.py", ["agent=ppors_tuned"]),
 }
-FINAL = ("gdrs-paper", "gdrs-tuned", "sac-mlp-paper", "sac-mlp-tuned", "dqnrs-paper", "dqnrs-tuned",
-         "ppors-paper", "ppors-tuned")
+FINAL = ("gdrs-paper", "gdrs-tuned", "gdrs-tuned-scale", "sac-mlp-paper", "sac-mlp-tuned", "dqnrs-paper",
+         "dqnrs-tuned", "ppors-paper", "ppors-tuned")
 PARTS = {  # part -> (configurations, episodes, layouts, episodes between evaluations, episodes per process)
     "ablation": (tuple(ABLATIONS), 60, 3, 10, 60),
     "final": (FINAL, 500, 5, 25, 100),
 }
-# the diffusion actor against the MLP actor at equal tuning: (GDRS row, MLP-actor row)
-ACTOR_PAIRS = (("gdrs-paper", "sac-mlp-paper"), ("gdrs-bound3", "sac-mlp-bound3"), ("gdrs-nstep3", "sac-mlp-nstep3"),
-               ("gdrs-critics1", "sac-mlp-critics1"), ("gdrs-tuned", "sac-mlp-tuned"))
+# (row, the row it is compared with, paired) beside its paper configuration and the centroid: the diffusion
+# actor against the MLP actor at equal tuning, and the tuned GDRS with the learned logit gain against it without
+PAIRS = (("gdrs-paper", "sac-mlp-paper"), ("gdrs-bound3", "sac-mlp-bound3"), ("gdrs-nstep3", "sac-mlp-nstep3"),
+         ("gdrs-critics1", "sac-mlp-critics1"), ("gdrs-tuned", "sac-mlp-tuned"), ("gdrs-tuned-scale", "sac-mlp-tuned"),
+         ("gdrs-tuned-scale", "gdrs-tuned"))
 SUMMARY_FIELDS = ("method", "n", "optimality_mean", "optimality_min", "last3_range_max", "vs", "diff_mean",
                   "diff_ci_low", "diff_ci_high")
 FIELDS = ("method", "layout_seed", "return", "optimality", "optimality_last3_mean", "optimality_last3_range",
@@ -155,7 +159,7 @@ def summary_rows(rows: list[dict]) -> list[dict]:
     comparisons = [(m, family_paper(m)) for m in methods
                    if m != "centroid" and not m.endswith("-paper") and family_paper(m) in methods]
     comparisons += [(m, "centroid") for m in methods if m != "centroid"]
-    comparisons += [pair for pair in ACTOR_PAIRS if pair[0] in methods and pair[1] in methods]
+    comparisons += [pair for pair in PAIRS if pair[0] in methods and pair[1] in methods]
     out = []
     for method, other in comparisons:
         own = [r for r in rows if r["method"] == method]

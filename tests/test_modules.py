@@ -174,6 +174,39 @@ def test_a_loose_x0_bound_is_the_paper_chain_and_a_tight_one_bounds_the_logits()
         ReverseDiffusion(obs_dim=14, z_dim=4, x0_bound=0)
 
 
+def test_a_logit_scale_is_a_learned_gain_on_the_paper_chain_that_starts_the_policy_near_uniform():
+    obs = torch.rand(6, 14)
+    torch.manual_seed(0)
+    paper = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=20, eval_seed=1)
+    torch.manual_seed(0)
+    scaled = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=20, eval_seed=1, logit_scale=0.04)
+    with set_exploration_type(ExplorationType.DETERMINISTIC):
+        z_paper, z_scaled = paper(obs), scaled(obs)
+    assert torch.allclose(z_scaled, 0.04 * z_paper, rtol=1e-5, atol=1e-6)
+    max_entropy = sum(math.log(n) for n in NVEC)
+    assert FactorizedCategorical(z_paper, NVEC).entropy().mean() < 0.5 * max_entropy
+    assert FactorizedCategorical(z_scaled, NVEC).entropy().mean() > 0.85 * max_entropy
+    FactorizedCategorical(z_scaled, NVEC).entropy().sum().backward()
+    assert scaled.log_logit_scale.grad.abs().min() > 0           # one gain per logit, each learned
+    with pytest.raises(ValueError, match="logit_scale=0 is invalid"):
+        ReverseDiffusion(obs_dim=14, z_dim=4, logit_scale=0)
+
+
+def test_a_population_logit_scale_is_one_gain_per_member():
+    population, obs = 3, torch.rand(3 * 4, 14)
+    chain = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=5, eval_seed=1, population=population,
+                             logit_scale=0.04)
+    with torch.no_grad():
+        chain.log_logit_scale[1] += math.log(2.0)
+    with set_exploration_type(ExplorationType.DETERMINISTIC):
+        doubled = chain(obs)
+        with torch.no_grad():
+            chain.log_logit_scale[1] -= math.log(2.0)
+        plain = chain(obs)
+    assert torch.allclose(doubled[4:8], 2 * plain[4:8], rtol=1e-5)
+    assert torch.equal(doubled[:4], plain[:4]) and torch.equal(doubled[8:], plain[8:])
+
+
 def test_the_mlp_logit_bound_keeps_the_logits_inside_it():
     torch.manual_seed(0)
     free, bounded = mlp_logits(14, NVEC), mlp_logits(14, NVEC, logit_bound=0.5)

@@ -23,6 +23,7 @@ from rsma_torchrl.trainers.loops import member_batch, member_rows, train
 P = 3
 AGENTS = {
     "gdrs": [],
+    "gdrs-scale": ["actor.logit_scale=0.04"],  # one learned logit gain per member
     "gdrs-mlp": ["actor=mlp"],
     "gdrs-mlp-learned-alpha": ["actor=mlp", "loss.learn_alpha=true"],  # one temperature per member
     "dqnrs": ["loss=dqn"],

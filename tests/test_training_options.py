@@ -67,6 +67,8 @@ from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
         (["loss=ppo", "optim.n_steps=3"], "optim.n_steps=3 is invalid: must be 1 with loss=ppo"),
         (["actor.logit_bound=0"], "actor.logit_bound=0"),
         (["actor=mlp", "actor.logit_bound=-2"], "actor.logit_bound=-2"),
+        (["actor.logit_scale=0"], "actor.logit_scale=0"),
+        (["actor=mlp", "+actor.logit_scale=0.1"], "actor.logit_scale=0.1 is invalid: must be null unless"),
     ],
 )
 def test_bad_training_options_name_the_option_and_the_range(recipe_config, overrides, message):

@@ -147,7 +147,11 @@ class ReverseDiffusion(nn.Module):
     sqrt(nu_bar_t), bounds it smoothly, c tanh(x0 / c) (clip_denoised without its dead gradients), and
     takes the posterior mean sqrt(nu_bar_{t-1}) phi_t / (1 - nu_bar_t) x0 + sqrt(nu_t) (1 - nu_bar_{t-1})
     / (1 - nu_bar_t) z_t, which equals the mean above for the unbounded x0; z_0 is then the bounded
-    x0 itself, so the logits lie in (-c, c). In deterministic exploration
+    x0 itself, so the logits lie in (-c, c). With ``logit_scale`` = s0 (not the paper's chain, an option)
+    the logits are exp(log_logit_scale) * z_0, one learned gain per logit starting at s0: the untrained
+    chain multiplies z_T by up to 1 / sqrt(nu_bar_T) (12.5 at the paper's schedule), so its softmax starts
+    near-deterministic, and a gain of about sqrt(nu_bar_T) starts it near-uniform, as an MLP actor starts,
+    while leaving the actor free to sharpen any branch. In deterministic exploration
     the noise comes from a generator re-seeded with ``eval_seed`` at every call, so the output is
     a reproducible function of the observation. With ``population`` = P > 1 the observations are
     member-major (``modules.population``) and member i's rows go through member i's denoiser.
@@ -155,12 +159,16 @@ class ReverseDiffusion(nn.Module):
 
     def __init__(self, obs_dim: int, z_dim: int, steps: int = DENOISING_STEPS, beta_min: float = BETA_MIN,
                  beta_max: float = BETA_MAX, eval_seed: int = 0, mish: str = "torch", population: int = 1,
-                 x0_bound: float | None = None) -> None:
+                 x0_bound: float | None = None, logit_scale: float | None = None) -> None:
         super().__init__()
         if x0_bound is not None and not x0_bound > 0:
             raise ValueError(f"x0_bound={x0_bound} is invalid: must be null or a number > 0")
+        if logit_scale is not None and not logit_scale > 0:
+            raise ValueError(f"logit_scale={logit_scale} is invalid: must be null or a number > 0")
         self.steps, self.z_dim, self.eval_seed, self.population = steps, z_dim, eval_seed, population
         self.x0_bound = x0_bound
+        shape = (population, z_dim) if population > 1 else (z_dim,)
+        self.log_logit_scale = None if logit_scale is None else nn.Parameter(torch.full(shape, math.log(logit_scale)))
         self.denoiser = Denoiser(obs_dim, z_dim, mish=mish, population=population)
         schedule = vp_schedule(steps, beta_min, beta_max, torch.float64)
         for name, value in schedule.items():
@@ -197,6 +205,8 @@ class ReverseDiffusion(nn.Module):
                 z = torch.add(z * a, x0, alpha=x0_weight)
             if noise_weight:
                 z = torch.add(z, noise[k + 1], alpha=noise_weight)
+        if self.log_logit_scale is not None:
+            z = z * (self.log_logit_scale.exp().unsqueeze(1) if self.population > 1 else self.log_logit_scale.exp())
         return z.reshape(*batch_shape, self.z_dim)
 
 
@@ -210,6 +220,7 @@ class DiffusionActor(TensorDictModule):
     def __init__(self, obs_dim: int, nvec: Sequence[int], steps: int = DENOISING_STEPS, beta_min: float = BETA_MIN,
                  beta_max: float = BETA_MAX, eval_seed: int = 0, in_key: str = "observation",
                  out_key: str = "logits", mish: str = "torch", population: int = 1,
-                 x0_bound: float | None = None) -> None:
-        chain = ReverseDiffusion(obs_dim, sum(nvec), steps, beta_min, beta_max, eval_seed, mish, population, x0_bound)
+                 x0_bound: float | None = None, logit_scale: float | None = None) -> None:
+        chain = ReverseDiffusion(obs_dim, sum(nvec), steps, beta_min, beta_max, eval_seed, mish, population, x0_bound,
+                                 logit_scale)
         super().__init__(chain, in_keys=[in_key], out_keys=[out_key])

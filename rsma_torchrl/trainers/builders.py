@@ -71,6 +71,10 @@ def validate_training_config(cfg: DictConfig) -> None:
         _number(cfg, "actor.beta_max", cfg.actor.beta_min, 1e3)
     if cfg.loss.name in ("sac", "ppo") and cfg.actor.get("logit_bound") is not None:
         _number(cfg, "actor.logit_bound", 0.0, 1e3, low_open=True)
+    if cfg.loss.name == "sac" and cfg.actor.get("logit_scale") is not None:
+        if cfg.actor.name != "diffusion":
+            _fail("actor.logit_scale", cfg.actor.logit_scale, "must be null unless actor=diffusion")
+        _number(cfg, "actor.logit_scale", 0.0, 1e3, low_open=True)
     _integer(cfg, "seed", 0, MAX_SEED)
     _integer(cfg, "population", 1, MAX_POPULATION)
     if cfg.seed + cfg.population - 1 > MAX_SEED:
@@ -186,7 +190,8 @@ def _build_agent(cfg: DictConfig, env: RsmaMecEnv, population: int) -> Agent:
                          alpha=loss.alpha, learn_alpha=loss.learn_alpha, lr_alpha=loss.lr_alpha,
                          target_entropy_fraction=loss.target_entropy_fraction,
                          eval_seed=cfg.actor.get("eval_seed", 0), mish=cfg.mish, population=population,
-                         logit_bound=cfg.actor.get("logit_bound"), num_critics=loss.get("num_critics", 2))
+                         logit_bound=cfg.actor.get("logit_bound"), num_critics=loss.get("num_critics", 2),
+                         logit_scale=cfg.actor.get("logit_scale"))
     if loss.name == "dqn":
         return make_dqn(env, lr=optim.lr_critic, gamma=optim.gamma, tau=loss.tau, double_dqn=loss.double_dqn,
                         eps_init=loss.eps_init, eps_end=loss.eps_end, eps_steps=loss.eps_steps, mish=cfg.mish,
