@@ -139,28 +139,29 @@ def main() -> None:
         cells = [f"{rates[(name, p)]:.1f}" + (f" ({rates[(name, p)] / one:.2f}x)" if one else "")
                  for p in args.populations]
         print(f"| {name} | " + " | ".join(cells) + " |")
+    gdrs_rows = ("GDRS T=20", "GDRS T=20, mish=fast")
     if base is not None:
-        best = max(args.populations, key=lambda p: rates[("GDRS T=20", p)])
-        print(f"\nGDRS T=20 against a single run (P=1, mish=torch, {base:.1f} updates/s): "
-              + ", ".join(f"P={p} {rates[('GDRS T=20', p)] / base:.2f}x" for p in args.populations)
-              + f"; best P={best}")
+        print(f"\nGDRS against a single run (P=1, mish=torch, {base:.1f} updates/s):")
+        for name in gdrs_rows:
+            best = max(args.populations, key=lambda p: rates[(name, p)])
+            print(f"  {name}: " + ", ".join(f"P={p} {rates[(name, p)] / base:.2f}x" for p in args.populations)
+                  + f"; best P={best}")
 
     peak = sgemm_gflops(args.seconds / 2)
     print(f"\n2048^3 sgemm: {peak:.1f} GFLOP/s")
-    for p in args.populations:
-        key = ("GDRS T=20", p)
+    for name, p in ((name, p) for name in gdrs_rows for p in args.populations):
+        key = (name, p)
         flops = matmul_flops(steps[key])
         achieved = flops * rates[key] / p / 1e9
-        print(f"roofline, GDRS T=20 update at P={p}: {flops / 1e9:.3f} GFLOP of matmuls per update x "
+        print(f"roofline, {name} update at P={p}: {flops / 1e9:.3f} GFLOP of matmuls per update x "
               f"{rates[key] / p:.2f} updates/s = {achieved:.1f} GFLOP/s, {100 * achieved / peak:.0f} % of the sgemm")
 
-    for p in args.populations:
-        gdrs = agents[("GDRS T=20", p)]
-        collect = collection_rate(gdrs, args.seconds / 4)
+    for name, p in ((name, p) for name in gdrs_rows for p in args.populations):
+        collect = collection_rate(agents[(name, p)], args.seconds / 4)
         transitions = 500 * 100
-        seconds = transitions * (1 / (rates[("GDRS T=20", p)] / p) + 1 / collect)
-        print(f"paper-schedule GDRS run (500 x 100 transitions, 1 update each) at P={p}: {seconds / 60:.1f} min "
-              f"for {p} member(s), {seconds / 60 / p:.1f} min per member (collection {collect:.0f} batches/s)")
+        seconds = transitions * (1 / (rates[(name, p)] / p) + 1 / collect)
+        print(f"paper-schedule run of {name} (500 x 100 transitions, 1 update each) at P={p}: {seconds / 60:.1f} "
+              f"min for {p} member(s), {seconds / 60 / p:.1f} min per member (collection {collect:.0f} batches/s)")
 
 
 if __name__ == "__main__":
