@@ -19,6 +19,7 @@ through the torchrl Collector) to the cost of one update, times 50,000 transitio
 from __future__ import annotations
 
 import argparse
+import itertools
 import statistics
 import time
 
@@ -149,14 +150,14 @@ def main() -> None:
 
     peak = sgemm_gflops(args.seconds / 2)
     print(f"\n2048^3 sgemm: {peak:.1f} GFLOP/s")
-    for name, p in ((name, p) for name in gdrs_rows for p in args.populations):
+    for name, p in itertools.product(gdrs_rows, args.populations):
         key = (name, p)
         flops = matmul_flops(steps[key])
         achieved = flops * rates[key] / p / 1e9
         print(f"roofline, {name} update at P={p}: {flops / 1e9:.3f} GFLOP of matmuls per update x "
               f"{rates[key] / p:.2f} updates/s = {achieved:.1f} GFLOP/s, {100 * achieved / peak:.0f} % of the sgemm")
 
-    for name, p in ((name, p) for name in gdrs_rows for p in args.populations):
+    for name, p in itertools.product(gdrs_rows, args.populations):
         collect = collection_rate(agents[(name, p)], args.seconds / 4)
         transitions = 500 * 100
         seconds = transitions * (1 / (rates[(name, p)] / p) + 1 / collect)

@@ -206,7 +206,8 @@ class ReverseDiffusion(nn.Module):
             if noise_weight:
                 z = torch.add(z, noise[k + 1], alpha=noise_weight)
         if self.log_logit_scale is not None:
-            z = z * (self.log_logit_scale.exp().unsqueeze(1) if self.population > 1 else self.log_logit_scale.exp())
+            gain = self.log_logit_scale.exp()
+            z = z * (gain.unsqueeze(1) if self.population > 1 else gain)
         return z.reshape(*batch_shape, self.z_dim)
 
 
