@@ -11,6 +11,7 @@ from conftest import TINY, run_recipe
 
 from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint
 from rsma_torchrl.trainers.loops import train
+from rsma_torchrl.trainers.run import TrainingRun
 
 AGENTS = {
     # random decoding, random layouts and a fractional update ratio: every RNG and carry-over is exercised
@@ -78,6 +79,44 @@ def test_a_resume_into_the_directory_of_a_stopped_run_drops_what_it_logged_after
     assert scalars(stopped) == scalars(tmp_path / "full") and any("/train/" in name for name in scalars(stopped))
 
 
+class Stopped(Exception):
+    """The process stopped at the end of training, before its final evaluation (a kill)."""
+
+
+def stop_before_finishing(run):
+    raise Stopped
+
+
+@pytest.mark.parametrize("stopped_at", ["before the final evaluation", "after the final checkpoint"])
+def test_a_resume_at_the_budget_writes_the_results_of_the_uninterrupted_run(tmp_path, recipe_config, monkeypatch,
+                                                                            stopped_at):
+    """A process stopped between its last training step and its eval.json (evaluations every 3 episodes,
+    checkpoints every 2, budget 4), resumed with the same budget, trains nothing and leaves the files of the
+    run that was not stopped: the final evaluation made (first case) or taken from the checkpoint (second)."""
+    overrides = [*TINY, "population=2", "eval.every_episodes=3", "episodes=4"]
+    full = train(recipe_config(*overrides), tmp_path / "full")
+    stopped = tmp_path / "stopped"
+    if stopped_at == "before the final evaluation":
+        with monkeypatch.context() as patch:
+            patch.setattr(TrainingRun, "finish", stop_before_finishing)
+            with pytest.raises(Stopped):
+                train(recipe_config(*overrides), stopped)
+        assert read_checkpoint(stopped / "checkpoint.pt")["last_eval"] == 3  # the evaluation at 4 not made
+    else:
+        train(recipe_config(*overrides), stopped)
+        for member in ("member_0", "member_1"):
+            (stopped / member / "eval.json").unlink()
+            (stopped / member / "trajectory.json").unlink()
+    resumed = train(recipe_config(*overrides, f"resume={stopped / 'checkpoint.pt'}"), stopped)
+    assert {k: v for k, v in resumed.items() if k != "wall_s"} == {k: v for k, v in full.items() if k != "wall_s"}
+    assert scalars(stopped) == scalars(tmp_path / "full")
+    for member in ("member_0", "member_1"):
+        for name in ("eval.json", "trajectory.json"):
+            mine, theirs = (json.loads((d / member / name).read_text()) for d in (stopped, tmp_path / "full"))
+            mine.pop("wall_s", None), theirs.pop("wall_s", None)
+            assert mine == theirs, (member, name)
+
+
 @pytest.fixture(scope="module")
 def checkpoint(tmp_path_factory):
     """A 4-episode GDRS checkpoint, made by the recipe."""
@@ -95,8 +134,8 @@ def checkpoint(tmp_path_factory):
         ("env.access=noma", "env.access: checkpoint 'rsma', this run 'noma'"),
         ("optim.lr_actor=0.001", "optim.lr_actor: checkpoint 0.0005, this run 0.001"),
         ("seed=1", "seed: checkpoint 0, this run 1"),
-        ("episodes=3", "episodes=3 is invalid with resume: the checkpoint has already trained 4"),
-        ("episodes=4", "give episodes > 4"),
+        ("episodes=3", "episodes=3 is invalid with resume: the checkpoint has already trained 4 episodes; "
+                       "give episodes >= 4"),
         ("loss=dqn", "holds agent 'gdrs-diffusion', this run builds 'dqnrs'"),
     ],
 )

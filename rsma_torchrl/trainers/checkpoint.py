@@ -78,7 +78,9 @@ def _flatten(tree: Any, prefix: str = "") -> dict[str, Any]:
 
 def check_resume_config(saved: dict[str, Any], current: dict[str, Any], saved_episodes: int) -> None:
     """Refuse a resume whose scenario or agent differs from the checkpoint's (every differing field named with
-    both values), or whose episode budget is already spent. Only RESUMABLE_FIELDS may change."""
+    both values), or whose episode budget is below the checkpoint's; a budget equal to it only finishes the run
+    (writes its results, as for a process stopped between its last checkpoint and eval.json). Only
+    RESUMABLE_FIELDS may change."""
     old, new = _flatten(saved), _flatten(current)
     changed = sorted(
         key for key in set(old) | set(new)
@@ -89,9 +91,10 @@ def check_resume_config(saved: dict[str, Any], current: dict[str, Any], saved_ep
                             for key in changed)
         raise CheckpointError(f"resume={current.get('resume')!r} is invalid: the run differs from the checkpoint in "
                               f"{details}. Only {list(RESUMABLE_FIELDS)} may change on resume")
-    if not current["episodes"] > saved_episodes:
+    if current["episodes"] < saved_episodes:
         raise CheckpointError(f"episodes={current['episodes']} is invalid with resume: the checkpoint has already "
-                              f"trained {saved_episodes} episodes; give episodes > {saved_episodes}")
+                              f"trained {saved_episodes} episodes; give episodes >= {saved_episodes} (equal "
+                              "only writes the run's results)")
 
 
 def rng_state() -> dict[str, Any]:

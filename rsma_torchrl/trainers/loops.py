@@ -28,10 +28,11 @@ from rsma_torchrl.trainers.run import TrainingRun
 def _run_guarded(loop: Callable[[], None], run: TrainingRun, collector: Collector) -> dict[str, float]:
     """Run the loop, then the run's final evaluation and checkpoint (which reads the collector's carrier, so
     the collector shuts down only after it); a policy whose logits became NaN / inf stops the loop with
-    TrainingDivergedError."""
+    TrainingDivergedError. A run resumed at its budget skips the loop: it only writes its results."""
     try:
         try:
-            loop()
+            if run.counters["episodes"] < run.cfg.episodes:
+                loop()
         except NonFiniteLogitsError as err:
             raise TrainingDivergedError(f"training diverged after update {run.counters['updates']}: {err}; lower "
                                         "the learning rates (optim.lr_actor, optim.lr_critic)") from None

@@ -50,8 +50,8 @@ class TrainingRun:
 
     A resume is exact: the checkpoint holds everything the run's future depends on (weights, optimisers,
     replay rows, the steps an n-step transform holds back, RNG states, the env's and the collector's
-    runtime state, partial log sums, the loop's pending fractional updates), so N episodes + a resume
-    to 2N give the numbers of 2N uninterrupted.
+    runtime state, partial log sums, the loop's pending fractional updates, the last evaluation), so N
+    episodes + a resume to 2N give the numbers of 2N uninterrupted, and a resume to N the results of N.
     Call ``attach`` once the collector exists: it restores the state that the collector's construction
     would otherwise overwrite or draw from.
 
@@ -79,6 +79,9 @@ class TrainingRun:
         self.last_eval = self.last_checkpoint = 0
         self.wall_before = 0.0  # training wall time of the processes this run resumed from
         self.saved: dict[str, Any] | None = None
+        # the last evaluation: each member's metrics and the path of its first eval episode (trajectory.json)
+        self.metrics: list[dict[str, float]] = []
+        self.trajectories: list[dict[str, list]] = []
         if cfg.resume:
             self._restore(read_checkpoint(cfg.resume))
         self.name = cfg.exp_name or agent.name
@@ -93,7 +96,6 @@ class TrainingRun:
         self.loggers = [RunLogger(d, self.name, cfg.logger.mode, cfg.logger.project, c)
                         for d, c in zip(self.member_dirs, self.member_configs)]
         self.progress = tqdm(total=cfg.episodes, initial=self.counters["episodes"], desc=self.name, unit="ep")
-        self.metrics: list[dict[str, float]] = []
         self.start, self.start_counts = time.perf_counter(), dict(self.counters)
 
     def _member_config(self, member: int) -> dict[str, Any]:
@@ -125,6 +127,8 @@ class TrainingRun:
         self.update_sums, self.update_count = [dict(sums) for sums in saved["update_sums"]], saved["update_count"]
         self.last_eval, self.last_checkpoint = saved["last_eval"], saved["last_checkpoint"]
         self.wall_before = saved.get("wall_s", 0.0)
+        last_evaluation = saved.get("last_evaluation", {"metrics": [], "trajectories": []})
+        self.metrics, self.trajectories = last_evaluation["metrics"], last_evaluation["trajectories"]
         self.saved = saved
 
     def _drop_rows_after_checkpoint(self) -> None:
@@ -196,7 +200,7 @@ class TrainingRun:
             self.eval_optima = eval_optima(self.eval_env)
         results = evaluate_members(self.agent.eval_policy, self.eval_env, self.population, optima=self.eval_optima)
         self.metrics = [metrics for metrics, _ in results]
-        self.eval_rollouts = [rollout for _, rollout in results]
+        self.trajectories = [trajectory(rollout, self.eval_env) for _, rollout in results]
         self._evaluate_noise_seeds()
         for logger, metrics in zip(self.loggers, self.metrics):
             logger.log({f"eval/{k}": v for k, v in metrics.items()}, step=self.counters["episodes"])
@@ -240,6 +244,7 @@ class TrainingRun:
             "update_count": self.update_count,
             "last_eval": self.last_eval,
             "last_checkpoint": self.last_checkpoint,
+            "last_evaluation": {"metrics": self.metrics, "trajectories": self.trajectories},
             "wall_s": self.wall_s(),
             "config": self.config,
             "rng": rng_state(),
@@ -315,12 +320,12 @@ class TrainingRun:
         self.checkpoint()
         wall = self.wall_s()
         results = []
-        for directory, metrics, rollout in zip(self.member_dirs, self.metrics, self.eval_rollouts):
+        for directory, metrics, path in zip(self.member_dirs, self.metrics, self.trajectories):
             result = {"agent": self.agent.name, **self.counters, "wall_s": wall, **metrics}
             if self.population > 1:
                 result["population"] = self.population
             (directory / "eval.json").write_text(json.dumps(result, indent=2))
-            (directory / "trajectory.json").write_text(json.dumps(trajectory(rollout, self.eval_env)))
+            (directory / "trajectory.json").write_text(json.dumps(path))
             results.append(result)
         for logger in self.loggers:
             logger.close()
