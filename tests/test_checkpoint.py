@@ -113,7 +113,8 @@ def test_a_resume_at_the_budget_writes_the_results_of_the_uninterrupted_run(tmp_
     for member in ("member_0", "member_1"):
         for name in ("eval.json", "trajectory.json"):
             mine, theirs = (json.loads((d / member / name).read_text()) for d in (stopped, tmp_path / "full"))
-            mine.pop("wall_s", None), theirs.pop("wall_s", None)
+            for content in (mine, theirs):
+                content.pop("wall_s", None)  # eval.json's; trajectory.json has none
             assert mine == theirs, (member, name)
 
 
