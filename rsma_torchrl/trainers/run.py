@@ -320,12 +320,12 @@ class TrainingRun:
         self.checkpoint()
         wall = self.wall_s()
         results = []
-        for directory, metrics, path in zip(self.member_dirs, self.metrics, self.trajectories):
+        for directory, metrics, flight in zip(self.member_dirs, self.metrics, self.trajectories):
             result = {"agent": self.agent.name, **self.counters, "wall_s": wall, **metrics}
             if self.population > 1:
                 result["population"] = self.population
             (directory / "eval.json").write_text(json.dumps(result, indent=2))
-            (directory / "trajectory.json").write_text(json.dumps(path))
+            (directory / "trajectory.json").write_text(json.dumps(flight))
             results.append(result)
         for logger in self.loggers:
             logger.close()
