@@ -185,6 +185,7 @@ class RunsAShellCommand:
         return os.system, (f"touch {self.marker}",)
 
 
+@pytest.mark.long(26)
 def test_a_crafted_checkpoint_does_not_execute(tmp_path):
     marker, path = tmp_path / "pwned", tmp_path / "evil.pt"
     torch.save({"format": 2, "agent": RunsAShellCommand(marker)}, path)

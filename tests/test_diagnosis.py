@@ -82,6 +82,7 @@ def test_every_agent_of_a_population_is_diagnosed_over_its_snapshots(tmp_path, r
     assert reports[0]["optimum"] != reports[1]["optimum"]                # each member on its own layout
 
 
+@pytest.mark.long(18)
 def test_the_diagnose_recipe_writes_json_and_png_and_random_layouts_are_refused(tmp_path, recipe_config):
     run_dir = tmp_path / "run"
     train(recipe_config(*TINY, *SMALL_AREA, "episodes=2"), run_dir)

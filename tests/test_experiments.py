@@ -178,6 +178,7 @@ def assert_micro_results(out: Path, figure: str, methods: set[str], seeds: set[i
     return table
 
 
+@pytest.mark.long(37)
 def test_micro_profile_local_launcher(tmp_path):
     out = run_micro(tmp_path, "fig3_methods")
     assert_micro_results(out, "fig3_methods", {"gdrs"}, {0, 1})
@@ -204,6 +205,7 @@ def test_micro_profile_as_population_jobs_equals_the_members_files(tmp_path):
     assert len(read_csv(out / "fig3_methods_curves.csv")) == 4
 
 
+@pytest.mark.long(32)
 def test_fig3_reports_optimality_and_draws_curves_in_percent_of_the_optimum(tmp_path):
     """On a small area (a DP of seconds) with eval.optimality=true: the run table, the summary and the curves
     carry the optimality, and the training return of every curve is divided by its run's own optimum."""
@@ -218,6 +220,7 @@ def test_fig3_reports_optimality_and_draws_curves_in_percent_of_the_optimum(tmp_
         assert row["optimality"] == pytest.approx(row["return"] / optimum)
 
 
+@pytest.mark.long(37)
 def test_micro_trajectory_figure_parallel_launcher(tmp_path):
     out = run_micro(tmp_path, "fig10_trajectories", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2")
     table = assert_micro_results(out, "fig10_trajectories", {"gdrs", "hover"}, {0})
@@ -234,6 +237,7 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+@pytest.mark.long(96)
 @pytest.mark.skipif(importlib.util.find_spec("hydra_plugins.hydra_ray_launcher") is None,
                     reason="needs the ray extra: pip install -e '.[ray]'")
 def test_micro_profile_on_a_two_node_ray_cluster(tmp_path):

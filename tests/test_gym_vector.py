@@ -99,6 +99,7 @@ def test_bad_actions_and_options_are_refused():
         RsmaMecVectorEnv(num_envs=0)
 
 
+@pytest.mark.long(25)
 def test_cleanrl_style_ppo_example_learns():
     """examples/ppo_vector_env.py, 40k steps on 20-slot episodes (about 10 s): well above random actions."""
     root = Path(__file__).resolve().parents[1]

@@ -18,6 +18,7 @@ STUDY_OVERRIDES = [o for o in TINY if not o.startswith(("eval.", "checkpoint."))
     "env.num_gts=2", "env.area_x=100", "env.area_y=100", "eval.episodes=2", "eval.noise_seeds=0"]
 
 
+@pytest.mark.long(43)
 def test_chunked_training_resumes_to_the_uninterrupted_run_and_tabulates_it(tmp_path, recipe_config):
     out = tmp_path / "study"
     cmd = [sys.executable, str(ROOT / "scripts" / "learning_study.py"), "ablation", "--only", "dqnrs-paper",

@@ -75,6 +75,7 @@ def test_training_reports_optimality_in_eval_json_and_csv(tmp_path, recipe_confi
     assert torch.isfinite(torch.tensor(result["optimality"]))
 
 
+@pytest.mark.long(14)
 def test_noise_seed_evaluation_reports_the_mean_and_restores_the_chain(tmp_path, recipe_config):
     """eval.noise_seeds=3: eval.json has the mean and spread over 4 noise seeds; the chain's own eval_seed is
     restored, so evaluating the checkpoint gives the fixed-seed figure again. An MLP actor has no noise."""

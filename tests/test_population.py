@@ -187,6 +187,7 @@ def test_changing_member_j_changes_nothing_of_member_i(recipe_config, agent):
         assert not torch.equal(params[name].narrow(dim, 2, 1), params2[name].narrow(dim, 2, 1)), name
 
 
+@pytest.mark.long(27)
 def test_population_recipe_writes_single_run_outputs_per_member(tmp_path):
     proc = run_recipe("gdrs.py", tmp_path, *TINY, "episodes=4", "population=2")
     assert proc.returncode == 0, proc.stderr[-3000:]

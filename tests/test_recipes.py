@@ -62,6 +62,7 @@ def test_update_scalars_are_logged(tmp_path):
     assert (tmp_path / "gdrs-diffusion" / "scalars" / "speed" / "updates_per_s.csv").is_file()
 
 
+@pytest.mark.long(45)
 def test_resume_continues_counters_and_evaluate_writes_json_and_png(tmp_path):
     first, second, evaluation = tmp_path / "first", tmp_path / "second", tmp_path / "eval"
     one = run("gdrs.py", first, *TINY, "actor=mlp")
@@ -79,6 +80,7 @@ def test_resume_continues_counters_and_evaluate_writes_json_and_png(tmp_path):
     assert (evaluation / "trajectory.png").stat().st_size > 10_000
 
 
+@pytest.mark.long(28)
 def test_evaluate_reference_policies(tmp_path):
     run("evaluate.py", tmp_path / "hover", "policy=hover", "env.num_slots=3", "optimality=false")
     report = json.loads((tmp_path / "hover" / "metrics.json").read_text())
@@ -113,6 +115,7 @@ def test_bad_training_values_fail_before_training_naming_the_field(tmp_path, rec
     assert not list(tmp_path.rglob("*.csv"))
 
 
+@pytest.mark.long(130)
 def test_gdrs_learns_on_a_small_scenario(tmp_path):
     """K = 2, N = 20, 30 episodes (about 30 s): GDRS's deterministic evaluation beats the random policy."""
     run("gdrs.py", tmp_path, "env.num_gts=2", "env.num_slots=20", "episodes=30", "eval.every_episodes=100",
