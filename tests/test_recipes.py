@@ -117,7 +117,8 @@ def test_bad_training_values_fail_before_training_naming_the_field(tmp_path, rec
 
 @pytest.mark.long(130)
 def test_gdrs_learns_on_a_small_scenario(tmp_path):
-    """K = 2, N = 20, 30 episodes (about 30 s): GDRS's deterministic evaluation beats the random policy."""
+    """K = 2, N = 20, 30 episodes (about 30 s on a fast 2-core CPU, 130 s on a slow one): GDRS's deterministic
+    evaluation beats the random policy."""
     run("gdrs.py", tmp_path, "env.num_gts=2", "env.num_slots=20", "episodes=30", "eval.every_episodes=100",
         "eval.optimality=false", "logger.mode=disabled", "seed=0")
     gdrs = json.loads((tmp_path / "eval.json").read_text())["return"]
