@@ -1,7 +1,7 @@
 """Member-updates per second of each agent trained as a population of P, the roofline of a GDRS update,
 and the projected paper-schedule GDRS run.
 
-    python benchmarks/train_throughput.py [--seconds 6] [--rounds 3] [--populations 1 2 5 10 20]
+    python benchmarks/train_throughput.py [--seconds 6] [--rounds 3] [--populations 1 2 5 10 20] [--processes 2]
 
 Each agent's stock TorchRL loss is stepped on [P, 64] batches sampled from a replay buffer of its own
 rollouts (PPO: minibatches of 64 per member with GAE), for every population size P; a step updates all
@@ -14,12 +14,19 @@ chain, the critics, forward and backward) by its time, next to a 2048^3 sgemm me
 The projection of a full GDRS run (500 episodes x 100 slots, T = 20, K = 3, one update per transition,
 recipes/gdrs.py defaults) adds the measured cost of one collection step (policy forward + env step,
 through the torchrl Collector) to the cost of one update, times 50,000 transitions, per member.
+
+With ``--processes`` N > 1 (default: the CPUs of the affinity mask), the GDRS populations are also timed
+as N single-threaded processes stepping at the same time, as the experiments pipeline runs its jobs
+(``hydra/launcher=joblib hydra.launcher.n_jobs=N threads=1``): the machine's member-updates/s, summed
+over the processes, and its matmul GFLOP/s against the sgemm with all threads.
 """
 
 from __future__ import annotations
 
 import argparse
 import itertools
+import multiprocessing
+import os
 import statistics
 import time
 
@@ -35,6 +42,14 @@ from rsma_torchrl.trainers.builders import seed_everything
 from rsma_torchrl.trainers.loops import member_batch, member_rows
 
 BATCH = 64
+BUILDERS = {  # agent -> (env, P) -> its population
+    "GDRS T=20": lambda env, p: make_gdrs(env, denoising_steps=20, population=p),
+    "GDRS T=20, mish=fast": lambda env, p: make_gdrs(env, denoising_steps=20, mish="fast", population=p),
+    "SAC, MLP actor": lambda env, p: make_gdrs(env, actor="mlp", population=p),
+    "PPORS": lambda env, p: make_ppo(env, population=p),
+    "DQNRS": lambda env, p: make_dqn(env, population=p),
+}
+GDRS_ROWS = ("GDRS T=20", "GDRS T=20, mish=fast")
 
 
 def timed(fn, seconds: float) -> float:
@@ -112,52 +127,85 @@ def collection_rate(agent, seconds: float) -> float:
     return rate
 
 
+def concurrent_worker(name: str, population: int, seconds: float, rounds: int, start, results) -> None:
+    """One single-threaded process of ``concurrent_rates``: builds its own population of ``name`` (seeded
+    as the main process seeds its own), then times its update in ``rounds`` rounds, each begun together with
+    the other processes'."""
+    torch.set_num_threads(1)
+    seed_everything(0)
+    step = update_step(BUILDERS[name](RsmaMecEnv(ScenarioConfig()), population))
+    rates = []
+    for _ in range(rounds):
+        start.wait()
+        rates.append(timed(step, seconds / rounds))
+    results.put(rates)
+
+
+def concurrent_rates(name: str, population: int, processes: int, seconds: float, rounds: int) -> float:
+    """Member-updates/s of ``processes`` single-threaded processes, each updating its own population of
+    ``population`` at the same time: the sum over the processes of the median round."""
+    context = multiprocessing.get_context("spawn")
+    start, results = context.Barrier(processes), context.Queue()
+    workers = [context.Process(target=concurrent_worker, args=(name, population, seconds, rounds, start, results))
+               for _ in range(processes)]
+    for worker in workers:
+        worker.start()
+    rates = [results.get() for _ in workers]
+    for worker in workers:
+        worker.join()
+    return population * sum(statistics.median(round_rates) for round_rates in rates)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seconds", type=float, default=6.0, help="timed seconds per configuration")
     parser.add_argument("--rounds", type=int, default=3, help="interleaved timing rounds")
     parser.add_argument("--populations", type=int, nargs="+", default=[1, 2, 5, 10, 20], help="population sizes P")
+    parser.add_argument("--processes", type=int, default=len(os.sched_getaffinity(0)),
+                        help="single-threaded processes timed at once (default: the affinity mask's CPUs; 1: skip)")
     args = parser.parse_args()
     seed_everything(0)
     spec_env = RsmaMecEnv(ScenarioConfig())
     print(f"torch {torch.__version__}, {torch.get_num_threads()} threads, default scenario, batch {BATCH} per member")
-    builders = {
-        "GDRS T=20": lambda p: make_gdrs(spec_env, denoising_steps=20, population=p),
-        "GDRS T=20, mish=fast": lambda p: make_gdrs(spec_env, denoising_steps=20, mish="fast", population=p),
-        "SAC, MLP actor": lambda p: make_gdrs(spec_env, actor="mlp", population=p),
-        "PPORS": lambda p: make_ppo(spec_env, population=p),
-        "DQNRS": lambda p: make_dqn(spec_env, population=p),
-    }
-    agents = {(name, p): build(p) for name, build in builders.items() for p in args.populations}
+    agents = {(name, p): build(spec_env, p) for name, build in BUILDERS.items() for p in args.populations}
     steps = {key: update_step(agent) for key, agent in agents.items()}
     rates = {key: rate * key[1] for key, rate in interleaved_rates(steps, args.seconds, args.rounds).items()}
     base = rates[("GDRS T=20", 1)] if 1 in args.populations else None
     print("\nmember-updates/s (P x updates/s); in brackets: the gain over P = 1 of the same agent")
     print("| agent | " + " | ".join(f"P={p}" for p in args.populations) + " |")
     print("|---|" + "---|" * len(args.populations))
-    for name in builders:
+    for name in BUILDERS:
         one = rates.get((name, 1))
         cells = [f"{rates[(name, p)]:.1f}" + (f" ({rates[(name, p)] / one:.2f}x)" if one else "")
                  for p in args.populations]
         print(f"| {name} | " + " | ".join(cells) + " |")
-    gdrs_rows = ("GDRS T=20", "GDRS T=20, mish=fast")
     if base is not None:
         print(f"\nGDRS against a single run (P=1, mish=torch, {base:.1f} updates/s):")
-        for name in gdrs_rows:
+        for name in GDRS_ROWS:
             best = max(args.populations, key=lambda p: rates[(name, p)])
             print(f"  {name}: " + ", ".join(f"P={p} {rates[(name, p)] / base:.2f}x" for p in args.populations)
                   + f"; best P={best}")
 
     peak = sgemm_gflops(args.seconds / 2)
     print(f"\n2048^3 sgemm: {peak:.1f} GFLOP/s")
-    for name, p in itertools.product(gdrs_rows, args.populations):
-        key = (name, p)
-        flops = matmul_flops(steps[key])
-        achieved = flops * rates[key] / p / 1e9
-        print(f"roofline, {name} update at P={p}: {flops / 1e9:.3f} GFLOP of matmuls per update x "
-              f"{rates[key] / p:.2f} updates/s = {achieved:.1f} GFLOP/s, {100 * achieved / peak:.0f} % of the sgemm")
+    flops = {key: matmul_flops(steps[key]) for key in itertools.product(GDRS_ROWS, args.populations)}
+    for (name, p), update_flops in flops.items():
+        achieved = update_flops * rates[(name, p)] / p / 1e9
+        print(f"roofline, {name} update at P={p}: {update_flops / 1e9:.3f} GFLOP of matmuls per update x "
+              f"{rates[(name, p)] / p:.2f} updates/s = {achieved:.1f} GFLOP/s, "
+              f"{100 * achieved / peak:.0f} % of the sgemm")
 
-    for name, p in itertools.product(gdrs_rows, args.populations):
+    if args.processes > 1:
+        print(f"\n{args.processes} single-threaded processes at once, each updating its own population of P: "
+              "member-updates/s summed over the processes, x the single run, and matmul GFLOP/s against the sgemm")
+        for (name, p), update_flops in flops.items():
+            together = concurrent_rates(name, p, args.processes, args.seconds, args.rounds)
+            achieved = update_flops / p * together / 1e9
+            gain = f" ({together / base:.2f}x the single run)" if base is not None else ""
+            print(f"  {name}, {args.processes} x P={p}: {together:.1f}{gain}, {achieved:.1f} GFLOP/s, "
+                  f"{100 * achieved / peak:.0f} % of the sgemm")
+
+    for name, p in itertools.product(GDRS_ROWS, args.populations):
         collect = collection_rate(agents[(name, p)], args.seconds / 4)
         transitions = 500 * 100
         seconds = transitions * (1 / (rates[(name, p)] / p) + 1 / collect)
