@@ -66,17 +66,18 @@ ABLATIONS = {
     "ppors-ent0": ("ppo.py", ["loss.entropy_coeff=0"]),
     "ppors-tuned": ("ppo.py", ["agent=ppors_tuned"]),
 }
-FINAL = ("gdrs-paper", "gdrs-tuned", "gdrs-tuned-scale", "sac-mlp-paper", "sac-mlp-tuned", "dqnrs-paper",
-         "dqnrs-tuned", "ppors-paper", "ppors-tuned")
+FINAL = ("gdrs-paper", "gdrs-tuned", "gdrs-tuned-scale", "gdrs-T5", "gdrs-learned-alpha", "sac-mlp-paper",
+         "sac-mlp-tuned", "dqnrs-paper", "dqnrs-tuned", "ppors-paper", "ppors-tuned")
 PARTS = {  # part -> (configurations, episodes, layouts, episodes between evaluations, episodes per process)
     "ablation": (tuple(ABLATIONS), 60, 3, 10, 60),
     "final": (FINAL, 500, 5, 25, 100),
 }
 # (row, the row it is compared with, paired) beside its paper configuration and the centroid: the diffusion
-# actor against the MLP actor at equal tuning, and the tuned GDRS with the learned logit gain against it without
+# actor against the MLP actor at equal tuning, the tuned GDRS with the learned logit gain against it without,
+# and the final table's one-option GDRS rows (T = 5, learned temperature) against the paper's MLP-actor SAC
 PAIRS = (("gdrs-paper", "sac-mlp-paper"), ("gdrs-bound3", "sac-mlp-bound3"), ("gdrs-nstep3", "sac-mlp-nstep3"),
          ("gdrs-critics1", "sac-mlp-critics1"), ("gdrs-tuned", "sac-mlp-tuned"), ("gdrs-tuned-scale", "sac-mlp-tuned"),
-         ("gdrs-tuned-scale", "gdrs-tuned"))
+         ("gdrs-tuned-scale", "gdrs-tuned"), ("gdrs-T5", "sac-mlp-paper"), ("gdrs-learned-alpha", "sac-mlp-paper"))
 SUMMARY_FIELDS = ("method", "n", "optimality_mean", "optimality_min", "last3_range_max", "vs", "diff_mean",
                   "diff_ci_low", "diff_ci_high")
 FIELDS = ("method", "layout_seed", "return", "optimality", "optimality_last3_mean", "optimality_last3_range",
