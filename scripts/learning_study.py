@@ -12,6 +12,7 @@ curves also show the runs in progress (their ``episodes`` so far), summary.csv o
     python scripts/learning_study.py ablation                       # short budget, 3 layouts
     python scripts/learning_study.py ablation --only gdrs-paper gdrs-bound3
     python scripts/learning_study.py final --only gdrs-tuned        # the paper's budget, 5 layouts
+    python scripts/learning_study.py screen                         # GDRS candidates at 200 episodes
 """
 
 from __future__ import annotations
@@ -52,6 +53,8 @@ ABLATIONS = {
     "gdrs-scale": ("gdrs.py", ["actor.logit_scale=0.04"]),
     "gdrs-tuned": ("gdrs.py", ["agent=gdrs_tuned"]),
     "gdrs-tuned-scale": ("gdrs.py", ["agent=gdrs_tuned", "actor.logit_scale=0.04"]),
+    "gdrs-T5-scale": ("gdrs.py", ["actor.denoising_steps=5", "actor.logit_scale=0.04"]),
+    "gdrs-T5-lr5e-5": ("gdrs.py", ["actor.denoising_steps=5", "optim.lr_actor=5e-5"]),
     "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
     "sac-mlp-nstep3": ("gdrs.py", ["actor=mlp", "optim.n_steps=3"]),
@@ -68,9 +71,13 @@ ABLATIONS = {
 }
 FINAL = ("gdrs-paper", "gdrs-tuned", "gdrs-tuned-scale", "gdrs-T5", "gdrs-learned-alpha", "sac-mlp-paper",
          "sac-mlp-tuned", "dqnrs-paper", "dqnrs-tuned", "ppors-paper", "ppors-tuned")
+# GDRS candidates at 40 % of the paper's budget on the final table's 5 layouts (where sac-mlp-paper already
+# stands at 97 %), compared with the final runs' own evaluations at that episode; T = 5 for the cost
+SCREEN = ("gdrs-T5-scale", "gdrs-T5-lr5e-5")
 PARTS = {  # part -> (configurations, episodes, layouts, episodes between evaluations, episodes per process)
     "ablation": (tuple(ABLATIONS), 60, 3, 10, 60),
     "final": (FINAL, 500, 5, 25, 100),
+    "screen": (SCREEN, 200, 5, 25, 100),
 }
 # (row, the row it is compared with, paired) beside its paper configuration and the centroid: the diffusion
 # actor against the MLP actor at equal tuning, the tuned GDRS with the learned logit gain against it without,
