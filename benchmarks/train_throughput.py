@@ -15,10 +15,11 @@ The projection of a full GDRS run (500 episodes x 100 slots, T = 20, K = 3, one 
 recipes/gdrs.py defaults) adds the measured cost of one collection step (policy forward + env step,
 through the torchrl Collector) to the cost of one update, times 50,000 transitions, per member.
 
-With ``--processes`` N > 1 (default: the CPUs of the affinity mask), the GDRS populations are also timed
+With ``--processes`` N > 1 (default: the CPUs this process may use), the GDRS populations are also timed
 as N single-threaded processes stepping at the same time, as the experiments pipeline runs its jobs
 (``hydra/launcher=joblib hydra.launcher.n_jobs=N threads=1``): the machine's member-updates/s, summed
-over the processes, and its matmul GFLOP/s against the sgemm with all threads.
+over the processes, and its matmul GFLOP/s against the sgemm with all threads. The single run they are
+divided by is timed again in rounds taken in turn with theirs, so the gain is of one stretch of time.
 """
 
 from __future__ import annotations
@@ -26,7 +27,6 @@ from __future__ import annotations
 import argparse
 import itertools
 import multiprocessing
-import os
 import statistics
 import time
 
@@ -37,6 +37,7 @@ from torchrl.collectors import Collector
 from torchrl.data import LazyTensorStorage, ReplayBuffer
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
+from rsma_torchrl.cpus import available_cpus
 from rsma_torchrl.objectives import make_dqn, make_gdrs, make_ppo
 from rsma_torchrl.trainers.builders import seed_everything
 from rsma_torchrl.trainers.loops import member_batch, member_rows
@@ -127,33 +128,43 @@ def collection_rate(agent, seconds: float) -> float:
     return rate
 
 
-def concurrent_worker(name: str, population: int, seconds: float, rounds: int, start, results) -> None:
+def concurrent_worker(name: str, population: int, seconds: float, rounds: int, idle, go, results) -> None:
     """One single-threaded process of ``concurrent_rates``: builds its own population of ``name`` (seeded
     as the main process seeds its own), then times its update in ``rounds`` rounds, each begun together with
-    the other processes'."""
+    the other processes' once the main process has timed its round of the single run."""
     torch.set_num_threads(1)
     seed_everything(0)
     step = update_step(BUILDERS[name](RsmaMecEnv(ScenarioConfig()), population))
     rates = []
     for _ in range(rounds):
-        start.wait()
+        idle.wait()
+        go.wait()
         rates.append(timed(step, seconds / rounds))
     results.put(rates)
 
 
-def concurrent_rates(name: str, population: int, processes: int, seconds: float, rounds: int) -> float:
+def concurrent_rates(name: str, population: int, processes: int, seconds: float, rounds: int,
+                     single_run) -> tuple[float, float]:
     """Member-updates/s of ``processes`` single-threaded processes, each updating its own population of
-    ``population`` at the same time: the sum over the processes of the median round."""
+    ``population`` at the same time (the sum over the processes of the median round), and updates/s of
+    ``single_run`` (the main process, all threads) timed in turn with them, in rounds between theirs while
+    the workers wait, so that both figures of the gain see the same machine."""
     context = multiprocessing.get_context("spawn")
-    start, results = context.Barrier(processes), context.Queue()
-    workers = [context.Process(target=concurrent_worker, args=(name, population, seconds, rounds, start, results))
+    idle, go, results = context.Barrier(processes + 1), context.Barrier(processes + 1), context.Queue()
+    workers = [context.Process(target=concurrent_worker,
+                               args=(name, population, seconds, rounds, idle, go, results))
                for _ in range(processes)]
     for worker in workers:
         worker.start()
+    single = []
+    for _ in range(rounds):
+        idle.wait()
+        single.append(timed(single_run, seconds / rounds))
+        go.wait()
     rates = [results.get() for _ in workers]
     for worker in workers:
         worker.join()
-    return population * sum(statistics.median(round_rates) for round_rates in rates)
+    return population * sum(statistics.median(round_rates) for round_rates in rates), statistics.median(single)
 
 
 def main() -> None:
@@ -161,8 +172,9 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=6.0, help="timed seconds per configuration")
     parser.add_argument("--rounds", type=int, default=3, help="interleaved timing rounds")
     parser.add_argument("--populations", type=int, nargs="+", default=[1, 2, 5, 10, 20], help="population sizes P")
-    parser.add_argument("--processes", type=int, default=len(os.sched_getaffinity(0)),
-                        help="single-threaded processes timed at once (default: the affinity mask's CPUs; 1: skip)")
+    parser.add_argument("--processes", type=int, default=available_cpus(),
+                        help="single-threaded processes timed at once (default: the CPUs this process may use, "
+                             "rsma_torchrl.cpus.available_cpus; 1: skip; needs P=1 in --populations)")
     args = parser.parse_args()
     seed_everything(0)
     spec_env = RsmaMecEnv(ScenarioConfig())
@@ -195,15 +207,16 @@ def main() -> None:
               f"{rates[(name, p)] / p:.2f} updates/s = {achieved:.1f} GFLOP/s, "
               f"{100 * achieved / peak:.0f} % of the sgemm")
 
-    if args.processes > 1:
-        print(f"\n{args.processes} single-threaded processes at once, each updating its own population of P: "
-              "member-updates/s summed over the processes, x the single run, and matmul GFLOP/s against the sgemm")
+    if args.processes > 1 and base is not None:
+        print(f"\n{args.processes} single-threaded processes at once, each updating its own population of P, "
+              "timed in turn with the single run (P=1, mish=torch, all threads): member-updates/s summed over "
+              "the processes, x the single run of the same rounds, and matmul GFLOP/s against the sgemm")
         for (name, p), update_flops in flops.items():
-            together = concurrent_rates(name, p, args.processes, args.seconds, args.rounds)
+            together, single = concurrent_rates(name, p, args.processes, args.seconds, args.rounds,
+                                                steps[("GDRS T=20", 1)])
             achieved = update_flops / p * together / 1e9
-            gain = f" ({together / base:.2f}x the single run)" if base is not None else ""
-            print(f"  {name}, {args.processes} x P={p}: {together:.1f}{gain}, {achieved:.1f} GFLOP/s, "
-                  f"{100 * achieved / peak:.0f} % of the sgemm")
+            print(f"  {name}, {args.processes} x P={p}: {together:.1f} ({together / single:.2f}x the single run "
+                  f"at {single:.1f}), {achieved:.1f} GFLOP/s, {100 * achieved / peak:.0f} % of the sgemm")
 
     for name, p in itertools.product(GDRS_ROWS, args.populations):
         collect = collection_rate(agents[(name, p)], args.seconds / 4)

@@ -1,6 +1,5 @@
 """Shared test fixtures: recipe configs composed in-process."""
 
-import math
 import os
 import subprocess
 import sys
@@ -10,6 +9,8 @@ from pathlib import Path
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
+
+from rsma_torchrl.cpus import available_cpus
 
 ROOT = Path(__file__).resolve().parents[1]
 # DP optima solved by the tests are cached here, never in the user's ~/.cache (recipe subprocesses inherit it)
@@ -29,29 +30,6 @@ def run_recipe(recipe: str, run_dir: Path, *overrides: str) -> subprocess.Comple
     env = {**os.environ, "WANDB_SILENT": "true", "PYTHONUNBUFFERED": "1", "OMP_NUM_THREADS": "1"}
     cmd = [sys.executable, str(ROOT / "recipes" / recipe), f"hydra.run.dir={run_dir}", *overrides]
     return subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
-
-
-def cgroup_cpu_quota(root: Path = Path("/sys/fs/cgroup")) -> float | None:
-    """The CPUs this process's cgroup may use per period (cgroup v2 ``cpu.max`` or v1 ``cpu.cfs_quota_us`` /
-    ``cpu.cfs_period_us``), or None where no quota is set or the files are not there."""
-    try:
-        if (root / "cpu.max").is_file():
-            quota, period = (root / "cpu.max").read_text().split()[:2]
-        else:
-            quota = (root / "cpu" / "cpu.cfs_quota_us").read_text().strip()
-            period = (root / "cpu" / "cpu.cfs_period_us").read_text().strip()
-    except (OSError, ValueError):
-        return None
-    if quota in ("max", "-1") or float(period) <= 0:
-        return None
-    return float(quota) / float(period)
-
-
-def available_cpus(root: Path = Path("/sys/fs/cgroup")) -> int:
-    """The CPUs the tests can use: the process's affinity mask, capped by its cgroup's CPU quota (rounded up)."""
-    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-    quota = cgroup_cpu_quota(root)
-    return max(1, min(cpus, math.ceil(quota))) if quota else cpus
 
 
 @pytest.hookimpl(optionalhook=True)

@@ -1,9 +1,10 @@
-"""The test suite's own setup: how many xdist workers ``-n auto`` starts (tests/conftest.py)."""
+"""The test suite's own setup: how many xdist workers ``-n auto`` starts (tests/conftest.py, rsma_torchrl/cpus.py)."""
 
 import os
 
 import pytest
-from conftest import available_cpus, cgroup_cpu_quota
+
+from rsma_torchrl.cpus import available_cpus, cgroup_cpu_quota
 
 AFFINITY = len(os.sched_getaffinity(0))
 
