@@ -72,8 +72,10 @@ ABLATIONS = {
 FINAL = ("gdrs-paper", "gdrs-tuned", "gdrs-tuned-scale", "gdrs-T5", "gdrs-learned-alpha", "sac-mlp-paper",
          "sac-mlp-tuned", "dqnrs-paper", "dqnrs-tuned", "ppors-paper", "ppors-tuned")
 # GDRS candidates at 40 % of the paper's budget on the final table's 5 layouts (where sac-mlp-paper already
-# stands at 97 %), compared with the final runs' own evaluations at that episode; T = 5 for the cost
+# stands at 97 %), T = 5 for the cost, compared, paired, with the final table's runs of SCREEN_REFERENCES
+# read at the same episode (their evaluations up to it are those of a run that long: resume is exact)
 SCREEN = ("gdrs-T5-scale", "gdrs-T5-lr5e-5")
+SCREEN_REFERENCES = ("gdrs-paper", "gdrs-T5", "sac-mlp-paper")
 PARTS = {  # part -> (configurations, episodes, layouts, episodes between evaluations, episodes per process)
     "ablation": (tuple(ABLATIONS), 60, 3, 10, 60),
     "final": (FINAL, 500, 5, 25, 100),
@@ -128,9 +130,9 @@ def run(name: str, out: Path, episodes: int, population: int, every: int, chunk:
         subprocess.run(cmd, cwd=ROOT, check=True, env={**os.environ, "WANDB_SILENT": "true"})
 
 
-def eval_curve(member_dir: Path) -> list[tuple[int, float]]:
-    """The member's deterministic evaluations: (episode, optimality), from its CSVLogger file (step,value lines)."""
-    (path,) = member_dir.glob("*/scalars/eval/optimality.csv")
+def eval_curve(member_dir: Path, metric: str = "optimality") -> list[tuple[int, float]]:
+    """The member's deterministic evaluations: (episode, metric), from its CSVLogger file (step,value lines)."""
+    (path,) = member_dir.glob(f"*/scalars/eval/{metric}.csv")
     points = [line.split(",") for line in path.read_text().splitlines() if line]
     return [(int(float(step)), float(value)) for step, value in points]
 
@@ -158,7 +160,26 @@ def family_paper(name: str) -> str:
     return next(f"{family}-paper" for family in ("sac-mlp", "gdrs", "dqnrs", "ppors") if name.startswith(family))
 
 
-def summary_rows(rows: list[dict]) -> list[dict]:
+def rows_at_episode(out: Path, names: tuple[str, ...], episode: int) -> list[dict]:
+    """One row per member of each configuration under ``out`` that has evaluated at ``episode``, as method
+    '<name>@<episode>': that evaluation and the last three up to it, the rows the configuration would have
+    had trained to ``episode`` only."""
+    rows = []
+    for name in names:
+        for seed, member_dir in enumerate(layout_dirs(out / name)):
+            curve = [point for point in eval_curve(member_dir) if point[0] <= episode]
+            if not curve or curve[-1][0] != episode:
+                continue
+            last = [value for _, value in curve[-3:]]
+            returns = dict(eval_curve(member_dir, "return"))
+            rows.append({"method": f"{name}@{episode}", "layout_seed": seed, "return": returns[episode],
+                         "optimality": curve[-1][1], "optimality_last3_mean": sum(last) / len(last),
+                         "optimality_last3_range": max(last) - min(last),
+                         "optimum": dict(eval_curve(member_dir, "optimum"))[episode], "episodes": episode})
+    return rows
+
+
+def summary_rows(rows: list[dict], pairs: tuple[tuple[str, str], ...] = PAIRS) -> list[dict]:
     """Per configuration: the mean and minimum optimality over its layouts, the largest range of a layout's
     last three evaluations, and the paired difference (same layout) against its agent's paper configuration,
     the centroid heuristic, and (for the actor pairs) the MLP actor at the same tuning, as a 95 % t interval;
@@ -167,7 +188,7 @@ def summary_rows(rows: list[dict]) -> list[dict]:
     comparisons = [(m, family_paper(m)) for m in methods
                    if m != "centroid" and not m.endswith("-paper") and family_paper(m) in methods]
     comparisons += [(m, "centroid") for m in methods if m != "centroid"]
-    comparisons += [pair for pair in PAIRS if pair[0] in methods and pair[1] in methods]
+    comparisons += [pair for pair in pairs if pair[0] in methods and pair[1] in methods]
     out = []
     for method, other in comparisons:
         own = [r for r in rows if r["method"] == method]
@@ -219,17 +240,23 @@ def main() -> None:
     for name in args.only if args.only is not None else names:
         run(name, out, episodes, layouts, every, chunk, args.overrides)
     torch.set_num_threads(1)
-    rows = member_rows(out, tuple(ABLATIONS)) + centroid_rows(layouts, study_scenario(out))
+    references = rows_at_episode(out.parent / "final", SCREEN_REFERENCES, episodes) if args.part == "screen" else []
+    pairs = PAIRS + tuple((name, row["method"]) for name in names for row in references if row["layout_seed"] == 0)
+    rows = member_rows(out, tuple(ABLATIONS)) + references + centroid_rows(layouts, study_scenario(out))
     with (out / "runs.csv").open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=FIELDS)
+        writer = csv.DictWriter(f, fieldnames=FIELDS, restval="")
         writer.writeheader()
         writer.writerows(rows)
     with (out / "summary.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=SUMMARY_FIELDS)
         writer.writeheader()
-        writer.writerows(summary_rows([r for r in rows if r["method"] == "centroid" or r["episodes"] == episodes]))
+        writer.writerows(summary_rows([r for r in rows if r["method"] == "centroid" or r["episodes"] == episodes],
+                                      pairs))
     curves = {name: [eval_curve(d) for d in layout_dirs(out / name) if (d / "eval.json").is_file()]
               for name in ABLATIONS if (out / name).is_dir()}
+    for name in dict.fromkeys(row["method"] for row in references):
+        curves[name] = [[point for point in eval_curve(d) if point[0] <= episodes]
+                        for d in layout_dirs(out.parent / "final" / name.split("@")[0])]
     centroid = sum(r["optimality"] for r in rows if r["method"] == "centroid") / layouts
     plot_optimality_curves({k: v for k, v in curves.items() if v}, centroid, out / "curves.png",
                            panel_of=lambda name: family_paper(name).removesuffix("-paper"),

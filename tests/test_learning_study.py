@@ -73,3 +73,24 @@ def test_the_summary_leaves_out_comparisons_with_unfinished_configurations():
     (row,) = study.summary_rows(rows)  # gdrs-paper has no finished rows: only the centroid comparison
     assert (row["method"], row["vs"]) == ("gdrs-tuned", "centroid")
     assert abs(row["diff_mean"] - (-0.11)) < 1e-12
+
+
+def test_a_reference_run_is_read_at_the_screens_episode_and_compared_paired(tmp_path):
+    study = load_study()
+    curves = {"member_0": ((2, 0.5), (4, 0.7), (6, 0.8), (8, 0.9)), "member_1": ((6, 0.6),), "member_2": ((2, 0.4),)}
+    for member, points in curves.items():
+        scalars = tmp_path / "final" / "gdrs-T5" / member / "gdrs-diffusion" / "scalars" / "eval"
+        scalars.mkdir(parents=True)
+        for metric, value_of in (("optimality", float), ("return", lambda v: 200 * v), ("optimum", lambda v: 200)):
+            (scalars / f"{metric}.csv").write_text("".join(f"{e},{float(value_of(v))}\n" for e, v in points))
+    rows = study.rows_at_episode(tmp_path / "final", ("gdrs-T5",), 6)  # member_2 never evaluated at 6
+    assert [(r["method"], r["layout_seed"], r["optimality"], r["return"], r["optimum"]) for r in rows] == [
+        ("gdrs-T5@6", 0, 0.8, 160.0, 200.0), ("gdrs-T5@6", 1, 0.6, 120.0, 200.0)]
+    assert abs(rows[0]["optimality_last3_mean"] - 2.0 / 3) < 1e-12
+    assert abs(rows[0]["optimality_last3_range"] - 0.3) < 1e-12
+    others = [{"method": method, "layout_seed": seed, "optimality": value, "optimality_last3_range": 0.0}
+              for method, values in (("gdrs-T5-scale", (0.85, 0.75)), ("centroid", (0.95, 0.97)))
+              for seed, value in enumerate(values)]
+    summary = study.summary_rows(others + rows, pairs=(("gdrs-T5-scale", "gdrs-T5@6"),))
+    (paired,) = [r for r in summary if r["vs"] == "gdrs-T5@6"]
+    assert (paired["method"], paired["n"]) == ("gdrs-T5-scale", 2) and abs(paired["diff_mean"] - 0.1) < 1e-12
