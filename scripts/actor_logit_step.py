@@ -26,6 +26,7 @@ CONFIGURATIONS = {  # name -> make_gdrs keyword arguments (T = 5 throughout: the
     "diffusion, lr 5e-4": dict(denoising_steps=5),
     "diffusion, lr 5e-5": dict(denoising_steps=5, lr_actor=5e-5),
     "diffusion, logit_scale 0.04, lr 5e-4": dict(denoising_steps=5, logit_scale=0.04),
+    "diffusion, fixed logit_scale 0.1, lr 5e-4": dict(denoising_steps=5, logit_scale=0.1, learn_logit_scale=False),
 }
 
 

@@ -55,6 +55,8 @@ ABLATIONS = {
     "gdrs-tuned-scale": ("gdrs.py", ["agent=gdrs_tuned", "actor.logit_scale=0.04"]),
     "gdrs-T5-scale": ("gdrs.py", ["actor.denoising_steps=5", "actor.logit_scale=0.04"]),
     "gdrs-T5-lr5e-5": ("gdrs.py", ["actor.denoising_steps=5", "optim.lr_actor=5e-5"]),
+    "gdrs-T5-fixed-scale0.1": ("gdrs.py", ["actor.denoising_steps=5", "actor.logit_scale=0.1",
+                                           "actor.learn_logit_scale=false"]),
     "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
     "sac-mlp-nstep3": ("gdrs.py", ["actor=mlp", "optim.n_steps=3"]),
@@ -74,7 +76,7 @@ FINAL = ("gdrs-paper", "gdrs-tuned", "gdrs-tuned-scale", "gdrs-T5", "gdrs-learne
 # GDRS candidates at 40 % of the paper's budget on the final table's 5 layouts (where sac-mlp-paper already
 # stands at 97 %), T = 5 for the cost, compared, paired, with the final table's runs of SCREEN_REFERENCES
 # read at the same episode (their evaluations up to it are those of a run that long: resume is exact)
-SCREEN = ("gdrs-T5-scale", "gdrs-T5-lr5e-5")
+SCREEN = ("gdrs-T5-scale", "gdrs-T5-lr5e-5", "gdrs-T5-fixed-scale0.1")
 SCREEN_REFERENCES = ("gdrs-paper", "gdrs-T5", "sac-mlp-paper")
 PARTS = {  # part -> (configurations, episodes, layouts, episodes between evaluations, episodes per process)
     "ablation": (tuple(ABLATIONS), 60, 3, 10, 60),

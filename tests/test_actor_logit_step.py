@@ -1,5 +1,5 @@
 """scripts/actor_logit_step.py: the diffusion actor's logits move about ten times as far per Adam step as the
-MLP actor's at the same learning rate, and a tenth of the rate or the learned logit gain brings them level."""
+MLP actor's at the same learning rate, and a tenth of the rate or a logit gain brings them level."""
 
 import importlib.util
 
@@ -17,14 +17,13 @@ def test_the_diffusion_actors_logit_step_is_the_mlp_actors_times_the_chains_gain
     seed_everything(0)
     env = RsmaMecEnv(ScenarioConfig(), batch_size=16, seed=0)
     states = env.rollout(3, break_when_any_done=False)[:, -1]
-    first_step = {}
+    step = {}
     for name, kwargs in script.CONFIGURATIONS.items():
         seed_everything(1)
-        start, moves = script.logit_moves(make_gdrs(env, **kwargs), states, 2)
-        first_step[name] = moves[0]
+        start, moves = script.logit_moves(make_gdrs(env, **kwargs), states, 6)
+        step[name] = sum(moves[1:]) / len(moves[1:])  # after Adam's first step, as the script's last column
         if name.startswith("diffusion, lr"):  # the paper's chain starts near-deterministic
             assert script.branch_entropy(start, tuple(env.action_branches.nvec)).mean() < 3
-    mlp = first_step["MLP actor, lr 5e-4"]
-    assert first_step["diffusion, lr 5e-4"] > 5 * mlp
-    assert mlp / 3 < first_step["diffusion, lr 5e-5"] < 3 * mlp
-    assert mlp / 3 < first_step["diffusion, logit_scale 0.04, lr 5e-4"] < 3 * mlp
+    mlp = step.pop("MLP actor, lr 5e-4")
+    assert step.pop("diffusion, lr 5e-4") > 4 * mlp
+    assert step and all(mlp / 2.5 < value < 2.5 * mlp for value in step.values()), (mlp, step)

@@ -192,6 +192,24 @@ def test_a_logit_scale_is_a_learned_gain_on_the_paper_chain_that_starts_the_poli
         ReverseDiffusion(obs_dim=14, z_dim=4, logit_scale=0)
 
 
+def test_a_fixed_logit_scale_is_the_same_gain_and_stays_at_its_start():
+    obs = torch.rand(6, 14)
+    torch.manual_seed(0)
+    learned = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=5, eval_seed=1, logit_scale=0.2)
+    torch.manual_seed(0)
+    fixed = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=5, eval_seed=1, logit_scale=0.2,
+                             learn_logit_scale=False)
+    with set_exploration_type(ExplorationType.DETERMINISTIC):
+        assert torch.equal(learned(obs), fixed(obs))
+    assert "log_logit_scale" in fixed.state_dict() and "log_logit_scale" not in dict(fixed.named_parameters())
+    optimizers = [torch.optim.Adam(chain.parameters(), lr=0.1) for chain in (learned, fixed)]
+    for chain, optimizer in zip((learned, fixed), optimizers):
+        FactorizedCategorical(chain(obs), NVEC).entropy().sum().backward()
+        optimizer.step()
+    assert not torch.allclose(learned.log_logit_scale, torch.full_like(learned.log_logit_scale, math.log(0.2)))
+    assert torch.equal(fixed.log_logit_scale, torch.full_like(fixed.log_logit_scale, math.log(0.2)))
+
+
 def test_a_population_logit_scale_is_one_gain_per_member():
     population, obs = 3, torch.rand(3 * 4, 14)
     chain = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=5, eval_seed=1, population=population,

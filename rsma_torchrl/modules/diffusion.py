@@ -151,7 +151,10 @@ class ReverseDiffusion(nn.Module):
     the logits are exp(log_logit_scale) * z_0, one learned gain per logit starting at s0: the untrained
     chain multiplies z_T by up to 1 / sqrt(nu_bar_T) (12.5 at the paper's schedule), so its softmax starts
     near-deterministic, and a gain of about sqrt(nu_bar_T) starts it near-uniform, as an MLP actor starts,
-    while leaving the actor free to sharpen any branch. In deterministic exploration
+    while leaving the actor free to sharpen any branch. With ``learn_logit_scale=False`` the gain stays s0,
+    a fixed temperature 1 / s0 of the softmax: an Adam step then moves the logits s0 times as far as the
+    paper's chain's, and since tanh keeps eps in (-1, 1), z_0 is the chain's linear map of its noise plus at
+    most 17.5 (T = 5; 22.3 at T = 20), so s0 also bounds how sharp the policy can get. In deterministic exploration
     the noise comes from a generator re-seeded with ``eval_seed`` at every call, so the output is
     a reproducible function of the observation. With ``population`` = P > 1 the observations are
     member-major (``modules.population``) and member i's rows go through member i's denoiser.
@@ -159,7 +162,8 @@ class ReverseDiffusion(nn.Module):
 
     def __init__(self, obs_dim: int, z_dim: int, steps: int = DENOISING_STEPS, beta_min: float = BETA_MIN,
                  beta_max: float = BETA_MAX, eval_seed: int = 0, mish: str = "torch", population: int = 1,
-                 x0_bound: float | None = None, logit_scale: float | None = None) -> None:
+                 x0_bound: float | None = None, logit_scale: float | None = None,
+                 learn_logit_scale: bool = True) -> None:
         super().__init__()
         if x0_bound is not None and not x0_bound > 0:
             raise ValueError(f"x0_bound={x0_bound} is invalid: must be null or a number > 0")
@@ -168,7 +172,11 @@ class ReverseDiffusion(nn.Module):
         self.steps, self.z_dim, self.eval_seed, self.population = steps, z_dim, eval_seed, population
         self.x0_bound = x0_bound
         shape = (population, z_dim) if population > 1 else (z_dim,)
-        self.log_logit_scale = None if logit_scale is None else nn.Parameter(torch.full(shape, math.log(logit_scale)))
+        initial = None if logit_scale is None else torch.full(shape, math.log(logit_scale))
+        if initial is not None and learn_logit_scale:
+            self.log_logit_scale = nn.Parameter(initial)
+        else:
+            self.register_buffer("log_logit_scale", initial)
         self.denoiser = Denoiser(obs_dim, z_dim, mish=mish, population=population)
         schedule = vp_schedule(steps, beta_min, beta_max, torch.float64)
         for name, value in schedule.items():
@@ -221,7 +229,8 @@ class DiffusionActor(TensorDictModule):
     def __init__(self, obs_dim: int, nvec: Sequence[int], steps: int = DENOISING_STEPS, beta_min: float = BETA_MIN,
                  beta_max: float = BETA_MAX, eval_seed: int = 0, in_key: str = "observation",
                  out_key: str = "logits", mish: str = "torch", population: int = 1,
-                 x0_bound: float | None = None, logit_scale: float | None = None) -> None:
+                 x0_bound: float | None = None, logit_scale: float | None = None,
+                 learn_logit_scale: bool = True) -> None:
         chain = ReverseDiffusion(obs_dim, sum(nvec), steps, beta_min, beta_max, eval_seed, mish, population, x0_bound,
-                                 logit_scale)
+                                 logit_scale, learn_logit_scale)
         super().__init__(chain, in_keys=[in_key], out_keys=[out_key])

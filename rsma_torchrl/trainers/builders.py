@@ -75,6 +75,7 @@ def validate_training_config(cfg: DictConfig) -> None:
         if cfg.actor.name != "diffusion":
             _fail("actor.logit_scale", cfg.actor.logit_scale, "must be null unless actor=diffusion")
         _number(cfg, "actor.logit_scale", 0.0, 1e3, low_open=True)
+        _boolean(cfg, "actor.learn_logit_scale")
     _integer(cfg, "seed", 0, MAX_SEED)
     _integer(cfg, "population", 1, MAX_POPULATION)
     if cfg.seed + cfg.population - 1 > MAX_SEED:
@@ -191,7 +192,8 @@ def _build_agent(cfg: DictConfig, env: RsmaMecEnv, population: int) -> Agent:
                          target_entropy_fraction=loss.target_entropy_fraction,
                          eval_seed=cfg.actor.get("eval_seed", 0), mish=cfg.mish, population=population,
                          logit_bound=cfg.actor.get("logit_bound"), num_critics=loss.get("num_critics", 2),
-                         logit_scale=cfg.actor.get("logit_scale"))
+                         logit_scale=cfg.actor.get("logit_scale"),
+                         learn_logit_scale=cfg.actor.get("learn_logit_scale", True))
     if loss.name == "dqn":
         return make_dqn(env, lr=optim.lr_critic, gamma=optim.gamma, tau=loss.tau, double_dqn=loss.double_dqn,
                         eps_init=loss.eps_init, eps_end=loss.eps_end, eps_steps=loss.eps_steps, mish=cfg.mish,
