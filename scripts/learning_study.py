@@ -242,8 +242,9 @@ def main() -> None:
     for name in args.only if args.only is not None else names:
         run(name, out, episodes, layouts, every, chunk, args.overrides)
     torch.set_num_threads(1)
-    references = rows_at_episode(out.parent / "final", SCREEN_REFERENCES, episodes) if args.part == "screen" else []
-    pairs = PAIRS + tuple((name, row["method"]) for name in names for row in references if row["layout_seed"] == 0)
+    reference_names = SCREEN_REFERENCES if args.part == "screen" else ()
+    references = rows_at_episode(out.parent / "final", reference_names, episodes)
+    pairs = PAIRS + tuple((name, f"{ref}@{episodes}") for name in names for ref in reference_names)
     rows = member_rows(out, tuple(ABLATIONS)) + references + centroid_rows(layouts, study_scenario(out))
     with (out / "runs.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=FIELDS, restval="")
@@ -256,9 +257,9 @@ def main() -> None:
                                       pairs))
     curves = {name: [eval_curve(d) for d in layout_dirs(out / name) if (d / "eval.json").is_file()]
               for name in ABLATIONS if (out / name).is_dir()}
-    for name in dict.fromkeys(row["method"] for row in references):
-        curves[name] = [[point for point in eval_curve(d) if point[0] <= episodes]
-                        for d in layout_dirs(out.parent / "final" / name.split("@")[0])]
+    for ref in reference_names:
+        curves[f"{ref}@{episodes}"] = [[point for point in eval_curve(d) if point[0] <= episodes]
+                                       for d in layout_dirs(out.parent / "final" / ref)]
     centroid = sum(r["optimality"] for r in rows if r["method"] == "centroid") / layouts
     plot_optimality_curves({k: v for k, v in curves.items() if v}, centroid, out / "curves.png",
                            panel_of=lambda name: family_paper(name).removesuffix("-paper"),
