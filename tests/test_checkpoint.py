@@ -9,7 +9,7 @@ import pytest
 import torch
 from conftest import TINY, run_recipe
 
-from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint
+from rsma_torchrl.trainers.checkpoint import CheckpointError, check_resume_config, read_checkpoint
 from rsma_torchrl.trainers.loops import train
 from rsma_torchrl.trainers.run import TrainingRun
 
@@ -152,6 +152,17 @@ def test_resume_may_change_budget_evaluation_logging_and_checkpointing(tmp_path,
                                  "logger.log_interval=1", "checkpoint.every_episodes=1", "exp_name=continued",
                                  f"resume={checkpoint}"), tmp_path)
     assert result["episodes"] == 6 and (tmp_path / "continued").is_dir()
+
+
+def test_a_checkpoint_from_before_an_added_field_resumes_as_its_old_behaviour(tmp_path, recipe_config, checkpoint):
+    state = read_checkpoint(checkpoint)
+    assert state["config"]["actor"].pop("learn_logit_scale") is True
+    older = tmp_path / "older.pt"
+    torch.save(state, older)
+    assert train(recipe_config(*TINY, "episodes=5", f"resume={older}"), tmp_path / "run")["episodes"] == 5
+    current = {**state["config"], "actor": {**state["config"]["actor"], "learn_logit_scale": False}}
+    with pytest.raises(CheckpointError, match="actor.learn_logit_scale: checkpoint True, this run False"):
+        check_resume_config(state["config"], current, 4)
 
 
 def test_checkpoint_holds_only_written_rows_and_is_reproducible(tmp_path, recipe_config, checkpoint):

@@ -23,6 +23,9 @@ CHECKPOINT_FORMAT = 3
 REQUIRED_KEYS = ("format", "agent", "agent_state", "counters", "config", "rng")
 # Config fields a resumed run may change: how long it trains and how it evaluates, logs and checkpoints.
 RESUMABLE_FIELDS = ("episodes", "eval", "logger", "checkpoint", "resume", "exp_name")
+# Config fields added after checkpoints of this format were first written, each with the value that does
+# what runs did before it existed: a checkpoint without the field resumes as if it held that value.
+ADDED_FIELDS = {"actor.learn_logit_scale": True}
 
 
 class CheckpointError(ValueError):
@@ -80,8 +83,9 @@ def check_resume_config(saved: dict[str, Any], current: dict[str, Any], saved_ep
     """Refuse a resume whose scenario or agent differs from the checkpoint's (every differing field named with
     both values), or whose episode budget is below the checkpoint's; a budget equal to it only finishes the run
     (writes its results, as for a process stopped between its last checkpoint and eval.json). Only
-    RESUMABLE_FIELDS may change."""
+    RESUMABLE_FIELDS may change; a field of ADDED_FIELDS that the checkpoint lacks counts as its value there."""
     old, new = _flatten(saved), _flatten(current)
+    old.update({key: value for key, value in ADDED_FIELDS.items() if key in new and key not in old})
     changed = sorted(
         key for key in set(old) | set(new)
         if key.split(".")[0] not in RESUMABLE_FIELDS and old.get(key, "<absent>") != new.get(key, "<absent>")
