@@ -57,6 +57,9 @@ ABLATIONS = {
     "gdrs-T5-lr5e-5": ("gdrs.py", ["actor.denoising_steps=5", "optim.lr_actor=5e-5"]),
     "gdrs-T5-fixed-scale0.1": ("gdrs.py", ["actor.denoising_steps=5", "actor.logit_scale=0.1",
                                            "actor.learn_logit_scale=false"]),
+    "gdrs-T5-raw-eps": ("gdrs.py", ["actor.denoising_steps=5", "actor.eps_tanh=false"]),
+    "gdrs-T5-fixed-scale0.1-raw-eps": ("gdrs.py", ["actor.denoising_steps=5", "actor.logit_scale=0.1",
+                                                   "actor.learn_logit_scale=false", "actor.eps_tanh=false"]),
     "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
     "sac-mlp-nstep3": ("gdrs.py", ["actor=mlp", "optim.n_steps=3"]),
@@ -76,7 +79,8 @@ FINAL = ("gdrs-paper", "gdrs-tuned", "gdrs-tuned-scale", "gdrs-T5", "gdrs-learne
 # GDRS candidates at 40 % of the paper's budget on the final table's 5 layouts (where sac-mlp-paper already
 # stands at 97 %), T = 5 for the cost, compared, paired, with the final table's runs of SCREEN_REFERENCES
 # read at the same episode (their evaluations up to it are those of a run that long: resume is exact)
-SCREEN = ("gdrs-T5-scale", "gdrs-T5-lr5e-5", "gdrs-T5-fixed-scale0.1")
+SCREEN = ("gdrs-T5-scale", "gdrs-T5-lr5e-5", "gdrs-T5-fixed-scale0.1", "gdrs-T5-raw-eps",
+          "gdrs-T5-fixed-scale0.1-raw-eps")
 SCREEN_REFERENCES = ("gdrs-paper", "gdrs-T5", "sac-mlp-paper")
 PARTS = {  # part -> (configurations, episodes, layouts, episodes between evaluations, episodes per process)
     "ablation": (tuple(ABLATIONS), 60, 3, 10, 60),
@@ -86,11 +90,13 @@ PARTS = {  # part -> (configurations, episodes, layouts, episodes between evalua
 # (row, the row it is compared with, paired) beside its paper configuration and the centroid: the diffusion
 # actor against the MLP actor at equal tuning, the tuned GDRS with the learned logit gain against it without,
 # the final table's one-option GDRS rows (T = 5, learned temperature) against the paper's MLP-actor SAC, and
-# the screen's best (continued to 500 from its episode-200 checkpoint) against it and against gdrs-T5
+# the screen's best (continued to 500 from its episode-200 checkpoint) against it and against gdrs-T5, and
+# the chain's noise estimate without the paper's tanh against it with
 PAIRS = (("gdrs-paper", "sac-mlp-paper"), ("gdrs-bound3", "sac-mlp-bound3"), ("gdrs-nstep3", "sac-mlp-nstep3"),
          ("gdrs-critics1", "sac-mlp-critics1"), ("gdrs-tuned", "sac-mlp-tuned"), ("gdrs-tuned-scale", "sac-mlp-tuned"),
          ("gdrs-tuned-scale", "gdrs-tuned"), ("gdrs-T5", "sac-mlp-paper"), ("gdrs-learned-alpha", "sac-mlp-paper"),
-         ("gdrs-T5-fixed-scale0.1", "sac-mlp-paper"), ("gdrs-T5-fixed-scale0.1", "gdrs-T5"))
+         ("gdrs-T5-fixed-scale0.1", "sac-mlp-paper"), ("gdrs-T5-fixed-scale0.1", "gdrs-T5"),
+         ("gdrs-T5-fixed-scale0.1-raw-eps", "gdrs-T5-fixed-scale0.1"))
 SUMMARY_FIELDS = ("method", "n", "optimality_mean", "optimality_min", "last3_range_max", "vs", "diff_mean",
                   "diff_ci_low", "diff_ci_high")
 FIELDS = ("method", "layout_seed", "return", "optimality", "optimality_last3_mean", "optimality_last3_range",

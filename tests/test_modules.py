@@ -210,6 +210,31 @@ def test_a_fixed_logit_scale_is_the_same_gain_and_stays_at_its_start():
     assert torch.equal(fixed.log_logit_scale, torch.full_like(fixed.log_logit_scale, math.log(0.2)))
 
 
+def test_without_eps_tanh_the_chain_takes_the_raw_noise_estimate():
+    obs = torch.rand(6, 14)
+    chain = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=1, eval_seed=3, eps_tanh=False)
+    z_T = torch.randn((1, 6, sum(NVEC)), generator=torch.Generator().manual_seed(3))[0]
+    a, b = chain.step_weights[0][:2]
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+        expected = a * z_T - b * chain.denoiser(z_T, torch.ones(1), obs)
+        assert torch.allclose(chain(obs), expected, rtol=1e-5, atol=1e-6)
+
+
+def test_a_saturated_eps_tanh_stops_the_gradient_and_the_raw_estimate_keeps_it():
+    obs, direction = torch.rand(6, 14), torch.randn(6, sum(NVEC))
+    norms = {}
+    for eps_tanh in (True, False):
+        torch.manual_seed(0)
+        chain = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=5, eval_seed=1, eps_tanh=eps_tanh)
+        with torch.no_grad():  # a trained chain's pre-activations: |x| of 15-100
+            chain.denoiser.out[-1].weight.mul_(300.0)
+            chain.denoiser.out[-1].bias.mul_(300.0)
+        with set_exploration_type(ExplorationType.DETERMINISTIC):
+            (chain(obs) * direction).sum().backward()
+        norms[eps_tanh] = chain.denoiser.inp.weight.grad.norm()
+    assert norms[True] < 1e-4 * norms[False] and norms[False] > 1.0
+
+
 def test_a_population_logit_scale_is_one_gain_per_member():
     population, obs = 3, torch.rand(3 * 4, 14)
     chain = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=5, eval_seed=1, population=population,

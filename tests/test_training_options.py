@@ -71,6 +71,7 @@ from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
         (["actor=mlp", "+actor.logit_scale=0.1"], "actor.logit_scale=0.1 is invalid: must be null unless"),
         (["actor.logit_scale=0.2", "actor.learn_logit_scale=maybe"],
          "actor.learn_logit_scale='maybe' is invalid: must be true or false"),
+        (["actor.eps_tanh=2"], "actor.eps_tanh=2 is invalid: must be true or false"),
     ],
 )
 def test_bad_training_options_name_the_option_and_the_range(recipe_config, overrides, message):

@@ -154,7 +154,10 @@ class ReverseDiffusion(nn.Module):
     while leaving the actor free to sharpen any branch. With ``learn_logit_scale=False`` the gain stays s0,
     a fixed temperature 1 / s0 of the softmax: an Adam step then moves the logits s0 times as far as the
     paper's chain's, and since tanh keeps eps in (-1, 1), z_0 is the chain's linear map of its noise plus at
-    most 17.5 (T = 5; 22.3 at T = 20), so s0 also bounds how sharp the policy can get. In deterministic exploration
+    most 17.5 (T = 5; 22.3 at T = 20), so s0 also bounds how sharp the policy can get. With ``eps_tanh=False``
+    (not the paper's chain, an option) eps is the denoiser's raw output, as in DDPM: the paper's tanh
+    saturates in training (its input reaches |x| of 15-100, where tanh' is below 1e-12), after which the
+    actor loss has no gradient left to move the chain and z_0 is a fixed map of its noise. In deterministic exploration
     the noise comes from a generator re-seeded with ``eval_seed`` at every call, so the output is
     a reproducible function of the observation. With ``population`` = P > 1 the observations are
     member-major (``modules.population``) and member i's rows go through member i's denoiser.
@@ -163,14 +166,14 @@ class ReverseDiffusion(nn.Module):
     def __init__(self, obs_dim: int, z_dim: int, steps: int = DENOISING_STEPS, beta_min: float = BETA_MIN,
                  beta_max: float = BETA_MAX, eval_seed: int = 0, mish: str = "torch", population: int = 1,
                  x0_bound: float | None = None, logit_scale: float | None = None,
-                 learn_logit_scale: bool = True) -> None:
+                 learn_logit_scale: bool = True, eps_tanh: bool = True) -> None:
         super().__init__()
         if x0_bound is not None and not x0_bound > 0:
             raise ValueError(f"x0_bound={x0_bound} is invalid: must be null or a number > 0")
         if logit_scale is not None and not logit_scale > 0:
             raise ValueError(f"logit_scale={logit_scale} is invalid: must be null or a number > 0")
         self.steps, self.z_dim, self.eval_seed, self.population = steps, z_dim, eval_seed, population
-        self.x0_bound = x0_bound
+        self.x0_bound, self.eps_tanh = x0_bound, eps_tanh
         shape = (population, z_dim) if population > 1 else (z_dim,)
         initial = None if logit_scale is None else torch.full(shape, math.log(logit_scale))
         if initial is not None and learn_logit_scale:
@@ -205,7 +208,8 @@ class ReverseDiffusion(nn.Module):
         conditions = self.denoiser.condition(obs, self.steps).unbind(0)  # unbind: one gradient op for all rows
         z = noise[0]
         for k, (a, b, scale, x0_weight, noise_weight) in enumerate(self.step_weights):
-            eps = torch.tanh(self.denoiser.step(z, conditions[self.steps - 1 - k]))
+            eps = self.denoiser.step(z, conditions[self.steps - 1 - k])
+            eps = torch.tanh(eps) if self.eps_tanh else eps
             if self.x0_bound is None:
                 z = torch.add(z * a, eps, alpha=-b)
             else:
@@ -230,7 +234,7 @@ class DiffusionActor(TensorDictModule):
                  beta_max: float = BETA_MAX, eval_seed: int = 0, in_key: str = "observation",
                  out_key: str = "logits", mish: str = "torch", population: int = 1,
                  x0_bound: float | None = None, logit_scale: float | None = None,
-                 learn_logit_scale: bool = True) -> None:
+                 learn_logit_scale: bool = True, eps_tanh: bool = True) -> None:
         chain = ReverseDiffusion(obs_dim, sum(nvec), steps, beta_min, beta_max, eval_seed, mish, population, x0_bound,
-                                 logit_scale, learn_logit_scale)
+                                 logit_scale, learn_logit_scale, eps_tanh)
         super().__init__(chain, in_keys=[in_key], out_keys=[out_key])

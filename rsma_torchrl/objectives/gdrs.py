@@ -42,7 +42,7 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
               learn_alpha: bool = False, lr_alpha: float = 3e-4, target_entropy_fraction: float = 0.2,
               eval_seed: int = 0, mish: str = "torch", population: int = 1,
               logit_bound: float | None = None, num_critics: int = 2, logit_scale: float | None = None,
-              learn_logit_scale: bool = True) -> Agent:
+              learn_logit_scale: bool = True, eps_tanh: bool = True) -> Agent:
     """Discrete SAC on the factorised action (docs/system_model.md section 6).
 
     Q(s, a) = sum over branches of the chosen options' critic outputs, the policy entropy is the
@@ -55,11 +55,12 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     ``population`` > 1 trains that many independent agents at once; a learned temperature is then one per
     member (``MemberTemperatureSACLoss``). ``logit_bound``
     (``objectives.policies.make_policy``) bounds the actor's logits and ``logit_scale`` gives the diffusion
-    actor's logits a gain, learned unless ``learn_logit_scale`` is False; None is the paper's actor.
+    actor's logits a gain, learned unless ``learn_logit_scale`` is False; None is the paper's actor, as is
+    ``eps_tanh`` True (False: the chain's noise estimate without the paper's tanh).
     """
     policy = make_policy(env, actor, denoising_steps, beta_min, beta_max, eval_seed=eval_seed, mish=mish,
                          population=population, logit_bound=logit_bound, logit_scale=logit_scale,
-                         learn_logit_scale=learn_logit_scale)
+                         learn_logit_scale=learn_logit_scale, eps_tanh=eps_tanh)
     critic = option_values(env.observation_spec["observation"].shape[-1], env.action_branches.nvec,
                            mish=mish, population=population).to(env.device)
     max_entropy = sum(math.log(n) for n in env.action_branches.nvec)

@@ -69,6 +69,7 @@ def validate_training_config(cfg: DictConfig) -> None:
         _integer(cfg, "actor.eval_seed", 0, MAX_SEED)
         _number(cfg, "actor.beta_min", 0.0, 1e3, low_open=True)
         _number(cfg, "actor.beta_max", cfg.actor.beta_min, 1e3)
+        _boolean(cfg, "actor.eps_tanh")
     if cfg.loss.name in ("sac", "ppo") and cfg.actor.get("logit_bound") is not None:
         _number(cfg, "actor.logit_bound", 0.0, 1e3, low_open=True)
     if cfg.loss.name == "sac" and cfg.actor.get("logit_scale") is not None:
@@ -193,7 +194,8 @@ def _build_agent(cfg: DictConfig, env: RsmaMecEnv, population: int) -> Agent:
                          eval_seed=cfg.actor.get("eval_seed", 0), mish=cfg.mish, population=population,
                          logit_bound=cfg.actor.get("logit_bound"), num_critics=loss.get("num_critics", 2),
                          logit_scale=cfg.actor.get("logit_scale"),
-                         learn_logit_scale=cfg.actor.get("learn_logit_scale", True))
+                         learn_logit_scale=cfg.actor.get("learn_logit_scale", True),
+                         eps_tanh=cfg.actor.get("eps_tanh", True))
     if loss.name == "dqn":
         return make_dqn(env, lr=optim.lr_critic, gamma=optim.gamma, tau=loss.tau, double_dqn=loss.double_dqn,
                         eps_init=loss.eps_init, eps_end=loss.eps_end, eps_steps=loss.eps_steps, mish=cfg.mish,
