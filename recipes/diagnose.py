@@ -4,11 +4,12 @@
 
 For each agent it writes diagnosis.json and diagnosis.png next to its checkpoint: (a) the critic's bias and
 RMSE against the exact Q* (PPO: V*) with the agent's discount, (b) how often the policy's mode takes the
-optimum's option in each branch, (c) the policy entropy, on states from the optimum's own path and from the
-replay buffer; over training when the run kept snapshots (``checkpoint.snapshots=true``), and (d) the return
-the agent's evaluation episodes (the run's own, so its return is eval.json's) gain when one branch follows the
-optimum. Needs a fixed or explicit layout
-and a deterministic decoding order; the DP's allocation table is cached on disk (minutes on first use).
+optimum's option in each branch, (c) the policy entropy, (e) for the diffusion actor, how much of the tanh
+of its noise estimate is saturated, on states from the optimum's own path and from the replay buffer (over
+training when the run kept snapshots, ``checkpoint.snapshots=true``), and (d) the return the agent's
+evaluation episodes (the run's own, so its return is eval.json's) gain when one branch follows the optimum.
+Needs a fixed or explicit layout and a deterministic decoding order; the DP's allocation table is cached on
+disk (minutes on first use).
 """
 
 from __future__ import annotations

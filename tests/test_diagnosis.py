@@ -11,8 +11,10 @@ from test_solvers import TINY as TINY_SCENARIO
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.envs.physics.slot import GroundTerminals
+from rsma_torchrl.objectives.policies import make_policy
 from rsma_torchrl.solvers.policies import TablePolicy
 from rsma_torchrl.trainers.diagnosis import (
+    chain_saturation,
     diagnose_member,
     dp_reference,
     member_runs,
@@ -59,10 +61,25 @@ def test_the_optimum_agrees_with_itself_and_loses_nothing_in_any_branch():
     path = optimal_path(env, ref)
     result = transition_diagnosis(optimum, env, ref, path)
     assert all(value == 1.0 for value in result["agreement"].values() if value == value), result["agreement"]
-    assert "critic" not in result and result["entropy"] is None
+    assert "critic" not in result and result["entropy"] is None and result["saturation"] is None
     lost = return_lost_per_branch(optimum, env, ref)
     assert lost["agent"] == pytest.approx(float(path["next", "reward"].sum()), rel=1e-6)
     assert all(abs(v) < 1e-4 for k, v in lost.items() if k != "agent"), lost
+
+
+def test_the_saturation_of_the_chains_tanh_is_measured_where_there_is_one():
+    env = RsmaMecEnv(ScenarioConfig(area_x=100.0, area_y=100.0, num_slots=8), batch_size=16)
+    states = env.reset()
+    torch.manual_seed(0)
+    paper, raw = (SimpleNamespace(eval_policy=make_policy(env, denoising_steps=3, eps_tanh=eps_tanh))
+                  for eps_tanh in (True, False))
+    assert chain_saturation(paper, states)["saturated"] < 0.05 and chain_saturation(raw, states) is None
+    last = paper.eval_policy.module[0].module.denoiser.out[-1]
+    with torch.no_grad():  # pre-activations of |x| about 50: a trained chain's
+        last.weight.mul_(250.0)
+        last.bias.mul_(250.0)
+    saturation = chain_saturation(paper, states)
+    assert saturation["saturated"] > 0.9 and saturation["median_abs_input"] > 10
 
 
 @pytest.mark.parametrize("agent", [[], ["loss=dqn"], ["loss=ppo", "loss.steps_per_batch=5", "loss.minibatch_size=4"]])
@@ -79,6 +96,7 @@ def test_every_agent_of_a_population_is_diagnosed_over_its_snapshots(tmp_path, r
         assert kind == ("V" if "loss=ppo" in agent else "Q")
         assert ("replay" in report["final"]) == ("loss=ppo" not in agent)   # PPO keeps no replay buffer
         assert (report["final"]["dp_path"]["entropy"] is None) == ("loss=dqn" in agent)
+        assert (report["final"]["dp_path"]["saturation"] is None) == bool(agent)  # the diffusion actor only
     assert reports[0]["optimum"] != reports[1]["optimum"]                # each member on its own layout
 
 

@@ -3,7 +3,8 @@
 On a set of transitions (states from the replay buffer, or from the optimum's own path) it gives
 (a) the critic against the exact action value Q*_n(s, a) = r(s, a) + gamma V*_{n+1}(s') of backward
 induction with the agent's discount, (b) how often the policy's mode picks the optimum's option in each
-branch, (c) the policy's entropy; and on the agent's own evaluation episode, (d) the return it loses in
+branch, (c) the policy's entropy, (e) for the diffusion actor with the paper's tanh of its noise estimate,
+how much of that tanh is saturated; and on the agent's own evaluation episode, (d) the return it loses in
 each branch: the episode replayed with that one branch taken from the optimum's policy.
 
 The action value is exact because the slot reward and the next state depend only on the UAV position,
@@ -35,6 +36,7 @@ from rsma_torchrl.envs.action_space import (
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.modules.diffusion import ReverseDiffusion
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.solvers.allocation import AllocationTable
 from rsma_torchrl.solvers.dynamic_programming import DPSolution, index_action, solve
@@ -132,6 +134,27 @@ def policy_entropy(agent: Agent, transitions: TensorDictBase) -> torch.Tensor | 
         return policy.get_dist(transitions.select("observation").clone()).entropy().cpu().double()
 
 
+SATURATED = 2.65  # |x| above which tanh'(x) = 1 - tanh(x)^2 is below 0.02
+
+
+def chain_saturation(agent: Agent, transitions: TensorDictBase) -> dict[str, float] | None:
+    """(e) The denoiser's outputs x over every step of the chain in the transitions' states (the chain's
+    evaluation noise): the fraction where tanh'(x) < 0.02, which cuts the actor loss's gradient through them
+    50-fold or more, and the median |x|; None unless the actor is a diffusion chain with ``eps_tanh``."""
+    chains = [m for m in agent.eval_policy.modules() if isinstance(m, ReverseDiffusion) and m.eps_tanh]
+    if not chains:
+        return None
+    outputs: list[torch.Tensor] = []
+    hook = chains[0].denoiser.out.register_forward_hook(lambda module, args, out: outputs.append(out.detach()))
+    try:
+        with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+            agent.eval_policy(transitions.select("observation").clone())
+    finally:
+        hook.remove()
+    size = torch.cat([out.flatten() for out in outputs]).abs()
+    return {"saturated": float((size > SATURATED).float().mean()), "median_abs_input": float(size.median())}
+
+
 def branch_agreement(cfg: ScenarioConfig, names: tuple[str, ...], modes: torch.Tensor, optimal: torch.Tensor
                      ) -> dict[str, float]:
     """The fraction of states where the mode picks the optimum's option, per branch; a GT's power branch
@@ -144,7 +167,8 @@ def branch_agreement(cfg: ScenarioConfig, names: tuple[str, ...], modes: torch.T
 
 
 def transition_diagnosis(agent: Agent, env: RsmaMecEnv, ref: DPReference, transitions: TensorDictBase) -> dict:
-    """(a) critic bias and RMSE against Q* (or V*), (b) per-branch agreement, (c) mean entropy on [B] transitions."""
+    """(a) critic bias and RMSE against Q* (or V*), (b) per-branch agreement, (c) mean entropy, (e) the chain's
+    tanh saturation on [B] transitions."""
     result: dict = {"states": transitions.shape[0]}
     critic = critic_values(agent, transitions)
     if critic is not None:
@@ -158,6 +182,7 @@ def transition_diagnosis(agent: Agent, env: RsmaMecEnv, ref: DPReference, transi
                                            optimal)
     entropy = policy_entropy(agent, transitions)
     result["entropy"] = None if entropy is None else float(entropy.mean())
+    result["saturation"] = chain_saturation(agent, transitions)
     return result
 
 
