@@ -60,10 +60,8 @@ ABLATIONS = {
     "gdrs-T5-raw-eps": ("gdrs.py", ["actor.denoising_steps=5", "actor.eps_tanh=false"]),
     "gdrs-T5-fixed-scale0.1-raw-eps": ("gdrs.py", ["actor.denoising_steps=5", "actor.logit_scale=0.1",
                                                    "actor.learn_logit_scale=false", "actor.eps_tanh=false"]),
-    "gdrs-T5-raw-eps-lr5e-5": ("gdrs.py", ["actor.denoising_steps=5", "actor.eps_tanh=false", "optim.lr_actor=5e-5"]),
-    "gdrs-T5-fixed-scale0.1-raw-eps-lr1e-4": ("gdrs.py", ["actor.denoising_steps=5", "actor.logit_scale=0.1",
-                                                          "actor.learn_logit_scale=false", "actor.eps_tanh=false",
-                                                          "optim.lr_actor=1e-4"]),
+    "gdrs-fresh-noise": ("gdrs.py", ["actor.loss_noise=fresh"]),
+    "gdrs-T5-fresh-noise": ("gdrs.py", ["actor.denoising_steps=5", "actor.loss_noise=fresh"]),
     "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
     "sac-mlp-nstep3": ("gdrs.py", ["actor=mlp", "optim.n_steps=3"]),
@@ -85,8 +83,7 @@ FINAL = ("gdrs-paper", "gdrs-tuned", "gdrs-tuned-scale", "gdrs-T5", "gdrs-learne
 # read at the same episode (their evaluations up to it are those of a run that long: resume is exact)
 # (gdrs-T5-raw-eps and gdrs-T5-fixed-scale0.1-raw-eps, of ABLATIONS, stopped at 25 episodes, frozen from the
 # second: --only them --episodes 25, then --only with no name to rebuild the tables at 200)
-SCREEN = ("gdrs-T5-scale", "gdrs-T5-lr5e-5", "gdrs-T5-fixed-scale0.1", "gdrs-T5-raw-eps-lr5e-5",
-          "gdrs-T5-fixed-scale0.1-raw-eps-lr1e-4")
+SCREEN = ("gdrs-T5-scale", "gdrs-T5-lr5e-5", "gdrs-T5-fixed-scale0.1")
 SCREEN_REFERENCES = ("gdrs-paper", "gdrs-T5", "sac-mlp-paper")
 PARTS = {  # part -> (configurations, episodes, layouts, episodes between evaluations, episodes per process)
     "ablation": (tuple(ABLATIONS), 60, 3, 10, 60),

@@ -72,6 +72,7 @@ from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
         (["actor.logit_scale=0.2", "actor.learn_logit_scale=maybe"],
          "actor.learn_logit_scale='maybe' is invalid: must be true or false"),
         (["actor.eps_tanh=2"], "actor.eps_tanh=2 is invalid: must be true or false"),
+        (["actor.loss_noise=noisy"], "actor.loss_noise='noisy' is invalid: must be one of ('fixed', 'fresh')"),
     ],
 )
 def test_bad_training_options_name_the_option_and_the_range(recipe_config, overrides, message):
@@ -152,6 +153,17 @@ def test_the_number_of_critics_reaches_the_loss(recipe_config, critics):
     loss = make_agent(cfg, env).loss
     assert loss.num_qvalue_nets == critics
     assert next(iter(loss.qvalue_network_params.values(True, True))).shape[0] == critics
+
+
+@pytest.mark.parametrize("loss_noise, fresh", [("fixed", False), ("fresh", True)])
+def test_the_loss_noise_option_decides_whether_each_update_draws_new_chain_noise(recipe_config, loss_noise, fresh):
+    cfg = recipe_config(*TINY, f"actor.loss_noise={loss_noise}")
+    env = make_env(cfg, 8, 0)
+    agent = make_agent(cfg, env)
+    batch = env.rollout(2, agent.collect_policy, break_when_any_done=False).reshape(-1)
+    first, second = (agent.loss(batch.clone()) for _ in range(2))
+    for key in ("loss_actor", "loss_qvalue"):
+        assert torch.equal(first[key], second[key]) != fresh, key
 
 
 @pytest.mark.parametrize("name, paper", [

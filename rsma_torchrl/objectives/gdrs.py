@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import torch
+from torchrl.envs.utils import ExplorationType
 from torchrl.objectives import DiscreteSACLoss, SoftUpdate
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
@@ -42,7 +43,7 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
               learn_alpha: bool = False, lr_alpha: float = 3e-4, target_entropy_fraction: float = 0.2,
               eval_seed: int = 0, mish: str = "torch", population: int = 1,
               logit_bound: float | None = None, num_critics: int = 2, logit_scale: float | None = None,
-              learn_logit_scale: bool = True, eps_tanh: bool = True) -> Agent:
+              learn_logit_scale: bool = True, eps_tanh: bool = True, loss_noise: str = "fixed") -> Agent:
     """Discrete SAC on the factorised action (docs/system_model.md section 6).
 
     Q(s, a) = sum over branches of the chosen options' critic outputs, the policy entropy is the
@@ -57,6 +58,12 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     (``objectives.policies.make_policy``) bounds the actor's logits and ``logit_scale`` gives the diffusion
     actor's logits a gain, learned unless ``learn_logit_scale`` is False; None is the paper's actor, as is
     ``eps_tanh`` True (False: the chain's noise estimate without the paper's tanh).
+
+    torchrl's losses run their networks in DETERMINISTIC exploration, where the diffusion chain takes the
+    evaluation noise (``eval_seed``), so with ``loss_noise`` "fixed" every update feeds row j of a batch the
+    same noise draw: the actor and the critic's targets learn the policy for a pool of batch-size noise
+    draws only, not the chain's distribution, which is what collection samples. "fresh" sets the loss's
+    ``deterministic_sampling_mode`` to RANDOM, so each update draws new noise, as the paper's sampling does.
     """
     policy = make_policy(env, actor, denoising_steps, beta_min, beta_max, eval_seed=eval_seed, mish=mish,
                          population=population, logit_bound=logit_bound, logit_scale=logit_scale,
@@ -78,6 +85,8 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
         reduction="none",
         scalar_output_mode="non_tensor",
     )
+    if actor == "diffusion" and loss_noise == "fresh":
+        loss.deterministic_sampling_mode = ExplorationType.RANDOM
     if loss_class is MemberTemperatureSACLoss:
         loss.stack_temperature(population)
     loss.make_value_estimator(gamma=gamma)

@@ -22,6 +22,7 @@ LOSSES = ("sac", "dqn", "ppo")
 MAX_SEED = 2**63 - 1
 MAX_DENOISING_STEPS = 1000
 MAX_POPULATION = 4096
+LOSS_NOISE = ("fixed", "fresh")  # the diffusion chain's noise in the SAC loss (objectives.gdrs.make_gdrs)
 
 
 def _fail(field: str, value: Any, allowed: str) -> None:
@@ -70,6 +71,8 @@ def validate_training_config(cfg: DictConfig) -> None:
         _number(cfg, "actor.beta_min", 0.0, 1e3, low_open=True)
         _number(cfg, "actor.beta_max", cfg.actor.beta_min, 1e3)
         _boolean(cfg, "actor.eps_tanh")
+        if cfg.actor.loss_noise not in LOSS_NOISE:
+            _fail("actor.loss_noise", cfg.actor.loss_noise, f"must be one of {LOSS_NOISE}")
     if cfg.loss.name in ("sac", "ppo") and cfg.actor.get("logit_bound") is not None:
         _number(cfg, "actor.logit_bound", 0.0, 1e3, low_open=True)
     if cfg.loss.name == "sac" and cfg.actor.get("logit_scale") is not None:
@@ -195,7 +198,7 @@ def _build_agent(cfg: DictConfig, env: RsmaMecEnv, population: int) -> Agent:
                          logit_bound=cfg.actor.get("logit_bound"), num_critics=loss.get("num_critics", 2),
                          logit_scale=cfg.actor.get("logit_scale"),
                          learn_logit_scale=cfg.actor.get("learn_logit_scale", True),
-                         eps_tanh=cfg.actor.get("eps_tanh", True))
+                         eps_tanh=cfg.actor.get("eps_tanh", True), loss_noise=cfg.actor.get("loss_noise", "fixed"))
     if loss.name == "dqn":
         return make_dqn(env, lr=optim.lr_critic, gamma=optim.gamma, tau=loss.tau, double_dqn=loss.double_dqn,
                         eps_init=loss.eps_init, eps_end=loss.eps_end, eps_steps=loss.eps_steps, mish=cfg.mish,

@@ -5,6 +5,7 @@ beta_min: 0.1
 beta_max: 10.0
 eval_seed: 0
 logit_scale: null      # s0 > 0: logits = a learned per-logit gain (starting at s0) times z_0; null: the paper's
+loss_noise: fixed       # fresh: new chain noise in every update; fixed: the eval_seed draw (torchrl's losses run DETERMINISTIC)
 eps_tanh: true         # false: the chain's noise estimate without the paper's tanh (DDPM's raw denoiser output)
 learn_logit_scale: true  # false: the gain stays s0 (a fixed softmax temperature 1 / s0); only with logit_scale
 logit_bound: null      # c > 0: logits kept in (-c, c) (diffusion: bounded x0 estimate at every step; mlp: c tanh(x / c)); null: the paper's
