@@ -1,0 +1,64 @@
+"""The policy entropy a trained GDRS agent's SAC loss sees, against the entropy its collector samples.
+
+    python scripts/loss_noise_entropy.py results/learning/final/gdrs-learned-alpha/member_2 [--states 1024]
+
+torchrl's losses run their networks in DETERMINISTIC exploration, where the diffusion chain takes its
+evaluation noise (re-drawn from ``eval_seed`` at every call), so with ``actor.loss_noise=fixed`` row j of
+every training batch gets the same noise draw. On states of the agent's replay rows, cut into batches of
+the training batch size and of other sizes, this prints the mean entropy (nats) of the policy with the
+noise the loss gives that batch and with fresh noise (what collection samples). An actor that has learned
+the pool of noise draws of its batch size has a much higher entropy there than anywhere else.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import torch
+from omegaconf import OmegaConf
+from tensordict import TensorDictBase
+from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+from rsma_torchrl.objectives.agent import Agent
+from rsma_torchrl.trainers.builders import make_agent, make_env
+from rsma_torchrl.trainers.diagnosis import member_runs
+
+
+def batch_entropies(agent: Agent, states: TensorDictBase, size: int) -> dict[str, float]:
+    """Mean policy entropy over ``states`` cut into consecutive batches of ``size``: with the noise the SAC
+    loss draws for such a batch (its ``deterministic_sampling_mode``) and with fresh noise."""
+    batches = states[: states.shape[0] // size * size].reshape(-1, size)
+    result = {}
+    for name, mode in (("loss noise", agent.loss.deterministic_sampling_mode), ("fresh noise", ExplorationType.RANDOM)):
+        with torch.no_grad(), set_exploration_type(mode):
+            values = [agent.collect_policy.get_dist(batch.select("observation").clone()).entropy().mean()
+                      for batch in batches]
+        result[name] = float(torch.stack(values).mean())
+    return result
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("run", type=Path, help="a GDRS run directory, or a population's member_<i>/")
+    parser.add_argument("--states", type=int, default=1024, help="replay states, evenly spaced over the buffer")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    member = member_runs(args.run)[0]
+    cfg = OmegaConf.create(member.checkpoint["config"])
+    agent = make_agent(cfg, make_env(cfg, 1, cfg.seed))
+    agent.loss.load_state_dict(member.checkpoint["agent_state"]["loss"])
+    rows = member.replay[torch.linspace(0, member.replay.shape[0] - 1, args.states).long()]
+    size = cfg.replay.batch_size
+    print(f"{args.run}: {member.checkpoint['counters']['updates']} updates, batch size {size}, "
+          f"actor.loss_noise={cfg.actor.get('loss_noise', 'fixed')}")
+    print("| batch size | entropy, the loss's noise | entropy, fresh noise |")
+    print("|---|---|---|")
+    for n in sorted({size, size // 2, 2 * size, 4 * size, 100}):
+        entropy = batch_entropies(agent, rows, n)
+        label = f"{n} (training)" if n == size else str(n)
+        print(f"| {label} | {entropy['loss noise']:.2f} | {entropy['fresh noise']:.2f} |")
+
+
+if __name__ == "__main__":
+    main()
