@@ -253,7 +253,8 @@ def main() -> None:
     torch.set_num_threads(1)
     reference_names = SCREEN_REFERENCES if args.part == "screen" else ()
     references = rows_at_episode(out.parent / "final", reference_names, episodes)
-    pairs = PAIRS + tuple((name, f"{ref}@{episodes}") for name in names for ref in reference_names)
+    pairs = PAIRS + tuple((name, f"{ref}@{episodes}") for name in ABLATIONS if (out / name).is_dir()
+                  for ref in reference_names)
     rows = member_rows(out, tuple(ABLATIONS)) + references + centroid_rows(layouts, study_scenario(out))
     with (out / "runs.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=FIELDS, restval="")
