@@ -156,8 +156,9 @@ class ReverseDiffusion(nn.Module):
     paper's chain's, and since tanh keeps eps in (-1, 1), z_0 is the chain's linear map of its noise plus at
     most 17.5 (T = 5; 22.3 at T = 20), so s0 also bounds how sharp the policy can get. With ``eps_tanh=False``
     (not the paper's chain, an option) eps is the denoiser's raw output, as in DDPM: the paper's tanh
-    saturates in training (its input reaches |x| of 15-100, where tanh' is below 1e-12), after which the
-    actor loss has no gradient left to move the chain and z_0 is a fixed map of its noise. In deterministic exploration
+    saturates in training (median |x| of 6-126 in trained runs, diagnosis (e)), after which the actor loss
+    has no gradient left to move the chain and z_0 is a fixed map of its noise; unbounded, though, the
+    chain's logits outgrow the critic and the policy turns deterministic early. In deterministic exploration
     the noise comes from a generator re-seeded with ``eval_seed`` at every call, so the output is
     a reproducible function of the observation. With ``population`` = P > 1 the observations are
     member-major (``modules.population``) and member i's rows go through member i's denoiser.
