@@ -22,7 +22,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.trainers.builders import make_agent, make_env
-from rsma_torchrl.trainers.diagnosis import member_runs
+from rsma_torchrl.trainers.diagnosis import evenly_spaced, member_runs
 
 
 def batch_entropies(agent: Agent, states: TensorDictBase, size: int) -> dict[str, float]:
@@ -48,7 +48,7 @@ def main() -> None:
     cfg = OmegaConf.create(member.checkpoint["config"])
     agent = make_agent(cfg, make_env(cfg, 1, cfg.seed))
     agent.loss.load_state_dict(member.checkpoint["agent_state"]["loss"])
-    rows = member.replay[torch.linspace(0, member.replay.shape[0] - 1, args.states).long()]
+    rows = evenly_spaced(member.replay, args.states)
     size = cfg.replay.batch_size
     print(f"{args.run}: {member.checkpoint['counters']['updates']} updates, batch size {size}, "
           f"actor.loss_noise={cfg.actor.get('loss_noise', 'fixed')}")

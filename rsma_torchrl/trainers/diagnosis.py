@@ -260,7 +260,8 @@ def _check_diagnosable(cfg: DictConfig) -> None:
                          "deterministic decoding order, 'priority' or 'gain'")
 
 
-def _evenly_spaced(rows: TensorDictBase | None, count: int) -> TensorDictBase | None:
+def evenly_spaced(rows: TensorDictBase | None, count: int) -> TensorDictBase | None:
+    """``count`` rows spread evenly over ``rows`` (all of them if fewer), None for None."""
     if rows is None:
         return None
     return rows[torch.linspace(0, rows.shape[0] - 1, min(count, rows.shape[0])).long()]
@@ -275,7 +276,7 @@ def diagnose_member(member: MemberRun, replay_states: int = 4096) -> dict:
     env = make_env(cfg, 1, cfg.seed)
     agent = make_agent(cfg, env)
     ref = dp_reference(env.config, GroundTerminals(*(value[0] for value in env.terminals)), cfg.optim.gamma)
-    sources = {"dp_path": optimal_path(env, ref), "replay": _evenly_spaced(member.replay, replay_states)}
+    sources = {"dp_path": optimal_path(env, ref), "replay": evenly_spaced(member.replay, replay_states)}
     sources = {name: rows for name, rows in sources.items() if rows is not None}
     optimum = float(sources["dp_path"]["next", "reward"].sum())
     weights = [(int(path.stem.split("_")[1]), read_checkpoint(path)["agent_state"]["loss"])
