@@ -64,6 +64,8 @@ ABLATIONS = {
     "gdrs-T5-fresh-noise": ("gdrs.py", ["actor.denoising_steps=5", "actor.loss_noise=fresh"]),
     "gdrs-T5-fresh-learned-alpha": ("gdrs.py", ["actor.denoising_steps=5", "actor.loss_noise=fresh",
                                                 "loss.learn_alpha=true"]),
+    "gdrs-T5-fresh-saturation-penalty": ("gdrs.py", ["actor.denoising_steps=5", "actor.loss_noise=fresh",
+                                                     "actor.saturation_penalty=1"]),
     "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
     "sac-mlp-nstep3": ("gdrs.py", ["actor=mlp", "optim.n_steps=3"]),

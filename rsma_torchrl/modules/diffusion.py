@@ -22,6 +22,9 @@ from rsma_torchrl.modules.population import linear, linear_layer, member_blocks
 DENOISING_STEPS = 20
 BETA_MIN = 0.1
 BETA_MAX = 10.0
+# |x| beyond which tanh'(x) = 1 - tanh(x)^2 < 0.02: where diagnosis (e) counts the chain's tanh as saturated,
+# and where the saturation penalty starts
+TANH_SATURATION = 2.65
 
 
 def vp_schedule(steps: int, beta_min: float = BETA_MIN, beta_max: float = BETA_MAX,
@@ -158,7 +161,11 @@ class ReverseDiffusion(nn.Module):
     (not the paper's chain, an option) eps is the denoiser's raw output, as in DDPM: the paper's tanh
     saturates in training (median |x| of 6-126 in trained runs, diagnosis (e)), after which the actor loss
     has no gradient left to move the chain and z_0 is a fixed map of its noise; unbounded, though, the
-    chain's logits outgrow the critic and the policy turns deterministic early. In deterministic exploration
+    chain's logits outgrow the critic and the policy turns deterministic early. With ``saturation_penalty`` =
+    lambda > 0 (not the paper's chain, an option; needs ``eps_tanh``) every forward pass with gradients sets
+    ``saturation_loss``, per row lambda / T sum_t mean_j relu(|x_tj| - TANH_SATURATION)^2 over the
+    denoiser's outputs x, which a loss adds to the actor's (``objectives.gdrs.SaturationPenaltySACLoss``):
+    it pulls the tanh back to where it passes gradient, and is 0 while it does. In deterministic exploration
     the noise comes from a generator re-seeded with ``eval_seed`` at every call, so the output is
     a reproducible function of the observation. With ``population`` = P > 1 the observations are
     member-major (``modules.population``) and member i's rows go through member i's denoiser.
@@ -167,14 +174,18 @@ class ReverseDiffusion(nn.Module):
     def __init__(self, obs_dim: int, z_dim: int, steps: int = DENOISING_STEPS, beta_min: float = BETA_MIN,
                  beta_max: float = BETA_MAX, eval_seed: int = 0, mish: str = "torch", population: int = 1,
                  x0_bound: float | None = None, logit_scale: float | None = None,
-                 learn_logit_scale: bool = True, eps_tanh: bool = True) -> None:
+                 learn_logit_scale: bool = True, eps_tanh: bool = True, saturation_penalty: float = 0.0) -> None:
         super().__init__()
         if x0_bound is not None and not x0_bound > 0:
             raise ValueError(f"x0_bound={x0_bound} is invalid: must be null or a number > 0")
         if logit_scale is not None and not logit_scale > 0:
             raise ValueError(f"logit_scale={logit_scale} is invalid: must be null or a number > 0")
+        if not saturation_penalty >= 0 or (saturation_penalty > 0 and not eps_tanh):
+            raise ValueError(f"saturation_penalty={saturation_penalty} is invalid: must be a number >= 0, and 0 "
+                             "without eps_tanh (it penalises the saturation of the chain's tanh)")
         self.steps, self.z_dim, self.eval_seed, self.population = steps, z_dim, eval_seed, population
-        self.x0_bound, self.eps_tanh = x0_bound, eps_tanh
+        self.x0_bound, self.eps_tanh, self.saturation_penalty = x0_bound, eps_tanh, saturation_penalty
+        self.saturation_loss: torch.Tensor | None = None
         shape = (population, z_dim) if population > 1 else (z_dim,)
         initial = None if logit_scale is None else torch.full(shape, math.log(logit_scale))
         if initial is not None and learn_logit_scale:
@@ -208,8 +219,12 @@ class ReverseDiffusion(nn.Module):
         noise = self._noise(shape, self._noise_source(obs.device), obs)
         conditions = self.denoiser.condition(obs, self.steps).unbind(0)  # unbind: one gradient op for all rows
         z = noise[0]
+        penalise = self.saturation_penalty > 0 and torch.is_grad_enabled()
+        excess = torch.zeros(shape[:-1], device=obs.device, dtype=obs.dtype)
         for k, (a, b, scale, x0_weight, noise_weight) in enumerate(self.step_weights):
             eps = self.denoiser.step(z, conditions[self.steps - 1 - k])
+            if penalise:
+                excess = excess + torch.relu(eps.abs() - TANH_SATURATION).square().mean(-1)
             eps = torch.tanh(eps) if self.eps_tanh else eps
             if self.x0_bound is None:
                 z = torch.add(z * a, eps, alpha=-b)
@@ -221,6 +236,9 @@ class ReverseDiffusion(nn.Module):
         if self.log_logit_scale is not None:
             gain = self.log_logit_scale.exp()
             z = z * (gain.unsqueeze(1) if self.population > 1 else gain)
+        self.saturation_loss = None
+        if penalise:
+            self.saturation_loss = (excess * (self.saturation_penalty / self.steps)).reshape(batch_shape)
         return z.reshape(*batch_shape, self.z_dim)
 
 
@@ -235,7 +253,7 @@ class DiffusionActor(TensorDictModule):
                  beta_max: float = BETA_MAX, eval_seed: int = 0, in_key: str = "observation",
                  out_key: str = "logits", mish: str = "torch", population: int = 1,
                  x0_bound: float | None = None, logit_scale: float | None = None,
-                 learn_logit_scale: bool = True, eps_tanh: bool = True) -> None:
+                 learn_logit_scale: bool = True, eps_tanh: bool = True, saturation_penalty: float = 0.0) -> None:
         chain = ReverseDiffusion(obs_dim, sum(nvec), steps, beta_min, beta_max, eval_seed, mish, population, x0_bound,
-                                 logit_scale, learn_logit_scale, eps_tanh)
+                                 logit_scale, learn_logit_scale, eps_tanh, saturation_penalty)
         super().__init__(chain, in_keys=[in_key], out_keys=[out_key])

@@ -9,13 +9,29 @@ from torchrl.envs.utils import ExplorationType
 from torchrl.objectives import DiscreteSACLoss, SoftUpdate
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
-from rsma_torchrl.modules.diffusion import BETA_MAX, BETA_MIN, DENOISING_STEPS
+from rsma_torchrl.modules.diffusion import BETA_MAX, BETA_MIN, DENOISING_STEPS, ReverseDiffusion
 from rsma_torchrl.modules.networks import option_values
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.objectives.policies import make_policy
 
 
-class MemberTemperatureSACLoss(DiscreteSACLoss):
+class SaturationPenaltySACLoss(DiscreteSACLoss):
+    """DiscreteSACLoss plus ``loss_saturation``, per sample, when the diffusion actor has a saturation penalty.
+
+    torchrl's loss has no place for a regulariser of the actor's network, so this adds the penalty that the
+    chain's pass in ``actor_loss`` (the last one with gradients; the targets' runs without) left in its
+    ``saturation_loss`` (``modules.diffusion.ReverseDiffusion``); with no penalty the output is torchrl's.
+    """
+
+    def forward(self, tensordict):
+        out = super().forward(tensordict)
+        for chain in self.actor_network.modules():
+            if isinstance(chain, ReverseDiffusion) and chain.saturation_loss is not None:
+                out.set("loss_saturation", chain.saturation_loss.reshape(out.batch_size))
+        return out
+
+
+class MemberTemperatureSACLoss(SaturationPenaltySACLoss):
     """DiscreteSACLoss with one learned temperature per member of a population: ``log_alpha`` [P].
 
     torchrl's loss learns one scalar, which the members would share; here member i's alpha scales member i's
@@ -43,7 +59,8 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
               learn_alpha: bool = False, lr_alpha: float = 3e-4, target_entropy_fraction: float = 0.2,
               eval_seed: int = 0, mish: str = "torch", population: int = 1,
               logit_bound: float | None = None, num_critics: int = 2, logit_scale: float | None = None,
-              learn_logit_scale: bool = True, eps_tanh: bool = True, loss_noise: str = "fixed") -> Agent:
+              learn_logit_scale: bool = True, eps_tanh: bool = True, loss_noise: str = "fixed",
+              saturation_penalty: float = 0.0) -> Agent:
     """Discrete SAC on the factorised action (docs/system_model.md section 6).
 
     Q(s, a) = sum over branches of the chosen options' critic outputs, the policy entropy is the
@@ -57,7 +74,8 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     member (``MemberTemperatureSACLoss``). ``logit_bound``
     (``objectives.policies.make_policy``) bounds the actor's logits and ``logit_scale`` gives the diffusion
     actor's logits a gain, learned unless ``learn_logit_scale`` is False; None is the paper's actor, as is
-    ``eps_tanh`` True (False: the chain's noise estimate without the paper's tanh).
+    ``eps_tanh`` True (False: the chain's noise estimate without the paper's tanh), as is ``saturation_penalty``
+    0 (lambda > 0: the loss's term ``loss_saturation`` keeps that tanh out of saturation).
 
     torchrl's losses run their networks in DETERMINISTIC exploration, where the diffusion chain takes the
     evaluation noise (``eval_seed``), so with ``loss_noise`` "fixed" every update feeds row j of a batch the
@@ -67,11 +85,12 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     """
     policy = make_policy(env, actor, denoising_steps, beta_min, beta_max, eval_seed=eval_seed, mish=mish,
                          population=population, logit_bound=logit_bound, logit_scale=logit_scale,
-                         learn_logit_scale=learn_logit_scale, eps_tanh=eps_tanh)
+                         learn_logit_scale=learn_logit_scale, eps_tanh=eps_tanh,
+                         saturation_penalty=saturation_penalty)
     critic = option_values(env.observation_spec["observation"].shape[-1], env.action_branches.nvec,
                            mish=mish, population=population).to(env.device)
     max_entropy = sum(math.log(n) for n in env.action_branches.nvec)
-    loss_class = MemberTemperatureSACLoss if learn_alpha and population > 1 else DiscreteSACLoss
+    loss_class = MemberTemperatureSACLoss if learn_alpha and population > 1 else SaturationPenaltySACLoss
     loss = loss_class(
         policy,
         critic,

@@ -71,6 +71,10 @@ def validate_training_config(cfg: DictConfig) -> None:
         _number(cfg, "actor.beta_min", 0.0, 1e3, low_open=True)
         _number(cfg, "actor.beta_max", cfg.actor.beta_min, 1e3)
         _boolean(cfg, "actor.eps_tanh")
+        _number(cfg, "actor.saturation_penalty", 0.0, 1e6)
+        if cfg.actor.saturation_penalty > 0 and not cfg.actor.eps_tanh:
+            _fail("actor.saturation_penalty", cfg.actor.saturation_penalty, "must be 0 with actor.eps_tanh=false "
+                  "(it penalises the saturation of the chain's tanh)")
         if cfg.actor.loss_noise not in LOSS_NOISE:
             _fail("actor.loss_noise", cfg.actor.loss_noise, f"must be one of {LOSS_NOISE}")
     if cfg.loss.name in ("sac", "ppo") and cfg.actor.get("logit_bound") is not None:
@@ -198,7 +202,8 @@ def _build_agent(cfg: DictConfig, env: RsmaMecEnv, population: int) -> Agent:
                          logit_bound=cfg.actor.get("logit_bound"), num_critics=loss.get("num_critics", 2),
                          logit_scale=cfg.actor.get("logit_scale"),
                          learn_logit_scale=cfg.actor.get("learn_logit_scale", True),
-                         eps_tanh=cfg.actor.get("eps_tanh", True), loss_noise=cfg.actor.get("loss_noise", "fixed"))
+                         eps_tanh=cfg.actor.get("eps_tanh", True), loss_noise=cfg.actor.get("loss_noise", "fixed"),
+                         saturation_penalty=cfg.actor.get("saturation_penalty", 0.0))
     if loss.name == "dqn":
         return make_dqn(env, lr=optim.lr_critic, gamma=optim.gamma, tau=loss.tau, double_dqn=loss.double_dqn,
                         eps_init=loss.eps_init, eps_end=loss.eps_end, eps_steps=loss.eps_steps, mish=cfg.mish,

@@ -25,7 +25,8 @@ REQUIRED_KEYS = ("format", "agent", "agent_state", "counters", "config", "rng")
 RESUMABLE_FIELDS = ("episodes", "eval", "logger", "checkpoint", "resume", "exp_name")
 # Config fields added after checkpoints of this format were first written, each with the value that does
 # what runs did before it existed: a checkpoint without the field resumes as if it held that value.
-ADDED_FIELDS = {"actor.learn_logit_scale": True, "actor.eps_tanh": True, "actor.loss_noise": "fixed"}
+ADDED_FIELDS = {"actor.learn_logit_scale": True, "actor.eps_tanh": True, "actor.loss_noise": "fixed",
+                "actor.saturation_penalty": 0.0}
 
 
 class CheckpointError(ValueError):

@@ -36,7 +36,7 @@ from rsma_torchrl.envs.action_space import (
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
-from rsma_torchrl.modules.diffusion import ReverseDiffusion
+from rsma_torchrl.modules.diffusion import TANH_SATURATION, ReverseDiffusion
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.solvers.allocation import AllocationTable
 from rsma_torchrl.solvers.dynamic_programming import DPSolution, index_action, solve
@@ -134,9 +134,6 @@ def policy_entropy(agent: Agent, transitions: TensorDictBase) -> torch.Tensor | 
         return policy.get_dist(transitions.select("observation").clone()).entropy().cpu().double()
 
 
-SATURATED = 2.65  # |x| above which tanh'(x) = 1 - tanh(x)^2 is below 0.02
-
-
 def chain_saturation(agent: Agent, transitions: TensorDictBase) -> dict[str, float] | None:
     """(e) The denoiser's outputs x over every step of the chain in the transitions' states (the chain's
     evaluation noise): the fraction where tanh'(x) < 0.02, which cuts the actor loss's gradient through them
@@ -152,7 +149,7 @@ def chain_saturation(agent: Agent, transitions: TensorDictBase) -> dict[str, flo
     finally:
         hook.remove()
     size = torch.cat([out.flatten() for out in outputs]).abs()
-    return {"saturated": float((size > SATURATED).float().mean()), "median_abs_input": float(size.median())}
+    return {"saturated": float((size > TANH_SATURATION).float().mean()), "median_abs_input": float(size.median())}
 
 
 def branch_agreement(cfg: ScenarioConfig, names: tuple[str, ...], modes: torch.Tensor, optimal: torch.Tensor
