@@ -9,7 +9,7 @@ from torch.distributions import Categorical
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
-from rsma_torchrl.modules.diffusion import DiffusionActor, ReverseDiffusion, vp_schedule
+from rsma_torchrl.modules.diffusion import TANH_SATURATION, DiffusionActor, ReverseDiffusion, vp_schedule
 from rsma_torchrl.modules.distribution import FactorizedCategorical
 from rsma_torchrl.modules.networks import mlp_logits
 from rsma_torchrl.objectives import make_dqn, make_gdrs, make_ppo
@@ -233,6 +233,55 @@ def test_a_saturated_eps_tanh_stops_the_gradient_and_the_raw_estimate_keeps_it()
             (chain(obs) * direction).sum().backward()
         norms[eps_tanh] = chain.denoiser.inp.weight.grad.norm()
     assert norms[True] < 1e-4 * norms[False] and norms[False] > 1.0
+
+
+def saturated_chain(**options) -> ReverseDiffusion:
+    """A 5-step chain whose last layer is scaled up to a trained chain's pre-activations (|x| of 15-100)."""
+    torch.manual_seed(0)
+    chain = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=5, eval_seed=1, **options)
+    with torch.no_grad():
+        chain.denoiser.out[-1].weight.mul_(300.0)
+        chain.denoiser.out[-1].bias.mul_(300.0)
+    return chain
+
+
+def test_the_saturation_loss_is_the_mean_squared_excess_of_the_tanh_inputs_over_the_limit():
+    obs, outputs = torch.rand(6, 14), []
+    chain = saturated_chain(saturation_penalty=0.5)
+    chain.denoiser.out.register_forward_hook(lambda module, args, out: outputs.append(out.detach()))
+    with set_exploration_type(ExplorationType.DETERMINISTIC):
+        chain(obs)
+        by_hand = sum(torch.relu(x.abs() - TANH_SATURATION).square().mean(-1) for x in outputs) * 0.5 / 5
+        assert torch.allclose(chain.saturation_loss, by_hand, rtol=1e-5) and bool((by_hand > 0).all())
+        with torch.no_grad():
+            chain(obs)
+        assert chain.saturation_loss is None
+        unpenalised = saturated_chain()
+        unpenalised(obs)
+        assert unpenalised.saturation_loss is None
+
+
+def test_adam_on_the_saturation_loss_pulls_a_saturated_chains_tanh_inputs_back_toward_the_limit():
+    obs, outputs = torch.rand(32, 14), []
+    chain = saturated_chain(saturation_penalty=1.0)
+    chain.denoiser.out.register_forward_hook(lambda module, args, out: outputs.append(out.detach()))
+    optimizer = torch.optim.Adam(chain.parameters(), lr=5e-4)
+    medians = []
+    with set_exploration_type(ExplorationType.DETERMINISTIC):
+        for _ in range(300):
+            outputs.clear()
+            optimizer.zero_grad()
+            chain(obs)
+            chain.saturation_loss.mean().backward()
+            optimizer.step()
+            medians.append(float(torch.cat(outputs).abs().median()))
+    assert medians[0] > 50 and medians[-1] < medians[0] / 5, (medians[0], medians[-1])
+
+
+def test_the_saturation_penalty_needs_the_tanh_and_a_number_at_least_zero():
+    for options in ({"saturation_penalty": -1.0}, {"saturation_penalty": 1.0, "eps_tanh": False}):
+        with pytest.raises(ValueError, match="saturation_penalty=.* is invalid: must be a number >= 0"):
+            ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=2, **options)
 
 
 def test_a_population_logit_scale_is_one_gain_per_member():

@@ -73,6 +73,11 @@ from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
          "actor.learn_logit_scale='maybe' is invalid: must be true or false"),
         (["actor.eps_tanh=2"], "actor.eps_tanh=2 is invalid: must be true or false"),
         (["actor.loss_noise=noisy"], "actor.loss_noise='noisy' is invalid: must be one of ('fixed', 'fresh')"),
+        (["actor.saturation_penalty=-1"], "actor.saturation_penalty=-1 is invalid: must be"),
+        (["actor.saturation_penalty=1", "actor.eps_tanh=false"],
+         "actor.saturation_penalty=1 is invalid: must be 0 with actor.eps_tanh=false"),
+        (["actor=mlp", "+actor.saturation_penalty=0.5"],
+         "actor.saturation_penalty=0.5 is invalid: must be 0 unless actor=diffusion"),
     ],
 )
 def test_bad_training_options_name_the_option_and_the_range(recipe_config, overrides, message):
@@ -164,6 +169,24 @@ def test_the_loss_noise_option_decides_whether_each_update_draws_new_chain_noise
     first, second = (agent.loss(batch.clone()) for _ in range(2))
     for key in ("loss_actor", "loss_qvalue"):
         assert torch.equal(first[key], second[key]) != fresh, key
+
+
+@pytest.mark.parametrize("population", [1, 2])
+def test_the_saturation_penalty_is_a_loss_term_of_every_sample_only_when_set(recipe_config, population):
+    batches = {}
+    for penalty in (0.0, 2.0):
+        cfg = recipe_config(*TINY, f"actor.saturation_penalty={penalty}", f"population={population}")
+        env = make_env(cfg, 4 * population, 0)
+        agent = make_agent(cfg, env)
+        with torch.no_grad():  # a trained chain's pre-activations: |x| of 15-100
+            for layer in (agent.loss.actor_network_params["module", "0", "module", "denoiser", "out", "3"]).values():
+                layer.mul_(300.0)
+        batch = env.rollout(2, agent.collect_policy, break_when_any_done=False)
+        batch = batch.reshape(population, -1) if population > 1 else batch.reshape(-1)
+        batches[penalty] = agent.loss(batch.clone())
+    assert "loss_saturation" not in batches[0.0].keys()
+    penalty = batches[2.0]["loss_saturation"]
+    assert penalty.shape == batches[2.0]["loss_actor"].shape and bool((penalty > 0).all())
 
 
 @pytest.mark.parametrize("name, paper", [

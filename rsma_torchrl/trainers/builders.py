@@ -79,6 +79,8 @@ def validate_training_config(cfg: DictConfig) -> None:
             _fail("actor.loss_noise", cfg.actor.loss_noise, f"must be one of {LOSS_NOISE}")
     if cfg.loss.name in ("sac", "ppo") and cfg.actor.get("logit_bound") is not None:
         _number(cfg, "actor.logit_bound", 0.0, 1e3, low_open=True)
+    if cfg.actor.name != "diffusion" and cfg.actor.get("saturation_penalty", 0):
+        _fail("actor.saturation_penalty", cfg.actor.saturation_penalty, "must be 0 unless actor=diffusion")
     if cfg.loss.name == "sac" and cfg.actor.get("logit_scale") is not None:
         if cfg.actor.name != "diffusion":
             _fail("actor.logit_scale", cfg.actor.logit_scale, "must be null unless actor=diffusion")
