@@ -66,6 +66,7 @@ ABLATIONS = {
                                                 "loss.learn_alpha=true"]),
     "gdrs-T5-fresh-saturation-penalty": ("gdrs.py", ["actor.denoising_steps=5", "actor.loss_noise=fresh",
                                                      "actor.saturation_penalty=1"]),
+    "gdrs-fresh-saturation-penalty": ("gdrs.py", ["actor.loss_noise=fresh", "actor.saturation_penalty=1"]),
     "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
     "sac-mlp-nstep3": ("gdrs.py", ["actor=mlp", "optim.n_steps=3"]),
