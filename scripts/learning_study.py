@@ -82,7 +82,7 @@ ABLATIONS = {
     "ppors-tuned": ("ppo.py", ["agent=ppors_tuned"]),
 }
 FINAL = ("gdrs-paper", "gdrs-tuned", "gdrs-tuned-scale", "gdrs-T5", "gdrs-learned-alpha", "gdrs-T5-fixed-scale0.1",
-         "sac-mlp-paper", "sac-mlp-tuned", "dqnrs-paper", "dqnrs-tuned", "ppors-paper", "ppors-tuned")
+         "gdrs-T5-fresh-saturation-penalty", "sac-mlp-paper", "sac-mlp-tuned", "dqnrs-paper", "dqnrs-tuned", "ppors-paper", "ppors-tuned")
 # GDRS candidates at 40 % of the paper's budget on the final table's 5 layouts (where sac-mlp-paper already
 # stands at 97 %), T = 5 for the cost, compared, paired, with the final table's runs of SCREEN_REFERENCES
 # read at the same episode (their evaluations up to it are those of a run that long: resume is exact)
@@ -98,11 +98,12 @@ PARTS = {  # part -> (configurations, episodes, layouts, episodes between evalua
 # (row, the row it is compared with, paired) beside its paper configuration and the centroid: the diffusion
 # actor against the MLP actor at equal tuning, the tuned GDRS with the learned logit gain against it without,
 # the final table's one-option GDRS rows (T = 5, learned temperature) against the paper's MLP-actor SAC, and
-# the screen's best (continued to 500 from its episode-200 checkpoint) against it and against gdrs-T5
+# the screens' best (continued to 500 from their episode-200 checkpoints) against it and against gdrs-T5
 PAIRS = (("gdrs-paper", "sac-mlp-paper"), ("gdrs-bound3", "sac-mlp-bound3"), ("gdrs-nstep3", "sac-mlp-nstep3"),
          ("gdrs-critics1", "sac-mlp-critics1"), ("gdrs-tuned", "sac-mlp-tuned"), ("gdrs-tuned-scale", "sac-mlp-tuned"),
          ("gdrs-tuned-scale", "gdrs-tuned"), ("gdrs-T5", "sac-mlp-paper"), ("gdrs-learned-alpha", "sac-mlp-paper"),
-         ("gdrs-T5-fixed-scale0.1", "sac-mlp-paper"), ("gdrs-T5-fixed-scale0.1", "gdrs-T5"))
+         ("gdrs-T5-fixed-scale0.1", "sac-mlp-paper"), ("gdrs-T5-fixed-scale0.1", "gdrs-T5"),
+         ("gdrs-T5-fresh-saturation-penalty", "sac-mlp-paper"), ("gdrs-T5-fresh-saturation-penalty", "gdrs-T5"))
 SUMMARY_FIELDS = ("method", "n", "optimality_mean", "optimality_min", "last3_range_max", "vs", "diff_mean",
                   "diff_ci_low", "diff_ci_high")
 FIELDS = ("method", "layout_seed", "return", "optimality", "optimality_last3_mean", "optimality_last3_range",
