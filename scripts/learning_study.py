@@ -82,7 +82,8 @@ ABLATIONS = {
     "ppors-tuned": ("ppo.py", ["agent=ppors_tuned"]),
 }
 FINAL = ("gdrs-paper", "gdrs-tuned", "gdrs-tuned-scale", "gdrs-T5", "gdrs-learned-alpha", "gdrs-T5-fixed-scale0.1",
-         "gdrs-T5-fresh-saturation-penalty", "sac-mlp-paper", "sac-mlp-tuned", "dqnrs-paper", "dqnrs-tuned", "ppors-paper", "ppors-tuned")
+         "gdrs-T5-fresh-saturation-penalty", "sac-mlp-paper", "sac-mlp-tuned", "dqnrs-paper", "dqnrs-tuned",
+         "ppors-paper", "ppors-tuned")
 # GDRS candidates at 40 % of the paper's budget on the final table's 5 layouts (where sac-mlp-paper already
 # stands at 97 %), T = 5 for the cost, compared, paired, with the final table's runs of SCREEN_REFERENCES
 # read at the same episode (their evaluations up to it are those of a run that long: resume is exact)
