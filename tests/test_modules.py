@@ -220,21 +220,6 @@ def test_without_eps_tanh_the_chain_takes_the_raw_noise_estimate():
         assert torch.allclose(chain(obs), expected, rtol=1e-5, atol=1e-6)
 
 
-def test_a_saturated_eps_tanh_stops_the_gradient_and_the_raw_estimate_keeps_it():
-    obs, direction = torch.rand(6, 14), torch.randn(6, sum(NVEC))
-    norms = {}
-    for eps_tanh in (True, False):
-        torch.manual_seed(0)
-        chain = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=5, eval_seed=1, eps_tanh=eps_tanh)
-        with torch.no_grad():  # a trained chain's pre-activations: |x| of 15-100
-            chain.denoiser.out[-1].weight.mul_(300.0)
-            chain.denoiser.out[-1].bias.mul_(300.0)
-        with set_exploration_type(ExplorationType.DETERMINISTIC):
-            (chain(obs) * direction).sum().backward()
-        norms[eps_tanh] = chain.denoiser.inp.weight.grad.norm()
-    assert norms[True] < 1e-4 * norms[False] and norms[False] > 1.0
-
-
 def saturated_chain(**options) -> ReverseDiffusion:
     """A 5-step chain whose last layer is scaled up to a trained chain's pre-activations (|x| of 15-100)."""
     torch.manual_seed(0)
@@ -243,6 +228,17 @@ def saturated_chain(**options) -> ReverseDiffusion:
         chain.denoiser.out[-1].weight.mul_(300.0)
         chain.denoiser.out[-1].bias.mul_(300.0)
     return chain
+
+
+def test_a_saturated_eps_tanh_stops_the_gradient_and_the_raw_estimate_keeps_it():
+    obs, direction = torch.rand(6, 14), torch.randn(6, sum(NVEC))
+    norms = {}
+    for eps_tanh in (True, False):
+        chain = saturated_chain(eps_tanh=eps_tanh)
+        with set_exploration_type(ExplorationType.DETERMINISTIC):
+            (chain(obs) * direction).sum().backward()
+        norms[eps_tanh] = chain.denoiser.inp.weight.grad.norm()
+    assert norms[True] < 1e-4 * norms[False] and norms[False] > 1.0
 
 
 def test_the_saturation_loss_is_the_mean_squared_excess_of_the_tanh_inputs_over_the_limit():

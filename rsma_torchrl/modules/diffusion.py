@@ -220,7 +220,7 @@ class ReverseDiffusion(nn.Module):
         conditions = self.denoiser.condition(obs, self.steps).unbind(0)  # unbind: one gradient op for all rows
         z = noise[0]
         penalise = self.saturation_penalty > 0 and torch.is_grad_enabled()
-        excess = torch.zeros(shape[:-1], device=obs.device, dtype=obs.dtype)
+        excess = torch.zeros(shape[:-1], device=obs.device, dtype=obs.dtype) if penalise else None
         for k, (a, b, scale, x0_weight, noise_weight) in enumerate(self.step_weights):
             eps = self.denoiser.step(z, conditions[self.steps - 1 - k])
             if penalise:
