@@ -51,8 +51,7 @@ ABLATIONS = {
     "gdrs-nstep3-critics1": ("gdrs.py", ["optim.n_steps=3", "loss.num_critics=1"]),
     "gdrs-nstep3-learned-alpha": ("gdrs.py", ["optim.n_steps=3", "loss.learn_alpha=true"]),
     "gdrs-scale": ("gdrs.py", ["actor.logit_scale=0.04"]),
-    "gdrs-tuned": ("gdrs.py", ["agent=gdrs_tuned"]),
-    "gdrs-tuned-scale": ("gdrs.py", ["agent=gdrs_tuned", "actor.logit_scale=0.04"]),
+    "gdrs-nstep3-scale": ("gdrs.py", ["optim.n_steps=3", "actor.logit_scale=0.04"]),
     "gdrs-T5-scale": ("gdrs.py", ["actor.denoising_steps=5", "actor.logit_scale=0.04"]),
     "gdrs-T5-lr5e-5": ("gdrs.py", ["actor.denoising_steps=5", "optim.lr_actor=5e-5"]),
     "gdrs-T5-fixed-scale0.1": ("gdrs.py", ["actor.denoising_steps=5", "actor.logit_scale=0.1",
@@ -67,11 +66,11 @@ ABLATIONS = {
     "gdrs-T5-fresh-saturation-penalty": ("gdrs.py", ["actor.denoising_steps=5", "actor.loss_noise=fresh",
                                                      "actor.saturation_penalty=1"]),
     "gdrs-fresh-saturation-penalty": ("gdrs.py", ["actor.loss_noise=fresh", "actor.saturation_penalty=1"]),
+    "gdrs-tuned": ("gdrs.py", ["agent=gdrs_tuned"]),
     "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
     "sac-mlp-nstep3": ("gdrs.py", ["actor=mlp", "optim.n_steps=3"]),
     "sac-mlp-critics1": ("gdrs.py", ["actor=mlp", "loss.num_critics=1"]),
-    "sac-mlp-tuned": ("gdrs.py", ["agent=sac_mlp_tuned"]),
     "dqnrs-paper": ("dqn.py", []),
     "dqnrs-nstep3": ("dqn.py", ["optim.n_steps=3"]),
     "dqnrs-double": ("dqn.py", ["loss.double_dqn=true"]),
@@ -81,8 +80,14 @@ ABLATIONS = {
     "ppors-ent0": ("ppo.py", ["loss.entropy_coeff=0"]),
     "ppors-tuned": ("ppo.py", ["agent=ppors_tuned"]),
 }
-FINAL = ("gdrs-paper", "gdrs-tuned", "gdrs-tuned-scale", "gdrs-T5", "gdrs-learned-alpha", "gdrs-T5-fixed-scale0.1",
-         "gdrs-T5-fresh-saturation-penalty", "sac-mlp-paper", "sac-mlp-tuned", "dqnrs-paper", "dqnrs-tuned",
+# the ablation's committed rows (results/learning/ablation/); the other ABLATIONS are run by name (--only)
+ABLATION = ("gdrs-paper", "gdrs-bound3", "gdrs-nstep3", "gdrs-alpha0.2", "gdrs-critics1", "gdrs-learned-alpha",
+            "gdrs-nstep3-critics1", "gdrs-nstep3-learned-alpha", "sac-mlp-paper", "sac-mlp-nstep3", "sac-mlp-critics1",
+            "dqnrs-paper", "dqnrs-nstep3", "dqnrs-double", "ppors-paper", "ppors-batch250", "ppors-ent0")
+# gdrs-nstep3, gdrs-nstep3-scale and sac-mlp-nstep3 are the earlier tuned configurations (3-step targets);
+# gdrs-tuned is agent=gdrs_tuned, the screens' best (T = 5, fresh loss noise, the saturation penalty)
+FINAL = ("gdrs-paper", "gdrs-tuned", "gdrs-nstep3", "gdrs-nstep3-scale", "gdrs-T5", "gdrs-learned-alpha",
+         "gdrs-T5-fixed-scale0.1", "sac-mlp-paper", "sac-mlp-nstep3", "dqnrs-paper", "dqnrs-tuned",
          "ppors-paper", "ppors-tuned")
 # GDRS candidates at 40 % of the paper's budget on the final table's 5 layouts (where sac-mlp-paper already
 # stands at 97 %), T = 5 for the cost, compared, paired, with the final table's runs of SCREEN_REFERENCES
@@ -92,19 +97,19 @@ FINAL = ("gdrs-paper", "gdrs-tuned", "gdrs-tuned-scale", "gdrs-T5", "gdrs-learne
 SCREEN = ("gdrs-T5-scale", "gdrs-T5-lr5e-5", "gdrs-T5-fixed-scale0.1")
 SCREEN_REFERENCES = ("gdrs-paper", "gdrs-T5", "sac-mlp-paper")
 PARTS = {  # part -> (configurations, episodes, layouts, episodes between evaluations, episodes per process)
-    "ablation": (tuple(ABLATIONS), 60, 3, 10, 60),
+    "ablation": (ABLATION, 60, 3, 10, 60),
     "final": (FINAL, 500, 5, 25, 100),
     "screen": (SCREEN, 200, 5, 25, 100),
 }
 # (row, the row it is compared with, paired) beside its paper configuration and the centroid: the diffusion
-# actor against the MLP actor at equal tuning, the tuned GDRS with the learned logit gain against it without,
+# actor against the MLP actor at equal tuning, the n-step GDRS with the learned logit gain against it without,
 # the final table's one-option GDRS rows (T = 5, learned temperature) against the paper's MLP-actor SAC, and
-# the screens' best (continued to 500 from their episode-200 checkpoints) against it and against gdrs-T5
+# the tuned GDRS (the screens' best, continued to 500 from its episode-200 checkpoint) against it and gdrs-T5
 PAIRS = (("gdrs-paper", "sac-mlp-paper"), ("gdrs-bound3", "sac-mlp-bound3"), ("gdrs-nstep3", "sac-mlp-nstep3"),
-         ("gdrs-critics1", "sac-mlp-critics1"), ("gdrs-tuned", "sac-mlp-tuned"), ("gdrs-tuned-scale", "sac-mlp-tuned"),
-         ("gdrs-tuned-scale", "gdrs-tuned"), ("gdrs-T5", "sac-mlp-paper"), ("gdrs-learned-alpha", "sac-mlp-paper"),
+         ("gdrs-critics1", "sac-mlp-critics1"), ("gdrs-nstep3-scale", "sac-mlp-nstep3"),
+         ("gdrs-nstep3-scale", "gdrs-nstep3"), ("gdrs-T5", "sac-mlp-paper"), ("gdrs-learned-alpha", "sac-mlp-paper"),
          ("gdrs-T5-fixed-scale0.1", "sac-mlp-paper"), ("gdrs-T5-fixed-scale0.1", "gdrs-T5"),
-         ("gdrs-T5-fresh-saturation-penalty", "sac-mlp-paper"), ("gdrs-T5-fresh-saturation-penalty", "gdrs-T5"))
+         ("gdrs-tuned", "sac-mlp-paper"), ("gdrs-tuned", "gdrs-T5"))
 SUMMARY_FIELDS = ("method", "n", "optimality_mean", "optimality_min", "last3_range_max", "vs", "diff_mean",
                   "diff_ci_low", "diff_ci_high")
 FIELDS = ("method", "layout_seed", "return", "optimality", "optimality_last3_mean", "optimality_last3_range",

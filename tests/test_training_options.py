@@ -190,7 +190,7 @@ def test_the_saturation_penalty_is_a_loss_term_of_every_sample_only_when_set(rec
 
 
 @pytest.mark.parametrize("name, paper", [
-    ("gdrs_tuned", []), ("sac_mlp_tuned", ["actor=mlp"]), ("dqnrs_tuned", ["loss=dqn"]),
+    ("gdrs_tuned", []), ("dqnrs_tuned", ["loss=dqn"]),
     ("ppors_tuned", ["loss=ppo", "actor=mlp"]),
 ])
 def test_a_named_tuned_agent_is_its_paper_agent_with_other_options(recipe_config, name, paper):
@@ -199,6 +199,15 @@ def test_a_named_tuned_agent_is_its_paper_agent_with_other_options(recipe_config
     assert (tuned.loss.name, tuned.actor.name) == (reference.loss.name, reference.actor.name)
     changed = {key for key in ("optim", "loss", "actor", "replay") if tuned[key] != reference[key]}
     assert changed, f"agent={name} changes nothing"
+
+
+def test_the_tuned_gdrs_is_the_measured_configuration(recipe_config):
+    """agent=gdrs_tuned is the paper's GDRS with exactly the options of the study's row that it names (the
+    screens' gdrs-T5-fresh-saturation-penalty), so the committed results are those of the named agent."""
+    tuned = recipe_config("agent=gdrs_tuned")
+    measured = recipe_config("actor.denoising_steps=5", "actor.loss_noise=fresh", "actor.saturation_penalty=1")
+    assert {key: tuned[key] for key in tuned if key != "agent"} == {key: measured[key] for key in measured
+                                                                     if key != "agent"}
 
 
 def test_a_short_tuned_run_improves_on_a_small_scenario(tmp_path, recipe_config):

@@ -1,8 +1,12 @@
 # @package _global_
-# GDRS tuned against the DP optimum (scripts/learning_study.py ablation; RESULTS.md, "Learning against the
-# DP optimum"): the paper's agent with n-step TD targets. Everything else is the paper's.
+# GDRS tuned against the DP optimum (scripts/learning_study.py; RESULTS.md, "Keeping the tanh out of
+# saturation"): a 5-step chain, fresh chain noise in every loss evaluation, and the penalty that keeps the
+# chain's tanh out of saturation. Everything else is the paper's. (The earlier tuned GDRS, 3-step targets,
+# is `optim.n_steps=3`: gdrs-nstep3 in results/learning/final/.)
 defaults:
   - override /loss: sac
   - override /actor: diffusion
-optim:
-  n_steps: 3
+actor:
+  denoising_steps: 5
+  loss_noise: fresh
+  saturation_penalty: 1.0
