@@ -66,6 +66,8 @@ ABLATIONS = {
     "gdrs-T5-fresh-saturation-penalty": ("gdrs.py", ["actor.denoising_steps=5", "actor.loss_noise=fresh",
                                                      "actor.saturation_penalty=1"]),
     "gdrs-fresh-saturation-penalty": ("gdrs.py", ["actor.loss_noise=fresh", "actor.saturation_penalty=1"]),
+    "gdrs-tuned-learned-alpha": ("gdrs.py", ["agent=gdrs_tuned", "loss.learn_alpha=true"]),
+    "gdrs-tuned-lr1e-4": ("gdrs.py", ["agent=gdrs_tuned", "optim.lr_actor=1e-4"]),
     "gdrs-tuned": ("gdrs.py", ["agent=gdrs_tuned"]),
     "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
@@ -95,7 +97,7 @@ FINAL = ("gdrs-paper", "gdrs-tuned", "gdrs-nstep3", "gdrs-nstep3-scale", "gdrs-T
 # (gdrs-T5-raw-eps and gdrs-T5-fixed-scale0.1-raw-eps, of ABLATIONS, stopped at 25 episodes, frozen from the
 # second: --only them --episodes 25, then --only with no name to rebuild the tables at 200)
 SCREEN = ("gdrs-T5-scale", "gdrs-T5-lr5e-5", "gdrs-T5-fixed-scale0.1")
-SCREEN_REFERENCES = ("gdrs-paper", "gdrs-T5", "sac-mlp-paper")
+SCREEN_REFERENCES = ("gdrs-paper", "gdrs-T5", "gdrs-tuned", "sac-mlp-paper")
 PARTS = {  # part -> (configurations, episodes, layouts, episodes between evaluations, episodes per process)
     "ablation": (ABLATION, 60, 3, 10, 60),
     "final": (FINAL, 500, 5, 25, 100),
