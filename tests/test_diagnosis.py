@@ -13,6 +13,7 @@ from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.objectives.policies import make_policy
 from rsma_torchrl.solvers.policies import TablePolicy
+from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint, save_checkpoint
 from rsma_torchrl.trainers.diagnosis import (
     chain_saturation,
     diagnose_member,
@@ -98,6 +99,18 @@ def test_every_agent_of_a_population_is_diagnosed_over_its_snapshots(tmp_path, r
         assert (report["final"]["dp_path"]["entropy"] is None) == ("loss=dqn" in agent)
         assert (report["final"]["dp_path"]["saturation"] is None) == bool(agent)  # the diffusion actor only
     assert reports[0]["optimum"] != reports[1]["optimum"]                # each member on its own layout
+
+
+def test_a_member_of_a_moved_population_run_reads_its_own_population_checkpoint(tmp_path, recipe_config):
+    train(recipe_config(*TINY, *SMALL_AREA, "episodes=2", "population=2"), tmp_path / "run")
+    moved = (tmp_path / "run").rename(tmp_path / "moved")
+    (member,) = member_runs(moved / "member_1")
+    assert member.checkpoint["member"] == 1 and member.replay is not None
+    population = read_checkpoint(moved / "checkpoint.pt")
+    population["counters"]["episodes"] = 1                    # replay rows of another episode than the member's
+    save_checkpoint(moved / "checkpoint.pt", population)
+    with pytest.raises(CheckpointError, match="is of episode 2, its population's checkpoint of episode 1"):
+        member_runs(moved / "member_1")
 
 
 @pytest.mark.long(18)

@@ -43,7 +43,7 @@ from rsma_torchrl.solvers.dynamic_programming import DPSolution, index_action, s
 from rsma_torchrl.solvers.optimum import cached_allocation_table, solvable
 from rsma_torchrl.solvers.policies import TablePolicy, flat_state
 from rsma_torchrl.trainers.builders import make_agent, make_env, make_eval_env, scenario
-from rsma_torchrl.trainers.checkpoint import read_checkpoint
+from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint
 from rsma_torchrl.trainers.evaluation import evaluate
 from rsma_torchrl.trainers.run import member_dirs
 
@@ -235,12 +235,25 @@ def _replay_rows(saved: dict, member: int) -> TensorDictBase | None:
     return TensorDict(state["rows"], batch_size=state["batch_shape"])[:, member]
 
 
+def population_checkpoint(member_dir: Path, saved: dict) -> dict:
+    """The population checkpoint that a member's weights-only copy ``saved`` was written with: the one in the
+    member directory's parent, where the population writes it (so a moved or copied run directory reads its
+    own), else the path the copy recorded; refused if it is of another episode than the copy."""
+    path = member_dir.parent / "checkpoint.pt"
+    population = read_checkpoint(path if path.is_file() else saved["member_of"])
+    if population["counters"]["episodes"] != saved["counters"]["episodes"]:
+        raise CheckpointError(f"checkpoint {str(member_dir / 'checkpoint.pt')!r} is invalid for the diagnosis: it "
+                              f"is of episode {saved['counters']['episodes']}, its population's checkpoint of "
+                              f"episode {population['counters']['episodes']}")
+    return population
+
+
 def member_runs(run_dir: Path) -> list[MemberRun]:
     """The agents of a run: a single run, every member of a population's run directory, or one member's
     directory (its replay rows come from the population's checkpoint)."""
     saved = read_checkpoint(run_dir / "checkpoint.pt")
     if "member_of" in saved:
-        return [MemberRun(run_dir, saved, _replay_rows(read_checkpoint(saved["member_of"]), saved["member"]))]
+        return [MemberRun(run_dir, saved, _replay_rows(population_checkpoint(run_dir, saved), saved["member"]))]
     population = saved["config"].get("population", 1)
     if population == 1:
         return [MemberRun(run_dir, saved, _replay_rows(saved, 0))]
