@@ -89,8 +89,8 @@ ABLATION = ("gdrs-paper", "gdrs-bound3", "gdrs-nstep3", "gdrs-alpha0.2", "gdrs-c
 # gdrs-nstep3, gdrs-nstep3-scale and sac-mlp-nstep3 are the earlier tuned configurations (3-step targets);
 # gdrs-tuned is agent=gdrs_tuned, the screens' best (T = 5, fresh loss noise, the saturation penalty)
 FINAL = ("gdrs-paper", "gdrs-tuned", "gdrs-nstep3", "gdrs-nstep3-scale", "gdrs-T5", "gdrs-learned-alpha",
-         "gdrs-T5-fixed-scale0.1", "sac-mlp-paper", "sac-mlp-nstep3", "dqnrs-paper", "dqnrs-tuned",
-         "ppors-paper", "ppors-tuned")
+         "gdrs-T5-fixed-scale0.1", "gdrs-fresh-saturation-penalty", "sac-mlp-paper", "sac-mlp-nstep3", "dqnrs-paper",
+         "dqnrs-tuned", "ppors-paper", "ppors-tuned")
 # GDRS candidates at 40 % of the paper's budget on the final table's 5 layouts (where sac-mlp-paper already
 # stands at 97 %), T = 5 for the cost, compared, paired, with the final table's runs of SCREEN_REFERENCES
 # read at the same episode (their evaluations up to it are those of a run that long: resume is exact)
@@ -106,12 +106,14 @@ PARTS = {  # part -> (configurations, episodes, layouts, episodes between evalua
 # (row, the row it is compared with, paired) beside its paper configuration and the centroid: the diffusion
 # actor against the MLP actor at equal tuning, the n-step GDRS with the learned logit gain against it without,
 # the final table's one-option GDRS rows (T = 5, learned temperature) against the paper's MLP-actor SAC, and
-# the tuned GDRS (the screens' best, continued to 500 from its episode-200 checkpoint) against it and gdrs-T5
+# the tuned GDRS (the screens' best, continued to 500 from its episode-200 checkpoint) against it and gdrs-T5,
+# and its options at T = 20 against it and the MLP actor
 PAIRS = (("gdrs-paper", "sac-mlp-paper"), ("gdrs-bound3", "sac-mlp-bound3"), ("gdrs-nstep3", "sac-mlp-nstep3"),
          ("gdrs-critics1", "sac-mlp-critics1"), ("gdrs-nstep3-scale", "sac-mlp-nstep3"),
          ("gdrs-nstep3-scale", "gdrs-nstep3"), ("gdrs-T5", "sac-mlp-paper"), ("gdrs-learned-alpha", "sac-mlp-paper"),
          ("gdrs-T5-fixed-scale0.1", "sac-mlp-paper"), ("gdrs-T5-fixed-scale0.1", "gdrs-T5"),
-         ("gdrs-tuned", "sac-mlp-paper"), ("gdrs-tuned", "gdrs-T5"))
+         ("gdrs-tuned", "sac-mlp-paper"), ("gdrs-tuned", "gdrs-T5"), ("gdrs-fresh-saturation-penalty", "sac-mlp-paper"),
+         ("gdrs-fresh-saturation-penalty", "gdrs-tuned"))
 SUMMARY_FIELDS = ("method", "n", "optimality_mean", "optimality_min", "last3_range_max", "vs", "diff_mean",
                   "diff_ci_low", "diff_ci_high")
 FIELDS = ("method", "layout_seed", "return", "optimality", "optimality_last3_mean", "optimality_last3_range",
