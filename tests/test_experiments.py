@@ -126,6 +126,7 @@ def test_every_figure_has_a_committed_grid(figure, profile):
     assert all((CONF / "method" / f"{m}.yaml").is_file() for m in methods)
     seeds = str(params.seed).split(",")
     assert cfg.figure.name == figure and cfg.profile.name == profile
+    assert cfg.mish == "fast" and (cfg.population > 1 or figure == "fig10_trajectories")  # one layout in fig10
     if profile == "paper":
         assert cfg.episodes == 500 and cfg.optim.updates_per_transition == 1.0
         assert len(seeds) * cfg.population >= 5 or figure == "fig10_trajectories"  # seeds x members per job
