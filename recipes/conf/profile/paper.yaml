@@ -7,8 +7,8 @@ profile:
 # The 5 seeds 0..4 of a grid point run as one population job (member i: seed i); for one job per
 # seed instead: population=1 seed=0,1,2,3,4.
 population: 5
-# Mish in closed form with its own backward: the same function to float rounding, 10-20 % faster
-# (modules/activations.py); mish=torch for torch's nn.Mish.
+# Mish in closed form with its own backward: the same function to float rounding, 4-23 % faster
+# in the README's benchmarks (modules/activations.py); mish=torch for torch's nn.Mish.
 mish: fast
 episodes: 500
 optim:
