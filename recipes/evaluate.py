@@ -1,6 +1,7 @@
 """Evaluate a checkpoint, or a reference policy, on deterministic episodes; write metrics.json and trajectory.png.
 
     python recipes/evaluate.py checkpoint=runs/gdrs/<date>/checkpoint.pt
+    python recipes/evaluate.py checkpoint=runs/gdrs/<date>/checkpoint.pt mode_draws=16   # GDRS: the policy's mode
     python recipes/evaluate.py policy=random          # uniform random policy on the default scenario
     python recipes/evaluate.py policy=hover env.num_gts=5
     python recipes/evaluate.py policy=centroid        # also policy=greedy / policy=dp (solved for the layout)
@@ -22,7 +23,7 @@ from omegaconf import DictConfig, OmegaConf
 from rsma_torchrl.envs.metrics import episode_metrics
 from rsma_torchrl.plotting import plot_trajectory
 from rsma_torchrl.solvers import REFERENCE_POLICIES, reference_policy
-from rsma_torchrl.trainers.builders import make_agent, make_env, seed_everything
+from rsma_torchrl.trainers.builders import MAX_MODE_DRAWS, make_agent, make_env, seed_everything
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, trajectory
 
@@ -42,6 +43,11 @@ def build(cfg: DictConfig):
     state = read_checkpoint(cfg.checkpoint)
     train_cfg = OmegaConf.create(state["config"])
     train_cfg.device = cfg.device
+    draws = cfg.mode_draws
+    if draws is not None:
+        if isinstance(draws, bool) or not isinstance(draws, int) or not 1 <= draws <= MAX_MODE_DRAWS:
+            raise ValueError(f"mode_draws={draws!r} is invalid: must be null or an integer in [1, {MAX_MODE_DRAWS}]")
+        train_cfg.eval.mode_draws = draws
     seed = cfg.layout_seed if train_cfg.env.layout == "random" else train_cfg.seed
     env = make_env(train_cfg, cfg.episodes, seed)
     agent = make_agent(train_cfg, env)

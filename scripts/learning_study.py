@@ -36,6 +36,9 @@ from rsma_torchrl.trainers.checkpoint import read_checkpoint
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate
 
 ROOT = Path(__file__).resolve().parents[1]
+# agent=gdrs_tuned as its committed rows were trained and evaluated: one chain run per deterministic action (the
+# named agent now evaluates the policy's mode over 16 runs; scripts/mode_draws_study.py re-evaluates them so)
+TUNED = ["agent=gdrs_tuned", "eval.mode_draws=1"]
 # name -> (recipe, overrides): the ablation changes one option of the paper's configuration per row
 ABLATIONS = {
     "gdrs-paper": ("gdrs.py", []),
@@ -66,9 +69,9 @@ ABLATIONS = {
     "gdrs-T5-fresh-saturation-penalty": ("gdrs.py", ["actor.denoising_steps=5", "actor.loss_noise=fresh",
                                                      "actor.saturation_penalty=1"]),
     "gdrs-fresh-saturation-penalty": ("gdrs.py", ["actor.loss_noise=fresh", "actor.saturation_penalty=1"]),
-    "gdrs-tuned-learned-alpha": ("gdrs.py", ["agent=gdrs_tuned", "loss.learn_alpha=true"]),
-    "gdrs-tuned-lr1e-4": ("gdrs.py", ["agent=gdrs_tuned", "optim.lr_actor=1e-4"]),
-    "gdrs-tuned": ("gdrs.py", ["agent=gdrs_tuned"]),
+    "gdrs-tuned-learned-alpha": ("gdrs.py", [*TUNED, "loss.learn_alpha=true"]),
+    "gdrs-tuned-lr1e-4": ("gdrs.py", [*TUNED, "optim.lr_actor=1e-4"]),
+    "gdrs-tuned": ("gdrs.py", TUNED),
     "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
     "sac-mlp-nstep3": ("gdrs.py", ["actor=mlp", "optim.n_steps=3"]),

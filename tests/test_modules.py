@@ -9,7 +9,13 @@ from torch.distributions import Categorical
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
-from rsma_torchrl.modules.diffusion import TANH_SATURATION, DiffusionActor, ReverseDiffusion, vp_schedule
+from rsma_torchrl.modules.diffusion import (
+    TANH_SATURATION,
+    DiffusionActor,
+    NoiseMarginalLogits,
+    ReverseDiffusion,
+    vp_schedule,
+)
 from rsma_torchrl.modules.distribution import FactorizedCategorical
 from rsma_torchrl.modules.networks import mlp_logits
 from rsma_torchrl.objectives import make_dqn, make_gdrs, make_ppo
@@ -113,6 +119,21 @@ def test_deterministic_mode_is_reproducible_and_random_mode_is_not():
     with set_exploration_type(ExplorationType.RANDOM):
         c, d = actor.module(obs), actor.module(obs)
     assert not torch.equal(c, d)
+
+
+def test_the_noise_marginal_logits_are_the_branch_softmaxes_averaged_over_the_chain_runs():
+    chain, obs, draws = ReverseDiffusion(14, sum(NVEC), steps=4, eval_seed=2), torch.rand(3, 14), 6
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+        marginal = NoiseMarginalLogits(chain, NVEC, draws)(obs)
+        runs = chain(obs.repeat_interleave(draws, 0)).reshape(3, draws, -1)  # draw n of row b: row b * N + n
+        one = NoiseMarginalLogits(chain, NVEC, 1)(obs)
+        single = chain(obs)
+    assert not torch.allclose(runs[:, 0], runs[:, 1]), "the draws should differ"
+    for got, z in zip(marginal.split(NVEC, -1), runs.split(NVEC, -1)):
+        torch.testing.assert_close(got.exp(), z.softmax(-1).mean(1))
+    torch.testing.assert_close(one, FactorizedCategorical(single, NVEC).logits)
+    with pytest.raises(ValueError, match="draws=0 is invalid: must be an integer >= 1"):
+        NoiseMarginalLogits(chain, NVEC, 0)
 
 
 def test_actor_loss_gradient_flows_through_the_whole_chain():

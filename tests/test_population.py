@@ -118,6 +118,20 @@ def test_members_start_as_their_single_runs(recipe_config, agent):
             torch.testing.assert_close(member[name], value, msg=name)
 
 
+def test_a_members_mode_over_chain_draws_is_its_single_runs(recipe_config):
+    cfg = recipe_config(*TINY, "eval.mode_draws=4", "seed=3")
+    env = make_env(cfg, 2, cfg.seed, P)
+    population = make_agent(cfg, env, P)
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+        logits = population.eval_policy.get_dist(env.reset()).logits.reshape(P, 2, -1)
+        for i in range(P):
+            single_cfg = recipe_config(*TINY, "eval.mode_draws=4", f"seed={3 + i}")
+            torch.manual_seed(single_cfg.seed)
+            single_env = make_env(single_cfg, 2, single_cfg.seed)
+            single = make_agent(single_cfg, single_env)
+            torch.testing.assert_close(logits[i], single.eval_policy.get_dist(single_env.reset()).logits)
+
+
 def _loss_batch(cfg, agent, env):
     """A [P, B] loss batch of member-major transitions collected by the population's own policy."""
     with torch.no_grad(), set_exploration_type(ExplorationType.RANDOM):

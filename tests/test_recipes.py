@@ -1,16 +1,18 @@
 """The recipes end to end, run as a user runs them (subprocess), on tiny budgets."""
 
+import importlib.util
 import json
 import subprocess
 from pathlib import Path
 
 import pytest
 import torch
-from conftest import run_recipe
+from conftest import ROOT, run_recipe
 from torchrl.collectors import RandomPolicy
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.envs.metrics import episode_metrics
+from rsma_torchrl.modules.diffusion import NoiseMarginalLogits
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
 from rsma_torchrl.trainers.loops import train
 
@@ -78,6 +80,23 @@ def test_resume_continues_counters_and_evaluate_writes_json_and_png(tmp_path):
     report = json.loads((evaluation / "metrics.json").read_text())
     assert report["policy"] == "gdrs-mlp" and len(report["trajectory"]["uav_position"]) == 6
     assert (evaluation / "trajectory.png").stat().st_size > 10_000
+
+
+def test_evaluate_takes_the_mode_over_chain_draws_of_a_diffusion_checkpoint(tmp_path, recipe_config):
+    """recipes/evaluate.py mode_draws=N evaluates a GDRS checkpoint with its policy's mode over N chain runs
+    (eval.mode_draws), null with the checkpoint's own; a bad N is refused by name."""
+    train(recipe_config(*TINY, "logger.mode=disabled"), tmp_path)
+    spec = importlib.util.spec_from_file_location("evaluate_recipe", ROOT / "recipes" / "evaluate.py")
+    evaluate_recipe = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(evaluate_recipe)
+    checkpoint = f"checkpoint={tmp_path / 'checkpoint.pt'}"
+    for overrides, draws in (([], None), (["mode_draws=4"], 4)):
+        _, policy, name = evaluate_recipe.build(recipe_config(checkpoint, *overrides, name="evaluate"))
+        marginal = [m for m in policy.modules() if isinstance(m, NoiseMarginalLogits)]
+        assert name == "gdrs-diffusion" and [m.draws for m in marginal] == ([draws] if draws else [])
+    for bad in ("0", "true", "2.5"):
+        with pytest.raises(ValueError, match=f"mode_draws={bad.title() if bad == 'true' else bad} is invalid"):
+            evaluate_recipe.build(recipe_config(checkpoint, f"mode_draws={bad}", name="evaluate"))
 
 
 @pytest.mark.long(28)

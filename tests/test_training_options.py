@@ -3,8 +3,11 @@
 import pytest
 import torch
 from conftest import TINY
+from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
+from rsma_torchrl.modules.diffusion import NoiseMarginalLogits, ReverseDiffusion
+from rsma_torchrl.modules.distribution import FactorizedCategorical
 from rsma_torchrl.objectives.agent import TrainingDivergedError
 from rsma_torchrl.trainers import loops
 from rsma_torchrl.trainers.builders import (
@@ -78,6 +81,10 @@ from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
          "actor.saturation_penalty=1 is invalid: must be 0 with actor.eps_tanh=false"),
         (["actor=mlp", "+actor.saturation_penalty=0.5"],
          "actor.saturation_penalty=0.5 is invalid: must be 0 unless actor=diffusion"),
+        (["eval.mode_draws=0"], "eval.mode_draws=0 is invalid: must be"),
+        (["eval.mode_draws=2.5"], "eval.mode_draws=2.5 is invalid: must be"),
+        (["actor=mlp", "eval.mode_draws=4"], "eval.mode_draws=4 is invalid: must be 1 unless loss=sac and actor"),
+        (["loss=dqn", "eval.mode_draws=4"], "eval.mode_draws=4 is invalid: must be 1 unless loss=sac and actor"),
     ],
 )
 def test_bad_training_options_name_the_option_and_the_range(recipe_config, overrides, message):
@@ -171,6 +178,29 @@ def test_the_loss_noise_option_decides_whether_each_update_draws_new_chain_noise
         assert torch.equal(first[key], second[key]) != fresh, key
 
 
+def test_the_mode_draws_option_makes_the_eval_policy_the_mode_over_that_many_chain_runs(recipe_config):
+    """eval.mode_draws = N: the evaluation policy's logits are its branch probabilities averaged over N runs
+    of the chain, collection's policy is unchanged; 1 is the paper's single run."""
+    agents = {}
+    for draws in (1, 8):
+        cfg = recipe_config(*TINY, f"eval.mode_draws={draws}")
+        env = make_env(cfg, 4, 0)
+        seed_everything(0)
+        agents[draws] = make_agent(cfg, env)
+    one, many = agents[1], agents[8]
+    assert one.eval_policy is one.collect_policy and many.eval_policy is not many.collect_policy
+    state = env.reset()
+    chain = next(m for m in many.collect_policy.modules() if isinstance(m, ReverseDiffusion))
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+        expected = NoiseMarginalLogits(chain, env.action_branches.nvec, 8)(state["observation"])
+        single = many.collect_policy.get_dist(state.clone()).logits
+        torch.testing.assert_close(one.eval_policy.get_dist(state.clone()).logits, single)
+        torch.testing.assert_close(many.eval_policy.get_dist(state.clone()).logits, expected)
+        action = many.eval_policy(state.clone())["action"]
+    assert not torch.allclose(expected, single)
+    assert torch.equal(action, FactorizedCategorical(expected, env.action_branches.nvec).mode)
+
+
 @pytest.mark.parametrize("population", [1, 2])
 def test_the_saturation_penalty_is_a_loss_term_of_every_sample_only_when_set(recipe_config, population):
     batches = {}
@@ -203,9 +233,11 @@ def test_a_named_tuned_agent_is_its_paper_agent_with_other_options(recipe_config
 
 def test_the_tuned_gdrs_is_the_measured_configuration(recipe_config):
     """agent=gdrs_tuned is the paper's GDRS with exactly the options of the study's row that it names (the
-    screens' gdrs-T5-fresh-saturation-penalty), so the committed results are those of the named agent."""
+    screens' gdrs-T5-fresh-saturation-penalty) and the evaluation that scripts/mode_draws_study.py measured
+    on it, so the committed results are those of the named agent."""
     tuned = recipe_config("agent=gdrs_tuned")
-    measured = recipe_config("actor.denoising_steps=5", "actor.loss_noise=fresh", "actor.saturation_penalty=1")
+    measured = recipe_config("actor.denoising_steps=5", "actor.loss_noise=fresh", "actor.saturation_penalty=1",
+                             "eval.mode_draws=16")
     assert {key: tuned[key] for key in tuned if key != "agent"} == {key: measured[key] for key in measured
                                                                      if key != "agent"}
 

@@ -33,6 +33,7 @@ eval:
   episodes: 4          # evaluation copies; held-out layouts from layout_seed when env.layout=random
   layout_seed: 100000
   noise_seeds: 4       # diffusion actor: also evaluate with eval_seed + 1..4 and report the mean over the 5 noise seeds
+  mode_draws: 1        # diffusion actor's deterministic action: 1, the argmax of one chain run (eval_seed's noise); N > 1, the policy's per-branch mode over N runs
   optimality: true     # also report return / DP optimum of the eval placements (solved once, cached in ~/.cache/rsma-torchrl)
 logger:
   mode: offline        # offline | online | disabled (CSV is always written)

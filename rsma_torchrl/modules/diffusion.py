@@ -242,6 +242,33 @@ class ReverseDiffusion(nn.Module):
         return z.reshape(*batch_shape, self.z_dim)
 
 
+class NoiseMarginalLogits(nn.Module):
+    """The per-branch log-probabilities of the diffusion policy averaged over ``draws`` runs of ``chain``:
+    log (1/N sum_n softmax_b(z_0^(n))) for each branch b, as logits [..., sum(nvec)].
+
+    The policy a GDRS actor samples is the softmax of z_0 mixed over the chain's noise, so its mode per branch
+    is the argmax of this average, where one run of the chain (the paper's sampling made deterministic by a
+    fixed noise draw) gives the mode of one draw only. Under DETERMINISTIC exploration the N draws are the
+    chain's evaluation noise (``eval_seed``) for N copies of every observation, so the result is a
+    reproducible function of the observation, and a population member's equals the single agent's. torchrl has
+    no module that marginalises an actor's latent noise, hence this one; it shares ``chain``'s parameters.
+    """
+
+    def __init__(self, chain: ReverseDiffusion, nvec: Sequence[int], draws: int) -> None:
+        super().__init__()
+        if isinstance(draws, bool) or not isinstance(draws, int) or draws < 1:
+            raise ValueError(f"draws={draws!r} is invalid: must be an integer >= 1")
+        self.chain, self.nvec, self.draws = chain, tuple(int(n) for n in nvec), draws
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        batch_shape = obs.shape[:-1]
+        rows = obs.reshape(-1, obs.shape[-1])
+        copies = rows.unsqueeze(1).expand(-1, self.draws, -1).reshape(-1, rows.shape[-1])  # member-major kept
+        logits = self.chain(copies).reshape(rows.shape[0], self.draws, -1)
+        marginal = [part.log_softmax(-1).logsumexp(1) - math.log(self.draws) for part in logits.split(self.nvec, -1)]
+        return torch.cat(marginal, -1).reshape(*batch_shape, -1)
+
+
 class DiffusionActor(TensorDictModule):
     """TensorDictModule reading ``observation`` and writing ``logits`` [..., sum(nvec)] = z_0 of the chain.
 

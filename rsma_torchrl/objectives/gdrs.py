@@ -12,7 +12,7 @@ from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.diffusion import BETA_MAX, BETA_MIN, DENOISING_STEPS, ReverseDiffusion
 from rsma_torchrl.modules.networks import option_values
 from rsma_torchrl.objectives.agent import Agent
-from rsma_torchrl.objectives.policies import make_policy
+from rsma_torchrl.objectives.policies import make_policy, noise_marginal_policy
 
 
 class SaturationPenaltySACLoss(DiscreteSACLoss):
@@ -60,7 +60,7 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
               eval_seed: int = 0, mish: str = "torch", population: int = 1,
               logit_bound: float | None = None, num_critics: int = 2, logit_scale: float | None = None,
               learn_logit_scale: bool = True, eps_tanh: bool = True, loss_noise: str = "fixed",
-              saturation_penalty: float = 0.0) -> Agent:
+              saturation_penalty: float = 0.0, mode_draws: int = 1) -> Agent:
     """Discrete SAC on the factorised action (docs/system_model.md section 6).
 
     Q(s, a) = sum over branches of the chosen options' critic outputs, the policy entropy is the
@@ -82,6 +82,10 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     same noise draw: the actor and the critic's targets learn the policy for a pool of batch-size noise
     draws only, not the chain's distribution, which is what collection samples. "fresh" sets the loss's
     ``deterministic_sampling_mode`` to RANDOM, so each update draws new noise, as the paper's sampling does.
+
+    The evaluation policy's deterministic action is the argmax of one chain run from ``eval_seed``'s noise for
+    ``mode_draws`` 1, and for N > 1 the per-branch mode of the policy over N runs of the chain
+    (``objectives.policies.noise_marginal_policy``); collection and the loss are the same either way.
     """
     policy = make_policy(env, actor, denoising_steps, beta_min, beta_max, eval_seed=eval_seed, mish=mish,
                          population=population, logit_bound=logit_bound, logit_scale=logit_scale,
@@ -115,4 +119,6 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     }
     if learn_alpha:
         optimizers["alpha"] = torch.optim.Adam([loss.log_alpha], lr=lr_alpha)
-    return Agent(f"gdrs-{actor}", loss, policy, policy, optimizers, SoftUpdate(loss, tau=tau), population=population)
+    eval_policy = noise_marginal_policy(env, policy, mode_draws) if mode_draws > 1 else policy
+    return Agent(f"gdrs-{actor}", loss, policy, eval_policy, optimizers, SoftUpdate(loss, tau=tau),
+                 population=population)

@@ -2,11 +2,19 @@
 
 from __future__ import annotations
 
+from tensordict.nn import TensorDictModule
 from torchrl.envs.utils import ExplorationType
 from torchrl.modules import ProbabilisticActor
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
-from rsma_torchrl.modules.diffusion import BETA_MAX, BETA_MIN, DENOISING_STEPS, DiffusionActor
+from rsma_torchrl.modules.diffusion import (
+    BETA_MAX,
+    BETA_MIN,
+    DENOISING_STEPS,
+    DiffusionActor,
+    NoiseMarginalLogits,
+    ReverseDiffusion,
+)
 from rsma_torchrl.modules.distribution import FactorizedCategorical
 from rsma_torchrl.modules.networks import mlp_logits
 
@@ -42,13 +50,31 @@ def make_policy(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int 
         logits = mlp_logits(obs_dim, nvec, mish=mish, population=population, logit_bound=logit_bound)
     else:
         raise ValueError(f"actor={actor!r} is invalid: must be one of {ACTORS}")
+    return _categorical_actor(env, logits, return_log_prob)
+
+
+def noise_marginal_policy(env: RsmaMecEnv, policy: ProbabilisticActor, draws: int) -> ProbabilisticActor:
+    """The diffusion ``policy`` whose logits are its branch probabilities averaged over ``draws`` runs of its
+    chain (``NoiseMarginalLogits``), so its deterministic action is the mode of the policy over the chain's
+    noise; it shares ``policy``'s parameters."""
+    chains = [m for m in policy.modules() if isinstance(m, ReverseDiffusion)]
+    if not chains:
+        raise ValueError(f"mode_draws={draws} is invalid for a policy without a diffusion chain: its mode is "
+                         "exact, must be 1")
+    logits = TensorDictModule(NoiseMarginalLogits(chains[0], env.action_branches.nvec, draws),
+                              in_keys=["observation"], out_keys=["logits"])
+    return _categorical_actor(env, logits, False)
+
+
+def _categorical_actor(env: RsmaMecEnv, logits: TensorDictModule, return_log_prob: bool) -> ProbabilisticActor:
+    """ProbabilisticActor of FactorizedCategorical over the ``logits`` the module writes."""
     return ProbabilisticActor(
         logits,
         in_keys=["logits"],
         out_keys=["action"],
         spec=env.action_spec_unbatched,
         distribution_class=FactorizedCategorical,
-        distribution_kwargs={"nvec": nvec},
+        distribution_kwargs={"nvec": env.action_branches.nvec},
         default_interaction_type=ExplorationType.RANDOM,
         return_log_prob=return_log_prob,
     ).to(env.device)

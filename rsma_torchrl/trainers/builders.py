@@ -22,6 +22,7 @@ LOSSES = ("sac", "dqn", "ppo")
 MAX_SEED = 2**63 - 1
 MAX_DENOISING_STEPS = 1000
 MAX_POPULATION = 4096
+MAX_MODE_DRAWS = 4096
 LOSS_NOISE = ("fixed", "fresh")  # the diffusion chain's noise in the SAC loss (objectives.gdrs.make_gdrs)
 
 
@@ -107,6 +108,11 @@ def validate_training_config(cfg: DictConfig) -> None:
     _integer(cfg, "collector.init_random_steps", 0)
     _integer(cfg, "eval.layout_seed", 0, MAX_SEED)
     _integer(cfg, "eval.noise_seeds", 0, 1000)
+    if "mode_draws" in cfg.eval:
+        _integer(cfg, "eval.mode_draws", 1, MAX_MODE_DRAWS)
+        if cfg.eval.mode_draws > 1 and not (cfg.loss.name == "sac" and cfg.actor.name == "diffusion"):
+            _fail("eval.mode_draws", cfg.eval.mode_draws, "must be 1 unless loss=sac and actor=diffusion: the "
+                  "mode of the other policies is exact and needs no draws")
     if cfg.replay.size < cfg.replay.batch_size:
         _fail("replay.size", cfg.replay.size, f"must be >= replay.batch_size={cfg.replay.batch_size}, or no "
               "minibatch can ever be drawn")
@@ -205,7 +211,8 @@ def _build_agent(cfg: DictConfig, env: RsmaMecEnv, population: int) -> Agent:
                          logit_scale=cfg.actor.get("logit_scale"),
                          learn_logit_scale=cfg.actor.get("learn_logit_scale", True),
                          eps_tanh=cfg.actor.get("eps_tanh", True), loss_noise=cfg.actor.get("loss_noise", "fixed"),
-                         saturation_penalty=cfg.actor.get("saturation_penalty", 0.0))
+                         saturation_penalty=cfg.actor.get("saturation_penalty", 0.0),
+                         mode_draws=cfg.eval.get("mode_draws", 1))
     if loss.name == "dqn":
         return make_dqn(env, lr=optim.lr_critic, gamma=optim.gamma, tau=loss.tau, double_dqn=loss.double_dqn,
                         eps_init=loss.eps_init, eps_end=loss.eps_end, eps_steps=loss.eps_steps, mish=cfg.mish,

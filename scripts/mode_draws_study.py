@@ -1,0 +1,115 @@
+"""The deterministic action of trained GDRS populations: one chain run against the policy's mode over N runs.
+
+    python scripts/mode_draws_study.py results/learning/final/gdrs-tuned results/learning/final/gdrs-T5
+    python scripts/mode_draws_study.py results/learning/final/gdrs-tuned --draws 1 16 --noise-seeds 5
+    python scripts/mode_draws_study.py                 # the report of the rows already in --out
+
+For every member of each run directory (its checkpoint, so only where checkpoints survive) this evaluates the
+run's own deterministic episodes with ``eval.mode_draws`` = each N of ``--draws`` (1: the argmax of one chain
+run, as the runs were evaluated in training; N > 1: the per-branch mode of the policy over N runs) and the
+chain's noise from ``actor.eval_seed`` + 0 .. ``--noise-seeds`` - 1. It writes one row per (run, layout, N,
+noise seed) to ``--out`` (method, layout_seed, episodes, draws, noise_seed, return, optimality; the rows
+of runs not evaluated now are kept) and prints,
+per run and N, the optimality of noise seed 0 per layout, the mean over the noise seeds, and the differences
+paired by layout against the rows of ``--against`` (method names of ``--table``, e.g. the MLP actor and the
+centroid heuristic of the final table's runs.csv).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+from pathlib import Path
+
+import torch
+from omegaconf import OmegaConf
+
+from rsma_torchrl.experiments.stats import paired_difference
+from rsma_torchrl.modules.diffusion import ReverseDiffusion
+from rsma_torchrl.trainers.builders import make_agent, make_env, make_eval_env
+from rsma_torchrl.trainers.diagnosis import member_runs
+from rsma_torchrl.trainers.evaluation import eval_optima, evaluate
+
+FIELDS = ("method", "layout_seed", "episodes", "draws", "noise_seed", "return", "optimality")
+
+
+def member_rows(method: str, checkpoint: dict, draws: list[int], noise_seeds: int) -> list[dict]:
+    """One member's evaluations at every number of draws and noise seed, on the run's own eval envs."""
+    cfg = OmegaConf.create(checkpoint["config"])
+    env = make_eval_env(cfg)
+    optima = eval_optima(env)
+    rows = []
+    for n in draws:
+        cfg.eval.mode_draws = n
+        agent = make_agent(cfg, make_env(cfg, 1, cfg.seed))
+        agent.loss.load_state_dict(checkpoint["agent_state"]["loss"])
+        chain = next(m for m in agent.eval_policy.modules() if isinstance(m, ReverseDiffusion))
+        base = chain.eval_seed
+        for offset in range(noise_seeds):
+            chain.eval_seed = base + offset
+            metrics = evaluate(agent.eval_policy, env, optima=optima)[0]
+            rows.append({"method": method, "layout_seed": cfg.seed, "episodes": checkpoint["counters"]["episodes"],
+                         "draws": n, "noise_seed": base + offset, "return": metrics["return"],
+                         "optimality": metrics["optimality"]})
+    return rows
+
+
+def report(rows: list[dict], table: Path, against: list[str]) -> None:
+    """Per run and number of draws: noise seed 0 per layout, the mean over noise seeds, and the pairs."""
+    reference = [{"method": r["method"], "seed": int(r["layout_seed"]), "optimality": float(r["optimality"])}
+                 for r in csv.DictReader(table.open())] if table.is_file() else []
+    for method in dict.fromkeys(r["method"] for r in rows):
+        for n in dict.fromkeys(r["draws"] for r in rows if r["method"] == method):
+            mine = [r for r in rows if r["method"] == method and r["draws"] == n]
+            first = min(r["noise_seed"] for r in mine)
+            seed0 = [{"method": "this", "seed": r["layout_seed"], "optimality": r["optimality"]}
+                     for r in mine if r["noise_seed"] == first]
+            per_layout = " / ".join(f"{100 * r['optimality']:.1f}" for r in seed0)
+            mean = sum(r["optimality"] for r in seed0) / len(seed0)
+            noise_mean = sum(r["optimality"] for r in mine) / len(mine)
+            pairs = []
+            for name in (name for name in against if any(r["method"] == name for r in reference)):
+                d = {k: 100 * v for k, v in paired_difference(seed0 + reference, "optimality", {"method": "this"},
+                                                               {"method": name}).items()}
+                pairs.append(f"minus {name} {d['mean']:+.1f} [{d['ci_low']:+.1f}, {d['ci_high']:+.1f}]")
+            print(f"{method} @{mine[0]['episodes']}, mode_draws={n}: {per_layout} %, mean {100 * mean:.1f} %, over "
+                  f"{len(mine) // len(seed0)} noise seeds {100 * noise_mean:.1f} %; " + "; ".join(pairs))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("runs", type=Path, nargs="*", help="GDRS run directories (a population's, or a single run's)")
+    parser.add_argument("--draws", type=int, nargs="+", default=[1, 4, 16, 64])
+    parser.add_argument("--noise-seeds", type=int, default=5)
+    parser.add_argument("--out", type=Path, default=Path("results/learning/final/mode_draws.csv"))
+    parser.add_argument("--table", type=Path, default=Path("results/learning/final/runs.csv"))
+    parser.add_argument("--against", nargs="*", default=["sac-mlp-paper", "centroid"])
+    args = parser.parse_args()
+    if any(n < 1 for n in args.draws) or args.noise_seeds < 1:
+        raise SystemExit(f"--draws {args.draws} / --noise-seeds {args.noise_seeds} are invalid: must be >= 1")
+    torch.set_num_threads(1)
+    if not args.runs:  # print the report of what --out already holds
+        report(read_rows(args.out), args.table, args.against)
+        return
+    rows = []
+    for run in args.runs:
+        for member in member_runs(run):
+            rows += member_rows(run.name, member.checkpoint, args.draws, args.noise_seeds)
+    methods = {row["method"] for row in rows}
+    kept = [row for row in read_rows(args.out) if row["method"] not in methods] if args.out.is_file() else []
+    with args.out.open("w", newline="") as f:
+        writer = csv.DictWriter(f, FIELDS)
+        writer.writeheader()
+        writer.writerows(kept + rows)
+    report(rows, args.table, args.against)
+
+
+def read_rows(path: Path) -> list[dict]:
+    """The rows of an earlier ``--out``, typed as this script writes them."""
+    kinds = {"layout_seed": int, "episodes": int, "draws": int, "noise_seed": int, "return": float,
+             "optimality": float}
+    return [{key: kinds.get(key, str)(value) for key, value in row.items()} for row in csv.DictReader(path.open())]
+
+
+if __name__ == "__main__":
+    main()
