@@ -13,6 +13,7 @@ from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.objectives.policies import make_policy
 from rsma_torchrl.solvers.policies import TablePolicy
+from rsma_torchrl.trainers.builders import make_agent, make_env, make_eval_env
 from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint, save_checkpoint
 from rsma_torchrl.trainers.diagnosis import (
     chain_saturation,
@@ -24,6 +25,7 @@ from rsma_torchrl.trainers.diagnosis import (
     return_lost_per_branch,
     transition_diagnosis,
 )
+from rsma_torchrl.trainers.evaluation import evaluate
 from rsma_torchrl.trainers.loops import train
 
 SMALL_AREA = ["env.area_x=100", "env.area_y=100"]
@@ -101,6 +103,20 @@ def test_every_agent_of_a_population_is_diagnosed_over_its_snapshots(tmp_path, r
     assert reports[0]["optimum"] != reports[1]["optimum"]                # each member on its own layout
 
 
+def test_the_diagnosis_can_act_by_the_diffusion_policys_mode_over_chain_runs(tmp_path, recipe_config):
+    cfg = recipe_config(*TINY, *SMALL_AREA, "episodes=2")
+    train(cfg, tmp_path)
+    (member,) = member_runs(tmp_path)
+    report = diagnose_member(member, 64, mode_draws=4)
+    mode_cfg = recipe_config(*TINY, *SMALL_AREA, "episodes=2", "eval.mode_draws=4")
+    agent = make_agent(mode_cfg, make_env(mode_cfg, 1, 0))
+    agent.loss.load_state_dict(member.checkpoint["agent_state"]["loss"])
+    assert report["mode_draws"] == 4 and diagnose_member(member, 64)["mode_draws"] == 1
+    assert report["return"] == pytest.approx(evaluate(agent.eval_policy, make_eval_env(mode_cfg))[0]["return"])
+    with pytest.raises(ValueError, match="eval.mode_draws=0 is invalid"):
+        diagnose_member(member, 64, mode_draws=0)
+
+
 def test_a_member_of_a_moved_population_run_reads_its_own_population_checkpoint(tmp_path, recipe_config):
     train(recipe_config(*TINY, *SMALL_AREA, "episodes=2", "population=2"), tmp_path / "run")
     moved = (tmp_path / "run").rename(tmp_path / "moved")
@@ -125,6 +141,9 @@ def test_the_diagnose_recipe_writes_json_and_png_and_random_layouts_are_refused(
     assert (run_dir / "diagnosis.png").stat().st_size > 10_000
     # (d) replays the run's own evaluation episodes: the agent's return is its eval.json's
     assert report["return"] == pytest.approx(json.loads((run_dir / "eval.json").read_text())["return"], rel=1e-5)
+    done = run_recipe("diagnose.py", run_dir, f"run={run_dir}", "mode_draws=2", "replay_states=16")
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert json.loads((run_dir / "diagnosis_mode2.json").read_text())["mode_draws"] == 2
     train(recipe_config(*TINY, *SMALL_AREA, "episodes=2", "env.layout=random"), tmp_path / "random")
     with pytest.raises(ValueError, match="env.layout='random' is invalid for the diagnosis"):
         diagnose_member(member_runs(tmp_path / "random")[0])

@@ -42,7 +42,7 @@ from rsma_torchrl.solvers.allocation import AllocationTable
 from rsma_torchrl.solvers.dynamic_programming import DPSolution, index_action, solve
 from rsma_torchrl.solvers.optimum import cached_allocation_table, solvable
 from rsma_torchrl.solvers.policies import TablePolicy, flat_state
-from rsma_torchrl.trainers.builders import make_agent, make_env, make_eval_env, scenario
+from rsma_torchrl.trainers.builders import make_agent, make_env, make_eval_env, scenario, validate_training_config
 from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint
 from rsma_torchrl.trainers.evaluation import evaluate
 from rsma_torchrl.trainers.run import member_dirs
@@ -277,12 +277,17 @@ def evenly_spaced(rows: TensorDictBase | None, count: int) -> TensorDictBase | N
     return rows[torch.linspace(0, rows.shape[0] - 1, min(count, rows.shape[0])).long()]
 
 
-def diagnose_member(member: MemberRun, replay_states: int = 4096) -> dict:
+def diagnose_member(member: MemberRun, replay_states: int = 4096, mode_draws: int | None = None) -> dict:
     """The diagnosis of one agent: (a)-(c) on the optimum's path and on replay states for its final weights and
     every snapshot (``checkpoint.snapshots``), and (d) for its final weights on the run's own evaluation envs
-    (``eval.episodes`` copies, the chain noise of its evaluations: the agent's return is its eval.json's)."""
+    (``eval.episodes`` copies, the chain noise of its evaluations: the agent's return is its eval.json's).
+    ``mode_draws`` replaces the run's ``eval.mode_draws`` (a diffusion actor's deterministic action as its mode
+    over that many chain runs), for (b) and (d)."""
     cfg = OmegaConf.create(member.checkpoint["config"])
     _check_diagnosable(cfg)
+    if mode_draws is not None:
+        cfg.eval.mode_draws = mode_draws
+        validate_training_config(cfg)
     env = make_env(cfg, 1, cfg.seed)
     agent = make_agent(cfg, env)
     ref = dp_reference(env.config, GroundTerminals(*(value[0] for value in env.terminals)), cfg.optim.gamma)
@@ -302,5 +307,6 @@ def diagnose_member(member: MemberRun, replay_states: int = 4096) -> dict:
     lost = return_lost_per_branch(agent, make_eval_env(cfg), ref)
     agent_return = lost.pop("agent")
     return {"agent": agent.name, "seed": cfg.seed, "episodes": final_episodes, "gamma": ref.gamma,
-            "optimum": optimum, "return": agent_return, "optimality": agent_return / optimum,
-            "return_lost": lost, "final": over_training[-1], "over_training": over_training}
+            "mode_draws": cfg.eval.get("mode_draws", 1), "optimum": optimum, "return": agent_return,
+            "optimality": agent_return / optimum, "return_lost": lost, "final": over_training[-1],
+            "over_training": over_training}
