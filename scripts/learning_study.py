@@ -72,6 +72,7 @@ ABLATIONS = {
     "gdrs-tuned-learned-alpha": ("gdrs.py", [*TUNED, "loss.learn_alpha=true"]),
     "gdrs-tuned-lr1e-4": ("gdrs.py", [*TUNED, "optim.lr_actor=1e-4"]),
     "gdrs-tuned": ("gdrs.py", TUNED),
+    "gdrs-tuned-scale": ("gdrs.py", ["agent=gdrs_tuned", "actor.logit_scale=0.04"]),  # evaluated by the mode
     "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
     "sac-mlp-nstep3": ("gdrs.py", ["actor=mlp", "optim.n_steps=3"]),

@@ -3,6 +3,8 @@
     python scripts/mode_draws_study.py results/learning/final/gdrs-tuned results/learning/final/gdrs-T5
     python scripts/mode_draws_study.py results/learning/final/gdrs-tuned --draws 1 16 --noise-seeds 5
     python scripts/mode_draws_study.py                 # the report of the rows already in --out
+    python scripts/mode_draws_study.py --out results/learning/screen/mode_draws.csv \
+        --table results/learning/screen/runs.csv --against sac-mlp-paper@200 gdrs-T5-scale
 
 For every member of each run directory (its checkpoint, so only where checkpoints survive) this evaluates the
 run's own deterministic episodes with ``eval.mode_draws`` = each N of ``--draws`` (1: the argmax of one chain
@@ -11,8 +13,9 @@ chain's noise from ``actor.eval_seed`` + 0 .. ``--noise-seeds`` - 1. It writes o
 noise seed) to ``--out`` (method, layout_seed, episodes, draws, noise_seed, return, optimality; the rows
 of runs not evaluated now are kept) and prints,
 per run and N, the optimality of noise seed 0 per layout, the mean over the noise seeds, and the differences
-paired by layout against the rows of ``--against`` (method names of ``--table``, e.g. the MLP actor and the
-centroid heuristic of the final table's runs.csv).
+paired by layout against the runs named by ``--against``: another run of ``--out`` at the same N and noise
+seed, else that method's rows of ``--table`` (e.g. the MLP actor and the centroid heuristic of the final
+table's runs.csv).
 """
 
 from __future__ import annotations
@@ -54,8 +57,9 @@ def member_rows(method: str, checkpoint: dict, draws: list[int], noise_seeds: in
     return rows
 
 
-def report(rows: list[dict], table: Path, against: list[str]) -> None:
-    """Per run and number of draws: noise seed 0 per layout, the mean over noise seeds, and the pairs."""
+def report(rows: list[dict], pool: list[dict], table: Path, against: list[str]) -> None:
+    """Per run and number of draws of ``rows``: noise seed 0 per layout, the mean over noise seeds, and the
+    pairs (with the runs of ``pool``, every row of --out, or of ``table``)."""
     reference = [{"method": r["method"], "seed": int(r["layout_seed"]), "optimality": float(r["optimality"])}
                  for r in csv.DictReader(table.open())] if table.is_file() else []
     for method in dict.fromkeys(r["method"] for r in rows):
@@ -68,10 +72,18 @@ def report(rows: list[dict], table: Path, against: list[str]) -> None:
             mean = sum(r["optimality"] for r in seed0) / len(seed0)
             noise_mean = sum(r["optimality"] for r in mine) / len(mine)
             pairs = []
-            for name in (name for name in against if any(r["method"] == name for r in reference)):
-                d = {k: 100 * v for k, v in paired_difference(seed0 + reference, "optimality", {"method": "this"},
+            for name in against:
+                # another run of --out at the same draws and noise seed, else the table's row of that name
+                other = [{"method": name, "seed": r["layout_seed"], "optimality": r["optimality"]} for r in pool
+                         if r["method"] == name and r["draws"] == n and r["noise_seed"] == first]
+                label = f"{name} (mode_draws={n})"
+                if not other:
+                    other, label = [r for r in reference if r["method"] == name], name
+                if not other or name == method:
+                    continue
+                d = {k: 100 * v for k, v in paired_difference(seed0 + other, "optimality", {"method": "this"},
                                                                {"method": name}).items()}
-                pairs.append(f"minus {name} {d['mean']:+.1f} [{d['ci_low']:+.1f}, {d['ci_high']:+.1f}]")
+                pairs.append(f"minus {label} {d['mean']:+.1f} [{d['ci_low']:+.1f}, {d['ci_high']:+.1f}]")
             print(f"{method} @{mine[0]['episodes']}, mode_draws={n}: {per_layout} %, mean {100 * mean:.1f} %, over "
                   f"{len(mine) // len(seed0)} noise seeds {100 * noise_mean:.1f} %; " + "; ".join(pairs))
 
@@ -89,7 +101,8 @@ def main() -> None:
         raise SystemExit(f"--draws {args.draws} / --noise-seeds {args.noise_seeds} are invalid: must be >= 1")
     torch.set_num_threads(1)
     if not args.runs:  # print the report of what --out already holds
-        report(read_rows(args.out), args.table, args.against)
+        rows = read_rows(args.out)
+        report(rows, rows, args.table, args.against)
         return
     rows = []
     for run in args.runs:
@@ -101,7 +114,7 @@ def main() -> None:
         writer = csv.DictWriter(f, FIELDS)
         writer.writeheader()
         writer.writerows(kept + rows)
-    report(rows, args.table, args.against)
+    report(rows, kept + rows, args.table, args.against)
 
 
 def read_rows(path: Path) -> list[dict]:
