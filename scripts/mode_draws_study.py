@@ -11,7 +11,7 @@ run's own deterministic episodes with ``eval.mode_draws`` = each N of ``--draws`
 run, as the runs were evaluated in training; N > 1: the per-branch mode of the policy over N runs) and the
 chain's noise from ``actor.eval_seed`` + 0 .. ``--noise-seeds`` - 1. It writes one row per (run, layout, N,
 noise seed) to ``--out`` (method, layout_seed, episodes, draws, noise_seed, return, optimality; the rows
-of runs not evaluated now are kept) and prints,
+of other runs, and of the same run at other episodes, are kept) and prints,
 per run and N, the optimality of noise seed 0 per layout, the mean over the noise seeds, and the differences
 paired by layout against the runs named by ``--against``: another run of ``--out`` at the same N and noise
 seed, else that method's rows of ``--table`` (e.g. the MLP actor and the centroid heuristic of the final
@@ -58,13 +58,16 @@ def member_rows(method: str, checkpoint: dict, draws: list[int], noise_seeds: in
 
 
 def report(rows: list[dict], pool: list[dict], table: Path, against: list[str]) -> None:
-    """Per run and number of draws of ``rows``: noise seed 0 per layout, the mean over noise seeds, and the
-    pairs (with the runs of ``pool``, every row of --out, or of ``table``)."""
+    """Per run, episode and number of draws of ``rows``: noise seed 0 per layout, the mean over noise seeds, and
+    the pairs (with the latest episode of a run of ``pool``, every row of --out, or with ``table``'s rows)."""
     reference = [{"method": r["method"], "seed": int(r["layout_seed"]), "optimality": float(r["optimality"])}
                  for r in csv.DictReader(table.open())] if table.is_file() else []
-    for method in dict.fromkeys(r["method"] for r in rows):
-        for n in dict.fromkeys(r["draws"] for r in rows if r["method"] == method):
-            mine = [r for r in rows if r["method"] == method and r["draws"] == n]
+    latest = {}
+    for r in pool:
+        latest[r["method"]] = max(latest.get(r["method"], 0), r["episodes"])
+    for method, episodes in dict.fromkeys((r["method"], r["episodes"]) for r in rows):
+        for n in dict.fromkeys(r["draws"] for r in rows if (r["method"], r["episodes"]) == (method, episodes)):
+            mine = [r for r in rows if (r["method"], r["episodes"], r["draws"]) == (method, episodes, n)]
             first = min(r["noise_seed"] for r in mine)
             seed0 = [{"method": "this", "seed": r["layout_seed"], "optimality": r["optimality"]}
                      for r in mine if r["noise_seed"] == first]
@@ -75,8 +78,9 @@ def report(rows: list[dict], pool: list[dict], table: Path, against: list[str]) 
             for name in against:
                 # another run of --out at the same draws and noise seed, else the table's row of that name
                 other = [{"method": name, "seed": r["layout_seed"], "optimality": r["optimality"]} for r in pool
-                         if r["method"] == name and r["draws"] == n and r["noise_seed"] == first]
-                label = f"{name} (mode_draws={n})"
+                         if (r["method"], r["episodes"], r["draws"], r["noise_seed"]) == (name, latest.get(name), n,
+                                                                                          first)]
+                label = f"{name}@{latest.get(name)} (mode_draws={n})"
                 if not other:
                     other, label = [r for r in reference if r["method"] == name], name
                 if not other or name == method:
@@ -84,7 +88,7 @@ def report(rows: list[dict], pool: list[dict], table: Path, against: list[str]) 
                 d = {k: 100 * v for k, v in paired_difference(seed0 + other, "optimality", {"method": "this"},
                                                                {"method": name}).items()}
                 pairs.append(f"minus {label} {d['mean']:+.1f} [{d['ci_low']:+.1f}, {d['ci_high']:+.1f}]")
-            print(f"{method} @{mine[0]['episodes']}, mode_draws={n}: {per_layout} %, mean {100 * mean:.1f} %, over "
+            print(f"{method} @{episodes}, mode_draws={n}: {per_layout} %, mean {100 * mean:.1f} %, over "
                   f"{len(mine) // len(seed0)} noise seeds {100 * noise_mean:.1f} %; " + "; ".join(pairs))
 
 
@@ -108,8 +112,9 @@ def main() -> None:
     for run in args.runs:
         for member in member_runs(run):
             rows += member_rows(run.name, member.checkpoint, args.draws, args.noise_seeds)
-    methods = {row["method"] for row in rows}
-    kept = [row for row in read_rows(args.out) if row["method"] not in methods] if args.out.is_file() else []
+    done = {(row["method"], row["episodes"]) for row in rows}
+    kept = [row for row in read_rows(args.out) if (row["method"], row["episodes"]) not in done] \
+        if args.out.is_file() else []
     with args.out.open("w", newline="") as f:
         writer = csv.DictWriter(f, FIELDS)
         writer.writeheader()
