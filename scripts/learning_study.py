@@ -73,6 +73,7 @@ ABLATIONS = {
     "gdrs-tuned-lr1e-4": ("gdrs.py", [*TUNED, "optim.lr_actor=1e-4"]),
     "gdrs-tuned": ("gdrs.py", TUNED),
     "gdrs-tuned-scale": ("gdrs.py", ["agent=gdrs_tuned", "actor.logit_scale=0.04"]),  # evaluated by the mode
+    "gdrs-tuned-ema": ("gdrs.py", ["agent=gdrs_tuned", "actor.ema_decay=0.999"]),  # the mode of the averaged actor
     "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
     "sac-mlp-nstep3": ("gdrs.py", ["actor=mlp", "optim.n_steps=3"]),

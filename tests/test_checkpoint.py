@@ -25,6 +25,8 @@ AGENTS = {
     "ppors-population": ["population=3", "loss=ppo", "loss.steps_per_batch=3", "loss.minibatch_size=2"],
     # the checkpoint falls while the n-step transform holds the last 3 steps back
     "gdrs-n-step-bounded": ["population=2", "optim.n_steps=3", "actor.logit_bound=3"],
+    # the moving average of the actor's weights, evaluated by the policy's mode, with its online figures
+    "gdrs-ema-population": ["population=2", "actor.ema_decay=0.9", "eval.mode_draws=2"],
 }
 
 

@@ -79,6 +79,10 @@ from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
         (["actor.saturation_penalty=-1"], "actor.saturation_penalty=-1 is invalid: must be"),
         (["actor.saturation_penalty=1", "actor.eps_tanh=false"],
          "actor.saturation_penalty=1 is invalid: must be 0 with actor.eps_tanh=false"),
+        (["actor.ema_decay=1"], "actor.ema_decay=1 is invalid: must be < 1"),
+        (["actor.ema_decay=-0.5"], "actor.ema_decay=-0.5 is invalid: must be a finite number in (0, 1]"),
+        (["actor.ema_decay=fast"], "actor.ema_decay='fast' is invalid: must be a finite number"),
+        (["loss=dqn", "actor.ema_decay=0.99"], "actor.ema_decay=0.99 is invalid: must be 0 unless loss=sac"),
         (["actor=mlp", "+actor.saturation_penalty=0.5"],
          "actor.saturation_penalty=0.5 is invalid: must be 0 unless actor=diffusion"),
         (["eval.mode_draws=0"], "eval.mode_draws=0 is invalid: must be"),
@@ -253,3 +257,47 @@ def test_a_short_tuned_run_improves_on_a_small_scenario(tmp_path, recipe_config)
     before = evaluate(untrained.eval_policy, make_eval_env(cfg))[0]["return"]
     after = train(cfg, tmp_path)["return"]
     assert after > before + 0.2 * abs(before), (before, after)
+
+
+@pytest.mark.parametrize("population", [1, 2])
+def test_the_ema_option_evaluates_a_moving_average_of_the_actors_weights(recipe_config, population):
+    """actor.ema_decay = d: after every update the averaged weights move (1 - d) of the way to the trained
+    ones (the first update copies them), the eval policy acts with the average and the online eval policy
+    with the trained weights; collection and the loss see only the trained weights."""
+    decay = 0.5
+    cfg = recipe_config(*TINY, f"actor.ema_decay={decay}", f"population={population}")
+    env = make_env(cfg, 4, 0, population)
+    agent = make_agent(cfg, env, population)
+    online = list(agent.collect_policy.parameters())
+    averaged = list(agent.policy_average.module.parameters())
+    assert len(online) == len(averaged) and not any(p.requires_grad for p in averaged)
+    batch = env.rollout(3, agent.collect_policy, break_when_any_done=False)
+    batch = batch.reshape(population, -1) if population > 1 else batch.reshape(-1)
+    expected = None
+    for _ in range(3):
+        agent.step_optimizers(agent.loss(batch.clone()))
+        now = [p.detach().clone() for p in online]
+        expected = now if expected is None else [decay * e + (1 - decay) * n for e, n in zip(expected, now)]
+    for average, value in zip(averaged, expected):
+        torch.testing.assert_close(average, value)
+    assert any(not torch.allclose(a, t) for a, t in zip(averaged, online))
+    state = env.reset()
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+        evaluated = agent.eval_policy.get_dist(state.clone()).logits
+        torch.testing.assert_close(agent.online_eval_policy.get_dist(state.clone()).logits,
+                                   agent.collect_policy.get_dist(state.clone()).logits)
+        torch.testing.assert_close(evaluated, agent.policy_average.module.get_dist(state.clone()).logits)
+    assert not torch.allclose(evaluated, agent.collect_policy.get_dist(state.clone()).logits)
+    assert any(key.startswith("policy_average.") for key in agent.loss.state_dict())
+
+
+def test_without_the_ema_option_the_eval_policy_is_the_trained_actor(recipe_config):
+    agent = make_agent(recipe_config(*TINY), make_env(recipe_config(*TINY), 2, 0))
+    assert agent.policy_average is None and agent.online_eval_policy is None
+    assert agent.eval_policy is agent.collect_policy
+    assert not any(key.startswith("policy_average.") for key in agent.loss.state_dict())
+
+
+def test_an_ema_run_reports_the_average_and_the_trained_weights(tmp_path, recipe_config):
+    result = train(recipe_config(*TINY, "episodes=4", "actor.ema_decay=0.9", "eval.mode_draws=2"), tmp_path)
+    assert {"return", "online_return"} <= set(result) and result["return"] != result["online_return"]

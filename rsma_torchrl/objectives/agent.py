@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import torch
 from tensordict import NonTensorData
 from tensordict.nn import TensorDictModuleBase
+from torch.optim.swa_utils import AveragedModel
 from torchrl.objectives import LossModule
 from torchrl.objectives.utils import TargetNetUpdater
 
@@ -26,6 +27,9 @@ class Agent:
     over one part of ``loss`` (actor, critic, alpha, ...), so checkpoints can name them.
     ``population`` is the number of independent members whose networks are stacked
     (``modules.population``); the loss runs with ``reduction='none'`` on [P, B] batches.
+    ``policy_average``, when set, is an exponential moving average of ``collect_policy``'s weights, updated
+    after every optimiser step; ``eval_policy`` then acts with the averaged weights and
+    ``online_eval_policy`` with the trained ones, so an evaluation can report both.
     """
 
     name: str
@@ -37,6 +41,8 @@ class Agent:
     exploration: TensorDictModuleBase | None = None
     extras: dict = field(default_factory=dict)
     population: int = 1
+    policy_average: AveragedModel | None = None
+    online_eval_policy: TensorDictModuleBase | None = None
 
     def state_dict(self) -> dict:
         """The loss module (networks, targets, temperature), every optimiser and the exploration state."""
@@ -56,7 +62,7 @@ class Agent:
     def step_optimizers(self, loss_td, max_grad_norm: float | None = None, update: int | None = None
                         ) -> list[dict[str, float]]:
         """Backward the members' losses, clip each member's gradient norm if asked, step every optimiser and
-        the target updater; returns each member's scalars, for logging.
+        the target updater, then the policy average; returns each member's scalars, for logging.
 
         The loss terms (``loss``/``loss_*``) are per sample, [P, B]: member i's loss is the mean of its row,
         and the backward runs on the sum over members, so each member's gradient is exactly that of its
@@ -89,6 +95,8 @@ class Agent:
             opt.step()
         if self.target_updater is not None:
             self.target_updater.step()
+        if self.policy_average is not None:
+            self.policy_average.update_parameters(self.collect_policy)
         values = torch.stack(list(terms.values())).detach().tolist()
         members = [{k: column[i] for k, column in zip(terms, values)} for i in range(population)]
         for key, value in loss_td.items():

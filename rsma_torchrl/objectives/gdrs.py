@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import torch
+from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 from torchrl.envs.utils import ExplorationType
 from torchrl.objectives import DiscreteSACLoss, SoftUpdate
 
@@ -60,7 +61,7 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
               eval_seed: int = 0, mish: str = "torch", population: int = 1,
               logit_bound: float | None = None, num_critics: int = 2, logit_scale: float | None = None,
               learn_logit_scale: bool = True, eps_tanh: bool = True, loss_noise: str = "fixed",
-              saturation_penalty: float = 0.0, mode_draws: int = 1) -> Agent:
+              saturation_penalty: float = 0.0, mode_draws: int = 1, ema_decay: float = 0.0) -> Agent:
     """Discrete SAC on the factorised action (docs/system_model.md section 6).
 
     Q(s, a) = sum over branches of the chosen options' critic outputs, the policy entropy is the
@@ -86,6 +87,11 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     The evaluation policy's deterministic action is the argmax of one chain run from ``eval_seed``'s noise for
     ``mode_draws`` 1, and for N > 1 the per-branch mode of the policy over N runs of the chain
     (``objectives.policies.noise_marginal_policy``); collection and the loss are the same either way.
+
+    ``ema_decay`` d in (0, 1) evaluates an exponential moving average of the actor's weights instead of the
+    trained ones (w_avg <- d w_avg + (1 - d) w after every update; torch's ``AveragedModel``), as diffusion
+    models are sampled with; the average lives in the loss's state dict (``policy_average``), so checkpoints
+    and a population's member checkpoints hold it. Training does not see it: 0, the paper's, is no average.
     """
     policy = make_policy(env, actor, denoising_steps, beta_min, beta_max, eval_seed=eval_seed, mish=mish,
                          population=population, logit_bound=logit_bound, logit_scale=logit_scale,
@@ -119,6 +125,15 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     }
     if learn_alpha:
         optimizers["alpha"] = torch.optim.Adam([loss.log_alpha], lr=lr_alpha)
-    eval_policy = noise_marginal_policy(env, policy, mode_draws) if mode_draws > 1 else policy
+    average = None
+    if ema_decay > 0:
+        average = AveragedModel(policy, multi_avg_fn=get_ema_multi_avg_fn(ema_decay), use_buffers=False)
+        average.requires_grad_(False)
+        loss.policy_average = average
+    online_eval = noise_marginal_policy(env, policy, mode_draws) if mode_draws > 1 else policy
+    if average is None:
+        return Agent(f"gdrs-{actor}", loss, policy, online_eval, optimizers, SoftUpdate(loss, tau=tau),
+                     population=population)
+    eval_policy = noise_marginal_policy(env, average.module, mode_draws) if mode_draws > 1 else average.module
     return Agent(f"gdrs-{actor}", loss, policy, eval_policy, optimizers, SoftUpdate(loss, tau=tau),
-                 population=population)
+                 population=population, policy_average=average, online_eval_policy=online_eval)

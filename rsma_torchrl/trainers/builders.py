@@ -87,6 +87,13 @@ def validate_training_config(cfg: DictConfig) -> None:
             _fail("actor.logit_scale", cfg.actor.logit_scale, "must be null unless actor=diffusion")
         _number(cfg, "actor.logit_scale", 0.0, 1e3, low_open=True)
         _boolean(cfg, "actor.learn_logit_scale")
+    if cfg.actor.get("ema_decay", 0.0) != 0.0:
+        _number(cfg, "actor.ema_decay", 0.0, 1.0, low_open=True)
+        if cfg.actor.ema_decay >= 1.0:
+            _fail("actor.ema_decay", cfg.actor.ema_decay, "must be < 1 (1 would never move the average)")
+        if cfg.loss.name != "sac":
+            _fail("actor.ema_decay", cfg.actor.ema_decay, "must be 0 unless loss=sac (the SAC actor's weights "
+                  "are averaged for evaluation)")
     _integer(cfg, "seed", 0, MAX_SEED)
     _integer(cfg, "population", 1, MAX_POPULATION)
     if cfg.seed + cfg.population - 1 > MAX_SEED:
@@ -212,7 +219,7 @@ def _build_agent(cfg: DictConfig, env: RsmaMecEnv, population: int) -> Agent:
                          learn_logit_scale=cfg.actor.get("learn_logit_scale", True),
                          eps_tanh=cfg.actor.get("eps_tanh", True), loss_noise=cfg.actor.get("loss_noise", "fixed"),
                          saturation_penalty=cfg.actor.get("saturation_penalty", 0.0),
-                         mode_draws=cfg.eval.get("mode_draws", 1))
+                         mode_draws=cfg.eval.get("mode_draws", 1), ema_decay=cfg.actor.get("ema_decay", 0.0))
     if loss.name == "dqn":
         return make_dqn(env, lr=optim.lr_critic, gamma=optim.gamma, tau=loss.tau, double_dqn=loss.double_dqn,
                         eps_init=loss.eps_init, eps_end=loss.eps_end, eps_steps=loss.eps_steps, mish=cfg.mish,

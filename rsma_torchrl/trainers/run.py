@@ -202,6 +202,7 @@ class TrainingRun:
         self.metrics = [metrics for metrics, _ in results]
         self.trajectories = [trajectory(rollout, self.eval_env) for _, rollout in results]
         self._evaluate_noise_seeds()
+        self._evaluate_online_weights()
         for logger, metrics in zip(self.loggers, self.metrics):
             logger.log({f"eval/{k}": v for k, v in metrics.items()}, step=self.counters["episodes"])
 
@@ -227,6 +228,16 @@ class TrainingRun:
             metrics["return_noise_mean"], metrics["return_noise_std"] = float(returns.mean()), float(returns.std())
             if "optimality" in metrics:
                 metrics["optimality_noise_mean"] = sum(seed[member]["optimality"] for seed in per_seed) / len(per_seed)
+
+    def _evaluate_online_weights(self) -> None:
+        """With an averaged actor (``actor.ema_decay``), the evaluation measures the average; evaluate the
+        trained weights too, as ``online_return`` / ``online_optimality``, so a run shows what averaging gives."""
+        if self.agent.online_eval_policy is None:
+            return
+        results = evaluate_members(self.agent.online_eval_policy, self.eval_env, self.population,
+                                   optima=self.eval_optima)
+        for metrics, (online, _) in zip(self.metrics, results):
+            metrics.update({f"online_{key}": online[key] for key in ("return", "optimality") if key in online})
 
     def checkpoint(self) -> None:
         self.last_checkpoint = self.counters["episodes"]

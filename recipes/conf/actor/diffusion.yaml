@@ -10,3 +10,4 @@ eps_tanh: true         # false: the chain's noise estimate without the paper's t
 saturation_penalty: 0.0  # lambda > 0: the actor loss adds lambda * mean relu(|x| - 2.65)^2 over the tanh's inputs x
 learn_logit_scale: true  # false: the gain stays s0 (a fixed softmax temperature 1 / s0); only with logit_scale
 logit_bound: null      # c > 0: logits kept in (-c, c) (diffusion: bounded x0 estimate at every step; mlp: c tanh(x / c)); null: the paper's
+ema_decay: 0.0         # d in (0, 1): evaluate a moving average of the actor's weights (w_avg <- d w_avg + (1 - d) w per update); 0: the trained weights
