@@ -171,19 +171,24 @@ def eval_curve(member_dir: Path, metric: str = "optimality") -> list[tuple[int, 
 
 def member_rows(out: Path, names: tuple[str, ...]) -> list[dict]:
     """One row per member with an eval.json: its final evaluation and the last three evaluations up to it (a
-    run in progress has evaluated past the eval.json of its last finished process)."""
+    run in progress has evaluated past the eval.json of its last finished process). A run that evaluates a
+    moving average of its actor (``actor.ema_decay``) also gets the row ``<name>-online``: its trained weights."""
     rows = []
     for name in names:
         for seed, member_dir in enumerate(layout_dirs(out / name)):
             if not (member_dir / "eval.json").is_file():
                 continue
             result = json.loads((member_dir / "eval.json").read_text())
-            last = [value for episode, value in eval_curve(member_dir) if episode <= result["episodes"]][-3:]
-            rows.append({"method": name, "layout_seed": seed,
-                         "return": result["return"], "optimality": result["optimality"],
-                         "optimality_last3_mean": sum(last) / len(last),
-                         "optimality_last3_range": max(last) - min(last), "optimum": result["optimum"],
-                         "episodes": result["episodes"], "updates": result["updates"], "wall_s": result["wall_s"]})
+            prefixes = ("", "online_") if "online_optimality" in result else ("",)
+            for prefix in prefixes:
+                last = [value for episode, value in eval_curve(member_dir, f"{prefix}optimality")
+                        if episode <= result["episodes"]][-3:]
+                rows.append({"method": name + ("-online" if prefix else ""), "layout_seed": seed,
+                             "return": result[f"{prefix}return"], "optimality": result[f"{prefix}optimality"],
+                             "optimality_last3_mean": sum(last) / len(last),
+                             "optimality_last3_range": max(last) - min(last), "optimum": result["optimum"],
+                             "episodes": result["episodes"], "updates": result["updates"],
+                             "wall_s": result["wall_s"]})
     return rows
 
 
@@ -277,6 +282,8 @@ def main() -> None:
     pairs = PAIRS + tuple((name, f"{ref}@{episodes}") for name in ABLATIONS if (out / name).is_dir()
                   for ref in reference_names)
     rows = member_rows(out, tuple(ABLATIONS)) + references + centroid_rows(layouts, study_scenario(out))
+    methods = {row["method"] for row in rows}
+    pairs += tuple((name, f"{name}-online") for name in ABLATIONS if f"{name}-online" in methods)
     with (out / "runs.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=FIELDS, restval="")
         writer.writeheader()
@@ -288,6 +295,9 @@ def main() -> None:
                                       pairs))
     curves = {name: [eval_curve(d) for d in layout_dirs(out / name) if (d / "eval.json").is_file()]
               for name in ABLATIONS if (out / name).is_dir()}
+    curves |= {f"{name}-online": [eval_curve(d, "online_optimality") for d in layout_dirs(out / name)
+                                  if (d / "eval.json").is_file()]
+               for name in ABLATIONS if f"{name}-online" in methods}
     for ref in reference_names:
         curves[f"{ref}@{episodes}"] = [[point for point in eval_curve(d) if point[0] <= episodes]
                                        for d in layout_dirs(out.parent / "final" / ref)]

@@ -65,6 +65,22 @@ def test_a_single_layout_run_is_tabulated_and_results_without_a_checkpoint_are_n
         study.run("dqnrs-paper", tmp_path, 8, 1, 2, 2, [])
 
 
+def test_a_run_of_an_averaged_actor_is_tabulated_with_its_trained_weights_beside_it(tmp_path):
+    study = load_study()
+    scalars = tmp_path / "gdrs-tuned-ema" / "gdrs-diffusion" / "scalars" / "eval"
+    scalars.mkdir(parents=True)
+    (scalars / "optimality.csv").write_text("2,0.5\n4,0.75\n")
+    (scalars / "online_optimality.csv").write_text("2,0.4\n4,0.6\n")
+    (tmp_path / "gdrs-tuned-ema" / "eval.json").write_text(json.dumps({
+        "return": 3.0, "optimality": 0.75, "online_return": 2.4, "online_optimality": 0.6, "optimum": 4.0,
+        "episodes": 4, "updates": 8, "wall_s": 1.0}))
+    averaged, online = study.member_rows(tmp_path, ("gdrs-tuned-ema",))
+    assert (averaged["method"], averaged["optimality"], averaged["optimality_last3_mean"]) == (
+        "gdrs-tuned-ema", 0.75, 0.625)
+    assert (online["method"], online["return"], online["optimality"], online["optimality_last3_range"]) == (
+        "gdrs-tuned-ema-online", 2.4, 0.6, pytest.approx(0.2))
+
+
 def test_the_summary_leaves_out_comparisons_with_unfinished_configurations():
     study = load_study()
     rows = [{"method": method, "layout_seed": seed, "optimality": value, "optimality_last3_range": 0.0}
