@@ -125,15 +125,15 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     }
     if learn_alpha:
         optimizers["alpha"] = torch.optim.Adam([loss.log_alpha], lr=lr_alpha)
-    average = None
-    if ema_decay > 0:
-        average = AveragedModel(policy, multi_avg_fn=get_ema_multi_avg_fn(ema_decay), use_buffers=False)
-        average.requires_grad_(False)
-        loss.policy_average = average
-    online_eval = noise_marginal_policy(env, policy, mode_draws) if mode_draws > 1 else policy
-    if average is None:
-        return Agent(f"gdrs-{actor}", loss, policy, online_eval, optimizers, SoftUpdate(loss, tau=tau),
+    def evaluated(actor_policy):
+        return noise_marginal_policy(env, actor_policy, mode_draws) if mode_draws > 1 else actor_policy
+
+    target_updater = SoftUpdate(loss, tau=tau)
+    if ema_decay == 0:
+        return Agent(f"gdrs-{actor}", loss, policy, evaluated(policy), optimizers, target_updater,
                      population=population)
-    eval_policy = noise_marginal_policy(env, average.module, mode_draws) if mode_draws > 1 else average.module
-    return Agent(f"gdrs-{actor}", loss, policy, eval_policy, optimizers, SoftUpdate(loss, tau=tau),
-                 population=population, policy_average=average, online_eval_policy=online_eval)
+    average = AveragedModel(policy, multi_avg_fn=get_ema_multi_avg_fn(ema_decay), use_buffers=False)
+    average.requires_grad_(False)
+    loss.policy_average = average
+    return Agent(f"gdrs-{actor}", loss, policy, evaluated(average.module), optimizers, target_updater,
+                 population=population, policy_average=average, online_eval_policy=evaluated(policy))
