@@ -78,6 +78,7 @@ ABLATIONS = {
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
     "sac-mlp-nstep3": ("gdrs.py", ["actor=mlp", "optim.n_steps=3"]),
     "sac-mlp-critics1": ("gdrs.py", ["actor=mlp", "loss.num_critics=1"]),
+    "sac-mlp-ema": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999"]),  # the averaged MLP actor
     "dqnrs-paper": ("dqn.py", []),
     "dqnrs-nstep3": ("dqn.py", ["optim.n_steps=3"]),
     "dqnrs-double": ("dqn.py", ["loss.double_dqn=true"]),
