@@ -110,3 +110,20 @@ def test_a_reference_run_is_read_at_the_screens_episode_and_compared_paired(tmp_
     summary = study.summary_rows(others + rows, pairs=(("gdrs-T5-scale", "gdrs-T5@6"),))
     (paired,) = [r for r in summary if r["vs"] == "gdrs-T5@6"]
     assert (paired["method"], paired["n"]) == ("gdrs-T5-scale", 2) and abs(paired["diff_mean"] - 0.1) < 1e-12
+
+
+
+@pytest.mark.parametrize("row, options", [
+    ("gdrs-tuned", ["eval.mode_draws=1"]),
+    ("gdrs-tuned-ema", ["actor.ema_decay=0.999", "eval.mode_draws=16"]),
+    ("gdrs-tuned-ema-critics1", ["actor.ema_decay=0.999", "loss.num_critics=1", "eval.mode_draws=16"]),
+])
+def test_the_tuned_rows_keep_the_options_they_were_trained_with(recipe_config, row, options):
+    """agent=gdrs_tuned gained the moving average and the single critic after the study's earlier rows that
+    name it were run; each row still resolves to the configuration it was trained with."""
+    def without_agent(cfg):
+        return {key: cfg[key] for key in cfg if key != "agent"}
+
+    earlier = ["actor.denoising_steps=5", "actor.loss_noise=fresh", "actor.saturation_penalty=1"]
+    assert without_agent(recipe_config(*load_study().ABLATIONS[row][1])) == without_agent(
+        recipe_config(*earlier, *options))

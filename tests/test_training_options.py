@@ -236,21 +236,23 @@ def test_a_named_tuned_agent_is_its_paper_agent_with_other_options(recipe_config
 
 
 def test_the_tuned_gdrs_is_the_measured_configuration(recipe_config):
-    """agent=gdrs_tuned is the paper's GDRS with exactly the options of the study's row that it names (the
-    screens' gdrs-T5-fresh-saturation-penalty) and the evaluation that scripts/mode_draws_study.py measured
-    on it, so the committed results are those of the named agent."""
+    """agent=gdrs_tuned is the paper's GDRS with exactly the options of the study's row that it names
+    (gdrs-tuned-ema-critics1 in results/learning/explore/), evaluated by the mode over 16 chain runs as that
+    row was, so the committed results are those of the named agent."""
     tuned = recipe_config("agent=gdrs_tuned")
     measured = recipe_config("actor.denoising_steps=5", "actor.loss_noise=fresh", "actor.saturation_penalty=1",
-                             "eval.mode_draws=16")
+                             "actor.ema_decay=0.999", "loss.num_critics=1", "eval.mode_draws=16")
     assert {key: tuned[key] for key in tuned if key != "agent"} == {key: measured[key] for key in measured
                                                                      if key != "agent"}
 
 
 def test_a_short_tuned_run_improves_on_a_small_scenario(tmp_path, recipe_config):
     """K = 2, N = 20, 12 episodes of the tuned GDRS (a 5-step chain): its deterministic evaluation beats its
-    untrained self."""
+    untrained self. Its moving average's decay is scaled to the run's 240 updates (0.999 would still weigh
+    the initial weights by 0.79)."""
     cfg = recipe_config("agent=gdrs_tuned", "env.num_gts=2", "env.num_slots=20", "episodes=12",
-                        "actor.denoising_steps=5", "eval.every_episodes=100", "eval.optimality=false",
+                        "actor.denoising_steps=5", "actor.ema_decay=0.9", "eval.every_episodes=100",
+                        "eval.optimality=false",
                         "eval.noise_seeds=0", "logger.mode=disabled", "seed=0")
     seed_everything(cfg.seed)
     untrained = make_agent(cfg, make_env(cfg, 1, cfg.seed))
@@ -301,3 +303,12 @@ def test_without_the_ema_option_the_eval_policy_is_the_trained_actor(recipe_conf
 def test_an_ema_run_reports_the_average_and_the_trained_weights(tmp_path, recipe_config):
     result = train(recipe_config(*TINY, "episodes=4", "actor.ema_decay=0.9", "eval.mode_draws=2"), tmp_path)
     assert {"return", "online_return"} <= set(result) and result["return"] != result["online_return"]
+
+
+@pytest.mark.parametrize("random_steps, updates", [(0, 13), (10, 11)])
+def test_the_random_steps_come_before_the_first_update(tmp_path, recipe_config, random_steps, updates):
+    """20 transitions (4 episodes of 5 slots), batch 8: updates start at transition 8 without random steps
+    (13 updates), and at the last random one with 10 (11): the option holds the learning back."""
+    train(recipe_config(*TINY, "episodes=4", f"collector.init_random_steps={random_steps}"), tmp_path)
+    counters = read_checkpoint(tmp_path / "checkpoint.pt")["counters"]
+    assert (counters["frames"], counters["updates"]) == (20, updates)
