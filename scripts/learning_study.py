@@ -87,6 +87,8 @@ ABLATIONS = {
     "sac-mlp-nstep3": ("gdrs.py", ["actor=mlp", "optim.n_steps=3"]),
     "sac-mlp-critics1": ("gdrs.py", ["actor=mlp", "loss.num_critics=1"]),
     "sac-mlp-ema": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999"]),  # the averaged MLP actor
+    # the MLP actor with the two options that agent=gdrs_tuned gained last: equal tuning for the actor comparison
+    "sac-mlp-ema-critics1": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999", "loss.num_critics=1"]),
     "dqnrs-paper": ("dqn.py", []),
     "dqnrs-nstep3": ("dqn.py", ["optim.n_steps=3"]),
     "dqnrs-double": ("dqn.py", ["loss.double_dqn=true"]),
