@@ -41,6 +41,8 @@ EARLIER_TUNED = ["agent=gdrs_tuned", "actor.ema_decay=0", "loss.num_critics=2"]
 # and as gdrs-tuned was trained and evaluated: one chain run per deterministic action (the named agent now
 # evaluates the policy's mode over 16 runs; scripts/mode_draws_study.py re-evaluates them so)
 TUNED = [*EARLIER_TUNED, "eval.mode_draws=1"]
+# and with the moving average only, as gdrs-tuned-ema and its variants were run
+EARLIER_TUNED_EMA = ["agent=gdrs_tuned", "loss.num_critics=2"]
 # name -> (recipe, overrides): the ablation changes one option of the paper's configuration per row
 ABLATIONS = {
     "gdrs-paper": ("gdrs.py", []),
@@ -75,12 +77,10 @@ ABLATIONS = {
     "gdrs-tuned-lr1e-4": ("gdrs.py", [*TUNED, "optim.lr_actor=1e-4"]),
     "gdrs-tuned": ("gdrs.py", TUNED),
     "gdrs-tuned-scale": ("gdrs.py", [*EARLIER_TUNED, "actor.logit_scale=0.04"]),  # evaluated by the mode
-    "gdrs-tuned-ema": ("gdrs.py", ["agent=gdrs_tuned", "loss.num_critics=2"]),  # the mode of the averaged actor
+    "gdrs-tuned-ema": ("gdrs.py", EARLIER_TUNED_EMA),  # the mode of the averaged actor
     # the averaged tuned GDRS after 20 / 50 episodes of uniform random actions (no updates in them)
-    "gdrs-tuned-ema-random20": ("gdrs.py", ["agent=gdrs_tuned", "loss.num_critics=2",
-                                            "collector.init_random_steps=2000"]),
-    "gdrs-tuned-ema-random50": ("gdrs.py", ["agent=gdrs_tuned", "loss.num_critics=2",
-                                            "collector.init_random_steps=5000"]),
+    "gdrs-tuned-ema-random20": ("gdrs.py", [*EARLIER_TUNED_EMA, "collector.init_random_steps=2000"]),
+    "gdrs-tuned-ema-random50": ("gdrs.py", [*EARLIER_TUNED_EMA, "collector.init_random_steps=5000"]),
     "gdrs-tuned-ema-critics1": ("gdrs.py", ["agent=gdrs_tuned"]),  # agent=gdrs_tuned as it is now
     "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),

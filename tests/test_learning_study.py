@@ -112,7 +112,6 @@ def test_a_reference_run_is_read_at_the_screens_episode_and_compared_paired(tmp_
     assert (paired["method"], paired["n"]) == ("gdrs-T5-scale", 2) and abs(paired["diff_mean"] - 0.1) < 1e-12
 
 
-
 @pytest.mark.parametrize("row, options", [
     ("gdrs-tuned", ["eval.mode_draws=1"]),
     ("gdrs-tuned-ema", ["actor.ema_decay=0.999", "eval.mode_draws=16"]),
