@@ -23,7 +23,7 @@ from omegaconf import DictConfig, OmegaConf
 from rsma_torchrl.envs.metrics import episode_metrics
 from rsma_torchrl.plotting import plot_trajectory
 from rsma_torchrl.solvers import REFERENCE_POLICIES, reference_policy
-from rsma_torchrl.trainers.builders import MAX_MODE_DRAWS, make_agent, make_env, seed_everything
+from rsma_torchrl.trainers.builders import MAX_MODE_DRAWS, env_seed, make_agent, make_env, seed_everything
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, trajectory
 
@@ -48,7 +48,7 @@ def build(cfg: DictConfig):
         if isinstance(draws, bool) or not isinstance(draws, int) or not 1 <= draws <= MAX_MODE_DRAWS:
             raise ValueError(f"mode_draws={draws!r} is invalid: must be null or an integer in [1, {MAX_MODE_DRAWS}]")
         train_cfg.eval.mode_draws = draws
-    seed = cfg.layout_seed if train_cfg.env.layout == "random" else train_cfg.seed
+    seed = cfg.layout_seed if train_cfg.env.layout == "random" else env_seed(train_cfg)
     env = make_env(train_cfg, cfg.episodes, seed)
     agent = make_agent(train_cfg, env)
     agent.loss.load_state_dict(state["agent_state"]["loss"])

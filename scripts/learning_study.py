@@ -82,6 +82,9 @@ ABLATIONS = {
     "gdrs-tuned-ema-random20": ("gdrs.py", [*EARLIER_TUNED_EMA, "collector.init_random_steps=2000"]),
     "gdrs-tuned-ema-random50": ("gdrs.py", [*EARLIER_TUNED_EMA, "collector.init_random_steps=5000"]),
     "gdrs-tuned-ema-critics1": ("gdrs.py", ["agent=gdrs_tuned"]),  # agent=gdrs_tuned as it is now
+    # the same on the same layouts with other training seeds (weights, exploration, replay): member i seed 5 + i
+    "gdrs-tuned-ema-critics1-seed5": ("gdrs.py", ["agent=gdrs_tuned", "seed=5", "env_seed=0"]),
+    "gdrs-tuned-ema-critics1-seed10": ("gdrs.py", ["agent=gdrs_tuned", "seed=10", "env_seed=0"]),
     "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
     "sac-mlp-nstep3": ("gdrs.py", ["actor=mlp", "optim.n_steps=3"]),
@@ -129,7 +132,8 @@ PAIRS = (("gdrs-paper", "sac-mlp-paper"), ("gdrs-bound3", "sac-mlp-bound3"), ("g
          ("gdrs-nstep3-scale", "gdrs-nstep3"), ("gdrs-T5", "sac-mlp-paper"), ("gdrs-learned-alpha", "sac-mlp-paper"),
          ("gdrs-T5-fixed-scale0.1", "sac-mlp-paper"), ("gdrs-T5-fixed-scale0.1", "gdrs-T5"),
          ("gdrs-tuned", "sac-mlp-paper"), ("gdrs-tuned", "gdrs-T5"), ("gdrs-fresh-saturation-penalty", "sac-mlp-paper"),
-         ("gdrs-fresh-saturation-penalty", "gdrs-tuned"))
+         ("gdrs-fresh-saturation-penalty", "gdrs-tuned"), ("gdrs-tuned-ema-critics1-seed5", "gdrs-tuned-ema-critics1"),
+         ("gdrs-tuned-ema-critics1-seed10", "gdrs-tuned-ema-critics1"))
 SUMMARY_FIELDS = ("method", "n", "optimality_mean", "optimality_min", "last3_range_max", "vs", "diff_mean",
                   "diff_ci_low", "diff_ci_high")
 FIELDS = ("method", "layout_seed", "return", "optimality", "optimality_last3_mean", "optimality_last3_range",

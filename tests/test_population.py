@@ -16,8 +16,8 @@ from rsma_torchrl.modules.population import (
     population_dim,
     with_member_state,
 )
-from rsma_torchrl.trainers.builders import make_agent, make_env, make_eval_env
-from rsma_torchrl.trainers.checkpoint import CheckpointError
+from rsma_torchrl.trainers.builders import env_seed, make_agent, make_env, make_eval_env
+from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint
 from rsma_torchrl.trainers.loops import member_batch, member_rows, train
 
 P = 3
@@ -104,6 +104,33 @@ def test_each_member_sees_the_layout_of_its_single_run(recipe_config):
             single_eval.reset()
             block = evaluation.terminals.gt_position[2:4]  # member 1, whose single run has seed 6
             torch.testing.assert_close(block, single_eval.terminals.gt_position)
+
+
+def test_env_seed_sets_the_layouts_and_leaves_the_agent_to_seed(recipe_config):
+    """Another training seed of the same layouts: env_seed picks each member's env, seed its agent's weights."""
+    cfg = recipe_config(*TINY, "seed=0", "env_seed=3")
+    same_layouts, same_agent = recipe_config(*TINY, "seed=3"), recipe_config(*TINY, "seed=0")
+    assert (env_seed(cfg), env_seed(same_layouts), env_seed(same_agent)) == (3, 3, 0)
+    env = make_env(cfg, 2, env_seed(cfg), P)
+    torch.testing.assert_close(env.terminals.gt_position, make_env(same_layouts, 2, 3, P).terminals.gt_position)
+    torch.testing.assert_close(make_eval_env(cfg, P).terminals.task_cycles,
+                               make_eval_env(same_layouts, P).terminals.task_cycles)
+    assert not torch.equal(env.terminals.gt_position, make_env(same_agent, 2, 0, P).terminals.gt_position)
+    weights = make_agent(cfg, env, P).loss.state_dict()
+    for other, equal in ((same_agent, True), (same_layouts, False)):
+        other_weights = make_agent(other, env, P).loss.state_dict()
+        assert all(torch.equal(value, other_weights[name]) for name, value in weights.items()) is equal
+
+
+def test_a_member_with_env_seed_trains_and_evaluates_on_the_layout_of_env_seed_plus_i(tmp_path, recipe_config):
+    train(recipe_config(*TINY, "episodes=2", "population=2", "actor=mlp", "env_seed=3"), tmp_path)
+    member = tmp_path / "member_1"
+    config = read_checkpoint(member / "checkpoint.pt")["config"]
+    assert (config["seed"], config["env_seed"], config["population"]) == (1, 4, 1)
+    evaluated = torch.tensor(json.loads((member / "trajectory.json").read_text())["gt_position"])
+    for seed, equal in ((4, True), (1, False)):
+        layout = make_eval_env(recipe_config(*TINY, f"seed={seed}")).terminals.gt_position[0]
+        assert torch.allclose(evaluated, layout) is equal
 
 
 @pytest.mark.parametrize("agent", AGENTS)

@@ -39,6 +39,8 @@ from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
         (["loss.target_entropy_fraction=2"], "loss.target_entropy_fraction=2"),
         (["seed=-1"], "seed=-1"),
         (["seed=abc"], "seed='abc'"),
+        (["env_seed=-1"], "env_seed=-1 is invalid: must be an integer >= 0"),
+        (["env_seed=x"], "env_seed='x'"),
         (["optim.lr_actor=abc"], "optim.lr_actor='abc'"),
         (["optim.lr_critic=inf"], "optim.lr_critic=inf"),
         (["optim.lr_actor=0"], "optim.lr_actor=0"),

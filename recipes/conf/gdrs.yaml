@@ -9,8 +9,9 @@ defaults:
   - agent: null        # a named tuned configuration, e.g. agent=gdrs_tuned (recipes/conf/agent/); null: the paper's
 
 exp_name: null         # name of the CSV / wandb run; null: the agent's name (gdrs-diffusion, gdrs-mlp, dqnrs, ppors)
-seed: 0
-population: 1          # independent agents trained at once, member i with seed + i (outputs in member_<i>/)
+seed: 0                # the agent's weights, exploration and replay sampling; and the env's unless env_seed is set
+env_seed: null         # the env's seed (its layout and tasks); null: seed. Keep it and change seed for another training seed
+population: 1          # independent agents trained at once, member i with seed + i and env_seed + i (outputs in member_<i>/)
 device: cpu
 flush_denormals: true  # flush denormal floats to zero during training (about 20 % of a trained GDRS update)
 mish: torch            # torch: nn.Mish | fast: the same function in closed form with its own backward (modules/activations.py)

@@ -98,6 +98,8 @@ def validate_training_config(cfg: DictConfig) -> None:
     _integer(cfg, "population", 1, MAX_POPULATION)
     if cfg.seed + cfg.population - 1 > MAX_SEED:
         _fail("seed", cfg.seed, f"must be <= {MAX_SEED} - (population - 1): member i trains with seed + i")
+    if cfg.get("env_seed") is not None:
+        _integer(cfg, "env_seed", 0, MAX_SEED - (cfg.population - 1))
     _boolean(cfg, "flush_denormals")
     _boolean(cfg, "eval.optimality")
     _boolean(cfg, "checkpoint.snapshots")
@@ -165,6 +167,14 @@ def seed_everything(seed: int) -> None:
     torch.manual_seed(seed)
 
 
+def env_seed(cfg: DictConfig) -> int:
+    """The seed of a run's env (its layout and tasks, the random decoding order): ``env_seed``, or ``seed``
+    when that is null (or absent, in configs written before it existed). A second training seed of the same
+    layouts keeps ``env_seed`` and changes ``seed``, which seeds the agent's weights and exploration."""
+    value = cfg.get("env_seed")
+    return cfg.seed if value is None else value
+
+
 def scenario(cfg: DictConfig) -> ScenarioConfig:
     return ScenarioConfig.from_dict(OmegaConf.to_container(cfg.env, resolve=True))
 
@@ -184,7 +194,7 @@ def make_eval_env(cfg: DictConfig, population: int = 1) -> RsmaMecEnv:
     """``eval.episodes`` copies per member: its training layout for layout='fixed'/'explicit'; for 'random'
     the held-out layouts of ``eval.layout_seed``, the same for every member and every evaluation (pinned)."""
     if cfg.env.layout != "random":
-        return make_env(cfg, cfg.eval.episodes, cfg.seed, population)
+        return make_env(cfg, cfg.eval.episodes, env_seed(cfg), population)
     env = make_env(cfg, cfg.eval.episodes * population, cfg.eval.layout_seed)
     env.pin_terminals(seeded_terminals(env.config, cfg.eval.episodes, [cfg.eval.layout_seed] * population, env.device))
     return env

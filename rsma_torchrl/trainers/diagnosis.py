@@ -42,7 +42,14 @@ from rsma_torchrl.solvers.allocation import AllocationTable
 from rsma_torchrl.solvers.dynamic_programming import DPSolution, index_action, solve
 from rsma_torchrl.solvers.optimum import cached_allocation_table, solvable
 from rsma_torchrl.solvers.policies import TablePolicy, flat_state
-from rsma_torchrl.trainers.builders import make_agent, make_env, make_eval_env, scenario, validate_training_config
+from rsma_torchrl.trainers.builders import (
+    env_seed,
+    make_agent,
+    make_env,
+    make_eval_env,
+    scenario,
+    validate_training_config,
+)
 from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint
 from rsma_torchrl.trainers.evaluation import evaluate
 from rsma_torchrl.trainers.run import member_dirs
@@ -288,7 +295,7 @@ def diagnose_member(member: MemberRun, replay_states: int = 4096, mode_draws: in
     if mode_draws is not None:
         cfg.eval.mode_draws = mode_draws
         validate_training_config(cfg)
-    env = make_env(cfg, 1, cfg.seed)
+    env = make_env(cfg, 1, env_seed(cfg))
     agent = make_agent(cfg, env)
     ref = dp_reference(env.config, GroundTerminals(*(value[0] for value in env.terminals)), cfg.optim.gamma)
     sources = {"dp_path": optimal_path(env, ref), "replay": evenly_spaced(member.replay, replay_states)}
@@ -306,7 +313,7 @@ def diagnose_member(member: MemberRun, replay_states: int = 4096, mode_draws: in
                                                        for name, rows in sources.items()}})
     lost = return_lost_per_branch(agent, make_eval_env(cfg), ref)
     agent_return = lost.pop("agent")
-    return {"agent": agent.name, "seed": cfg.seed, "episodes": final_episodes, "gamma": ref.gamma,
-            "mode_draws": cfg.eval.get("mode_draws", 1), "optimum": optimum, "return": agent_return,
+    return {"agent": agent.name, "seed": cfg.seed, "env_seed": env_seed(cfg), "episodes": final_episodes,
+            "gamma": ref.gamma, "mode_draws": cfg.eval.get("mode_draws", 1), "optimum": optimum, "return": agent_return,
             "optimality": agent_return / optimum, "return_lost": lost, "final": over_training[-1],
             "over_training": over_training}

@@ -20,7 +20,7 @@ from torchrl.data.replay_buffers import RandomSampler, SamplerWithoutReplacement
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.distribution import NonFiniteLogitsError
 from rsma_torchrl.objectives.agent import Agent, TrainingDivergedError
-from rsma_torchrl.trainers.builders import make_agent, make_env, seed_everything, validate_training_config
+from rsma_torchrl.trainers.builders import env_seed, make_agent, make_env, seed_everything, validate_training_config
 from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
 from rsma_torchrl.trainers.run import TrainingRun
 
@@ -58,7 +58,7 @@ def member_batch(rows: TensorDictBase) -> TensorDictBase:
 def _setup(cfg: DictConfig) -> tuple[RsmaMecEnv, Agent]:
     validate_training_config(cfg)
     seed_everything(cfg.seed)
-    env = make_env(cfg, cfg.num_envs, cfg.seed, cfg.population)
+    env = make_env(cfg, cfg.num_envs, env_seed(cfg), cfg.population)
     return env, make_agent(cfg, env, cfg.population)
 
 

@@ -99,10 +99,13 @@ class TrainingRun:
         self.start, self.start_counts = time.perf_counter(), dict(self.counters)
 
     def _member_config(self, member: int) -> dict[str, Any]:
-        """The config of the single run that member ``member`` is (its seed, population 1)."""
+        """The config of the single run that member ``member`` is (its seeds, population 1)."""
         if self.population == 1:
             return self.config
-        return {**self.config, "seed": self.cfg.seed + member, "population": 1, "resume": None}
+        seeds = {"seed": self.cfg.seed + member}
+        if self.cfg.get("env_seed") is not None:
+            seeds["env_seed"] = self.cfg.env_seed + member
+        return {**self.config, **seeds, "population": 1, "resume": None}
 
     def _restore(self, saved: dict[str, Any]) -> None:
         """Weights, optimisers, exploration, replay rows, counters and log sums; RNGs wait for ``attach``."""
