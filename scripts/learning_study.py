@@ -21,6 +21,7 @@ import argparse
 import csv
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -136,6 +137,8 @@ PAIRS = (("gdrs-paper", "sac-mlp-paper"), ("gdrs-bound3", "sac-mlp-bound3"), ("g
          ("gdrs-tuned-ema-critics1-seed10", "gdrs-tuned-ema-critics1"))
 SUMMARY_FIELDS = ("method", "n", "optimality_mean", "optimality_min", "last3_range_max", "vs", "diff_mean",
                   "diff_ci_low", "diff_ci_high")
+SEED_FIELDS = ("method", "layout_seed", "seeds", "optimality_mean", "optimality_min", "optimality_max",
+               "minus_centroid")
 FIELDS = ("method", "layout_seed", "return", "optimality", "optimality_last3_mean", "optimality_last3_range",
           "optimum", "episodes", "updates", "wall_s")
 
@@ -253,6 +256,25 @@ def summary_rows(rows: list[dict], pairs: tuple[tuple[str, str], ...] = PAIRS) -
     return out
 
 
+def seed_rows(rows: list[dict]) -> list[dict]:
+    """Per configuration with rows ``<name>-seed<s>`` (other training seeds, same layouts) and per layout: the
+    optimality's mean, minimum and maximum over the configuration's seeds, and the mean minus the centroid's."""
+    centroid = {r["layout_seed"]: r["optimality"] for r in rows if r["method"] == "centroid"}
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    out = []
+    for name in methods:
+        family = [name] + [m for m in methods if re.fullmatch(re.escape(name) + r"-seed\d+", m)]
+        if len(family) == 1:
+            continue
+        for layout in sorted({r["layout_seed"] for r in rows if r["method"] == name}):
+            values = [r["optimality"] for r in rows if r["method"] in family and r["layout_seed"] == layout]
+            mean = sum(values) / len(values)
+            out.append({"method": f"{name}-seeds", "layout_seed": layout, "seeds": len(values),
+                        "optimality_mean": mean, "optimality_min": min(values), "optimality_max": max(values),
+                        "minus_centroid": mean - centroid[layout]})
+    return out
+
+
 def study_scenario(out: Path) -> ScenarioConfig:
     """The scenario every run of the part trained on (from their checkpoints; the default before any ran)."""
     configs = {json.dumps(read_checkpoint(path)["config"]["env"], sort_keys=True)
@@ -303,11 +325,15 @@ def main() -> None:
         writer = csv.DictWriter(f, fieldnames=FIELDS, restval="")
         writer.writeheader()
         writer.writerows(rows)
+    finished = [r for r in rows if r["method"] == "centroid" or r["episodes"] == episodes]
     with (out / "summary.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=SUMMARY_FIELDS)
         writer.writeheader()
-        writer.writerows(summary_rows([r for r in rows if r["method"] == "centroid" or r["episodes"] == episodes],
-                                      pairs))
+        writer.writerows(summary_rows(finished, pairs))
+    with (out / "seeds.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=SEED_FIELDS)
+        writer.writeheader()
+        writer.writerows(seed_rows(finished))
     curves = {name: [eval_curve(d) for d in layout_dirs(out / name) if (d / "eval.json").is_file()]
               for name in ABLATIONS if (out / name).is_dir()}
     curves |= {f"{name}-online": [eval_curve(d, "online_optimality") for d in layout_dirs(out / name)

@@ -91,6 +91,22 @@ def test_the_summary_leaves_out_comparisons_with_unfinished_configurations():
     assert abs(row["diff_mean"] - (-0.11)) < 1e-12
 
 
+def test_the_seeds_of_a_configuration_are_averaged_per_layout_against_the_centroid():
+    study = load_study()
+    values = {"gdrs-tuned": (0.99, 0.90), "gdrs-tuned-seed5": (0.97, 0.94), "gdrs-tuned-seed10": (0.98, 0.98),
+              "gdrs-tuned-ema": (0.5, 0.5), "gdrs-tuned-ema-seed5": (0.7, 0.9), "centroid": (0.985, 0.95)}
+    rows = [{"method": method, "layout_seed": seed, "optimality": value}
+            for method, per_layout in values.items() for seed, value in enumerate(per_layout)]
+    table = {(r["method"], r["layout_seed"]): r for r in study.seed_rows(rows)}
+    assert set(table) == {("gdrs-tuned-seeds", 0), ("gdrs-tuned-seeds", 1), ("gdrs-tuned-ema-seeds", 0),
+                          ("gdrs-tuned-ema-seeds", 1)}  # gdrs-tuned-ema's seed is not one of gdrs-tuned's
+    first = table["gdrs-tuned-seeds", 0]
+    assert (first["seeds"], first["optimality_min"], first["optimality_max"]) == (3, 0.97, 0.99)
+    assert first["optimality_mean"] == pytest.approx(0.98) and first["minus_centroid"] == pytest.approx(-0.005)
+    assert table["gdrs-tuned-seeds", 1]["minus_centroid"] == pytest.approx(-0.01)
+    assert table["gdrs-tuned-ema-seeds", 1]["optimality_mean"] == pytest.approx(0.7)
+
+
 def test_a_reference_run_is_read_at_the_screens_episode_and_compared_paired(tmp_path):
     study = load_study()
     curves = {"member_0": ((2, 0.5), (4, 0.7), (6, 0.8), (8, 0.9)), "member_1": ((6, 0.6),), "member_2": ((2, 0.4),)}
