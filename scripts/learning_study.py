@@ -93,6 +93,10 @@ ABLATIONS = {
     "sac-mlp-ema": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999"]),  # the averaged MLP actor
     # the MLP actor with the two options that agent=gdrs_tuned gained last: equal tuning for the actor comparison
     "sac-mlp-ema-critics1": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999", "loss.num_critics=1"]),
+    "sac-mlp-ema-critics1-seed5": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999", "loss.num_critics=1", "seed=5",
+                                               "env_seed=0"]),
+    "sac-mlp-ema-critics1-seed10": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999", "loss.num_critics=1",
+                                                "seed=10", "env_seed=0"]),
     "dqnrs-paper": ("dqn.py", []),
     "dqnrs-nstep3": ("dqn.py", ["optim.n_steps=3"]),
     "dqnrs-double": ("dqn.py", ["loss.double_dqn=true"]),
@@ -134,7 +138,11 @@ PAIRS = (("gdrs-paper", "sac-mlp-paper"), ("gdrs-bound3", "sac-mlp-bound3"), ("g
          ("gdrs-T5-fixed-scale0.1", "sac-mlp-paper"), ("gdrs-T5-fixed-scale0.1", "gdrs-T5"),
          ("gdrs-tuned", "sac-mlp-paper"), ("gdrs-tuned", "gdrs-T5"), ("gdrs-fresh-saturation-penalty", "sac-mlp-paper"),
          ("gdrs-fresh-saturation-penalty", "gdrs-tuned"), ("gdrs-tuned-ema-critics1-seed5", "gdrs-tuned-ema-critics1"),
-         ("gdrs-tuned-ema-critics1-seed10", "gdrs-tuned-ema-critics1"))
+         ("gdrs-tuned-ema-critics1-seed10", "gdrs-tuned-ema-critics1"),
+         ("sac-mlp-ema-critics1-seed5", "sac-mlp-ema-critics1"),
+         ("sac-mlp-ema-critics1-seed10", "sac-mlp-ema-critics1"),
+         ("gdrs-tuned-ema-critics1-seed5", "sac-mlp-ema-critics1-seed5"),
+         ("gdrs-tuned-ema-critics1-seed10", "sac-mlp-ema-critics1-seed10"))
 SUMMARY_FIELDS = ("method", "n", "optimality_mean", "optimality_min", "last3_range_max", "vs", "diff_mean",
                   "diff_ci_low", "diff_ci_high")
 SEED_FIELDS = ("method", "layout_seed", "seeds", "optimality_mean", "optimality_min", "optimality_max",
