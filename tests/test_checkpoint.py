@@ -181,6 +181,26 @@ def test_checkpoint_holds_only_written_rows_and_is_reproducible(tmp_path, recipe
     assert not list(tmp_path.glob("*.tmp"))
 
 
+@pytest.mark.parametrize("agent, left_out", [([], {"logits"}), (["loss=dqn"], {"action_value", "chosen_action_value"})])
+def test_the_replay_rows_leave_out_the_policys_outputs_and_older_rows_with_them_resume(tmp_path, recipe_config,
+                                                                                       agent, left_out):
+    """No loss reads the logits or action values from the buffer (each recomputes them): rows without them
+    train the same, and a checkpoint whose rows still hold them resumes as the run without them."""
+    first = train(recipe_config(*TINY, *agent, "episodes=4"), tmp_path / "first")
+    state = read_checkpoint(tmp_path / "first" / "checkpoint.pt")
+    rows = state["buffer"]["rows"]
+    assert "observation" in rows and ("next", "reward") not in rows and "reward" in rows["next"]
+    assert not left_out & set(rows) and first["updates"] > 0
+    for key in left_out:  # as a checkpoint written before the rows left them out
+        rows[key] = torch.full((*state["buffer"]["batch_shape"], 64), float("nan"))
+    torch.save(state, tmp_path / "older.pt")
+    starts = {"from_new": tmp_path / "first" / "checkpoint.pt", "from_old": tmp_path / "older.pt"}
+    resumed = [train(recipe_config(*TINY, *agent, "episodes=8", f"resume={path}"), tmp_path / name)
+               for name, path in starts.items()]
+    assert resumed[0]["return"] == resumed[1]["return"] and resumed[0]["updates"] == resumed[1]["updates"]
+    assert not left_out & set(read_checkpoint(tmp_path / "from_old" / "checkpoint.pt")["buffer"]["rows"])
+
+
 def serialized_without_wall_time(path: Path) -> bytes:
     """The checkpoint's content saved again without its wall time (the one field two identical runs differ in)."""
     state = read_checkpoint(path)

@@ -44,6 +44,12 @@ class Agent:
     policy_average: AveragedModel | None = None
     online_eval_policy: TensorDictModuleBase | None = None
 
+    @property
+    def replay_left_out(self) -> list:
+        """The collect policy's outputs besides the action (the logits, DQN's action values): every loss
+        recomputes them from the observation, so the replay rows leave them out (most of a row's bytes)."""
+        return [key for key in self.collect_policy.out_keys if key != "action"]
+
     def state_dict(self) -> dict:
         """The loss module (networks, targets, temperature), every optimiser and the exploration state."""
         return {

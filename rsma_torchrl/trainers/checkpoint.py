@@ -132,10 +132,11 @@ def buffer_state(buffer: ReplayBuffer) -> dict[str, Any]:
             "writer": buffer.writer.state_dict()}
 
 
-def load_buffer_state(buffer: ReplayBuffer, state: dict[str, Any]) -> None:
-    """Refill an empty buffer with ``buffer_state``'s rows, then restore the writer's cursor."""
+def load_buffer_state(buffer: ReplayBuffer, state: dict[str, Any], left_out: list = ()) -> None:
+    """Refill an empty buffer with ``buffer_state``'s rows without the keys ``left_out`` (which the rows of a
+    checkpoint written before they were left out still hold), then restore the writer's cursor."""
     if state["num_rows"]:
-        buffer.extend(TensorDict(state["rows"], batch_size=state["batch_shape"]))
+        buffer.extend(TensorDict(state["rows"], batch_size=state["batch_shape"]).exclude(*left_out))
     buffer.writer.load_state_dict(state["writer"])
 
 

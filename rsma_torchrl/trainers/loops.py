@@ -91,7 +91,7 @@ def train_off_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
         for batch in collector:
             rows = batch if n_step is None else n_step.inv(batch)
             if rows is not None:
-                buffer.extend(member_rows(rows, population))
+                buffer.extend(member_rows(rows.exclude(*agent.replay_left_out), population))
             run.collected(batch)
             transitions = batch.numel() // population
             if agent.exploration is not None:

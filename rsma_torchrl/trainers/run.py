@@ -119,7 +119,7 @@ class TrainingRun:
         check_resume_config(saved["config"], self.config, saved["counters"]["episodes"])
         self.agent.load_state_dict(saved["agent_state"])
         if self.buffer is not None and saved["buffer"] is not None:
-            load_buffer_state(self.buffer, saved["buffer"])
+            load_buffer_state(self.buffer, saved["buffer"], self.agent.replay_left_out)
         if self.n_step is not None and saved.get("n_step_window") is not None:
             window = saved["n_step_window"]
             self.n_step._buffer = TensorDict(window["rows"], batch_size=window["batch_shape"])
