@@ -17,6 +17,8 @@ from rsma_torchrl.trainers.builders import make_agent, make_env, make_eval_env
 from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint, save_checkpoint
 from rsma_torchrl.trainers.diagnosis import (
     chain_saturation,
+    critic_greedy,
+    critic_values,
     diagnose_member,
     dp_reference,
     member_runs,
@@ -85,6 +87,26 @@ def test_the_saturation_of_the_chains_tanh_is_measured_where_there_is_one():
     assert saturation["saturated"] > 0.9 and saturation["median_abs_input"] > 10
 
 
+def test_the_critics_greedy_option_per_branch_is_the_argmax_of_its_minimum_over_critics(recipe_config):
+    """Two SAC critics whose option values are fixed vectors b0, b1 (zero last weights): the greedy option of
+    each branch is its argmax of min(b0, b1) in every state, and Q(s, a) the smaller of b0 . a and b1 . a."""
+    cfg = recipe_config(*TINY)
+    env = make_env(cfg, 16, 0)
+    agent = make_agent(cfg, env)
+    torch.manual_seed(1)
+    biases = torch.randn(2, sum(env.action_branches.nvec))
+    params = agent.loss.qvalue_network_params
+    params["module", "4", "weight"].data.zero_()
+    params["module", "4", "bias"].data.copy_(biases)
+    states = env.rand_step(env.reset())
+    expected = torch.stack([part.argmax(-1) for part in biases.min(0).values.split(list(env.action_branches.nvec))])
+    assert torch.equal(critic_greedy(agent, states, env.action_branches.nvec), expected.expand(16, -1))
+    kind, values = critic_values(agent, states)
+    by_critic = states["action"].double() @ biases.double().T
+    assert kind == "Q" and torch.allclose(values, by_critic.min(-1).values)
+    assert not torch.equal(by_critic.min(-1).values, by_critic.max(-1).values)
+
+
 @pytest.mark.parametrize("agent", [[], ["loss=dqn"], ["loss=ppo", "loss.steps_per_batch=5", "loss.minibatch_size=4"]])
 def test_every_agent_of_a_population_is_diagnosed_over_its_snapshots(tmp_path, recipe_config, agent):
     train(recipe_config(*TINY, *SMALL_AREA, *agent, "episodes=4", "population=2", "checkpoint.snapshots=true"),
@@ -99,6 +121,9 @@ def test_every_agent_of_a_population_is_diagnosed_over_its_snapshots(tmp_path, r
         assert kind == ("V" if "loss=ppo" in agent else "Q")
         assert ("replay" in report["final"]) == ("loss=ppo" not in agent)   # PPO keeps no replay buffer
         assert (report["final"]["dp_path"]["entropy"] is None) == ("loss=dqn" in agent)
+        critic_agreement = report["final"]["dp_path"].get("critic_agreement")   # none for PPO's state value
+        assert (critic_agreement is None) == ("loss=ppo" in agent)
+        assert critic_agreement is None or critic_agreement.keys() == report["final"]["dp_path"]["agreement"].keys()
         assert (report["final"]["dp_path"]["saturation"] is None) == bool(agent)  # the diffusion actor only
     assert reports[0]["optimum"] != reports[1]["optimum"]                # each member on its own layout
 

@@ -103,26 +103,46 @@ def v_star(ref: DPReference, transitions: TensorDictBase) -> torch.Tensor:
     return ref.discounted.values[transitions["slot"].squeeze(-1).cpu(), state]
 
 
-def critic_values(agent: Agent, transitions: TensorDictBase) -> tuple[str, torch.Tensor] | None:
-    """What the agent's critic says of the transitions: ('Q', the min over SAC's critics or DQN's Q(s, a))
-    or ('V', PPO's state value); each [B]."""
+def option_values(agent: Agent, transitions: TensorDictBase) -> torch.Tensor | None:
+    """Each critic's value [C, B, n] of every option of every branch (the n entries of the one-hot action, whose
+    sum over the chosen options is Q(s, a)): SAC's C critics or DQN's one; None for PPO (a state value)."""
     loss, obs = agent.loss, transitions.select("observation")
-    action = transitions["action"].float()
     with torch.no_grad():
         if isinstance(loss, DiscreteSACLoss):
             values = []
             for i in range(loss.num_qvalue_nets):
                 with loss.qvalue_network_params[i].to_module(loss.qvalue_network):
-                    values.append((loss.qvalue_network(obs.clone())["action_value"] * action).sum(-1))
-            return "Q", torch.stack(values).min(0).values.cpu().double()
+                    values.append(loss.qvalue_network(obs.clone())["action_value"])
+            return torch.stack(values).cpu().double()
         if isinstance(loss, DQNLoss):
             with loss.value_network_params.to_module(loss.value_network):
-                value = loss.value_network(obs.clone())["action_value"]
-            return "Q", (value * action).sum(-1).cpu().double()
-        if isinstance(loss, ClipPPOLoss):
-            with loss.critic_network_params.to_module(loss.critic_network):
-                return "V", loss.critic_network(obs.clone())["state_value"].squeeze(-1).cpu().double()
+                return loss.value_network(obs.clone())["action_value"].unsqueeze(0).cpu().double()
     return None
+
+
+def critic_values(agent: Agent, transitions: TensorDictBase) -> tuple[str, torch.Tensor] | None:
+    """What the agent's critic says of the transitions: ('Q', the min over SAC's critics or DQN's Q(s, a))
+    or ('V', PPO's state value); each [B]."""
+    options = option_values(agent, transitions)
+    if options is not None:
+        return "Q", (options * transitions["action"].cpu().double()).sum(-1).min(0).values
+    loss = agent.loss
+    if isinstance(loss, ClipPPOLoss):
+        with torch.no_grad(), loss.critic_network_params.to_module(loss.critic_network):
+            return "V", loss.critic_network(transitions.select("observation").clone())["state_value"].squeeze(
+                -1).cpu().double()
+    return None
+
+
+def critic_greedy(agent: Agent, transitions: TensorDictBase, nvec: tuple[int, ...]) -> torch.Tensor | None:
+    """The option [B, branches] each branch's critic values most (the per-option minimum over SAC's critics, as
+    its loss takes it). The critic's Q is a sum over branches, so this is its greedy joint action: where it
+    misses the optimum's option, the critic misleads the actor; where the policy's mode alone misses it, the
+    actor does not follow the critic. None for PPO."""
+    options = option_values(agent, transitions)
+    if options is None:
+        return None
+    return torch.stack([part.argmax(-1) for part in options.min(0).values.split(list(nvec), dim=-1)], dim=-1)
 
 
 def policy_modes(agent: Agent, transitions: TensorDictBase, env: RsmaMecEnv) -> torch.Tensor:
@@ -171,8 +191,9 @@ def branch_agreement(cfg: ScenarioConfig, names: tuple[str, ...], modes: torch.T
 
 
 def transition_diagnosis(agent: Agent, env: RsmaMecEnv, ref: DPReference, transitions: TensorDictBase) -> dict:
-    """(a) critic bias and RMSE against Q* (or V*), (b) per-branch agreement, (c) mean entropy, (e) the chain's
-    tanh saturation on [B] transitions."""
+    """(a) critic bias and RMSE against Q* (or V*), (b) per-branch agreement of the policy's mode and of the
+    critic's greedy action with the optimum's, (c) mean entropy, (e) the chain's tanh saturation on [B]
+    transitions."""
     result: dict = {"states": transitions.shape[0]}
     critic = critic_values(agent, transitions)
     if critic is not None:
@@ -184,6 +205,9 @@ def transition_diagnosis(agent: Agent, env: RsmaMecEnv, ref: DPReference, transi
     optimal = optimal_actions(ref, transitions["uav_position"], transitions["slot"])
     result["agreement"] = branch_agreement(ref.cfg, env.action_branches.names, policy_modes(agent, transitions, env),
                                            optimal)
+    greedy = critic_greedy(agent, transitions, env.action_branches.nvec)
+    if greedy is not None:
+        result["critic_agreement"] = branch_agreement(ref.cfg, env.action_branches.names, greedy, optimal)
     entropy = policy_entropy(agent, transitions)
     result["entropy"] = None if entropy is None else float(entropy.mean())
     result["saturation"] = chain_saturation(agent, transitions)
