@@ -15,8 +15,8 @@ from rsma_torchrl.trainers.loops import train
 def test_one_draw_is_the_runs_own_evaluation_and_more_draws_are_the_policys_mode(tmp_path, recipe_config,
                                                                                 monkeypatch):
     run_dir = tmp_path / "gdrs-tiny"
-    train(recipe_config(*STUDY_OVERRIDES, "episodes=2", "population=2", "eval.every_episodes=2",
-                        "checkpoint.every_episodes=2", "eval.optimality=true"), run_dir)
+    train(recipe_config(*STUDY_OVERRIDES, "episodes=2", "population=2", "eval.every_episodes=2", "seed=3",
+                        "env_seed=0", "checkpoint.every_episodes=2", "eval.optimality=true"), run_dir)  # layouts 0, 1
     spec = importlib.util.spec_from_file_location("mode_draws_study", ROOT / "scripts" / "mode_draws_study.py")
     study = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(study)

@@ -126,11 +126,10 @@ def critic_values(agent: Agent, transitions: TensorDictBase) -> tuple[str, torch
     options = option_values(agent, transitions)
     if options is not None:
         return "Q", (options * transitions["action"].cpu().double()).sum(-1).min(0).values
-    loss = agent.loss
+    loss, obs = agent.loss, transitions.select("observation")
     if isinstance(loss, ClipPPOLoss):
         with torch.no_grad(), loss.critic_network_params.to_module(loss.critic_network):
-            return "V", loss.critic_network(transitions.select("observation").clone())["state_value"].squeeze(
-                -1).cpu().double()
+            return "V", loss.critic_network(obs.clone())["state_value"].squeeze(-1).cpu().double()
     return None
 
 
