@@ -83,9 +83,6 @@ ABLATIONS = {
     "gdrs-tuned-ema-random20": ("gdrs.py", [*EARLIER_TUNED_EMA, "collector.init_random_steps=2000"]),
     "gdrs-tuned-ema-random50": ("gdrs.py", [*EARLIER_TUNED_EMA, "collector.init_random_steps=5000"]),
     "gdrs-tuned-ema-critics1": ("gdrs.py", ["agent=gdrs_tuned"]),  # agent=gdrs_tuned as it is now
-    # the same on the same layouts with other training seeds (weights, exploration, replay): member i seed 5 + i
-    "gdrs-tuned-ema-critics1-seed5": ("gdrs.py", ["agent=gdrs_tuned", "seed=5", "env_seed=0"]),
-    "gdrs-tuned-ema-critics1-seed10": ("gdrs.py", ["agent=gdrs_tuned", "seed=10", "env_seed=0"]),
     "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
     "sac-mlp-nstep3": ("gdrs.py", ["actor=mlp", "optim.n_steps=3"]),
@@ -93,10 +90,6 @@ ABLATIONS = {
     "sac-mlp-ema": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999"]),  # the averaged MLP actor
     # the MLP actor with the two options that agent=gdrs_tuned gained last: equal tuning for the actor comparison
     "sac-mlp-ema-critics1": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999", "loss.num_critics=1"]),
-    "sac-mlp-ema-critics1-seed5": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999", "loss.num_critics=1", "seed=5",
-                                               "env_seed=0"]),
-    "sac-mlp-ema-critics1-seed10": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999", "loss.num_critics=1",
-                                                "seed=10", "env_seed=0"]),
     "dqnrs-paper": ("dqn.py", []),
     "dqnrs-nstep3": ("dqn.py", ["optim.n_steps=3"]),
     "dqnrs-double": ("dqn.py", ["loss.double_dqn=true"]),
@@ -106,6 +99,12 @@ ABLATIONS = {
     "ppors-ent0": ("ppo.py", ["loss.entropy_coeff=0"]),
     "ppors-tuned": ("ppo.py", ["agent=ppors_tuned"]),
 }
+# these rows again on the same layouts with other training seeds (weights, exploration, replay sampling):
+# <name>-seed<s>, member i with seed s + i on the env of seed i
+SEEDED = ("gdrs-tuned-ema-critics1", "sac-mlp-ema-critics1")
+TRAINING_SEEDS = (5, 10)
+ABLATIONS |= {f"{name}-seed{seed}": (ABLATIONS[name][0], [*ABLATIONS[name][1], f"seed={seed}", "env_seed=0"])
+              for name in SEEDED for seed in TRAINING_SEEDS}
 # the ablation's committed rows (results/learning/ablation/); the other ABLATIONS are run by name (--only)
 ABLATION = ("gdrs-paper", "gdrs-bound3", "gdrs-nstep3", "gdrs-alpha0.2", "gdrs-critics1", "gdrs-learned-alpha",
             "gdrs-nstep3-critics1", "gdrs-nstep3-learned-alpha", "sac-mlp-paper", "sac-mlp-nstep3", "sac-mlp-critics1",
@@ -137,12 +136,10 @@ PAIRS = (("gdrs-paper", "sac-mlp-paper"), ("gdrs-bound3", "sac-mlp-bound3"), ("g
          ("gdrs-nstep3-scale", "gdrs-nstep3"), ("gdrs-T5", "sac-mlp-paper"), ("gdrs-learned-alpha", "sac-mlp-paper"),
          ("gdrs-T5-fixed-scale0.1", "sac-mlp-paper"), ("gdrs-T5-fixed-scale0.1", "gdrs-T5"),
          ("gdrs-tuned", "sac-mlp-paper"), ("gdrs-tuned", "gdrs-T5"), ("gdrs-fresh-saturation-penalty", "sac-mlp-paper"),
-         ("gdrs-fresh-saturation-penalty", "gdrs-tuned"), ("gdrs-tuned-ema-critics1-seed5", "gdrs-tuned-ema-critics1"),
-         ("gdrs-tuned-ema-critics1-seed10", "gdrs-tuned-ema-critics1"),
-         ("sac-mlp-ema-critics1-seed5", "sac-mlp-ema-critics1"),
-         ("sac-mlp-ema-critics1-seed10", "sac-mlp-ema-critics1"),
-         ("gdrs-tuned-ema-critics1-seed5", "sac-mlp-ema-critics1-seed5"),
-         ("gdrs-tuned-ema-critics1-seed10", "sac-mlp-ema-critics1-seed10"))
+         ("gdrs-fresh-saturation-penalty", "gdrs-tuned"))
+# each other training seed against the row's first, and the two actors on the same training seed
+PAIRS += tuple((f"{name}-seed{seed}", name) for name in SEEDED for seed in TRAINING_SEEDS)
+PAIRS += tuple((f"{SEEDED[0]}-seed{seed}", f"{SEEDED[1]}-seed{seed}") for seed in TRAINING_SEEDS)
 SUMMARY_FIELDS = ("method", "n", "optimality_mean", "optimality_min", "last3_range_max", "vs", "diff_mean",
                   "diff_ci_low", "diff_ci_high")
 SEED_FIELDS = ("method", "layout_seed", "seeds", "optimality_mean", "optimality_min", "optimality_max",

@@ -254,8 +254,7 @@ def test_a_short_tuned_run_improves_on_a_small_scenario(tmp_path, recipe_config)
     the initial weights by 0.79)."""
     cfg = recipe_config("agent=gdrs_tuned", "env.num_gts=2", "env.num_slots=20", "episodes=12",
                         "actor.denoising_steps=5", "actor.ema_decay=0.9", "eval.every_episodes=100",
-                        "eval.optimality=false",
-                        "eval.noise_seeds=0", "logger.mode=disabled", "seed=0")
+                        "eval.optimality=false", "eval.noise_seeds=0", "logger.mode=disabled", "seed=0")
     seed_everything(cfg.seed)
     untrained = make_agent(cfg, make_env(cfg, 1, cfg.seed))
     before = evaluate(untrained.eval_policy, make_eval_env(cfg))[0]["return"]
