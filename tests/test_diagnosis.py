@@ -100,8 +100,9 @@ def test_the_critics_greedy_option_per_branch_is_the_argmax_of_its_minimum_over_
     params["module", "4", "bias"].data.copy_(biases)
     states = env.rand_step(env.reset())
     expected = torch.stack([part.argmax(-1) for part in biases.min(0).values.split(list(env.action_branches.nvec))])
-    assert torch.equal(critic_greedy(agent, states, env.action_branches.nvec), expected.expand(16, -1))
-    kind, values = critic_values(agent, states)
+    others = env.action_branches.decode(env.action_spec.rand())
+    assert torch.equal(critic_greedy(agent, states, env.action_branches.nvec, others), expected.expand(16, -1))
+    kind, values = critic_values(agent, states, env.action_branches.nvec)
     by_critic = states["action"].double() @ biases.double().T
     assert kind == "Q" and torch.allclose(values, by_critic.min(-1).values)
     assert not torch.equal(by_critic.min(-1).values, by_critic.max(-1).values)

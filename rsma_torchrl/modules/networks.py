@@ -49,13 +49,15 @@ def mlp_logits(obs_dim: int, nvec: Sequence[int], hidden: Sequence[int] = (256, 
 
 
 def option_values(obs_dim: int, nvec: Sequence[int], hidden: Sequence[int] = (256, 256), mish: str = "torch",
-                  population: int = 1) -> TensorDictModule:
+                  population: int = 1, pairwise_rank: int = 0) -> TensorDictModule:
     """observation -> one value per option of every branch, ``action_value`` [..., sum(nvec)].
 
-    Q(s, a) = sum over branches of the chosen options' values: the SAC critic and the DQN Q-net.
+    Q(s, a) = sum over branches of the chosen options' values: the SAC critic and the DQN Q-net. With
+    ``pairwise_rank`` r > 0 each option also gets an embedding of r entries, [..., sum(nvec) (1 + r)] in all,
+    whose products are the pairwise terms of Q (``modules.pairwise``).
     """
-    return TensorDictModule(mlp(obs_dim, sum(nvec), hidden, mish, population), in_keys=["observation"],
-                            out_keys=["action_value"])
+    return TensorDictModule(mlp(obs_dim, sum(nvec) * (1 + pairwise_rank), hidden, mish, population),
+                            in_keys=["observation"], out_keys=["action_value"])
 
 
 def state_value(obs_dim: int, hidden: Sequence[int] = (256, 256), mish: str = "torch", population: int = 1

@@ -8,10 +8,12 @@ import torch
 from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 from torchrl.envs.utils import ExplorationType
 from torchrl.objectives import DiscreteSACLoss, SoftUpdate
+from torchrl.objectives.utils import distance_loss
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.diffusion import BETA_MAX, BETA_MIN, DENOISING_STEPS, ReverseDiffusion
 from rsma_torchrl.modules.networks import option_values
+from rsma_torchrl.modules.pairwise import joint_value
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.objectives.policies import make_policy, noise_marginal_policy
 
@@ -54,6 +56,61 @@ class MemberTemperatureSACLoss(SaturationPenaltySACLoss):
         return -self.log_alpha[:, None] * (log_prob + self.target_entropy)
 
 
+class PairwiseCriticSACLoss(SaturationPenaltySACLoss):
+    """DiscreteSACLoss whose critics see the joint action: Q(s, a) with pairwise option interactions
+    (``modules.pairwise``), the ``nvec`` branches' per-option values and embeddings as the critics' outputs.
+
+    torchrl's loss reads Q(s, a) as a sum of per-option values in its three places (the target's expectation,
+    the critic's chosen value, the actor's expectation), so these three are overridden with ``joint_value``;
+    each is still exact over the factorised policy, and the minimum over critics is taken of the expectation
+    (there is no per-option value to take it of). Everything else (temperature, targets, TD(0)) is torchrl's.
+    """
+
+    def __init__(self, *args, nvec: tuple[int, ...], **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.nvec = tuple(int(n) for n in nvec)
+
+    def _soft_value(self, values: torch.Tensor, probs: torch.Tensor) -> torch.Tensor:
+        """min over critics of E_pi Q minus alpha E_pi log pi, [...], of critic outputs [C, ..., n (1 + r)]."""
+        log_prob = torch.log(torch.where(probs == 0, 1e-8, probs))
+        return joint_value(values, probs, self.nvec).min(0).values - (self._alpha * probs * log_prob).sum(-1)
+
+    def _compute_target(self, tensordict):
+        tensordict = tensordict.clone(False)
+        with torch.no_grad():
+            next_tensordict = tensordict.get("next").clone(False)
+            with self.actor_network_params.to_module(self.actor_network, preserve_module_state=False):
+                probs = self.actor_network.get_dist(next_tensordict).probs
+            values = self._vmap_qnetworkN0(next_tensordict, self.target_qvalue_network_params)
+            next_value = self._soft_value(values.get(self.tensor_keys.action_value), probs)
+            tensordict.set(("next", self.value_estimator.tensor_keys.value), next_value.unsqueeze(-1))
+            return self.value_estimator.value_estimate(tensordict).squeeze(-1)
+
+    def qvalue_loss(self, tensordict):
+        weights = self._maybe_get_priority_weight(tensordict)
+        target_value = self._compute_target(tensordict)
+        values = self._vmap_qnetworkN0(tensordict.select(*self.qvalue_network.in_keys, strict=False),
+                                       self.qvalue_network_params).get(self.tensor_keys.action_value)
+        chosen = joint_value(values, tensordict.get(self.tensor_keys.action), self.nvec)
+        loss = distance_loss(chosen, target_value.expand_as(chosen), loss_function=self.loss_function).sum(0)
+        loss = self._reduce_loss(loss, tensordict=tensordict, weights=weights)
+        return loss, {"td_error": (chosen - target_value).abs().detach().max(0)[0]}
+
+    def actor_loss(self, tensordict):
+        weights = self._maybe_get_priority_weight(tensordict)
+        with self.actor_network_params.to_module(self.actor_network, preserve_module_state=False):
+            dist = self.actor_network.get_dist(tensordict.clone(False))
+        probs = dist.probs
+        values = self._vmap_qnetworkN0(tensordict.select(*self.qvalue_network.in_keys, strict=False),
+                                       self._cached_detached_qvalue_params).get(self.tensor_keys.action_value)
+        loss = self._reduce_loss(-self._soft_value(values, probs), tensordict=tensordict, weights=weights)
+        return loss, {"log_prob": (dist.logits * probs).sum(-1).detach()}
+
+
+class PairwiseMemberTemperatureSACLoss(PairwiseCriticSACLoss, MemberTemperatureSACLoss):
+    """The pairwise critics with one learned temperature per member of a population."""
+
+
 def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = DENOISING_STEPS,
               beta_min: float = BETA_MIN, beta_max: float = BETA_MAX, lr_actor: float = 5e-4,
               lr_critic: float = 5e-4, gamma: float = 0.95, tau: float = 0.005, alpha: float = 0.05,
@@ -61,7 +118,8 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
               eval_seed: int = 0, mish: str = "torch", population: int = 1,
               logit_bound: float | None = None, num_critics: int = 2, logit_scale: float | None = None,
               learn_logit_scale: bool = True, eps_tanh: bool = True, loss_noise: str = "fixed",
-              saturation_penalty: float = 0.0, mode_draws: int = 1, ema_decay: float = 0.0) -> Agent:
+              saturation_penalty: float = 0.0, mode_draws: int = 1, ema_decay: float = 0.0,
+              pairwise_rank: int = 0) -> Agent:
     """Discrete SAC on the factorised action (docs/system_model.md section 6).
 
     Q(s, a) = sum over branches of the chosen options' critic outputs, the policy entropy is the
@@ -88,6 +146,9 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     ``mode_draws`` 1, and for N > 1 the per-branch mode of the policy over N runs of the chain
     (``objectives.policies.noise_marginal_policy``); collection and the loss are the same either way.
 
+    ``pairwise_rank`` r > 0 gives the critics pairwise interactions of rank r between the options of different
+    branches (``PairwiseCriticSACLoss``): Q(s, a) is no longer a sum over branches. 0 is the paper's critic.
+
     ``ema_decay`` d in (0, 1) evaluates an exponential moving average of the actor's weights instead of the
     trained ones (w_avg <- d w_avg + (1 - d) w after every update; torch's ``AveragedModel``), as diffusion
     models are sampled with; the average lives in the loss's state dict (``policy_average``), so checkpoints
@@ -97,10 +158,16 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
                          population=population, logit_bound=logit_bound, logit_scale=logit_scale,
                          learn_logit_scale=learn_logit_scale, eps_tanh=eps_tanh,
                          saturation_penalty=saturation_penalty)
-    critic = option_values(env.observation_spec["observation"].shape[-1], env.action_branches.nvec,
-                           mish=mish, population=population).to(env.device)
-    max_entropy = sum(math.log(n) for n in env.action_branches.nvec)
-    loss_class = MemberTemperatureSACLoss if learn_alpha and population > 1 else SaturationPenaltySACLoss
+    nvec = env.action_branches.nvec
+    critic = option_values(env.observation_spec["observation"].shape[-1], nvec, mish=mish, population=population,
+                           pairwise_rank=pairwise_rank).to(env.device)
+    max_entropy = sum(math.log(n) for n in nvec)
+    member_temperature = learn_alpha and population > 1
+    loss_class = MemberTemperatureSACLoss if member_temperature else SaturationPenaltySACLoss
+    pairwise = {}
+    if pairwise_rank > 0:
+        loss_class = PairwiseMemberTemperatureSACLoss if member_temperature else PairwiseCriticSACLoss
+        pairwise = {"nvec": nvec}
     loss = loss_class(
         policy,
         critic,
@@ -113,10 +180,11 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
         delay_qvalue=True,
         reduction="none",
         scalar_output_mode="non_tensor",
+        **pairwise,
     )
     if actor == "diffusion" and loss_noise == "fresh":
         loss.deterministic_sampling_mode = ExplorationType.RANDOM
-    if loss_class is MemberTemperatureSACLoss:
+    if member_temperature:
         loss.stack_temperature(population)
     loss.make_value_estimator(gamma=gamma)
     optimizers = {

@@ -145,6 +145,7 @@ def _validate_loss(cfg: DictConfig) -> None:
         _number(cfg, "loss.lr_alpha", 0.0, low_open=True)
         _number(cfg, "loss.target_entropy_fraction", 0.0, 1.0)
         _integer(cfg, "loss.num_critics", 1, 10)
+        _integer(cfg, "loss.pairwise_rank", 0, 64)
     elif name == "dqn":
         _boolean(cfg, "loss.double_dqn")
         _number(cfg, "loss.eps_init", 0.0, 1.0)
@@ -229,7 +230,8 @@ def _build_agent(cfg: DictConfig, env: RsmaMecEnv, population: int) -> Agent:
                          learn_logit_scale=cfg.actor.get("learn_logit_scale", True),
                          eps_tanh=cfg.actor.get("eps_tanh", True), loss_noise=cfg.actor.get("loss_noise", "fixed"),
                          saturation_penalty=cfg.actor.get("saturation_penalty", 0.0),
-                         mode_draws=cfg.eval.get("mode_draws", 1), ema_decay=cfg.actor.get("ema_decay", 0.0))
+                         mode_draws=cfg.eval.get("mode_draws", 1), ema_decay=cfg.actor.get("ema_decay", 0.0),
+                         pairwise_rank=loss.get("pairwise_rank", 0))
     if loss.name == "dqn":
         return make_dqn(env, lr=optim.lr_critic, gamma=optim.gamma, tau=loss.tau, double_dqn=loss.double_dqn,
                         eps_init=loss.eps_init, eps_end=loss.eps_end, eps_steps=loss.eps_steps, mish=cfg.mish,

@@ -26,7 +26,8 @@ RESUMABLE_FIELDS = ("episodes", "eval", "logger", "checkpoint", "resume", "exp_n
 # Config fields added after checkpoints of this format were first written, each with the value that does
 # what runs did before it existed: a checkpoint without the field resumes as if it held that value.
 ADDED_FIELDS = {"actor.learn_logit_scale": True, "actor.eps_tanh": True, "actor.loss_noise": "fixed",
-                "actor.saturation_penalty": 0.0, "actor.ema_decay": 0.0, "env_seed": None}
+                "actor.saturation_penalty": 0.0, "actor.ema_decay": 0.0, "env_seed": None,
+                "loss.pairwise_rank": 0}
 
 
 class CheckpointError(ValueError):

@@ -37,6 +37,7 @@ from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.diffusion import TANH_SATURATION, ReverseDiffusion
+from rsma_torchrl.modules.pairwise import conditional_option_values, joint_value
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.solvers.allocation import AllocationTable
 from rsma_torchrl.solvers.dynamic_programming import DPSolution, index_action, solve
@@ -104,8 +105,9 @@ def v_star(ref: DPReference, transitions: TensorDictBase) -> torch.Tensor:
 
 
 def option_values(agent: Agent, transitions: TensorDictBase) -> torch.Tensor | None:
-    """Each critic's value [C, B, n] of every option of every branch (the n entries of the one-hot action, whose
-    sum over the chosen options is Q(s, a)): SAC's C critics or DQN's one; None for PPO (a state value)."""
+    """Each critic's outputs [C, B, n (1 + r)]: the value of every option of every branch (the n entries of the
+    one-hot action) and, for pairwise critics of rank r, their embeddings (``modules.pairwise``); SAC's C
+    critics or DQN's one; None for PPO (a state value)."""
     loss, obs = agent.loss, transitions.select("observation")
     with torch.no_grad():
         if isinstance(loss, DiscreteSACLoss):
@@ -120,12 +122,13 @@ def option_values(agent: Agent, transitions: TensorDictBase) -> torch.Tensor | N
     return None
 
 
-def critic_values(agent: Agent, transitions: TensorDictBase) -> tuple[str, torch.Tensor] | None:
+def critic_values(agent: Agent, transitions: TensorDictBase, nvec: tuple[int, ...]
+                  ) -> tuple[str, torch.Tensor] | None:
     """What the agent's critic says of the transitions: ('Q', the min over SAC's critics or DQN's Q(s, a))
     or ('V', PPO's state value); each [B]."""
     options = option_values(agent, transitions)
     if options is not None:
-        return "Q", (options * transitions["action"].cpu().double()).sum(-1).min(0).values
+        return "Q", joint_value(options, transitions["action"].cpu(), nvec).min(0).values
     loss, obs = agent.loss, transitions.select("observation")
     if isinstance(loss, ClipPPOLoss):
         with torch.no_grad(), loss.critic_network_params.to_module(loss.critic_network):
@@ -133,15 +136,19 @@ def critic_values(agent: Agent, transitions: TensorDictBase) -> tuple[str, torch
     return None
 
 
-def critic_greedy(agent: Agent, transitions: TensorDictBase, nvec: tuple[int, ...]) -> torch.Tensor | None:
-    """The option [B, branches] each branch's critic values most (the per-option minimum over SAC's critics, as
-    its loss takes it). The critic's Q is a sum over branches, so this is its greedy joint action: where it
-    misses the optimum's option, the critic misleads the actor; where the policy's mode alone misses it, the
-    actor does not follow the critic. None for PPO."""
+def critic_greedy(agent: Agent, transitions: TensorDictBase, nvec: tuple[int, ...], optimal: torch.Tensor
+                  ) -> torch.Tensor | None:
+    """The option [B, branches] the critic values most in each branch with the other branches at the optimum's
+    index action ``optimal`` [B, branches] (the per-option minimum over SAC's critics, as its loss takes it).
+    Where the critic's Q is a sum over branches the others do not matter and this is its greedy joint action.
+    Where it misses the optimum's option, the critic misleads the actor; where the policy's mode alone misses
+    it, the actor does not follow the critic. None for PPO."""
     options = option_values(agent, transitions)
     if options is None:
         return None
-    return torch.stack([part.argmax(-1) for part in options.min(0).values.split(list(nvec), dim=-1)], dim=-1)
+    onehot = torch.cat([torch.nn.functional.one_hot(optimal[:, b], n) for b, n in enumerate(nvec)], dim=-1)
+    values = conditional_option_values(options, onehot, nvec).min(0).values
+    return torch.stack([part.argmax(-1) for part in values.split(list(nvec), dim=-1)], dim=-1)
 
 
 def policy_modes(agent: Agent, transitions: TensorDictBase, env: RsmaMecEnv) -> torch.Tensor:
@@ -194,7 +201,8 @@ def transition_diagnosis(agent: Agent, env: RsmaMecEnv, ref: DPReference, transi
     critic's greedy action with the optimum's, (c) mean entropy, (e) the chain's tanh saturation on [B]
     transitions."""
     result: dict = {"states": transitions.shape[0]}
-    critic = critic_values(agent, transitions)
+    nvec = env.action_branches.nvec
+    critic = critic_values(agent, transitions, nvec)
     if critic is not None:
         kind, value = critic
         target = q_star(ref, transitions) if kind == "Q" else v_star(ref, transitions)
@@ -204,7 +212,7 @@ def transition_diagnosis(agent: Agent, env: RsmaMecEnv, ref: DPReference, transi
     optimal = optimal_actions(ref, transitions["uav_position"], transitions["slot"])
     result["agreement"] = branch_agreement(ref.cfg, env.action_branches.names, policy_modes(agent, transitions, env),
                                            optimal)
-    greedy = critic_greedy(agent, transitions, env.action_branches.nvec)
+    greedy = critic_greedy(agent, transitions, nvec, optimal)
     if greedy is not None:
         result["critic_agreement"] = branch_agreement(ref.cfg, env.action_branches.names, greedy, optimal)
     entropy = policy_entropy(agent, transitions)
