@@ -90,10 +90,8 @@ ABLATIONS = {
     "sac-mlp-ema": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999"]),  # the averaged MLP actor
     # the MLP actor with the two options that agent=gdrs_tuned gained last: equal tuning for the actor comparison
     "sac-mlp-ema-critics1": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999", "loss.num_critics=1"]),
-    # both with critics of the joint action: pairwise option interactions of rank 4 (modules/pairwise.py)
-    "gdrs-tuned-pairwise4": ("gdrs.py", ["agent=gdrs_tuned", "loss.pairwise_rank=4"]),
-    "sac-mlp-ema-critics1-pairwise4": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999", "loss.num_critics=1",
-                                                   "loss.pairwise_rank=4"]),
+    # with a critic of the joint action: a value per pair of options of a flight branch and any other branch
+    "gdrs-tuned-pairs-flight": ("gdrs.py", ["agent=gdrs_tuned", "loss.critic_pairs=flight"]),
     "dqnrs-paper": ("dqn.py", []),
     "dqnrs-nstep3": ("dqn.py", ["optim.n_steps=3"]),
     "dqnrs-double": ("dqn.py", ["loss.double_dqn=true"]),
@@ -144,9 +142,8 @@ PAIRS = (("gdrs-paper", "sac-mlp-paper"), ("gdrs-bound3", "sac-mlp-bound3"), ("g
 # each other training seed against the row's first, and the two actors on the same training seed
 PAIRS += tuple((f"{name}-seed{seed}", name) for name in SEEDED for seed in TRAINING_SEEDS)
 PAIRS += tuple((f"{SEEDED[0]}-seed{seed}", f"{SEEDED[1]}-seed{seed}") for seed in TRAINING_SEEDS)
-# the pairwise critics against the per-branch ones of the same configuration, and the two actors with them
-PAIRS += (("gdrs-tuned-pairwise4", SEEDED[0]), ("sac-mlp-ema-critics1-pairwise4", SEEDED[1]),
-          ("gdrs-tuned-pairwise4", "sac-mlp-ema-critics1-pairwise4"))
+# the pairwise critic against the per-branch one of the same configuration
+PAIRS += (("gdrs-tuned-pairs-flight", SEEDED[0]),)
 SUMMARY_FIELDS = ("method", "n", "optimality_mean", "optimality_min", "last3_range_max", "vs", "diff_mean",
                   "diff_ci_low", "diff_ci_high")
 SEED_FIELDS = ("method", "layout_seed", "seeds", "optimality_mean", "optimality_min", "optimality_max",

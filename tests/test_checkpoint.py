@@ -138,7 +138,7 @@ def checkpoint(tmp_path_factory):
         ("optim.lr_actor=0.001", "optim.lr_actor: checkpoint 0.0005, this run 0.001"),
         ("seed=1", "seed: checkpoint 0, this run 1"),
         ("env_seed=3", "env_seed: checkpoint None, this run 3"),
-        ("loss.pairwise_rank=2", "loss.pairwise_rank: checkpoint 0, this run 2"),
+        ("loss.critic_pairs=all", "loss.critic_pairs: checkpoint 'none', this run 'all'"),
         ("episodes=3", "episodes=3 is invalid with resume: the checkpoint has already trained 4 episodes; "
                        "give episodes >= 4"),
         ("loss=dqn", "holds agent 'gdrs-diffusion', this run builds 'dqnrs'"),
@@ -162,7 +162,7 @@ def test_a_checkpoint_from_before_an_added_field_resumes_as_its_old_behaviour(tm
     state = read_checkpoint(checkpoint)
     assert state["config"]["actor"].pop("learn_logit_scale") is True
     assert state["config"].pop("env_seed") is None
-    assert state["config"]["loss"].pop("pairwise_rank") == 0
+    assert state["config"]["loss"].pop("critic_pairs") == "none"
     older = tmp_path / "older.pt"
     torch.save(state, older)
     assert train(recipe_config(*TINY, "episodes=5", f"resume={older}"), tmp_path / "run")["episodes"] == 5

@@ -11,7 +11,7 @@ from test_solvers import TINY as TINY_SCENARIO
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.envs.physics.slot import GroundTerminals
-from rsma_torchrl.modules.pairwise import conditional_option_values, joint_value
+from rsma_torchrl.modules.pairwise import PairwiseLayout
 from rsma_torchrl.objectives.policies import make_policy
 from rsma_torchrl.solvers.policies import TablePolicy
 from rsma_torchrl.trainers.builders import make_agent, make_env, make_eval_env
@@ -110,32 +110,31 @@ def test_the_critics_greedy_option_per_branch_is_the_argmax_of_its_minimum_over_
 
 
 def test_a_pairwise_critics_greedy_option_is_its_best_with_the_other_branches_at_the_optimums(recipe_config):
-    """A rank-2 pairwise critic with fixed outputs: Q(s, a) is ``joint_value`` of the transition's action, and each
-    branch's greedy option depends on the other branches' options it is ranked with."""
-    cfg = recipe_config(*TINY, "loss.pairwise_rank=2", "loss.num_critics=1")
+    """A critic of every pair with fixed outputs: Q(s, a) is the layout's ``joint_value`` of the transition's
+    action, and each branch's greedy option depends on the other branches' options it is ranked with."""
+    cfg = recipe_config(*TINY, "loss.critic_pairs=all", "loss.num_critics=1")
     env = make_env(cfg, 16, 0)
     agent = make_agent(cfg, env)
     nvec = env.action_branches.nvec
+    layout = PairwiseLayout(nvec, "all")
     torch.manual_seed(4)
-    outputs = torch.randn(sum(nvec) * 3)
+    outputs = torch.randn(layout.outputs)
     params = agent.loss.qvalue_network_params
     params["module", "4", "weight"].data.zero_()
     params["module", "4", "bias"].data.copy_(outputs)
     states = env.rand_step(env.reset())
     kind, values = critic_values(agent, states, nvec)
-    assert kind == "Q" and torch.allclose(values, joint_value(outputs.double(), states["action"], nvec))
+    assert kind == "Q" and torch.allclose(values, layout.joint_value(outputs.double(), states["action"]))
     greedy = {}
     for seed in (0, 1):
         torch.manual_seed(seed)
         others = env.action_branches.decode(env.action_spec.rand())
         onehot = env.action_branches.encode(others).double()
-        conditional = conditional_option_values(outputs.double().expand(16, -1), onehot, nvec)
+        conditional = layout.conditional_option_values(outputs.double().expand(16, -1), onehot)
         expected = torch.stack([part.argmax(-1) for part in conditional.split(list(nvec), dim=-1)], dim=-1)
         greedy[seed] = critic_greedy(agent, states, nvec, others)
         assert torch.equal(greedy[seed], expected)
     assert not torch.equal(greedy[0], greedy[1])
-
-
 @pytest.mark.parametrize("agent", [[], ["loss=dqn"], ["loss=ppo", "loss.steps_per_batch=5", "loss.minibatch_size=4"]])
 def test_every_agent_of_a_population_is_diagnosed_over_its_snapshots(tmp_path, recipe_config, agent):
     train(recipe_config(*TINY, *SMALL_AREA, *agent, "episodes=4", "population=2", "checkpoint.snapshots=true"),

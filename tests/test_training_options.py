@@ -8,6 +8,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.modules.diffusion import NoiseMarginalLogits, ReverseDiffusion
 from rsma_torchrl.modules.distribution import FactorizedCategorical
+from rsma_torchrl.modules.pairwise import critic_outputs
 from rsma_torchrl.objectives.agent import TrainingDivergedError
 from rsma_torchrl.objectives.gdrs import (
     PairwiseCriticSACLoss,
@@ -74,8 +75,7 @@ from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
         (["loss=ppo", "loss.minibatch_size=abc"], "loss.minibatch_size='abc'"),
         (["optim.n_steps=0"], "optim.n_steps=0"),
         (["loss.num_critics=0"], "loss.num_critics=0"),
-        (["loss.pairwise_rank=-1"], "loss.pairwise_rank=-1 is invalid: must be an integer >= 0 and <= 64"),
-        (["loss.pairwise_rank=2.5"], "loss.pairwise_rank=2.5"),
+        (["loss.critic_pairs=some"], "loss.critic_pairs='some' is invalid: must be one of ('none', 'flight', 'all')"),
         (["loss=ppo", "optim.n_steps=3"], "optim.n_steps=3 is invalid: must be 1 with loss=ppo"),
         (["actor.logit_bound=0"], "actor.logit_bound=0"),
         (["actor=mlp", "actor.logit_bound=-2"], "actor.logit_bound=-2"),
@@ -180,34 +180,34 @@ def test_the_number_of_critics_reaches_the_loss(recipe_config, critics):
     assert next(iter(loss.qvalue_network_params.values(True, True))).shape[0] == critics
 
 
-@pytest.mark.parametrize("rank, learn_alpha, population, loss_class", [
-    (0, False, 1, SaturationPenaltySACLoss), (3, False, 1, PairwiseCriticSACLoss),
-    (3, True, 2, PairwiseMemberTemperatureSACLoss)])
-def test_the_pairwise_rank_reaches_the_critics_outputs_and_the_loss(recipe_config, rank, learn_alpha, population,
-                                                                     loss_class):
-    cfg = recipe_config(*TINY, f"loss.pairwise_rank={rank}", f"loss.learn_alpha={learn_alpha}")
+@pytest.mark.parametrize("pairs, learn_alpha, population, loss_class", [
+    ("none", False, 1, SaturationPenaltySACLoss), ("flight", False, 1, PairwiseCriticSACLoss),
+    ("all", True, 2, PairwiseMemberTemperatureSACLoss)])
+def test_the_critic_pairs_reach_the_critics_outputs_and_the_loss(recipe_config, pairs, learn_alpha, population,
+                                                                  loss_class):
+    cfg = recipe_config(*TINY, f"loss.critic_pairs={pairs}", f"loss.learn_alpha={learn_alpha}")
     env = make_env(cfg, population, 0)
     loss = make_agent(cfg, env, population).loss
     assert type(loss) is loss_class
     outputs = loss.qvalue_network(env.reset().select("observation"))["action_value"]
-    assert outputs.shape == (population, sum(env.action_branches.nvec) * (1 + rank))
+    assert outputs.shape == (population, critic_outputs(env.action_branches.nvec, pairs))
 
 
 def pairwise_twin(recipe_config):
-    """GDRS with one critic and the same agent with a rank-2 pairwise critic whose embeddings are zero and whose
+    """GDRS with one critic and the same agent with a critic of every pair whose tables are zero and whose
     option values are the other's (weights copied, targets too): the same Q in every state and action."""
     cfg = recipe_config(*TINY, "loss.num_critics=1")
     env = make_env(cfg, 4, 0)
     seed_everything(0)
     plain = make_agent(cfg, env).loss
     seed_everything(0)
-    pairwise = make_agent(recipe_config(*TINY, "loss.num_critics=1", "loss.pairwise_rank=2"), env).loss
+    pairwise = make_agent(recipe_config(*TINY, "loss.num_critics=1", "loss.critic_pairs=all"), env).loss
     options = sum(env.action_branches.nvec)
     state = pairwise.state_dict()
     for name, value in plain.state_dict().items():
         if state[name].shape == value.shape:
             state[name] = value.clone()
-        else:  # the critics' last layer: the option values' rows, then zero embedding rows
+        else:  # the critics' last layer: the option values' rows, then zero table rows
             state[name] = torch.zeros_like(state[name])
             state[name][:, :options] = value
     pairwise.load_state_dict(state)
@@ -215,17 +215,18 @@ def pairwise_twin(recipe_config):
     return plain, pairwise, batch
 
 
-def test_pairwise_critics_with_zero_embeddings_give_torchrls_discrete_sac_loss(recipe_config):
+def test_pairwise_critics_with_zero_tables_give_torchrls_discrete_sac_loss(recipe_config):
     """With one critic the three overridden parts (the targets, the chosen Q, the actor's expectation) reduce to
-    torchrl's per-branch sums; non-zero embeddings change the critic's and the actor's loss."""
+    torchrl's per-branch sums; non-zero tables change the critic's and the actor's loss."""
     plain, pairwise, batch = pairwise_twin(recipe_config)
     expected, got = plain(batch.clone()), pairwise(batch.clone())
     for key in ("loss_actor", "loss_qvalue", "loss_alpha"):
         torch.testing.assert_close(got[key], expected[key], rtol=1e-5, atol=1e-6)
     last = [p for name, p in pairwise.named_parameters() if name.startswith("qvalue_network_params")][-1]
+    options = pairwise.layout.options
     torch.manual_seed(3)
     with torch.no_grad():
-        last[:, sum(pairwise.nvec):] = torch.randn_like(last[:, sum(pairwise.nvec):])
+        last[:, options:] = torch.randn_like(last[:, options:])
     changed = pairwise(batch.clone())
     assert not torch.allclose(changed["loss_qvalue"], expected["loss_qvalue"])
     assert not torch.allclose(changed["loss_actor"], expected["loss_actor"])

@@ -10,6 +10,7 @@ from torch import nn
 from torchrl.modules import MLP
 
 from rsma_torchrl.modules.activations import mish_class
+from rsma_torchrl.modules.pairwise import critic_outputs
 from rsma_torchrl.modules.population import PopulationMLP
 
 
@@ -49,14 +50,14 @@ def mlp_logits(obs_dim: int, nvec: Sequence[int], hidden: Sequence[int] = (256, 
 
 
 def option_values(obs_dim: int, nvec: Sequence[int], hidden: Sequence[int] = (256, 256), mish: str = "torch",
-                  population: int = 1, pairwise_rank: int = 0) -> TensorDictModule:
+                  population: int = 1, pairs: str = "none") -> TensorDictModule:
     """observation -> one value per option of every branch, ``action_value`` [..., sum(nvec)].
 
     Q(s, a) = sum over branches of the chosen options' values: the SAC critic and the DQN Q-net. With
-    ``pairwise_rank`` r > 0 each option also gets an embedding of r entries, [..., sum(nvec) (1 + r)] in all,
-    whose products are the pairwise terms of Q (``modules.pairwise``).
+    ``pairs`` other than 'none' the outputs also hold a table of values for each interacting pair of branches
+    (``modules.pairwise``), whose chosen cells Q adds.
     """
-    return TensorDictModule(mlp(obs_dim, sum(nvec) * (1 + pairwise_rank), hidden, mish, population),
+    return TensorDictModule(mlp(obs_dim, critic_outputs(nvec, pairs), hidden, mish, population),
                             in_keys=["observation"], out_keys=["action_value"])
 
 

@@ -13,7 +13,7 @@ from torchrl.objectives.utils import distance_loss
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.diffusion import BETA_MAX, BETA_MIN, DENOISING_STEPS, ReverseDiffusion
 from rsma_torchrl.modules.networks import option_values
-from rsma_torchrl.modules.pairwise import joint_value
+from rsma_torchrl.modules.pairwise import PairwiseLayout
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.objectives.policies import make_policy, noise_marginal_policy
 
@@ -57,23 +57,25 @@ class MemberTemperatureSACLoss(SaturationPenaltySACLoss):
 
 
 class PairwiseCriticSACLoss(SaturationPenaltySACLoss):
-    """DiscreteSACLoss whose critics see the joint action: Q(s, a) with pairwise option interactions
-    (``modules.pairwise``), the ``nvec`` branches' per-option values and embeddings as the critics' outputs.
+    """DiscreteSACLoss whose critics see the joint action: Q(s, a) with a value for each pair of options of
+    interacting branches (``modules.pairwise``; ``layout`` says which pairs and where their tables lie in the
+    critics' outputs).
 
     torchrl's loss reads Q(s, a) as a sum of per-option values in its three places (the target's expectation,
-    the critic's chosen value, the actor's expectation), so these three are overridden with ``joint_value``;
-    each is still exact over the factorised policy, and the minimum over critics is taken of the expectation
-    (there is no per-option value to take it of). Everything else (temperature, targets, TD(0)) is torchrl's.
+    the critic's chosen value, the actor's expectation), so these three are overridden with the layout's
+    ``joint_value``; each is still exact over the factorised policy, and the minimum over critics is taken of
+    the expectation (there is no per-option value to take it of). Everything else (temperature, targets,
+    TD(0)) is torchrl's.
     """
 
-    def __init__(self, *args, nvec: tuple[int, ...], **kwargs) -> None:
+    def __init__(self, *args, layout: PairwiseLayout, **kwargs) -> None:
         super().__init__(*args, **kwargs)
-        self.nvec = tuple(int(n) for n in nvec)
+        self.layout = layout
 
     def _soft_value(self, values: torch.Tensor, probs: torch.Tensor) -> torch.Tensor:
-        """min over critics of E_pi Q minus alpha E_pi log pi, [...], of critic outputs [C, ..., n (1 + r)]."""
+        """min over critics of E_pi Q minus alpha E_pi log pi, [...], of critic outputs [C, ..., outputs]."""
         log_prob = torch.log(torch.where(probs == 0, 1e-8, probs))
-        return joint_value(values, probs, self.nvec).min(0).values - (self._alpha * probs * log_prob).sum(-1)
+        return self.layout.joint_value(values, probs).min(0).values - (self._alpha * probs * log_prob).sum(-1)
 
     def _compute_target(self, tensordict):
         tensordict = tensordict.clone(False)
@@ -91,7 +93,7 @@ class PairwiseCriticSACLoss(SaturationPenaltySACLoss):
         target_value = self._compute_target(tensordict)
         values = self._vmap_qnetworkN0(tensordict.select(*self.qvalue_network.in_keys, strict=False),
                                        self.qvalue_network_params).get(self.tensor_keys.action_value)
-        chosen = joint_value(values, tensordict.get(self.tensor_keys.action), self.nvec)
+        chosen = self.layout.joint_value(values, tensordict.get(self.tensor_keys.action))
         loss = distance_loss(chosen, target_value.expand_as(chosen), loss_function=self.loss_function).sum(0)
         loss = self._reduce_loss(loss, tensordict=tensordict, weights=weights)
         return loss, {"td_error": (chosen - target_value).abs().detach().max(0)[0]}
@@ -119,7 +121,7 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
               logit_bound: float | None = None, num_critics: int = 2, logit_scale: float | None = None,
               learn_logit_scale: bool = True, eps_tanh: bool = True, loss_noise: str = "fixed",
               saturation_penalty: float = 0.0, mode_draws: int = 1, ema_decay: float = 0.0,
-              pairwise_rank: int = 0) -> Agent:
+              critic_pairs: str = "none") -> Agent:
     """Discrete SAC on the factorised action (docs/system_model.md section 6).
 
     Q(s, a) = sum over branches of the chosen options' critic outputs, the policy entropy is the
@@ -146,8 +148,9 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     ``mode_draws`` 1, and for N > 1 the per-branch mode of the policy over N runs of the chain
     (``objectives.policies.noise_marginal_policy``); collection and the loss are the same either way.
 
-    ``pairwise_rank`` r > 0 gives the critics pairwise interactions of rank r between the options of different
-    branches (``PairwiseCriticSACLoss``): Q(s, a) is no longer a sum over branches. 0 is the paper's critic.
+    ``critic_pairs`` 'flight' (the pairs of branches with move, altitude or duration) or 'all' (every pair) gives
+    the critics a value for each pair of options of those branches (``PairwiseCriticSACLoss``): Q(s, a) is no
+    longer a sum over branches. 'none' is the paper's critic.
 
     ``ema_decay`` d in (0, 1) evaluates an exponential moving average of the actor's weights instead of the
     trained ones (w_avg <- d w_avg + (1 - d) w after every update; torch's ``AveragedModel``), as diffusion
@@ -160,14 +163,14 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
                          saturation_penalty=saturation_penalty)
     nvec = env.action_branches.nvec
     critic = option_values(env.observation_spec["observation"].shape[-1], nvec, mish=mish, population=population,
-                           pairwise_rank=pairwise_rank).to(env.device)
+                           pairs=critic_pairs).to(env.device)
     max_entropy = sum(math.log(n) for n in nvec)
     member_temperature = learn_alpha and population > 1
     loss_class = MemberTemperatureSACLoss if member_temperature else SaturationPenaltySACLoss
     pairwise = {}
-    if pairwise_rank > 0:
+    if critic_pairs != "none":
         loss_class = PairwiseMemberTemperatureSACLoss if member_temperature else PairwiseCriticSACLoss
-        pairwise = {"nvec": nvec}
+        pairwise = {"layout": PairwiseLayout(nvec, critic_pairs)}
     loss = loss_class(
         policy,
         critic,

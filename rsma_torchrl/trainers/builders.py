@@ -15,6 +15,7 @@ from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.envs.terminals import seeded_terminals
 from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
 from rsma_torchrl.modules.diffusion import BETA_MAX, BETA_MIN, DENOISING_STEPS
+from rsma_torchrl.modules.pairwise import CRITIC_PAIRS
 from rsma_torchrl.modules.population import with_member_state
 from rsma_torchrl.objectives import ACTORS, Agent, make_dqn, make_gdrs, make_ppo
 
@@ -145,7 +146,8 @@ def _validate_loss(cfg: DictConfig) -> None:
         _number(cfg, "loss.lr_alpha", 0.0, low_open=True)
         _number(cfg, "loss.target_entropy_fraction", 0.0, 1.0)
         _integer(cfg, "loss.num_critics", 1, 10)
-        _integer(cfg, "loss.pairwise_rank", 0, 64)
+        if cfg.loss.get("critic_pairs") not in CRITIC_PAIRS:
+            _fail("loss.critic_pairs", cfg.loss.get("critic_pairs"), f"must be one of {CRITIC_PAIRS}")
     elif name == "dqn":
         _boolean(cfg, "loss.double_dqn")
         _number(cfg, "loss.eps_init", 0.0, 1.0)
@@ -231,7 +233,7 @@ def _build_agent(cfg: DictConfig, env: RsmaMecEnv, population: int) -> Agent:
                          eps_tanh=cfg.actor.get("eps_tanh", True), loss_noise=cfg.actor.get("loss_noise", "fixed"),
                          saturation_penalty=cfg.actor.get("saturation_penalty", 0.0),
                          mode_draws=cfg.eval.get("mode_draws", 1), ema_decay=cfg.actor.get("ema_decay", 0.0),
-                         pairwise_rank=loss.get("pairwise_rank", 0))
+                         critic_pairs=loss.get("critic_pairs", "none"))
     if loss.name == "dqn":
         return make_dqn(env, lr=optim.lr_critic, gamma=optim.gamma, tau=loss.tau, double_dqn=loss.double_dqn,
                         eps_init=loss.eps_init, eps_end=loss.eps_end, eps_steps=loss.eps_steps, mish=cfg.mish,

@@ -37,7 +37,7 @@ from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.diffusion import TANH_SATURATION, ReverseDiffusion
-from rsma_torchrl.modules.pairwise import conditional_option_values, joint_value
+from rsma_torchrl.modules.pairwise import PairwiseLayout
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.solvers.allocation import AllocationTable
 from rsma_torchrl.solvers.dynamic_programming import DPSolution, index_action, solve
@@ -104,10 +104,16 @@ def v_star(ref: DPReference, transitions: TensorDictBase) -> torch.Tensor:
     return ref.discounted.values[transitions["slot"].squeeze(-1).cpu(), state]
 
 
+def critic_layout(agent: Agent, nvec: tuple[int, ...]) -> PairwiseLayout:
+    """Which pairs of branches the agent's critic interacts (``modules.pairwise``): a pairwise SAC loss's, else
+    none (the per-branch sum of SAC's and DQN's critics)."""
+    return getattr(agent.loss, "layout", None) or PairwiseLayout(tuple(nvec), "none")
+
+
 def option_values(agent: Agent, transitions: TensorDictBase) -> torch.Tensor | None:
-    """Each critic's outputs [C, B, n (1 + r)]: the value of every option of every branch (the n entries of the
-    one-hot action) and, for pairwise critics of rank r, their embeddings (``modules.pairwise``); SAC's C
-    critics or DQN's one; None for PPO (a state value)."""
+    """Each critic's outputs [C, B, outputs]: the value of every option of every branch (the n entries of the
+    one-hot action) and, for a pairwise critic, its pairs' tables (``modules.pairwise``); SAC's C critics or
+    DQN's one; None for PPO (a state value)."""
     loss, obs = agent.loss, transitions.select("observation")
     with torch.no_grad():
         if isinstance(loss, DiscreteSACLoss):
@@ -128,7 +134,7 @@ def critic_values(agent: Agent, transitions: TensorDictBase, nvec: tuple[int, ..
     or ('V', PPO's state value); each [B]."""
     options = option_values(agent, transitions)
     if options is not None:
-        return "Q", joint_value(options, transitions["action"].cpu(), nvec).min(0).values
+        return "Q", critic_layout(agent, nvec).joint_value(options, transitions["action"].cpu()).min(0).values
     loss, obs = agent.loss, transitions.select("observation")
     if isinstance(loss, ClipPPOLoss):
         with torch.no_grad(), loss.critic_network_params.to_module(loss.critic_network):
@@ -147,7 +153,7 @@ def critic_greedy(agent: Agent, transitions: TensorDictBase, nvec: tuple[int, ..
     if options is None:
         return None
     onehot = torch.cat([torch.nn.functional.one_hot(optimal[:, b], n) for b, n in enumerate(nvec)], dim=-1)
-    values = conditional_option_values(options, onehot, nvec).min(0).values
+    values = critic_layout(agent, nvec).conditional_option_values(options, onehot).min(0).values
     return torch.stack([part.argmax(-1) for part in values.split(list(nvec), dim=-1)], dim=-1)
 
 
