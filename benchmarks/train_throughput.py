@@ -46,6 +46,10 @@ BATCH = 64
 BUILDERS = {  # agent -> (env, P) -> its population
     "GDRS T=20": lambda env, p: make_gdrs(env, denoising_steps=20, population=p),
     "GDRS T=20, mish=fast": lambda env, p: make_gdrs(env, denoising_steps=20, mish="fast", population=p),
+    "GDRS T=20, mish=fast, critic_pairs=flight": lambda env, p: make_gdrs(env, denoising_steps=20, mish="fast",
+                                                                          population=p, critic_pairs="flight"),
+    "GDRS T=20, mish=fast, critic_pairs=all": lambda env, p: make_gdrs(env, denoising_steps=20, mish="fast",
+                                                                       population=p, critic_pairs="all"),
     "SAC, MLP actor": lambda env, p: make_gdrs(env, actor="mlp", population=p),
     "PPORS": lambda env, p: make_ppo(env, population=p),
     "DQNRS": lambda env, p: make_dqn(env, population=p),
