@@ -1,4 +1,4 @@
-"""GDRS: TorchRL's stock DiscreteSACLoss with the diffusion (or MLP) actor and double per-option critics."""
+"""GDRS: TorchRL's DiscreteSACLoss with the diffusion (or MLP) actor and per-option (or pairwise) critics."""
 
 from __future__ import annotations
 
