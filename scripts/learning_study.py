@@ -92,6 +92,8 @@ ABLATIONS = {
     "sac-mlp-ema-critics1": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999", "loss.num_critics=1"]),
     # with a critic of the joint action: a value per pair of options of a flight branch and any other branch
     "gdrs-tuned-pairs-flight": ("gdrs.py", ["agent=gdrs_tuned", "loss.critic_pairs=flight"]),
+    "sac-mlp-ema-critics1-pairs-flight": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999", "loss.num_critics=1",
+                                                      "loss.critic_pairs=flight"]),
     "dqnrs-paper": ("dqn.py", []),
     "dqnrs-nstep3": ("dqn.py", ["optim.n_steps=3"]),
     "dqnrs-double": ("dqn.py", ["loss.double_dqn=true"]),
@@ -142,8 +144,9 @@ PAIRS = (("gdrs-paper", "sac-mlp-paper"), ("gdrs-bound3", "sac-mlp-bound3"), ("g
 # each other training seed against the row's first, and the two actors on the same training seed
 PAIRS += tuple((f"{name}-seed{seed}", name) for name in SEEDED for seed in TRAINING_SEEDS)
 PAIRS += tuple((f"{SEEDED[0]}-seed{seed}", f"{SEEDED[1]}-seed{seed}") for seed in TRAINING_SEEDS)
-# the pairwise critic against the per-branch one of the same configuration
-PAIRS += (("gdrs-tuned-pairs-flight", SEEDED[0]),)
+# the pairwise critics against the per-branch ones of the same configuration, and the two actors with them
+PAIRS += (("gdrs-tuned-pairs-flight", SEEDED[0]), ("sac-mlp-ema-critics1-pairs-flight", SEEDED[1]),
+          ("gdrs-tuned-pairs-flight", "sac-mlp-ema-critics1-pairs-flight"))
 SUMMARY_FIELDS = ("method", "n", "optimality_mean", "optimality_min", "last3_range_max", "vs", "diff_mean",
                   "diff_ci_low", "diff_ci_high")
 SEED_FIELDS = ("method", "layout_seed", "seeds", "optimality_mean", "optimality_min", "optimality_max",
