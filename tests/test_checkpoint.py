@@ -8,7 +8,9 @@ from pathlib import Path
 import pytest
 import torch
 from conftest import TINY, run_recipe
+from omegaconf import OmegaConf
 
+from rsma_torchrl.trainers.builders import validate_training_config
 from rsma_torchrl.trainers.checkpoint import CheckpointError, check_resume_config, read_checkpoint
 from rsma_torchrl.trainers.loops import train
 from rsma_torchrl.trainers.run import TrainingRun
@@ -163,6 +165,7 @@ def test_a_checkpoint_from_before_an_added_field_resumes_as_its_old_behaviour(tm
     assert state["config"]["actor"].pop("learn_logit_scale") is True
     assert state["config"].pop("env_seed") is None
     assert state["config"]["loss"].pop("critic_pairs") == "none"
+    validate_training_config(OmegaConf.create(state["config"]))  # as the diagnosis and evaluation read it
     older = tmp_path / "older.pt"
     torch.save(state, older)
     assert train(recipe_config(*TINY, "episodes=5", f"resume={older}"), tmp_path / "run")["episodes"] == 5

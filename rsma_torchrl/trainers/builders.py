@@ -146,7 +146,7 @@ def _validate_loss(cfg: DictConfig) -> None:
         _number(cfg, "loss.lr_alpha", 0.0, low_open=True)
         _number(cfg, "loss.target_entropy_fraction", 0.0, 1.0)
         _integer(cfg, "loss.num_critics", 1, 10)
-        if cfg.loss.get("critic_pairs") not in CRITIC_PAIRS:
+        if cfg.loss.get("critic_pairs", "none") not in CRITIC_PAIRS:  # absent: a checkpoint from before the option
             _fail("loss.critic_pairs", cfg.loss.get("critic_pairs"), f"must be one of {CRITIC_PAIRS}")
     elif name == "dqn":
         _boolean(cfg, "loss.double_dqn")
