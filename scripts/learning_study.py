@@ -94,6 +94,9 @@ ABLATIONS = {
     "gdrs-tuned-pairs-flight": ("gdrs.py", ["agent=gdrs_tuned", "loss.critic_pairs=flight"]),
     "sac-mlp-ema-critics1-pairs-flight": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999", "loss.num_critics=1",
                                                       "loss.critic_pairs=flight"]),
+    # agent=gdrs_tuned on the training seeds of its -seed5 row, with half the critic's learning rate
+    "gdrs-tuned-critic-lr2.5e-4-seed5": ("gdrs.py", ["agent=gdrs_tuned", "optim.lr_critic=2.5e-4", "seed=5",
+                                                     "env_seed=0"]),
     "dqnrs-paper": ("dqn.py", []),
     "dqnrs-nstep3": ("dqn.py", ["optim.n_steps=3"]),
     "dqnrs-double": ("dqn.py", ["loss.double_dqn=true"]),
