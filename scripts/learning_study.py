@@ -97,6 +97,9 @@ ABLATIONS = {
     # agent=gdrs_tuned on the training seeds of its -seed5 row, with half the critic's learning rate
     "gdrs-tuned-critic-lr2.5e-4-seed5": ("gdrs.py", ["agent=gdrs_tuned", "optim.lr_critic=2.5e-4", "seed=5",
                                                      "env_seed=0"]),
+    # and with two critics averaged (loss.critic_combine=mean) instead of one
+    "gdrs-tuned-critics2-mean-seed5": ("gdrs.py", ["agent=gdrs_tuned", "loss.num_critics=2", "loss.critic_combine=mean",
+                                                   "seed=5", "env_seed=0"]),
     "dqnrs-paper": ("dqn.py", []),
     "dqnrs-nstep3": ("dqn.py", ["optim.n_steps=3"]),
     "dqnrs-double": ("dqn.py", ["loss.double_dqn=true"]),

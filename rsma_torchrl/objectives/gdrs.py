@@ -17,6 +17,9 @@ from rsma_torchrl.modules.pairwise import PairwiseLayout
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.objectives.policies import make_policy, noise_marginal_policy
 
+# how SAC's critics combine in the targets and the actor's loss: torchrl's minimum, or their average
+CRITIC_COMBINE = ("min", "mean")
+
 
 class SaturationPenaltySACLoss(DiscreteSACLoss):
     """DiscreteSACLoss plus ``loss_saturation``, per sample, when the diffusion actor has a saturation penalty.
@@ -57,25 +60,31 @@ class MemberTemperatureSACLoss(SaturationPenaltySACLoss):
 
 
 class PairwiseCriticSACLoss(SaturationPenaltySACLoss):
-    """DiscreteSACLoss whose critics see the joint action: Q(s, a) with a value for each pair of options of
+    """DiscreteSACLoss whose critics may see the joint action, Q(s, a) with a value for each pair of options of
     interacting branches (``modules.pairwise``; ``layout`` says which pairs and where their tables lie in the
-    critics' outputs).
+    critics' outputs), and whose critics may be averaged instead of taking their minimum.
 
     torchrl's loss reads Q(s, a) as a sum of per-option values in its three places (the target's expectation,
-    the critic's chosen value, the actor's expectation), so these three are overridden with the layout's
-    ``joint_value``; each is still exact over the factorised policy, and the minimum over critics is taken of
-    the expectation (there is no per-option value to take it of). Everything else (temperature, targets,
-    TD(0)) is torchrl's.
+    the critic's chosen value, the actor's expectation), and takes the minimum over critics per option; so
+    these three are overridden with the layout's ``joint_value`` (exact over the factorised policy; for the
+    layout without pairs, the per-branch sum) and ``combine``: 'min', the minimum over critics of the
+    expectation (there is no per-option value to take it of), or 'mean', their average, an ensemble without
+    the minimum's pessimism. Everything else (temperature, targets, TD(0)) is torchrl's.
     """
 
-    def __init__(self, *args, layout: PairwiseLayout, **kwargs) -> None:
+    def __init__(self, *args, layout: PairwiseLayout, combine: str = "min", **kwargs) -> None:
         super().__init__(*args, **kwargs)
+        if combine not in CRITIC_COMBINE:
+            raise ValueError(f"critic combine {combine!r} is invalid: must be one of {CRITIC_COMBINE}")
         self.layout = layout
+        self.combine = combine
 
     def _soft_value(self, values: torch.Tensor, probs: torch.Tensor) -> torch.Tensor:
-        """min over critics of E_pi Q minus alpha E_pi log pi, [...], of critic outputs [C, ..., outputs]."""
+        """The critics' min or mean of E_pi Q minus alpha E_pi log pi, [...], of critic outputs [C, ..., outputs]."""
         log_prob = torch.log(torch.where(probs == 0, 1e-8, probs))
-        return self.layout.joint_value(values, probs).min(0).values - (self._alpha * probs * log_prob).sum(-1)
+        expected = self.layout.joint_value(values, probs)
+        expected = expected.min(0).values if self.combine == "min" else expected.mean(0)
+        return expected - (self._alpha * probs * log_prob).sum(-1)
 
     def _compute_target(self, tensordict):
         tensordict = tensordict.clone(False)
@@ -121,7 +130,7 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
               logit_bound: float | None = None, num_critics: int = 2, logit_scale: float | None = None,
               learn_logit_scale: bool = True, eps_tanh: bool = True, loss_noise: str = "fixed",
               saturation_penalty: float = 0.0, mode_draws: int = 1, ema_decay: float = 0.0,
-              critic_pairs: str = "none") -> Agent:
+              critic_pairs: str = "none", critic_combine: str = "min") -> Agent:
     """Discrete SAC on the factorised action (docs/system_model.md section 6).
 
     Q(s, a) = sum over branches of the chosen options' critic outputs, the policy entropy is the
@@ -152,6 +161,9 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     the critics a value for each pair of options of those branches (``PairwiseCriticSACLoss``): Q(s, a) is no
     longer a sum over branches. 'none' is the paper's critic.
 
+    ``critic_combine`` 'mean' averages the ``num_critics`` critics in the targets and the actor's loss instead of
+    taking their minimum ('min', the paper's double critics; ``PairwiseCriticSACLoss``).
+
     ``ema_decay`` d in (0, 1) evaluates an exponential moving average of the actor's weights instead of the
     trained ones (w_avg <- d w_avg + (1 - d) w after every update; torch's ``AveragedModel``), as diffusion
     models are sampled with; the average lives in the loss's state dict (``policy_average``), so checkpoints
@@ -168,9 +180,9 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     member_temperature = learn_alpha and population > 1
     loss_class = MemberTemperatureSACLoss if member_temperature else SaturationPenaltySACLoss
     pairwise = {}
-    if critic_pairs != "none":
+    if critic_pairs != "none" or critic_combine != "min":
         loss_class = PairwiseMemberTemperatureSACLoss if member_temperature else PairwiseCriticSACLoss
-        pairwise = {"layout": PairwiseLayout(nvec, critic_pairs)}
+        pairwise = {"layout": PairwiseLayout(nvec, critic_pairs), "combine": critic_combine}
     loss = loss_class(
         policy,
         critic,

@@ -18,6 +18,7 @@ from rsma_torchrl.modules.diffusion import BETA_MAX, BETA_MIN, DENOISING_STEPS
 from rsma_torchrl.modules.pairwise import CRITIC_PAIRS
 from rsma_torchrl.modules.population import with_member_state
 from rsma_torchrl.objectives import ACTORS, Agent, make_dqn, make_gdrs, make_ppo
+from rsma_torchrl.objectives.gdrs import CRITIC_COMBINE
 
 LOSSES = ("sac", "dqn", "ppo")
 MAX_SEED = 2**63 - 1
@@ -148,6 +149,8 @@ def _validate_loss(cfg: DictConfig) -> None:
         _integer(cfg, "loss.num_critics", 1, 10)
         if cfg.loss.get("critic_pairs", "none") not in CRITIC_PAIRS:  # absent: a checkpoint from before the option
             _fail("loss.critic_pairs", cfg.loss.get("critic_pairs"), f"must be one of {CRITIC_PAIRS}")
+        if cfg.loss.get("critic_combine", "min") not in CRITIC_COMBINE:
+            _fail("loss.critic_combine", cfg.loss.get("critic_combine"), f"must be one of {CRITIC_COMBINE}")
     elif name == "dqn":
         _boolean(cfg, "loss.double_dqn")
         _number(cfg, "loss.eps_init", 0.0, 1.0)
@@ -233,7 +236,8 @@ def _build_agent(cfg: DictConfig, env: RsmaMecEnv, population: int) -> Agent:
                          eps_tanh=cfg.actor.get("eps_tanh", True), loss_noise=cfg.actor.get("loss_noise", "fixed"),
                          saturation_penalty=cfg.actor.get("saturation_penalty", 0.0),
                          mode_draws=cfg.eval.get("mode_draws", 1), ema_decay=cfg.actor.get("ema_decay", 0.0),
-                         critic_pairs=loss.get("critic_pairs", "none"))
+                         critic_pairs=loss.get("critic_pairs", "none"),
+                         critic_combine=loss.get("critic_combine", "min"))
     if loss.name == "dqn":
         return make_dqn(env, lr=optim.lr_critic, gamma=optim.gamma, tau=loss.tau, double_dqn=loss.double_dqn,
                         eps_init=loss.eps_init, eps_end=loss.eps_end, eps_steps=loss.eps_steps, mish=cfg.mish,
