@@ -141,6 +141,7 @@ def checkpoint(tmp_path_factory):
         ("seed=1", "seed: checkpoint 0, this run 1"),
         ("env_seed=3", "env_seed: checkpoint None, this run 3"),
         ("loss.critic_pairs=all", "loss.critic_pairs: checkpoint 'none', this run 'all'"),
+        ("loss.critic_combine=mean", "loss.critic_combine: checkpoint 'min', this run 'mean'"),
         ("episodes=3", "episodes=3 is invalid with resume: the checkpoint has already trained 4 episodes; "
                        "give episodes >= 4"),
         ("loss=dqn", "holds agent 'gdrs-diffusion', this run builds 'dqnrs'"),
@@ -165,6 +166,7 @@ def test_a_checkpoint_from_before_an_added_field_resumes_as_its_old_behaviour(tm
     assert state["config"]["actor"].pop("learn_logit_scale") is True
     assert state["config"].pop("env_seed") is None
     assert state["config"]["loss"].pop("critic_pairs") == "none"
+    assert state["config"]["loss"].pop("critic_combine") == "min"
     validate_training_config(OmegaConf.create(state["config"]))  # as the diagnosis and evaluation read it
     older = tmp_path / "older.pt"
     torch.save(state, older)

@@ -76,6 +76,7 @@ from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
         (["optim.n_steps=0"], "optim.n_steps=0"),
         (["loss.num_critics=0"], "loss.num_critics=0"),
         (["loss.critic_pairs=some"], "loss.critic_pairs='some' is invalid: must be one of ('none', 'flight', 'all')"),
+        (["loss.critic_combine=max"], "loss.critic_combine='max' is invalid: must be one of ('min', 'mean')"),
         (["loss=ppo", "optim.n_steps=3"], "optim.n_steps=3 is invalid: must be 1 with loss=ppo"),
         (["actor.logit_bound=0"], "actor.logit_bound=0"),
         (["actor=mlp", "actor.logit_bound=-2"], "actor.logit_bound=-2"),
@@ -191,6 +192,46 @@ def test_the_critic_pairs_reach_the_critics_outputs_and_the_loss(recipe_config, 
     assert type(loss) is loss_class
     outputs = loss.qvalue_network(env.reset().select("observation"))["action_value"]
     assert outputs.shape == (population, critic_outputs(env.action_branches.nvec, pairs))
+
+
+@pytest.mark.parametrize("pairs, combine, loss_class", [
+    ("none", "min", SaturationPenaltySACLoss), ("none", "mean", PairwiseCriticSACLoss),
+    ("flight", "mean", PairwiseCriticSACLoss)])
+def test_the_critic_combine_reaches_the_loss(recipe_config, pairs, combine, loss_class):
+    cfg = recipe_config(*TINY, f"loss.critic_pairs={pairs}", f"loss.critic_combine={combine}")
+    loss = make_agent(cfg, make_env(cfg, 1, 0)).loss
+    assert type(loss) is loss_class and getattr(loss, "combine", "min") == combine
+
+
+@pytest.mark.parametrize("combine, share, loss_class", [("mean", 0.5, PairwiseCriticSACLoss),
+                                                         ("min", 0.0, SaturationPenaltySACLoss)])
+def test_two_critics_combine_by_their_mean_or_their_minimum(recipe_config, combine, share, loss_class):
+    """Two critics whose second is the first plus c on every option value (Q(s, a) + c * branches) against
+    the first alone: with 'mean' the soft values are higher by c * branches / 2, so the targets are by gamma times
+    that on states that go on and the actor's loss is lower by it; with 'min' (torchrl's) they are equal."""
+    cfg = recipe_config(*TINY, "loss.num_critics=1")
+    env = make_env(cfg, 4, 0)
+    seed_everything(0)
+    one = make_agent(cfg, env).loss
+    seed_everything(0)
+    two = make_agent(recipe_config(*TINY, "loss.num_critics=2", f"loss.critic_combine={combine}"), env).loss
+    assert type(two) is loss_class
+    c, branches = 0.7, len(env.action_branches.nvec)
+    state = two.state_dict()
+    for name, value in one.state_dict().items():
+        state[name] = value.expand_as(state[name]).clone()
+        if name.endswith("qvalue_network_params.module.4.bias"):
+            state[name][1] += c
+    two.load_state_dict(state)
+    batch = env.rollout(3, break_when_any_done=False).reshape(-1)
+    gamma = one.value_estimator.gamma
+    going_on = (~batch["next", "done"].squeeze(-1)).float()
+    shift = share * c * branches
+    with set_exploration_type(ExplorationType.DETERMINISTIC):  # the chain's noise as in the loss's forward
+        torch.testing.assert_close(two._compute_target(batch.clone()),
+                                   one._compute_target(batch.clone()) + gamma * going_on * shift, rtol=1e-5, atol=1e-5)
+        torch.testing.assert_close(two.actor_loss(batch.clone())[0], one.actor_loss(batch.clone())[0] - shift,
+                                   rtol=1e-5, atol=1e-5)
 
 
 def pairwise_twin(recipe_config):
