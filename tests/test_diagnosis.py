@@ -88,10 +88,14 @@ def test_the_saturation_of_the_chains_tanh_is_measured_where_there_is_one():
     assert saturation["saturated"] > 0.9 and saturation["median_abs_input"] > 10
 
 
-def test_the_critics_greedy_option_per_branch_is_the_argmax_of_its_minimum_over_critics(recipe_config):
+@pytest.mark.parametrize("combine", ["min", "mean"])
+def test_the_critics_greedy_option_per_branch_is_the_argmax_of_the_critics_combined_as_the_loss_does(
+        recipe_config, combine):
     """Two SAC critics whose option values are fixed vectors b0, b1 (zero last weights): the greedy option of
-    each branch is its argmax of min(b0, b1) in every state, and Q(s, a) the smaller of b0 . a and b1 . a."""
-    cfg = recipe_config(*TINY)
+    each branch is its argmax of min(b0, b1) (of their mean with critic_combine=mean) in every state, and
+    Q(s, a) the smaller (the mean) of b0 . a and b1 . a."""
+    reduce = {"min": lambda x, dim: x.min(dim).values, "mean": lambda x, dim: x.mean(dim)}[combine]
+    cfg = recipe_config(*TINY, f"loss.critic_combine={combine}")
     env = make_env(cfg, 16, 0)
     agent = make_agent(cfg, env)
     torch.manual_seed(1)
@@ -100,13 +104,13 @@ def test_the_critics_greedy_option_per_branch_is_the_argmax_of_its_minimum_over_
     params["module", "4", "weight"].data.zero_()
     params["module", "4", "bias"].data.copy_(biases)
     states = env.rand_step(env.reset())
-    expected = torch.stack([part.argmax(-1) for part in biases.min(0).values.split(list(env.action_branches.nvec))])
+    expected = torch.stack([part.argmax(-1) for part in reduce(biases, 0).split(list(env.action_branches.nvec))])
     others = env.action_branches.decode(env.action_spec.rand())
     assert torch.equal(critic_greedy(agent, states, env.action_branches.nvec, others), expected.expand(16, -1))
     kind, values = critic_values(agent, states, env.action_branches.nvec)
     by_critic = states["action"].double() @ biases.double().T
-    assert kind == "Q" and torch.allclose(values, by_critic.min(-1).values)
-    assert not torch.equal(by_critic.min(-1).values, by_critic.max(-1).values)
+    assert kind == "Q" and torch.allclose(values, reduce(by_critic, -1))
+    assert not torch.allclose(by_critic.min(-1).values, by_critic.mean(-1))
 
 
 def test_a_pairwise_critics_greedy_option_is_its_best_with_the_other_branches_at_the_optimums(recipe_config):

@@ -110,6 +110,12 @@ def critic_layout(agent: Agent, nvec: tuple[int, ...]) -> PairwiseLayout:
     return getattr(agent.loss, "layout", None) or PairwiseLayout(tuple(nvec), "none")
 
 
+def combined(agent: Agent, values: torch.Tensor) -> torch.Tensor:
+    """The critics' values [C, ...] combined as the agent's loss combines them: their mean for
+    ``loss.critic_combine=mean``, else their minimum."""
+    return values.mean(0) if getattr(agent.loss, "combine", "min") == "mean" else values.min(0).values
+
+
 def option_values(agent: Agent, transitions: TensorDictBase) -> torch.Tensor | None:
     """Each critic's outputs [C, B, outputs]: the value of every option of every branch (the n entries of the
     one-hot action) and, for a pairwise critic, its pairs' tables (``modules.pairwise``); SAC's C critics or
@@ -130,11 +136,11 @@ def option_values(agent: Agent, transitions: TensorDictBase) -> torch.Tensor | N
 
 def critic_values(agent: Agent, transitions: TensorDictBase, nvec: tuple[int, ...]
                   ) -> tuple[str, torch.Tensor] | None:
-    """What the agent's critic says of the transitions: ('Q', the min over SAC's critics or DQN's Q(s, a))
-    or ('V', PPO's state value); each [B]."""
+    """What the agent's critic says of the transitions: ('Q', SAC's critics combined as its loss does or DQN's
+    Q(s, a)) or ('V', PPO's state value); each [B]."""
     options = option_values(agent, transitions)
     if options is not None:
-        return "Q", critic_layout(agent, nvec).joint_value(options, transitions["action"].cpu()).min(0).values
+        return "Q", combined(agent, critic_layout(agent, nvec).joint_value(options, transitions["action"].cpu()))
     loss, obs = agent.loss, transitions.select("observation")
     if isinstance(loss, ClipPPOLoss):
         with torch.no_grad(), loss.critic_network_params.to_module(loss.critic_network):
@@ -145,7 +151,7 @@ def critic_values(agent: Agent, transitions: TensorDictBase, nvec: tuple[int, ..
 def critic_greedy(agent: Agent, transitions: TensorDictBase, nvec: tuple[int, ...], optimal: torch.Tensor
                   ) -> torch.Tensor | None:
     """The option [B, branches] the critic values most in each branch with the other branches at the optimum's
-    index action ``optimal`` [B, branches] (the per-option minimum over SAC's critics, as its loss takes it).
+    index action ``optimal`` [B, branches] (SAC's critics combined per option as its loss combines them).
     Where the critic's Q is a sum over branches the others do not matter and this is its greedy joint action.
     Where it misses the optimum's option, the critic misleads the actor; where the policy's mode alone misses
     it, the actor does not follow the critic. None for PPO."""
@@ -153,7 +159,7 @@ def critic_greedy(agent: Agent, transitions: TensorDictBase, nvec: tuple[int, ..
     if options is None:
         return None
     onehot = torch.cat([torch.nn.functional.one_hot(optimal[:, b], n) for b, n in enumerate(nvec)], dim=-1)
-    values = critic_layout(agent, nvec).conditional_option_values(options, onehot).min(0).values
+    values = combined(agent, critic_layout(agent, nvec).conditional_option_values(options, onehot))
     return torch.stack([part.argmax(-1) for part in values.split(list(nvec), dim=-1)], dim=-1)
 
 
