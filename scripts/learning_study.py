@@ -97,9 +97,8 @@ ABLATIONS = {
     # agent=gdrs_tuned on the training seeds of its -seed5 row, with half the critic's learning rate
     "gdrs-tuned-critic-lr2.5e-4-seed5": ("gdrs.py", ["agent=gdrs_tuned", "optim.lr_critic=2.5e-4", "seed=5",
                                                      "env_seed=0"]),
-    # and with two critics averaged (loss.critic_combine=mean) instead of one
-    "gdrs-tuned-critics2-mean-seed5": ("gdrs.py", ["agent=gdrs_tuned", "loss.num_critics=2", "loss.critic_combine=mean",
-                                                   "seed=5", "env_seed=0"]),
+    # agent=gdrs_tuned with two critics averaged (loss.critic_combine=mean) instead of one
+    "gdrs-tuned-critics2-mean": ("gdrs.py", ["agent=gdrs_tuned", "loss.num_critics=2", "loss.critic_combine=mean"]),
     "dqnrs-paper": ("dqn.py", []),
     "dqnrs-nstep3": ("dqn.py", ["optim.n_steps=3"]),
     "dqnrs-double": ("dqn.py", ["loss.double_dqn=true"]),
@@ -111,7 +110,7 @@ ABLATIONS = {
 }
 # these rows again on the same layouts with other training seeds (weights, exploration, replay sampling):
 # <name>-seed<s>, member i with seed s + i on the env of seed i
-SEEDED = ("gdrs-tuned-ema-critics1", "sac-mlp-ema-critics1")
+SEEDED = ("gdrs-tuned-ema-critics1", "sac-mlp-ema-critics1", "gdrs-tuned-critics2-mean")
 TRAINING_SEEDS = (5, 10)
 ABLATIONS |= {f"{name}-seed{seed}": (ABLATIONS[name][0], [*ABLATIONS[name][1], f"seed={seed}", "env_seed=0"])
               for name in SEEDED for seed in TRAINING_SEEDS}
@@ -153,6 +152,9 @@ PAIRS += tuple((f"{SEEDED[0]}-seed{seed}", f"{SEEDED[1]}-seed{seed}") for seed i
 # the pairwise critics against the per-branch ones of the same configuration, and the two actors with them
 PAIRS += (("gdrs-tuned-pairs-flight", SEEDED[0]), ("sac-mlp-ema-critics1-pairs-flight", SEEDED[1]),
           ("gdrs-tuned-pairs-flight", "sac-mlp-ema-critics1-pairs-flight"))
+# two critics averaged against one, and against the MLP actor, on the same training seeds; half the critic's rate
+PAIRS += tuple((f"{SEEDED[2]}{seed}", f"{other}{seed}") for seed in ("", "-seed5", "-seed10") for other in SEEDED[:2])
+PAIRS += (("gdrs-tuned-critic-lr2.5e-4-seed5", f"{SEEDED[0]}-seed5"),)
 SUMMARY_FIELDS = ("method", "n", "optimality_mean", "optimality_min", "last3_range_max", "vs", "diff_mean",
                   "diff_ci_low", "diff_ci_high")
 SEED_FIELDS = ("method", "layout_seed", "seeds", "optimality_mean", "optimality_min", "optimality_max",
