@@ -153,7 +153,8 @@ PAIRS += tuple((f"{SEEDED[0]}-seed{seed}", f"{SEEDED[1]}-seed{seed}") for seed i
 PAIRS += (("gdrs-tuned-pairs-flight", SEEDED[0]), ("sac-mlp-ema-critics1-pairs-flight", SEEDED[1]),
           ("gdrs-tuned-pairs-flight", "sac-mlp-ema-critics1-pairs-flight"))
 # two critics averaged against one, and against the MLP actor, on the same training seeds; half the critic's rate
-PAIRS += tuple((f"{SEEDED[2]}{seed}", f"{other}{seed}") for seed in ("", "-seed5", "-seed10") for other in SEEDED[:2])
+PAIRS += tuple((f"{SEEDED[2]}{suffix}", f"{other}{suffix}") for suffix in ("", *(f"-seed{s}" for s in TRAINING_SEEDS))
+               for other in SEEDED[:2])
 PAIRS += (("gdrs-tuned-critic-lr2.5e-4-seed5", f"{SEEDED[0]}-seed5"),)
 SUMMARY_FIELDS = ("method", "n", "optimality_mean", "optimality_min", "last3_range_max", "vs", "diff_mean",
                   "diff_ci_low", "diff_ci_high")
