@@ -194,13 +194,20 @@ def test_the_critic_pairs_reach_the_critics_outputs_and_the_loss(recipe_config, 
     assert outputs.shape == (population, critic_outputs(env.action_branches.nvec, pairs))
 
 
-@pytest.mark.parametrize("pairs, combine, loss_class", [
-    ("none", "min", SaturationPenaltySACLoss), ("none", "mean", PairwiseCriticSACLoss),
-    ("flight", "mean", PairwiseCriticSACLoss)])
-def test_the_critic_combine_reaches_the_loss(recipe_config, pairs, combine, loss_class):
-    cfg = recipe_config(*TINY, f"loss.critic_pairs={pairs}", f"loss.critic_combine={combine}")
+@pytest.mark.parametrize("pairs, combine, critics, loss_class", [
+    ("none", "min", 2, SaturationPenaltySACLoss), ("none", "mean", 2, PairwiseCriticSACLoss),
+    ("flight", "mean", 2, PairwiseCriticSACLoss), ("flight", "mean", 1, PairwiseCriticSACLoss)])
+def test_the_critic_combine_reaches_the_loss(recipe_config, pairs, combine, critics, loss_class):
+    cfg = recipe_config(*TINY, f"loss.critic_pairs={pairs}", f"loss.critic_combine={combine}",
+                        f"loss.num_critics={critics}")
     loss = make_agent(cfg, make_env(cfg, 1, 0)).loss
     assert type(loss) is loss_class and getattr(loss, "combine", "min") == combine
+
+
+def test_one_critic_averaged_is_torchrls_loss(recipe_config):
+    """The mean of one critic is its minimum: the loss is torchrl's, as with 'min'."""
+    cfg = recipe_config(*TINY, "loss.critic_combine=mean", "loss.num_critics=1")
+    assert type(make_agent(cfg, make_env(cfg, 1, 0)).loss) is SaturationPenaltySACLoss
 
 
 @pytest.mark.parametrize("combine, share, loss_class", [("mean", 0.5, PairwiseCriticSACLoss),

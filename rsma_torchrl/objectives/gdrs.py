@@ -162,7 +162,8 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     longer a sum over branches. 'none' is the paper's critic.
 
     ``critic_combine`` 'mean' averages the ``num_critics`` critics in the targets and the actor's loss instead of
-    taking their minimum ('min', the paper's double critics; ``PairwiseCriticSACLoss``).
+    taking their minimum ('min', the paper's double critics; ``PairwiseCriticSACLoss``). One critic is its own
+    minimum and mean, so with ``num_critics`` 1 the two are one loss: torchrl's, unless ``critic_pairs`` is set.
 
     ``ema_decay`` d in (0, 1) evaluates an exponential moving average of the actor's weights instead of the
     trained ones (w_avg <- d w_avg + (1 - d) w after every update; torch's ``AveragedModel``), as diffusion
@@ -180,7 +181,7 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     member_temperature = learn_alpha and population > 1
     loss_class = MemberTemperatureSACLoss if member_temperature else SaturationPenaltySACLoss
     pairwise = {}
-    if critic_pairs != "none" or critic_combine != "min":
+    if critic_pairs != "none" or (critic_combine == "mean" and num_critics > 1):
         loss_class = PairwiseMemberTemperatureSACLoss if member_temperature else PairwiseCriticSACLoss
         pairwise = {"layout": PairwiseLayout(nvec, critic_pairs), "combine": critic_combine}
     loss = loss_class(
