@@ -38,12 +38,14 @@ from rsma_torchrl.trainers.evaluation import eval_optima, evaluate
 
 ROOT = Path(__file__).resolve().parents[1]
 # the tuned GDRS before the moving average and the single critic joined agent=gdrs_tuned, which its rows were run with
-EARLIER_TUNED = ["agent=gdrs_tuned", "actor.ema_decay=0", "loss.num_critics=2"]
+EARLIER_TUNED = ["agent=gdrs_tuned", "actor.ema_decay=0", "loss.num_critics=2", "loss.critic_combine=min"]
 # and as gdrs-tuned was trained and evaluated: one chain run per deterministic action (the named agent now
 # evaluates the policy's mode over 16 runs; scripts/mode_draws_study.py re-evaluates them so)
 TUNED = [*EARLIER_TUNED, "eval.mode_draws=1"]
 # and with the moving average only, as gdrs-tuned-ema and its variants were run
-EARLIER_TUNED_EMA = ["agent=gdrs_tuned", "loss.num_critics=2"]
+EARLIER_TUNED_EMA = ["agent=gdrs_tuned", "loss.num_critics=2", "loss.critic_combine=min"]
+# and with one critic, before the two averaged critics replaced it
+ONE_CRITIC_TUNED = ["agent=gdrs_tuned", "loss.num_critics=1", "loss.critic_combine=min"]
 # name -> (recipe, overrides): the ablation changes one option of the paper's configuration per row
 ABLATIONS = {
     "gdrs-paper": ("gdrs.py", []),
@@ -82,27 +84,27 @@ ABLATIONS = {
     # the averaged tuned GDRS after 20 / 50 episodes of uniform random actions (no updates in them)
     "gdrs-tuned-ema-random20": ("gdrs.py", [*EARLIER_TUNED_EMA, "collector.init_random_steps=2000"]),
     "gdrs-tuned-ema-random50": ("gdrs.py", [*EARLIER_TUNED_EMA, "collector.init_random_steps=5000"]),
-    "gdrs-tuned-ema-critics1": ("gdrs.py", ["agent=gdrs_tuned"]),  # agent=gdrs_tuned as it is now
+    "gdrs-tuned-ema-critics1": ("gdrs.py", ONE_CRITIC_TUNED),  # agent=gdrs_tuned with one critic, as it was
     "sac-mlp-paper": ("gdrs.py", ["actor=mlp"]),
     "sac-mlp-bound3": ("gdrs.py", ["actor=mlp", "actor.logit_bound=3"]),
     "sac-mlp-nstep3": ("gdrs.py", ["actor=mlp", "optim.n_steps=3"]),
     "sac-mlp-critics1": ("gdrs.py", ["actor=mlp", "loss.num_critics=1"]),
     "sac-mlp-ema": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999"]),  # the averaged MLP actor
-    # the MLP actor with the two options that agent=gdrs_tuned gained last: equal tuning for the actor comparison
+    # the MLP actor with the moving average and one critic, as agent=gdrs_tuned had them then
     "sac-mlp-ema-critics1": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999", "loss.num_critics=1"]),
     # with a critic of the joint action: a value per pair of options of a flight branch and any other branch
-    "gdrs-tuned-pairs-flight": ("gdrs.py", ["agent=gdrs_tuned", "loss.critic_pairs=flight"]),
+    "gdrs-tuned-pairs-flight": ("gdrs.py", [*ONE_CRITIC_TUNED, "loss.critic_pairs=flight"]),
     "sac-mlp-ema-critics1-pairs-flight": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999", "loss.num_critics=1",
                                                       "loss.critic_pairs=flight"]),
-    # agent=gdrs_tuned on the training seeds of its -seed5 row, with half the critic's learning rate
-    "gdrs-tuned-critic-lr2.5e-4-seed5": ("gdrs.py", ["agent=gdrs_tuned", "optim.lr_critic=2.5e-4", "seed=5",
+    # one critic on the training seeds of its -seed5 row, with half the critic's learning rate
+    "gdrs-tuned-critic-lr2.5e-4-seed5": ("gdrs.py", [*ONE_CRITIC_TUNED, "optim.lr_critic=2.5e-4", "seed=5",
                                                      "env_seed=0"]),
-    # agent=gdrs_tuned with two critics averaged (loss.critic_combine=mean) instead of one
+    # two critics averaged (loss.critic_combine=mean) instead of one: agent=gdrs_tuned as it is now
     "gdrs-tuned-critics2-mean": ("gdrs.py", ["agent=gdrs_tuned", "loss.num_critics=2", "loss.critic_combine=mean"]),
     # four critics averaged, on the training seeds where two missed layout 2
     "gdrs-tuned-critics4-mean-seed10": ("gdrs.py", ["agent=gdrs_tuned", "loss.num_critics=4",
                                                     "loss.critic_combine=mean", "seed=10", "env_seed=0"]),
-    # the MLP actor with them too: equal tuning for the actor comparison
+    # the MLP actor with the options of agent=gdrs_tuned that do not act on the chain: equal tuning
     "sac-mlp-ema-critics2-mean": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999", "loss.num_critics=2",
                                               "loss.critic_combine=mean"]),
     "dqnrs-paper": ("dqn.py", []),

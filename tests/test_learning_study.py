@@ -132,10 +132,14 @@ def test_a_reference_run_is_read_at_the_screens_episode_and_compared_paired(tmp_
     ("gdrs-tuned", ["eval.mode_draws=1"]),
     ("gdrs-tuned-ema", ["actor.ema_decay=0.999", "eval.mode_draws=16"]),
     ("gdrs-tuned-ema-critics1", ["actor.ema_decay=0.999", "loss.num_critics=1", "eval.mode_draws=16"]),
+    ("gdrs-tuned-pairs-flight", ["actor.ema_decay=0.999", "loss.num_critics=1", "loss.critic_pairs=flight",
+                                 "eval.mode_draws=16"]),
+    ("gdrs-tuned-critics2-mean", ["actor.ema_decay=0.999", "loss.critic_combine=mean", "eval.mode_draws=16"]),
 ])
 def test_the_tuned_rows_keep_the_options_they_were_trained_with(recipe_config, row, options):
-    """agent=gdrs_tuned gained the moving average and the single critic after the study's earlier rows that
-    name it were run; each row still resolves to the configuration it was trained with."""
+    """agent=gdrs_tuned gained the moving average, then one critic, then two averaged critics after the
+    study's earlier rows that name it were run; each row still resolves to the configuration it was trained
+    with."""
     def without_agent(cfg):
         return {key: cfg[key] for key in cfg if key != "agent"}
 

@@ -346,11 +346,11 @@ def test_a_named_tuned_agent_is_its_paper_agent_with_other_options(recipe_config
 
 def test_the_tuned_gdrs_is_the_measured_configuration(recipe_config):
     """agent=gdrs_tuned is the paper's GDRS with exactly the options of the study's row that it names
-    (gdrs-tuned-ema-critics1 in results/learning/explore/), evaluated by the mode over 16 chain runs as that
+    (gdrs-tuned-critics2-mean in results/learning/explore/), evaluated by the mode over 16 chain runs as that
     row was, so the committed results are those of the named agent."""
     tuned = recipe_config("agent=gdrs_tuned")
     measured = recipe_config("actor.denoising_steps=5", "actor.loss_noise=fresh", "actor.saturation_penalty=1",
-                             "actor.ema_decay=0.999", "loss.num_critics=1", "eval.mode_draws=16")
+                             "actor.ema_decay=0.999", "loss.critic_combine=mean", "eval.mode_draws=16")
     assert {key: tuned[key] for key in tuned if key != "agent"} == {key: measured[key] for key in measured
                                                                      if key != "agent"}
 
