@@ -81,10 +81,12 @@ def plot_diagnosis(report: dict, path: str | Path) -> None:
 
 
 def plot_optimality_curves(curves: dict[str, list[list[tuple[int, float]]]], centroid: float, path: str | Path,
-                           panel_of=lambda name: name, title: str = "") -> None:
+                           panel_of=lambda name: name, title: str = "", secondary=lambda name: False) -> None:
     """Learning curves in % of the DP optimum, one panel per ``panel_of(configuration name)`` (an agent): per
     configuration the mean over its layouts (members) of the deterministic evaluations,
-    with the range over layouts shaded; the centroid heuristic and 100 % as lines."""
+    with the range over layouts shaded; the centroid heuristic and 100 % as lines. The curves that
+    ``secondary(name)`` marks (e.g. references, other weights of a run) are dashed, without the range, and
+    each panel's legend lies below it, so that many configurations stay readable."""
     agents = list(dict.fromkeys(panel_of(name) for name in curves))
     fig, axes = plt.subplots(1, len(agents), figsize=(5 * len(agents), 4.5), squeeze=False, sharey=True)
     for ax, agent in zip(axes[0], agents):
@@ -94,15 +96,18 @@ def plot_optimality_curves(curves: dict[str, list[list[tuple[int, float]]]], cen
             length = min(len(member) for member in members)
             episodes = [step for step, _ in members[0][:length]]
             values = np.array([[100 * value for _, value in member[:length]] for member in members])
-            line, = ax.plot(episodes, values.mean(0), "o-", markersize=3, label=f"{name} ({len(members)} layouts)")
+            label = f"{name} ({len(members)} layouts)"
+            if secondary(name):
+                ax.plot(episodes, values.mean(0), "--", lw=1, label=label)
+                continue
+            line, = ax.plot(episodes, values.mean(0), "o-", markersize=3, label=label)
             ax.fill_between(episodes, values.min(0), values.max(0), color=line.get_color(), alpha=0.15)
         ax.axhline(100, color="black", lw=1, label="DP optimum")
         ax.axhline(100 * centroid, color="grey", ls="--", lw=1, label=f"centroid ({100 * centroid:.1f} %)")
         ax.set_xlabel("training episodes")
         ax.set_title(agent)
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12))
     axes[0][0].set_ylabel("return, % of the DP optimum")
     fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)

@@ -362,10 +362,12 @@ def main() -> None:
         writer = csv.DictWriter(f, fieldnames=SUMMARY_FIELDS)
         writer.writeheader()
         writer.writerows(summary_rows(finished, pairs))
-    with (out / "seeds.csv").open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=SEED_FIELDS)
-        writer.writeheader()
-        writer.writerows(seed_rows(finished))
+    seeds = seed_rows(finished)
+    if seeds:  # only parts with rows on other training seeds
+        with (out / "seeds.csv").open("w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=SEED_FIELDS)
+            writer.writeheader()
+            writer.writerows(seeds)
     curves = {name: [eval_curve(d) for d in layout_dirs(out / name) if (d / "eval.json").is_file()]
               for name in ABLATIONS if (out / name).is_dir()}
     curves |= {f"{name}-online": [eval_curve(d, "online_optimality") for d in layout_dirs(out / name)
@@ -377,7 +379,8 @@ def main() -> None:
     centroid = sum(r["optimality"] for r in rows if r["method"] == "centroid") / layouts
     plot_optimality_curves({k: v for k, v in curves.items() if v}, centroid, out / "curves.png",
                            panel_of=lambda name: family_paper(name).removesuffix("-paper"),
-                           title=f"{args.part}: deterministic evaluations, {layouts} layouts")
+                           title=f"{args.part}: deterministic evaluations, {layouts} layouts",
+                           secondary=lambda name: name.endswith("-online") or "@" in name)
     for row in rows:
         print(f"{row['method']:16s} layout {row['layout_seed']}  optimality {row['optimality']:.3f}  "
               f"last3 {row['optimality_last3_mean']:.3f} (range {row['optimality_last3_range']:.3f})")
