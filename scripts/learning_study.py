@@ -101,9 +101,10 @@ ABLATIONS = {
                                                      "env_seed=0"]),
     # two critics averaged (loss.critic_combine=mean) instead of one: agent=gdrs_tuned as it is now
     "gdrs-tuned-critics2-mean": ("gdrs.py", ["agent=gdrs_tuned", "loss.num_critics=2", "loss.critic_combine=mean"]),
-    # four critics averaged, on the training seeds where two missed layout 2
+    # four critics averaged, on the training seeds where two missed layout 2, and on the first seeds
     "gdrs-tuned-critics4-mean-seed10": ("gdrs.py", ["agent=gdrs_tuned", "loss.num_critics=4",
                                                     "loss.critic_combine=mean", "seed=10", "env_seed=0"]),
+    "gdrs-tuned-critics4-mean": ("gdrs.py", ["agent=gdrs_tuned", "loss.num_critics=4", "loss.critic_combine=mean"]),
     # the MLP actor with the options of agent=gdrs_tuned that do not act on the chain: equal tuning
     "sac-mlp-ema-critics2-mean": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999", "loss.num_critics=2",
                                               "loss.critic_combine=mean"]),
@@ -166,7 +167,8 @@ PAIRS += tuple((f"{SEEDED[2]}{suffix}", f"{other}{suffix}") for suffix in ("", *
 PAIRS += (("gdrs-tuned-critic-lr2.5e-4-seed5", f"{SEEDED[0]}-seed5"),
           ("sac-mlp-ema-critics2-mean", SEEDED[1]), (SEEDED[2], "sac-mlp-ema-critics2-mean"),
           ("gdrs-tuned-critics4-mean-seed10", f"{SEEDED[2]}-seed10"), ("gdrs-tuned-critics4-mean-seed10",
-                                                                       f"{SEEDED[0]}-seed10"))
+                                                                       f"{SEEDED[0]}-seed10"),
+          ("gdrs-tuned-critics4-mean", SEEDED[2]))
 SUMMARY_FIELDS = ("method", "n", "optimality_mean", "optimality_min", "last3_range_max", "vs", "diff_mean",
                   "diff_ci_low", "diff_ci_high")
 SEED_FIELDS = ("method", "layout_seed", "seeds", "optimality_mean", "optimality_min", "optimality_max",
