@@ -101,9 +101,7 @@ ABLATIONS = {
                                                      "env_seed=0"]),
     # two critics averaged (loss.critic_combine=mean) instead of one: agent=gdrs_tuned as it is now
     "gdrs-tuned-critics2-mean": ("gdrs.py", ["agent=gdrs_tuned", "loss.num_critics=2", "loss.critic_combine=mean"]),
-    # four critics averaged, on the training seeds where two missed layout 2, and on the first seeds
-    "gdrs-tuned-critics4-mean-seed10": ("gdrs.py", ["agent=gdrs_tuned", "loss.num_critics=4",
-                                                    "loss.critic_combine=mean", "seed=10", "env_seed=0"]),
+    # four critics averaged (its -seed10 row: the training seeds where two missed layout 2)
     "gdrs-tuned-critics4-mean": ("gdrs.py", ["agent=gdrs_tuned", "loss.num_critics=4", "loss.critic_combine=mean"]),
     # the MLP actor with the options of agent=gdrs_tuned that do not act on the chain: equal tuning
     "sac-mlp-ema-critics2-mean": ("gdrs.py", ["actor=mlp", "actor.ema_decay=0.999", "loss.num_critics=2",
@@ -119,7 +117,7 @@ ABLATIONS = {
 }
 # these rows again on the same layouts with other training seeds (weights, exploration, replay sampling):
 # <name>-seed<s>, member i with seed s + i on the env of seed i
-SEEDED = ("gdrs-tuned-ema-critics1", "sac-mlp-ema-critics1", "gdrs-tuned-critics2-mean")
+SEEDED = ("gdrs-tuned-ema-critics1", "sac-mlp-ema-critics1", "gdrs-tuned-critics2-mean", "gdrs-tuned-critics4-mean")
 TRAINING_SEEDS = (5, 10)
 ABLATIONS |= {f"{name}-seed{seed}": (ABLATIONS[name][0], [*ABLATIONS[name][1], f"seed={seed}", "env_seed=0"])
               for name in SEEDED for seed in TRAINING_SEEDS}
