@@ -5,7 +5,7 @@ beta_min: 0.1
 beta_max: 10.0
 eval_seed: 0
 logit_scale: null      # s0 > 0: logits = a learned per-logit gain (starting at s0) times z_0; null: the paper's
-loss_noise: fixed       # fresh: new chain noise in every update; fixed: the eval_seed draw (torchrl's losses run DETERMINISTIC)
+loss_noise: fresh      # fresh: new chain noise in every loss evaluation, as collection samples (the paper); fixed: the eval_seed draw in every update (the project's default before 2026-12-21)
 eps_tanh: true         # false: the chain's noise estimate without the paper's tanh (DDPM's raw denoiser output)
 saturation_penalty: 0.0  # lambda > 0: the actor loss adds lambda * mean relu(|x| - 2.65)^2 over the tanh's inputs x
 learn_logit_scale: true  # false: the gain stays s0 (a fixed softmax temperature 1 / s0); only with logit_scale
