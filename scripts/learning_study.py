@@ -34,6 +34,7 @@ from rsma_torchrl.experiments.stats import mean_ci, paired_difference
 from rsma_torchrl.plotting import plot_optimality_curves
 from rsma_torchrl.solvers import reference_policy
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
+from rsma_torchrl.trainers.curves import curve
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -48,7 +49,8 @@ EARLIER_TUNED_EMA = ["agent=gdrs_tuned", "loss.num_critics=2", "loss.critic_comb
 ONE_CRITIC_TUNED = ["agent=gdrs_tuned", "loss.num_critics=1", "loss.critic_combine=min"]
 # name -> (recipe, overrides): the ablation changes one option of the paper's configuration per row
 ABLATIONS = {
-    "gdrs-paper": ("gdrs.py", []),
+    "gdrs-paper": ("gdrs.py", []),  # the paper's GDRS: fresh chain noise in every loss evaluation
+    "gdrs-paper-fixed-noise": ("gdrs.py", ["actor.loss_noise=fixed"]),  # the main job before 2026-12-21
     "gdrs-bound3": ("gdrs.py", ["actor.logit_bound=3"]),
     "gdrs-nstep3": ("gdrs.py", ["optim.n_steps=3"]),
     "gdrs-gamma0.99": ("gdrs.py", ["optim.gamma=0.99"]),
@@ -115,6 +117,10 @@ ABLATIONS = {
     "ppors-ent0": ("ppo.py", ["loss.entropy_coeff=0"]),
     "ppors-tuned": ("ppo.py", ["agent=ppors_tuned"]),
 }
+# the diffusion rows run while actor.loss_noise=fixed was the default keep it (named rows never change meaning)
+FRESH_BY_NAME = ("agent=gdrs_tuned", "actor=mlp", "actor.loss_noise=fresh", "actor.loss_noise=fixed")
+ABLATIONS |= {name: (recipe, [*overrides, "actor.loss_noise=fixed"]) for name, (recipe, overrides) in ABLATIONS.items()
+              if recipe == "gdrs.py" and name != "gdrs-paper" and not any(o.startswith(FRESH_BY_NAME) for o in overrides)}
 # these rows again on the same layouts with other training seeds (weights, exploration, replay sampling):
 # <name>-seed<s>, member i with seed s + i on the env of seed i
 SEEDED = ("gdrs-tuned-ema-critics1", "sac-mlp-ema-critics1", "gdrs-tuned-critics2-mean", "gdrs-tuned-critics4-mean")
@@ -122,12 +128,12 @@ TRAINING_SEEDS = (5, 10)
 ABLATIONS |= {f"{name}-seed{seed}": (ABLATIONS[name][0], [*ABLATIONS[name][1], f"seed={seed}", "env_seed=0"])
               for name in SEEDED for seed in TRAINING_SEEDS}
 # the ablation's committed rows (results/learning/ablation/); the other ABLATIONS are run by name (--only)
-ABLATION = ("gdrs-paper", "gdrs-bound3", "gdrs-nstep3", "gdrs-alpha0.2", "gdrs-critics1", "gdrs-learned-alpha",
+ABLATION = ("gdrs-paper-fixed-noise", "gdrs-bound3", "gdrs-nstep3", "gdrs-alpha0.2", "gdrs-critics1", "gdrs-learned-alpha",
             "gdrs-nstep3-critics1", "gdrs-nstep3-learned-alpha", "sac-mlp-paper", "sac-mlp-nstep3", "sac-mlp-critics1",
             "dqnrs-paper", "dqnrs-nstep3", "dqnrs-double", "ppors-paper", "ppors-batch250", "ppors-ent0")
 # gdrs-nstep3, gdrs-nstep3-scale and sac-mlp-nstep3 are the earlier tuned configurations (3-step targets);
 # gdrs-tuned is agent=gdrs_tuned, the screens' best (T = 5, fresh loss noise, the saturation penalty)
-FINAL = ("gdrs-paper", "gdrs-tuned", "gdrs-nstep3", "gdrs-nstep3-scale", "gdrs-T5", "gdrs-learned-alpha",
+FINAL = ("gdrs-paper", "gdrs-paper-fixed-noise", "gdrs-tuned", "gdrs-nstep3", "gdrs-nstep3-scale", "gdrs-T5", "gdrs-learned-alpha",
          "gdrs-T5-fixed-scale0.1", "gdrs-fresh-saturation-penalty", "sac-mlp-paper", "sac-mlp-nstep3", "dqnrs-paper",
          "dqnrs-tuned", "ppors-paper", "ppors-tuned")
 # GDRS candidates at 40 % of the paper's budget on the final table's 5 layouts (where sac-mlp-paper already
@@ -136,7 +142,7 @@ FINAL = ("gdrs-paper", "gdrs-tuned", "gdrs-nstep3", "gdrs-nstep3-scale", "gdrs-T
 # (gdrs-T5-raw-eps and gdrs-T5-fixed-scale0.1-raw-eps, of ABLATIONS, stopped at 25 episodes, frozen from the
 # second: --only them --episodes 25, then --only with no name to rebuild the tables at 200)
 SCREEN = ("gdrs-T5-scale", "gdrs-T5-lr5e-5", "gdrs-T5-fixed-scale0.1")
-SCREEN_REFERENCES = ("gdrs-paper", "gdrs-T5", "gdrs-tuned", "sac-mlp-paper")
+SCREEN_REFERENCES = ("gdrs-paper-fixed-noise", "gdrs-T5", "gdrs-tuned", "sac-mlp-paper")
 PARTS = {  # part -> (configurations, episodes, layouts, episodes between evaluations, episodes per process)
     "ablation": (ABLATION, 60, 3, 10, 60),
     "final": (FINAL, 500, 5, 25, 100),
@@ -147,7 +153,8 @@ PARTS = {  # part -> (configurations, episodes, layouts, episodes between evalua
 # the final table's one-option GDRS rows (T = 5, learned temperature) against the paper's MLP-actor SAC, and
 # the tuned GDRS (the screens' best, continued to 500 from its episode-200 checkpoint) against it and gdrs-T5,
 # and its options at T = 20 against it and the MLP actor
-PAIRS = (("gdrs-paper", "sac-mlp-paper"), ("gdrs-bound3", "sac-mlp-bound3"), ("gdrs-nstep3", "sac-mlp-nstep3"),
+PAIRS = (("gdrs-paper", "sac-mlp-paper"), ("gdrs-paper", "ppors-paper"), ("gdrs-paper", "gdrs-paper-fixed-noise"),
+         ("gdrs-paper-fixed-noise", "sac-mlp-paper"), ("gdrs-paper-fixed-noise", "ppors-paper"), ("gdrs-bound3", "sac-mlp-bound3"), ("gdrs-nstep3", "sac-mlp-nstep3"),
          ("gdrs-critics1", "sac-mlp-critics1"), ("gdrs-nstep3-scale", "sac-mlp-nstep3"),
          ("gdrs-nstep3-scale", "gdrs-nstep3"), ("gdrs-T5", "sac-mlp-paper"), ("gdrs-learned-alpha", "sac-mlp-paper"),
          ("gdrs-T5-fixed-scale0.1", "sac-mlp-paper"), ("gdrs-T5-fixed-scale0.1", "gdrs-T5"),
@@ -213,10 +220,8 @@ def run(name: str, out: Path, episodes: int, population: int, every: int, chunk:
 
 
 def eval_curve(member_dir: Path, metric: str = "optimality") -> list[tuple[int, float]]:
-    """The member's deterministic evaluations: (episode, metric), from its CSVLogger file (step,value lines)."""
-    (path,) = member_dir.glob(f"*/scalars/eval/{metric}.csv")
-    points = [line.split(",") for line in path.read_text().splitlines() if line]
-    return [(int(float(step)), float(value)) for step, value in points]
+    """The member's deterministic evaluations: (episode, metric), from its curves.csv."""
+    return curve(member_dir, "eval", metric)
 
 
 def member_rows(out: Path, names: tuple[str, ...]) -> list[dict]:
@@ -243,8 +248,14 @@ def member_rows(out: Path, names: tuple[str, ...]) -> list[dict]:
 
 
 def family_paper(name: str) -> str:
-    """The paper configuration of a row's agent (gdrs-nstep3 -> gdrs-paper)."""
-    return next(f"{family}-paper" for family in ("sac-mlp", "gdrs", "dqnrs", "ppors") if name.startswith(family))
+    """The paper configuration of a row's agent (gdrs-nstep3 -> gdrs-paper); for a GDRS row with the fixed
+    loss noise, the paper's GDRS with it (gdrs-bound3 -> gdrs-paper-fixed-noise)."""
+    family = next(family for family in ("sac-mlp", "gdrs", "dqnrs", "ppors") if name.startswith(family))
+    base = name.split("@")[0].removesuffix("-online")
+    if family == "gdrs" and "actor.loss_noise=fixed" in ABLATIONS.get(base, ("", []))[1] and base != \
+            "gdrs-paper-fixed-noise":
+        return "gdrs-paper-fixed-noise"
+    return f"{family}-paper"
 
 
 def rows_at_episode(out: Path, names: tuple[str, ...], episode: int) -> list[dict]:
@@ -273,7 +284,7 @@ def summary_rows(rows: list[dict], pairs: tuple[tuple[str, str], ...] = PAIRS) -
     a comparison with a configuration that has no rows (not finished) is left out."""
     methods = list(dict.fromkeys(r["method"] for r in rows))
     comparisons = [(m, family_paper(m)) for m in methods
-                   if m != "centroid" and not m.endswith("-paper") and family_paper(m) in methods]
+                   if m != "centroid" and m != family_paper(m) and family_paper(m) in methods]
     comparisons += [(m, "centroid") for m in methods if m != "centroid"]
     comparisons += [pair for pair in pairs if pair[0] in methods and pair[1] in methods]
     out = []

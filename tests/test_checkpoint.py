@@ -2,6 +2,7 @@
 
 import io
 import json
+import math
 import os
 from pathlib import Path
 
@@ -12,7 +13,9 @@ from omegaconf import OmegaConf
 
 from rsma_torchrl.trainers.builders import validate_training_config
 from rsma_torchrl.trainers.checkpoint import CheckpointError, check_resume_config, read_checkpoint
+from rsma_torchrl.trainers.curves import curve, read_curves
 from rsma_torchrl.trainers.loops import train
+from rsma_torchrl.trainers.provenance import read_run_config
 from rsma_torchrl.trainers.run import TrainingRun
 
 AGENTS = {
@@ -32,11 +35,16 @@ AGENTS = {
 }
 
 
-def scalars(run_dir: Path) -> dict[str, bytes]:
-    """Every CSV the run (or each member of a population) logged except speed/* (wall-clock throughput,
-    different in any two runs)."""
-    return {str(p.relative_to(run_dir)): p.read_bytes() for p in sorted(run_dir.rglob("scalars/**/*.csv"))
-            if p.parent.name != "speed"}
+def scalars(run_dir: Path) -> dict[str, list[dict]]:
+    """The rows of every curves.csv of the run (or of each member of a population), by family, except speed
+    (wall-clock throughput, different in any two runs)."""
+    tables = {}
+    for path in sorted(run_dir.rglob("curves.csv")):
+        for row in read_curves(path):
+            if row["family"] != "speed":
+                values = {k: v for k, v in row.items() if not (isinstance(v, float) and math.isnan(v))}
+                tables.setdefault(f"{path.parent.relative_to(run_dir)}/{row['family']}", []).append(values)
+    return tables
 
 
 def assert_resume_is_exact(tmp_path, recipe_config, overrides, first_episodes, episodes):
@@ -46,9 +54,9 @@ def assert_resume_is_exact(tmp_path, recipe_config, overrides, first_episodes, e
     resumed = train(recipe_config(*overrides, f"episodes={episodes}", f"resume={tmp_path / 'first' / 'checkpoint.pt'}"),
                     tmp_path / "second")
     whole, first, second = (scalars(tmp_path / name) for name in ("full", "first", "second"))
-    assert set(whole) == set(first) | set(second) and any("/update/" in name for name in whole)
+    assert set(whole) == set(first) | set(second) and any(name.endswith("/update") for name in whole)
     for name, content in whole.items():
-        assert first.get(name, b"") + second.get(name, b"") == content, name
+        assert first.get(name, []) + second.get(name, []) == content, name
     assert {k: v for k, v in full.items() if k != "wall_s"} == {k: v for k, v in resumed.items() if k != "wall_s"}
     assert resumed["wall_s"] > first_half["wall_s"] > 0  # the wall time counts every process of the run
 
@@ -64,9 +72,8 @@ def test_a_resume_keeps_the_evaluation_schedule_of_batches_of_several_episodes(t
     overrides = [*TINY, "loss=ppo", "loss.steps_per_batch=10", "loss.minibatch_size=5", "loss.epochs=1",
                  "eval.every_episodes=3", "checkpoint.every_episodes=3"]
     assert_resume_is_exact(tmp_path, recipe_config, overrides, 6, 12)
-    (returns,) = tmp_path.glob("full/*/scalars/eval/return.csv")
-    evaluated = [line.split(",")[0] for line in returns.read_text().split()]
-    assert evaluated == ["4", "6", "10", "12"]
+    evaluated = [step for step, _ in curve(tmp_path / "full", "eval", "return")]
+    assert evaluated == [4, 6, 10, 12]
 
 
 def test_a_resume_into_the_directory_of_a_stopped_run_drops_what_it_logged_after_its_checkpoint(tmp_path,
@@ -80,7 +87,7 @@ def test_a_resume_into_the_directory_of_a_stopped_run_drops_what_it_logged_after
     (stopped / "checkpoint.pt").rename(tmp_path / "at_2.pt")
     train(recipe_config(*overrides, "episodes=4", f"resume={tmp_path / 'at_2.pt'}"), stopped)
     train(recipe_config(*overrides, "episodes=6", f"resume={tmp_path / 'at_2.pt'}"), stopped)
-    assert scalars(stopped) == scalars(tmp_path / "full") and any("/train/" in name for name in scalars(stopped))
+    assert scalars(stopped) == scalars(tmp_path / "full") and any(name.endswith("/train") for name in scalars(stopped))
 
 
 class Stopped(Exception):
@@ -158,7 +165,7 @@ def test_resume_may_change_budget_evaluation_logging_and_checkpointing(tmp_path,
     result = train(recipe_config(*TINY, "episodes=6", "eval.every_episodes=1", "eval.episodes=3",
                                  "logger.log_interval=1", "checkpoint.every_episodes=1", "exp_name=continued",
                                  f"resume={checkpoint}"), tmp_path)
-    assert result["episodes"] == 6 and (tmp_path / "continued").is_dir()
+    assert result["episodes"] == 6 and read_run_config(tmp_path)["exp_name"] == "continued"
 
 
 def test_a_checkpoint_from_before_an_added_field_resumes_as_its_old_behaviour(tmp_path, recipe_config, checkpoint):

@@ -19,6 +19,7 @@ from omegaconf import OmegaConf
 from rsma_torchrl.experiments import aggregate, collect_runs, mean_ci, paired_difference, run_experiment, summarize
 from rsma_torchrl.experiments.aggregate import read_csv
 from rsma_torchrl.experiments.claims import best_value_claim, gain_claim, rising_claim
+from rsma_torchrl.trainers.curves import CurvesFile
 
 ROOT = Path(__file__).resolve().parents[1]
 CONF = ROOT / "recipes" / "conf"
@@ -61,9 +62,10 @@ def write_fake_run(run_dir: Path, method: str, seed: int, params: dict, ret: flo
                "violations": 0.0}
     (run_dir / "eval.json").write_text(json.dumps({"agent": method, "wall_s": 0.5, **metrics}))
     if kind == "train":
-        scalars = run_dir / method / "scalars" / "train"
-        scalars.mkdir(parents=True)
-        (scalars / "return.csv").write_text("".join(f"{e},{ret * e / 3}\n" for e in (1, 2, 3)))
+        curves = CurvesFile(run_dir)
+        for e in (1, 2, 3):
+            curves.log({"train/return": ret * e / 3}, e)
+        curves.flush()
 
 
 def test_tidy_table_and_summary_from_fixed_runs(tmp_path):

@@ -10,6 +10,7 @@ import sys
 import pytest
 from conftest import ROOT, TINY
 
+from rsma_torchrl.trainers.curves import CurvesFile
 from rsma_torchrl.trainers.loops import train
 
 # the tiny scenario with 2 GTs on a small area: its DP optimum takes a fraction of a second; the study sets
@@ -45,6 +46,15 @@ def test_chunked_training_resumes_to_the_uninterrupted_run_and_tabulates_it(tmp_
     assert (out / "curves.png").stat().st_size > 10_000
 
 
+def write_curves(run_dir, eval_points):
+    """A curves.csv with the eval rows ``{metric: ((episode, value), ...)}``."""
+    curves = CurvesFile(run_dir)
+    for metric, points in eval_points.items():
+        for episode, value in points:
+            curves.log({f"eval/{metric}": value}, episode)
+    curves.flush()
+
+
 def load_study():
     spec = importlib.util.spec_from_file_location("learning_study", ROOT / "scripts" / "learning_study.py")
     module = importlib.util.module_from_spec(spec)
@@ -55,8 +65,7 @@ def load_study():
 def test_a_single_layout_run_is_tabulated_and_results_without_a_checkpoint_are_not_overwritten(tmp_path):
     study = load_study()
     run_dir = tmp_path / "dqnrs-paper"  # what population=1 writes: the run directory itself
-    (run_dir / "dqnrs" / "scalars" / "eval").mkdir(parents=True)
-    (run_dir / "dqnrs" / "scalars" / "eval" / "optimality.csv").write_text("2,0.5\n4,0.75\n")
+    write_curves(run_dir, {"optimality": ((2, 0.5), (4, 0.75))})
     (run_dir / "eval.json").write_text(json.dumps({"return": 3.0, "optimality": 0.75, "optimum": 4.0,
                                                    "episodes": 4, "updates": 8, "wall_s": 1.0}))
     (row,) = study.member_rows(tmp_path, ("dqnrs-paper",))
@@ -67,10 +76,8 @@ def test_a_single_layout_run_is_tabulated_and_results_without_a_checkpoint_are_n
 
 def test_a_run_of_an_averaged_actor_is_tabulated_with_its_trained_weights_beside_it(tmp_path):
     study = load_study()
-    scalars = tmp_path / "gdrs-tuned-ema" / "gdrs-diffusion" / "scalars" / "eval"
-    scalars.mkdir(parents=True)
-    (scalars / "optimality.csv").write_text("2,0.5\n4,0.75\n")
-    (scalars / "online_optimality.csv").write_text("2,0.4\n4,0.6\n")
+    write_curves(tmp_path / "gdrs-tuned-ema", {"optimality": ((2, 0.5), (4, 0.75)),
+                                               "online_optimality": ((2, 0.4), (4, 0.6))})
     (tmp_path / "gdrs-tuned-ema" / "eval.json").write_text(json.dumps({
         "return": 3.0, "optimality": 0.75, "online_return": 2.4, "online_optimality": 0.6, "optimum": 4.0,
         "episodes": 4, "updates": 8, "wall_s": 1.0}))
@@ -111,10 +118,10 @@ def test_a_reference_run_is_read_at_the_screens_episode_and_compared_paired(tmp_
     study = load_study()
     curves = {"member_0": ((2, 0.5), (4, 0.7), (6, 0.8), (8, 0.9)), "member_1": ((6, 0.6),), "member_2": ((2, 0.4),)}
     for member, points in curves.items():
-        scalars = tmp_path / "final" / "gdrs-T5" / member / "gdrs-diffusion" / "scalars" / "eval"
-        scalars.mkdir(parents=True)
-        for metric, value_of in (("optimality", float), ("return", lambda v: 200 * v), ("optimum", lambda v: 200)):
-            (scalars / f"{metric}.csv").write_text("".join(f"{e},{float(value_of(v))}\n" for e, v in points))
+        write_curves(tmp_path / "final" / "gdrs-T5" / member,
+                     {metric: tuple((e, float(value_of(v))) for e, v in points)
+                      for metric, value_of in (("optimality", float), ("return", lambda v: 200 * v),
+                                               ("optimum", lambda v: 200))})
     rows = study.rows_at_episode(tmp_path / "final", ("gdrs-T5",), 6)  # member_2 never evaluated at 6
     assert [(r["method"], r["layout_seed"], r["optimality"], r["return"], r["optimum"]) for r in rows] == [
         ("gdrs-T5@6", 0, 0.8, 160.0, 200.0), ("gdrs-T5@6", 1, 0.6, 120.0, 200.0)]

@@ -11,6 +11,7 @@ from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.solvers import optimum as optimum_module
 from rsma_torchrl.solvers import reference_policy
 from rsma_torchrl.solvers.optimum import dp_optimum, optimum_key, solve_optimum
+from rsma_torchrl.trainers.curves import curve
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate
 from rsma_torchrl.trainers.loops import train
 
@@ -71,7 +72,7 @@ def test_training_reports_optimality_in_eval_json_and_csv(tmp_path, recipe_confi
                         "logger.mode=disabled"), tmp_path)
     result = json.loads((tmp_path / "eval.json").read_text())
     assert 0 < result["optimum"] and result["optimality"] == pytest.approx(result["return"] / result["optimum"])
-    assert (tmp_path / "gdrs-mlp" / "scalars" / "eval" / "optimality.csv").is_file()
+    assert curve(tmp_path, "eval", "optimality")
     assert torch.isfinite(torch.tensor(result["optimality"]))
 
 

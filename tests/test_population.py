@@ -18,6 +18,7 @@ from rsma_torchrl.modules.population import (
 )
 from rsma_torchrl.trainers.builders import env_seed, make_agent, make_env, make_eval_env
 from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint
+from rsma_torchrl.trainers.curves import curve
 from rsma_torchrl.trainers.loops import member_batch, member_rows, train
 
 P = 3
@@ -239,7 +240,7 @@ def test_population_recipe_writes_single_run_outputs_per_member(tmp_path):
         member = tmp_path / f"member_{i}"
         result = json.loads((member / "eval.json").read_text())
         assert result["episodes"] == 4 and result["frames"] == 20 and result["population"] == 2
-        assert (member / "gdrs-diffusion" / "scalars" / "train" / "return.csv").read_text().count("\n") == 4
+        assert len(curve(member, "train", "return")) == 4
         assert len(json.loads((member / "trajectory.json").read_text())["duration"]) == 5
         evaluation = tmp_path / f"eval_{i}"
         assert run_recipe("evaluate.py", evaluation, f"checkpoint={member / 'checkpoint.pt'}",

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 import torch
+import yaml
 from conftest import ROOT, run_recipe
 from torchrl.collectors import RandomPolicy
 
@@ -14,6 +15,7 @@ from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.envs.metrics import episode_metrics
 from rsma_torchrl.modules.diffusion import NoiseMarginalLogits
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
+from rsma_torchrl.trainers.curves import curve
 from rsma_torchrl.trainers.loops import train
 
 TINY = ["env.num_slots=5", "episodes=2", "eval.every_episodes=1", "eval.episodes=2", "checkpoint.every_episodes=1",
@@ -30,8 +32,11 @@ def run(recipe: str, run_dir: Path, *overrides: str, check: bool = True) -> subp
 
 def assert_run_artefacts(run_dir: Path, exp_name: str) -> dict:
     assert (run_dir / "checkpoint.pt").is_file()
-    scalars = run_dir / exp_name / "scalars"
-    assert (scalars / "train" / "eta.csv").is_file() and (scalars / "eval" / "return.csv").is_file()
+    assert curve(run_dir, "train", "eta") and curve(run_dir, "eval", "return")
+    recorded = yaml.safe_load((run_dir / "config.yaml").read_text())
+    assert recorded["config"]["env"]["num_slots"] == 5  # TINY's: the resolved config of this run
+    (process,) = recorded["processes"]
+    assert process["start_episode"] == 0 and len(process["commit"]) == 40
     assert list((run_dir / "wandb").glob("offline-run-*")), "no offline wandb run"
     path = json.loads((run_dir / "trajectory.json").read_text())
     assert len(path["uav_position"]) == len(path["duration"]) + 1
@@ -58,10 +63,9 @@ def test_recipe_runs_end_to_end(tmp_path, recipe, overrides, exp_name, agent):
 
 def test_update_scalars_are_logged(tmp_path):
     run("gdrs.py", tmp_path, *TINY, "loss.learn_alpha=true")
-    update = tmp_path / "gdrs-diffusion" / "scalars" / "update"
     for name in ("loss_actor", "loss_qvalue", "loss_alpha", "alpha", "entropy"):
-        assert (update / f"{name}.csv").is_file(), name
-    assert (tmp_path / "gdrs-diffusion" / "scalars" / "speed" / "updates_per_s.csv").is_file()
+        assert curve(tmp_path, "update", name), name
+    assert curve(tmp_path, "speed", "updates_per_s")
 
 
 @pytest.mark.long(45)
@@ -74,8 +78,9 @@ def test_resume_continues_counters_and_evaluate_writes_json_and_png(tmp_path):
     resumed = json.loads((second / "eval.json").read_text())
     assert resumed["episodes"] == 4 and resumed["frames"] == 20
     assert resumed["updates"] > saved["counters"]["updates"]
-    episodes_logged = (second / "gdrs-mlp" / "scalars" / "train" / "return.csv").read_text().split()
-    assert [int(line.split(",")[0]) for line in episodes_logged] == [3, 4]
+    assert [step for step, _ in curve(second, "train", "return")] == [3, 4]
+    processes = yaml.safe_load((second / "config.yaml").read_text())["processes"]
+    assert [p["start_episode"] for p in processes] == [2]  # a new directory: this process only
     run("evaluate.py", evaluation, f"checkpoint={second / 'checkpoint.pt'}", "episodes=2", "optimality=false")
     report = json.loads((evaluation / "metrics.json").read_text())
     assert report["policy"] == "gdrs-mlp" and len(report["trajectory"]["uav_position"]) == 6

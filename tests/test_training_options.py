@@ -28,6 +28,10 @@ from rsma_torchrl.trainers.evaluation import evaluate
 from rsma_torchrl.trainers.loops import train
 from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
 
+# the loss's chain noise from the evaluation seed (not the default fresh draw): two losses compared on one batch
+# see the same noise, and a tiny run's average and trained weights act differently
+SAME_LOSS_NOISE = ["actor.loss_noise=fixed"]
+
 
 @pytest.mark.parametrize(
     "overrides, message",
@@ -216,12 +220,13 @@ def test_two_critics_combine_by_their_mean_or_their_minimum(recipe_config, combi
     """Two critics whose second is the first plus c on every option value (Q(s, a) + c * branches) against
     the first alone: with 'mean' the soft values are higher by c * branches / 2, so the targets are by gamma times
     that on states that go on and the actor's loss is lower by it; with 'min' (torchrl's) they are equal."""
-    cfg = recipe_config(*TINY, "loss.num_critics=1")
+    cfg = recipe_config(*TINY, *SAME_LOSS_NOISE, "loss.num_critics=1")
     env = make_env(cfg, 4, 0)
     seed_everything(0)
     one = make_agent(cfg, env).loss
     seed_everything(0)
-    two = make_agent(recipe_config(*TINY, "loss.num_critics=2", f"loss.critic_combine={combine}"), env).loss
+    two = make_agent(recipe_config(*TINY, *SAME_LOSS_NOISE, "loss.num_critics=2", f"loss.critic_combine={combine}"),
+                     env).loss
     assert type(two) is loss_class
     c, branches = 0.7, len(env.action_branches.nvec)
     state = two.state_dict()
@@ -244,12 +249,13 @@ def test_two_critics_combine_by_their_mean_or_their_minimum(recipe_config, combi
 def pairwise_twin(recipe_config):
     """GDRS with one critic and the same agent with a critic of every pair whose tables are zero and whose
     option values are the other's (weights copied, targets too): the same Q in every state and action."""
-    cfg = recipe_config(*TINY, "loss.num_critics=1")
+    cfg = recipe_config(*TINY, *SAME_LOSS_NOISE, "loss.num_critics=1")
     env = make_env(cfg, 4, 0)
     seed_everything(0)
     plain = make_agent(cfg, env).loss
     seed_everything(0)
-    pairwise = make_agent(recipe_config(*TINY, "loss.num_critics=1", "loss.critic_pairs=all"), env).loss
+    pairwise = make_agent(recipe_config(*TINY, *SAME_LOSS_NOISE, "loss.num_critics=1", "loss.critic_pairs=all"),
+                          env).loss
     options = sum(env.action_branches.nvec)
     state = pairwise.state_dict()
     for name, value in plain.state_dict().items():
@@ -409,7 +415,8 @@ def test_without_the_ema_option_the_eval_policy_is_the_trained_actor(recipe_conf
 
 
 def test_an_ema_run_reports_the_average_and_the_trained_weights(tmp_path, recipe_config):
-    result = train(recipe_config(*TINY, "episodes=4", "actor.ema_decay=0.9", "eval.mode_draws=2"), tmp_path)
+    result = train(recipe_config(*TINY, *SAME_LOSS_NOISE, "episodes=4", "actor.ema_decay=0.9", "eval.mode_draws=2"),
+                   tmp_path)
     assert {"return", "online_return"} <= set(result) and result["return"] != result["online_return"]
 
 
@@ -420,3 +427,22 @@ def test_the_random_steps_come_before_the_first_update(tmp_path, recipe_config, 
     train(recipe_config(*TINY, "episodes=4", f"collector.init_random_steps={random_steps}"), tmp_path)
     counters = read_checkpoint(tmp_path / "checkpoint.pt")["counters"]
     assert (counters["frames"], counters["updates"]) == (20, updates)
+
+
+def test_the_main_job_samples_the_chain_in_the_loss_as_collection_does(recipe_config):
+    """The paper's GDRS (no overrides) draws new chain noise in every loss evaluation, from the same sampler
+    as collection: with the same RNG state the chain gives the loss exactly the logits collection gets."""
+    cfg = recipe_config(*TINY)
+    assert cfg.actor.loss_noise == "fresh"
+    env = make_env(cfg, 4, 0)
+    agent = make_agent(cfg, env)
+    chain = next(m for m in agent.collect_policy.modules() if isinstance(m, ReverseDiffusion))
+    obs = env.reset()["observation"]
+    outputs = []
+    for mode in (ExplorationType.RANDOM, agent.loss.deterministic_sampling_mode):  # collection's, the loss's
+        torch.manual_seed(7)
+        with torch.no_grad(), set_exploration_type(mode):
+            outputs.append(chain(obs))
+    torch.testing.assert_close(outputs[0], outputs[1], rtol=0, atol=0)
+    with torch.no_grad(), set_exploration_type(agent.loss.deterministic_sampling_mode):
+        assert not torch.equal(chain(obs), chain(obs))  # and a new draw at every evaluation

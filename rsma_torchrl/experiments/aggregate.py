@@ -1,4 +1,4 @@
-"""Read a figure's runs (experiment.json, eval.json, the training CSVs; never wandb) into tidy tables,
+"""Read a figure's runs (experiment.json, eval.json, curves.csv; never wandb) into tidy tables,
 summarise them over seeds and draw the figure."""
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ from pathlib import Path
 
 from rsma_torchrl.experiments.plots import plot_figure
 from rsma_torchrl.experiments.stats import summarize
+from rsma_torchrl.trainers.curves import curve
 
 METRICS = ("return", "eta", "energy", "processed", "c2_satisfied", "violations")
 OPTIONAL_METRICS = ("optimality",)  # where the run's evaluation had a DP optimum (eval.optimality)
@@ -56,7 +57,7 @@ def collect_runs(sweep_dir: str | Path) -> list[dict]:
 
 
 def collect_curves(sweep_dir: str | Path, metric: str = "return") -> list[dict]:
-    """The training curves of the trained runs: one row per (run, episode) from ``train/<metric>.csv``; for
+    """The training curves of the trained runs: one row per (run, episode) from curves.csv's train rows; for
     the return of a run whose evaluation had a DP optimum, also ``optimality`` (return / that optimum)."""
     rows = []
     for run in run_dirs(sweep_dir):
@@ -64,14 +65,9 @@ def collect_curves(sweep_dir: str | Path, metric: str = "return") -> list[dict]:
         if record["kind"] != "train":
             continue
         optimum = _read_json(run / "eval.json").get("optimum") if metric == "return" else None
-        files = sorted(run.glob(f"*/scalars/train/{metric}.csv"))
-        if len(files) != 1:
-            raise FileNotFoundError(f"expected one */scalars/train/{metric}.csv in {run}, found {len(files)}")
-        with open(files[0]) as f:
-            for step, value in csv.reader(f):
-                rows.append({**{k: record[k] for k in RUN_COLUMNS}, **flat_params(record["params"]),
-                             "episode": int(float(step)), metric: float(value),
-                             **({"optimality": float(value) / optimum} if optimum else {})})
+        for step, value in curve(run, "train", metric):
+            rows.append({**{k: record[k] for k in RUN_COLUMNS}, **flat_params(record["params"]),
+                         "episode": step, metric: value, **({"optimality": value / optimum} if optimum else {})})
     return rows
 
 

@@ -1,41 +1,43 @@
-"""A CSV logger always, and wandb (offline by default) beside it, behind one log_scalar."""
+"""The run's curves.csv always, and wandb (offline by default) beside it, behind one ``log``."""
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
 
-from torchrl.record.loggers import CSVLogger, Logger, WandbLogger
+from torchrl.record.loggers import WandbLogger
+
+from rsma_torchrl.trainers.curves import CurvesFile
 
 LOGGER_MODES = ("offline", "online", "disabled")
 
 
 class RunLogger:
-    """Fans every scalar out to torchrl's CSVLogger and, unless mode='disabled', its WandbLogger.
-
-    torchrl has no logger that writes to several backends at once, hence this small fan-out.
-    """
+    """Fans every scalar out to the run directory's ``CurvesFile`` and, unless mode='disabled', torchrl's
+    WandbLogger. ``resumed``: keep the rows the directory's curves.csv already holds."""
 
     def __init__(self, run_dir: str | Path, exp_name: str, mode: str = "offline", project: str = "rsma-torchrl",
-                 config: dict | None = None) -> None:
+                 config: dict | None = None, resumed: bool = False) -> None:
         if mode not in LOGGER_MODES:
             raise ValueError(f"logger.mode={mode!r} is invalid: must be one of {LOGGER_MODES}")
-        run_dir = Path(run_dir)
-        self.csv = CSVLogger(exp_name, log_dir=str(run_dir))
-        self.loggers: list[Logger] = [self.csv]
+        self.curves = CurvesFile(run_dir, keep_existing=resumed)
+        self.wandb = None
         if mode != "disabled":
             os.environ.setdefault("WANDB_SILENT", "true")
-            wandb = WandbLogger(exp_name, offline=mode == "offline", save_dir=str(run_dir), project=project)
+            self.wandb = WandbLogger(exp_name, offline=mode == "offline", save_dir=str(run_dir), project=project)
             if config is not None:
-                wandb.log_hparams(config)
-            self.loggers.append(wandb)
+                self.wandb.log_hparams(config)
 
     def log(self, values: dict[str, float], step: int) -> None:
-        for name, value in values.items():
-            for logger in self.loggers:
-                logger.log_scalar(name, float(value), step=step)
+        self.curves.log(values, step)
+        if self.wandb is not None:
+            for name, value in values.items():
+                self.wandb.log_scalar(name, float(value), step=step)
+
+    def flush(self) -> None:
+        self.curves.flush()
 
     def close(self) -> None:
-        for logger in self.loggers:
-            if isinstance(logger, WandbLogger):
-                logger.experiment.finish()
+        self.curves.flush()
+        if self.wandb is not None:
+            self.wandb.experiment.finish()

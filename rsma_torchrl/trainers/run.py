@@ -35,6 +35,7 @@ from rsma_torchrl.trainers.checkpoint import (
 from rsma_torchrl.trainers.episodes import EpisodeTracker
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate_members, trajectory
 from rsma_torchrl.trainers.loggers import RunLogger
+from rsma_torchrl.trainers.provenance import write_run_config
 
 
 def member_dirs(run_dir: Path, population: int) -> list[Path]:
@@ -91,10 +92,13 @@ class TrainingRun:
             with torch.random.fork_rng():  # the template's initial weights must not draw from the run's RNG
                 self.member_template = make_agent(OmegaConf.create(self.member_configs[0]),
                                                   RsmaMecEnv(env.config, device=env.device)).loss.state_dict()
-        if self.saved is not None:
-            self._drop_rows_after_checkpoint()
-        self.loggers = [RunLogger(d, self.name, cfg.logger.mode, cfg.logger.project, c)
+        resumed = self.saved is not None
+        self.loggers = [RunLogger(d, self.name, cfg.logger.mode, cfg.logger.project, c, resumed=resumed)
                         for d, c in zip(self.member_dirs, self.member_configs)]
+        if resumed:
+            self._drop_rows_after_checkpoint()
+        for directory, config in zip(self.member_dirs, self.member_configs):
+            write_run_config(directory, config, self.counters["episodes"])
         self.progress = tqdm(total=cfg.episodes, initial=self.counters["episodes"], desc=self.name, unit="ep")
         self.start, self.start_counts = time.perf_counter(), dict(self.counters)
 
@@ -135,18 +139,12 @@ class TrainingRun:
         self.saved = saved
 
     def _drop_rows_after_checkpoint(self) -> None:
-        """Resumed into the directory of a run that was stopped after its last checkpoint: drop the CSV rows
-        that the stopped process logged past that checkpoint (the resumed run logs them again), so that the
-        files read as one uninterrupted run. Each family's step is the counter it is logged at."""
-        steps = {"eval": self.counters["episodes"], "update": self.counters["updates"],
-                 "speed": self.counters["updates"]}
-        for member, directory in enumerate(self.member_dirs):
-            for path in (directory / self.name / "scalars").glob("*/*.csv"):
-                last = self.member_episodes[member] if path.parent.name == "train" else steps[path.parent.name]
-                lines = path.read_text().splitlines(keepends=True)
-                kept = [line for line in lines if float(line.split(",", 1)[0]) <= last]
-                if len(kept) < len(lines):
-                    path.write_text("".join(kept))
+        """Resumed into the directory of a run that was stopped after its last checkpoint: drop the rows that
+        the stopped process logged past that checkpoint (the resumed run logs them again), so that curves.csv
+        reads as one uninterrupted run. Each family's step is the counter it is logged at."""
+        for member, logger in enumerate(self.loggers):
+            logger.curves.drop_after({"train": self.member_episodes[member], "eval": self.counters["episodes"],
+                                      "update": self.counters["updates"], "speed": self.counters["updates"]})
 
     def attach(self, collector: Collector) -> None:
         """Remember the collector; on resume restore its carrier, the envs' runtime state and every RNG."""
@@ -244,6 +242,8 @@ class TrainingRun:
 
     def checkpoint(self) -> None:
         self.last_checkpoint = self.counters["episodes"]
+        for logger in self.loggers:
+            logger.flush()
         path = self.run_dir / "checkpoint.pt"
         save_checkpoint(path, {
             "agent": self.agent.name,

@@ -1,0 +1,128 @@
+config:
+  env:
+    num_gts: 3
+    num_slots: 100
+    area_x: 1000.0
+    area_y: 1000.0
+    grid_x: 10.0
+    grid_y: 10.0
+    h_min: 100.0
+    h_max: 200.0
+    h_step: 10.0
+    t_max: 5.0
+    n_duration: 5
+    start_x: 0.0
+    start_y: 0.0
+    start_h: 200.0
+    v_h_max: 10.0
+    v_v_max: 10.0
+    blade_power: 79.9
+    induced_power: 88.6
+    climb_power: 11.46
+    tip_speed: 120.0
+    induced_velocity: 4.03
+    fuselage_drag: 0.6
+    rotor_solidity: 0.05
+    air_density: 1.225
+    rotor_area: 0.503
+    carrier_hz: 2400000000.0
+    light_speed: 300000000.0
+    los_alpha: 12.08
+    los_beta: 0.11
+    zeta_los_db: 1.6
+    zeta_nlos_db: 23.0
+    bandwidth_hz: 1000000.0
+    noise_psd_dbm_hz: -174.0
+    p_max_mw: 5.0
+    num_submessages: 2
+    split_ratios:
+    - 0.5
+    - 0.5
+    power_levels:
+    - 0.0
+    - 0.25
+    - 0.5
+    - 0.75
+    - 1.0
+    r_min: 0.2
+    f_gt: 5.0
+    f_uav: 300.0
+    task_cycles_range:
+    - 500.0
+    - 2500.0
+    task_data_range:
+    - 1000.0
+    - 1500.0
+    reward_scale: 1.0
+    penalty_scale: 1.0
+    penalty: 5.0
+    rate_unit: 1000.0
+    access: rsma
+    decoding: priority
+    layout: fixed
+    gt_positions: null
+    task_cycles: null
+    task_data: null
+  actor:
+    name: mlp
+    logit_bound: null
+    ema_decay: 0.0
+  loss:
+    name: sac
+    alpha: 0.05
+    learn_alpha: false
+    lr_alpha: 0.0003
+    target_entropy_fraction: 0.2
+    tau: 0.005
+    num_critics: 2
+    critic_combine: min
+    critic_pairs: none
+  exp_name: null
+  seed: 0
+  env_seed: null
+  population: 5
+  device: cpu
+  flush_denormals: true
+  mish: torch
+  episodes: 500
+  num_envs: 1
+  collector:
+    steps_per_batch: 1
+    init_random_steps: 0
+  replay:
+    size: 100000
+    batch_size: 64
+  optim:
+    lr_actor: 0.0005
+    lr_critic: 0.0005
+    gamma: 0.95
+    updates_per_transition: 1.0
+    n_steps: 3
+  eval:
+    every_episodes: 25
+    episodes: 4
+    layout_seed: 100000
+    noise_seeds: 4
+    mode_draws: 1
+    optimality: true
+  logger:
+    mode: disabled
+    project: rsma-torchrl
+    log_interval: 100
+  checkpoint:
+    every_episodes: 25
+    snapshots: false
+  resume: null
+processes:
+- backfilled: true
+  commit: 16bbc1a29f4304f91e10624e27ac9155c301e30f
+  row: sac-mlp-nstep3
+  overrides:
+  - actor=mlp
+  - optim.n_steps=3
+  note: 'the population job''s config (member i: seed + i, and env_seed + i where
+    set); backfilled on 2026-12-21 from the row''s definition in scripts/learning_study.py
+    (ABLATIONS) and the part''s budget; the run itself recorded no config. Not recorded:
+    the recipe''s extra overrides given on the command line (mish=fast where the study
+    documents name it; a population split into several jobs, whose members equal those
+    of one job). commit: the commit that added these results.'
