@@ -13,6 +13,7 @@ curves also show the runs in progress (their ``episodes`` so far), summary.csv o
     python scripts/learning_study.py ablation --only gdrs-paper gdrs-bound3
     python scripts/learning_study.py final --only gdrs-tuned        # the paper's budget, 5 layouts
     python scripts/learning_study.py screen                         # GDRS candidates at 200 episodes
+    python scripts/learning_study.py headline   # RESULTS.md's first table: results/learning/headline.{csv,md}
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ ROOT = Path(__file__).resolve().parents[1]
 # the tuned GDRS before the moving average and the single critic joined agent=gdrs_tuned, which its rows were run with
 EARLIER_TUNED = ["agent=gdrs_tuned", "actor.ema_decay=0", "loss.num_critics=2", "loss.critic_combine=min"]
 # and as gdrs-tuned was trained and evaluated: one chain run per deterministic action (the named agent now
-# evaluates the policy's mode over 16 runs; scripts/mode_draws_study.py re-evaluates them so)
+# evaluates the policy's mode over 16 runs; studies/mode_draws_study.py re-evaluates them so)
 TUNED = [*EARLIER_TUNED, "eval.mode_draws=1"]
 # and with the moving average only, as gdrs-tuned-ema and its variants were run
 EARLIER_TUNED_EMA = ["agent=gdrs_tuned", "loss.num_critics=2", "loss.critic_combine=min"]
@@ -119,8 +120,12 @@ ABLATIONS = {
 }
 # the diffusion rows run while actor.loss_noise=fixed was the default keep it (named rows never change meaning)
 FRESH_BY_NAME = ("agent=gdrs_tuned", "actor=mlp", "actor.loss_noise=fresh", "actor.loss_noise=fixed")
+def pinned_fixed(name: str, recipe: str, overrides: list[str]) -> bool:
+    return recipe == "gdrs.py" and name != "gdrs-paper" and not any(o.startswith(FRESH_BY_NAME) for o in overrides)
+
+
 ABLATIONS |= {name: (recipe, [*overrides, "actor.loss_noise=fixed"]) for name, (recipe, overrides) in ABLATIONS.items()
-              if recipe == "gdrs.py" and name != "gdrs-paper" and not any(o.startswith(FRESH_BY_NAME) for o in overrides)}
+              if pinned_fixed(name, recipe, overrides)}
 # these rows again on the same layouts with other training seeds (weights, exploration, replay sampling):
 # <name>-seed<s>, member i with seed s + i on the env of seed i
 SEEDED = ("gdrs-tuned-ema-critics1", "sac-mlp-ema-critics1", "gdrs-tuned-critics2-mean", "gdrs-tuned-critics4-mean")
@@ -128,14 +133,15 @@ TRAINING_SEEDS = (5, 10)
 ABLATIONS |= {f"{name}-seed{seed}": (ABLATIONS[name][0], [*ABLATIONS[name][1], f"seed={seed}", "env_seed=0"])
               for name in SEEDED for seed in TRAINING_SEEDS}
 # the ablation's committed rows (results/learning/ablation/); the other ABLATIONS are run by name (--only)
-ABLATION = ("gdrs-paper-fixed-noise", "gdrs-bound3", "gdrs-nstep3", "gdrs-alpha0.2", "gdrs-critics1", "gdrs-learned-alpha",
-            "gdrs-nstep3-critics1", "gdrs-nstep3-learned-alpha", "sac-mlp-paper", "sac-mlp-nstep3", "sac-mlp-critics1",
-            "dqnrs-paper", "dqnrs-nstep3", "dqnrs-double", "ppors-paper", "ppors-batch250", "ppors-ent0")
+ABLATION = ("gdrs-paper-fixed-noise", "gdrs-bound3", "gdrs-nstep3", "gdrs-alpha0.2", "gdrs-critics1",
+            "gdrs-learned-alpha", "gdrs-nstep3-critics1", "gdrs-nstep3-learned-alpha", "sac-mlp-paper",
+            "sac-mlp-nstep3", "sac-mlp-critics1", "dqnrs-paper", "dqnrs-nstep3", "dqnrs-double", "ppors-paper",
+            "ppors-batch250", "ppors-ent0")
 # gdrs-nstep3, gdrs-nstep3-scale and sac-mlp-nstep3 are the earlier tuned configurations (3-step targets);
 # gdrs-tuned is agent=gdrs_tuned, the screens' best (T = 5, fresh loss noise, the saturation penalty)
-FINAL = ("gdrs-paper", "gdrs-paper-fixed-noise", "gdrs-tuned", "gdrs-nstep3", "gdrs-nstep3-scale", "gdrs-T5", "gdrs-learned-alpha",
-         "gdrs-T5-fixed-scale0.1", "gdrs-fresh-saturation-penalty", "sac-mlp-paper", "sac-mlp-nstep3", "dqnrs-paper",
-         "dqnrs-tuned", "ppors-paper", "ppors-tuned")
+FINAL = ("gdrs-paper", "gdrs-paper-fixed-noise", "gdrs-tuned", "gdrs-nstep3", "gdrs-nstep3-scale", "gdrs-T5",
+         "gdrs-learned-alpha", "gdrs-T5-fixed-scale0.1", "gdrs-fresh-saturation-penalty", "sac-mlp-paper",
+         "sac-mlp-nstep3", "dqnrs-paper", "dqnrs-tuned", "ppors-paper", "ppors-tuned")
 # GDRS candidates at 40 % of the paper's budget on the final table's 5 layouts (where sac-mlp-paper already
 # stands at 97 %), T = 5 for the cost, compared, paired, with the final table's runs of SCREEN_REFERENCES
 # read at the same episode (their evaluations up to it are those of a run that long: resume is exact)
@@ -154,7 +160,8 @@ PARTS = {  # part -> (configurations, episodes, layouts, episodes between evalua
 # the tuned GDRS (the screens' best, continued to 500 from its episode-200 checkpoint) against it and gdrs-T5,
 # and its options at T = 20 against it and the MLP actor
 PAIRS = (("gdrs-paper", "sac-mlp-paper"), ("gdrs-paper", "ppors-paper"), ("gdrs-paper", "gdrs-paper-fixed-noise"),
-         ("gdrs-paper-fixed-noise", "sac-mlp-paper"), ("gdrs-paper-fixed-noise", "ppors-paper"), ("gdrs-bound3", "sac-mlp-bound3"), ("gdrs-nstep3", "sac-mlp-nstep3"),
+         ("gdrs-paper-fixed-noise", "sac-mlp-paper"), ("gdrs-paper-fixed-noise", "ppors-paper"),
+         ("gdrs-bound3", "sac-mlp-bound3"), ("gdrs-nstep3", "sac-mlp-nstep3"),
          ("gdrs-critics1", "sac-mlp-critics1"), ("gdrs-nstep3-scale", "sac-mlp-nstep3"),
          ("gdrs-nstep3-scale", "gdrs-nstep3"), ("gdrs-T5", "sac-mlp-paper"), ("gdrs-learned-alpha", "sac-mlp-paper"),
          ("gdrs-T5-fixed-scale0.1", "sac-mlp-paper"), ("gdrs-T5-fixed-scale0.1", "gdrs-T5"),
@@ -341,15 +348,116 @@ def centroid_rows(layouts: int, cfg: ScenarioConfig) -> list[dict]:
     return rows
 
 
+# RESULTS.md's first table: (row, the part it ran in, what it is), every agent at the paper's budget on layouts 0-4
+HEADLINE = (
+    ("gdrs-paper", "final", "GDRS as the paper samples it (`python recipes/gdrs.py`)"),
+    ("gdrs-paper-fixed-noise", "final", "GDRS with one fixed noise draw in the loss (the main job before 2026-12-21)"),
+    ("gdrs-tuned-critics2-mean", "explore", "tuned GDRS (`agent=gdrs_tuned`)"),
+    ("sac-mlp-paper", "final", "discrete SAC with an MLP actor (`actor=mlp`)"),
+    ("ppors-paper", "final", "PPORS (`loss=ppo`)"),
+    ("ppors-tuned", "final", "PPORS tuned (`agent=ppors_tuned`)"),
+    ("dqnrs-paper", "final", "DQNRS (`loss=dqn`)"),
+    ("dqnrs-tuned", "final", "DQNRS tuned (`agent=dqnrs_tuned`)"),
+)
+HEADLINE_FIELDS = ("method", "what", *(f"layout_{i}" for i in range(5)), "mean", "ci_low", "ci_high",
+                   "minus_gdrs_paper", "minus_gdrs_paper_low", "minus_gdrs_paper_high", "minus_centroid",
+                   "minus_centroid_low", "minus_centroid_high", "wall_min")
+
+
+# Fig. 3's ranking at the paper's budget, paired by layout: (claim, row a, row b), the claim being a > b
+RANKING = (("GDRS > PPORS", "gdrs-paper", "ppors-paper"), ("GDRS > DQNRS", "gdrs-paper", "dqnrs-paper"),
+           ("PPORS > DQNRS", "ppors-paper", "dqnrs-paper"), ("GDRS > the MLP-actor SAC", "gdrs-paper", "sac-mlp-paper"),
+           ("GDRS (fixed loss noise) > PPORS", "gdrs-paper-fixed-noise", "ppors-paper"),
+           ("GDRS (fixed loss noise) > DQNRS", "gdrs-paper-fixed-noise", "dqnrs-paper"),
+           ("tuned GDRS > the MLP-actor SAC", "gdrs-tuned-critics2-mean", "sac-mlp-paper"),
+           ("tuned GDRS > PPORS", "gdrs-tuned-critics2-mean", "ppors-paper"))
+
+
+def headline_rows(root: Path) -> list[dict]:
+    """The members of the finished HEADLINE rows and the centroid heuristic's episodes on layouts 0-4."""
+    rows = [r for name, part, _ in HEADLINE for r in member_rows(root / part, (name,)) if r["episodes"] == 500]
+    return rows + centroid_rows(5, ScenarioConfig())
+
+
+def ranking(rows: list[dict]) -> list[dict]:
+    """Each RANKING claim whose two rows are finished: a - b in points with its 95 % t interval, paired by layout,
+    and the verdict: holds (interval above 0), fails (below 0) or not shown (the interval holds 0)."""
+    methods = {r["method"] for r in rows}
+    out = []
+    for claim, a, b in RANKING:
+        if a in methods and b in methods:
+            diff = paired_difference(rows, "optimality", {"method": a}, {"method": b}, pair_on=("layout_seed",))
+            verdict = "holds" if diff["ci_low"] > 0 else "fails" if diff["ci_high"] < 0 else "not shown either way"
+            out.append({"claim": claim, "a": a, "b": b, "diff": 100 * diff["mean"], "low": 100 * diff["ci_low"],
+                        "high": 100 * diff["ci_high"], "verdict": verdict})
+    return out
+
+
+def headline(rows: list[dict]) -> list[dict]:
+    """Each finished HEADLINE row of ``rows`` and the centroid heuristic in % of the optimum per layout, the mean
+    with its 95 % t interval, the paired differences against the paper's GDRS and the centroid (points), and the
+    wall time of its job (minutes; a row trained as several jobs: the longest)."""
+    what = {name: label for name, _, label in HEADLINE} | {"centroid": "centroid heuristic (no training)"}
+    table = []
+    for method in [name for name in (*what,) if any(r["method"] == name for r in rows)]:
+        own = sorted((r for r in rows if r["method"] == method), key=lambda r: r["layout_seed"])
+        stats = mean_ci([100 * r["optimality"] for r in own])
+        entry = {"method": method, "what": what[method],
+                 **{f"layout_{r['layout_seed']}": 100 * r["optimality"] for r in own},
+                 "mean": stats["mean"], "ci_low": stats["ci_low"], "ci_high": stats["ci_high"],
+                 "wall_min": max(r["wall_s"] for r in own) / 60 if method != "centroid" else 0.0}
+        for other, key in (("gdrs-paper", "minus_gdrs_paper"), ("centroid", "minus_centroid")):
+            if other != method and any(r["method"] == other for r in rows):
+                diff = paired_difference(rows, "optimality", {"method": method}, {"method": other},
+                                         pair_on=("layout_seed",))
+                entry |= {key: 100 * diff["mean"], f"{key}_low": 100 * diff["ci_low"],
+                          f"{key}_high": 100 * diff["ci_high"]}
+        table.append(entry)
+    return table
+
+
+def headline_markdown(table: list[dict]) -> str:
+    """The headline table as RESULTS.md shows it."""
+    def diff(row, key):
+        return f"{row[key]:+.1f} [{row[key + '_low']:+.1f}, {row[key + '_high']:+.1f}]" if key in row else ""
+
+    lines = ["| agent | L0 | L1 | L2 | L3 | L4 | mean [95 % CI] | minus the paper's GDRS | minus centroid | wall |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for row in table:
+        layouts = " | ".join(f"{row[f'layout_{i}']:.1f}" for i in range(5))
+        wall = f"{row['wall_min']:.0f} min" if row["wall_min"] else ""
+        lines.append(f"| {row['what']} | {layouts} | **{row['mean']:.1f}** [{row['ci_low']:.1f}, {row['ci_high']:.1f}] "
+                     f"| {diff(row, 'minus_gdrs_paper')} | {diff(row, 'minus_centroid')} | {wall} |")
+    return "\n".join(lines) + "\n"
+
+
+def write_headline(root: Path) -> None:
+    rows = headline_rows(root)
+    table = headline(rows)
+    with (root / "headline.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=HEADLINE_FIELDS, restval="")
+        writer.writeheader()
+        writer.writerows(table)
+    claims = ["| claim | a - b, points, paired by layout [95 % CI] | verdict |", "|---|---|---|"]
+    claims += [f"| {c['claim']} | {c['diff']:+.1f} [{c['low']:+.1f}, {c['high']:+.1f}] | {c['verdict']} |"
+               for c in ranking(rows)]
+    text = headline_markdown(table) + "\n" + "\n".join(claims) + "\n"
+    (root / "headline.md").write_text(text)
+    print(text)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("part", choices=list(PARTS))
+    parser.add_argument("part", choices=[*PARTS, "headline"])
     parser.add_argument("--only", nargs="*", choices=list(ABLATIONS))
     parser.add_argument("--out", type=Path, help="default: results/learning/<part>")
     for option in ("episodes", "layouts", "every", "chunk"):
         parser.add_argument(f"--{option}", type=int, help="default: the part's (PARTS)")
     parser.add_argument("overrides", nargs="*", help="extra recipe overrides for every run")
     args = parser.parse_intermixed_args()
+    if args.part == "headline":
+        torch.set_num_threads(1)
+        return write_headline(ROOT / "results" / "learning")
     names, *budget = PARTS[args.part]
     given = (args.episodes, args.layouts, args.every, args.chunk)
     episodes, layouts, every, chunk = (default if value is None else value for value, default in zip(given, budget))

@@ -1,6 +1,6 @@
 """The policy entropy a trained GDRS agent's SAC loss sees, against the entropy its collector samples.
 
-    python scripts/loss_noise_entropy.py results/learning/final/gdrs-learned-alpha/member_2 [--states 1024]
+    python studies/loss_noise_entropy.py results/learning/final/gdrs-learned-alpha/member_2 [--states 1024]
 
 torchrl's losses run their networks in DETERMINISTIC exploration, where the diffusion chain takes its
 evaluation noise (re-drawn from ``eval_seed`` at every call), so with ``actor.loss_noise=fixed`` row j of

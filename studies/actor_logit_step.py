@@ -1,6 +1,6 @@
 """How far one Adam step of the discrete SAC actor loss moves each actor's logits, from its initialisation.
 
-    python scripts/actor_logit_step.py [--steps 20] [--batch 64]
+    python studies/actor_logit_step.py [--steps 20] [--batch 64]
 
 Adam moves every parameter by about the learning rate per step whatever the gradient's size, so how far the
 logits move per step is set by how strongly they depend on the parameters. The diffusion actor's logits are

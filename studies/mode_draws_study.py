@@ -1,9 +1,9 @@
 """The deterministic action of trained GDRS populations: one chain run against the policy's mode over N runs.
 
-    python scripts/mode_draws_study.py results/learning/final/gdrs-tuned results/learning/final/gdrs-T5
-    python scripts/mode_draws_study.py results/learning/final/gdrs-tuned --draws 1 16 --noise-seeds 5
-    python scripts/mode_draws_study.py                 # the report of the rows already in --out
-    python scripts/mode_draws_study.py --out results/learning/screen/mode_draws.csv \
+    python studies/mode_draws_study.py results/learning/final/gdrs-tuned results/learning/final/gdrs-T5
+    python studies/mode_draws_study.py results/learning/final/gdrs-tuned --draws 1 16 --noise-seeds 5
+    python studies/mode_draws_study.py                 # the report of the rows already in --out
+    python studies/mode_draws_study.py --out results/learning/screen/mode_draws.csv \
         --table results/learning/screen/runs.csv --against sac-mlp-paper@200 gdrs-T5-scale
 
 For every member of each run directory (its checkpoint, so only where checkpoints survive) this evaluates the
