@@ -1,9 +1,11 @@
-"""Aggregate a figure's multirun again, from its runs' CSVs and eval.json (recipes/experiments.py does
-this by itself when its jobs end), and check the paper's claims on a profile's tables.
+"""Aggregate a figure's multirun again, from its runs' curves.csv and eval.json (recipes/experiments.py does
+this by itself when its jobs end), rebuild a part of the learning study, and check the paper's claims.
 
     python recipes/aggregate.py runs/experiments/fig6_power/quick/<date>        # -> results/quick/fig6_power.*
     python recipes/aggregate.py runs/experiments/fig6_power/quick/<date> --out /tmp/fig6
     python recipes/aggregate.py --claims results/quick      # -> results/quick/claims.{csv,md}
+    python recipes/aggregate.py --study final               # -> results/learning/final/{runs,summary}.csv, curves.png
+    python recipes/aggregate.py --headline                  # -> results/learning/headline.{csv,md} (RESULTS.md)
 """
 
 from __future__ import annotations
@@ -11,11 +13,25 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import torch
+from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 from rsma_torchrl.experiments import aggregate
 from rsma_torchrl.experiments.aggregate import write_csv
 from rsma_torchrl.experiments.claims import check_claims, claims_markdown
+from rsma_torchrl.experiments.study import write_headline, write_part
+
+CONF = Path(__file__).resolve().parent / "conf"
+LEARNING = Path(__file__).resolve().parents[1] / "results" / "learning"
+
+
+def study_part(part: str) -> dict[str, Path]:
+    """Rebuild ``results/learning/<part>/``'s tables from its committed runs, with the part's profile."""
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        cfg = compose("experiments", overrides=["figure=study", f"profile={part}"])
+    figure = OmegaConf.to_container(cfg.figure, resolve=True)
+    return write_part(LEARNING / part, cfg.episodes, cfg.population, figure["pairs"], figure["references"])
 
 
 def main() -> None:
@@ -23,9 +39,12 @@ def main() -> None:
     parser.add_argument("sweep_dir", nargs="?", help="a sweep directory of recipes/experiments.py")
     parser.add_argument("--out", help="output directory (default: the sweep's results_dir)")
     parser.add_argument("--claims", metavar="RESULTS_DIR", help="check the claims on a profile's tables")
+    parser.add_argument("--study", metavar="PART", help="rebuild a part of the learning study (final, explore, ...)")
+    parser.add_argument("--headline", action="store_true", help="write RESULTS.md's first table")
     args = parser.parse_args()
-    if args.sweep_dir is None and args.claims is None:
-        parser.error("give a sweep directory, --claims RESULTS_DIR, or both")
+    if not (args.sweep_dir or args.claims or args.study or args.headline):
+        parser.error("give a sweep directory, --claims RESULTS_DIR, --study PART or --headline")
+    torch.set_num_threads(1)
     if args.sweep_dir:
         multirun = Path(args.sweep_dir) / "multirun.yaml"
         if not multirun.is_file():
@@ -38,6 +57,10 @@ def main() -> None:
         write_csv(claims, Path(args.claims) / "claims.csv")
         (Path(args.claims) / "claims.md").write_text(claims_markdown(claims))
         print(claims_markdown(claims))
+    if args.study:
+        print("\n".join(f"{k}: {v}" for k, v in study_part(args.study).items()))
+    if args.headline:
+        print(write_headline(LEARNING))
 
 
 if __name__ == "__main__":

@@ -2,7 +2,6 @@
 a named agent or default that changed meaning would fail here (make a new name instead)."""
 
 import copy
-import importlib.util
 import re
 from pathlib import Path
 
@@ -11,17 +10,14 @@ import yaml
 from conftest import ROOT
 from omegaconf import OmegaConf
 
+import rsma_torchrl.experiments  # noqa: F401  (the env group and the ${abspath:} resolver that figure=study uses)
+
 RESULTS = ROOT / "results" / "learning"
 # what a run sets for itself beside its row (budget, schedule, seeds, speed options), not part of a row's meaning
 RUN_FIELDS = ("episodes", "population", "seed", "env_seed", "mish", "resume", "exp_name", "logger", "checkpoint",
               ("eval", "every_episodes"), ("eval", "optimality"))
-
-
-def load_study():
-    spec = importlib.util.spec_from_file_location("learning_study", ROOT / "scripts" / "learning_study.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+# what the experiments pipeline adds beside the training config
+PIPELINE_FIELDS = ("method", "figure", "profile", "results_dir", "threads", "chunk_episodes")
 
 
 def without_run_fields(config: dict) -> dict:
@@ -55,11 +51,16 @@ def test_every_committed_run_records_a_config_and_a_commit():
 
 @pytest.mark.long(40)
 def test_every_committed_row_resolves_to_the_configuration_it_ran_with(recipe_config):
-    study = load_study()
+    """``figure=study row=<row>`` composes each committed row's training config as its run recorded it (seeds
+    included, where a row names other training seeds); only the budget and schedule fields are the run's own."""
     for record in sorted({record for _, record in recorded_runs()}):
         row = (record.parent.parent if record.parent.name.startswith("member_") else record.parent).name
-        assert row in study.ABLATIONS, f"{record}: row {row!r} is not defined in scripts/learning_study.py"
-        recipe, overrides = study.ABLATIONS[row]
+        assert (ROOT / "recipes" / "conf" / "row" / f"{row}.yaml").is_file(), f"{record}: row {row!r} has no config"
         recorded = yaml.safe_load(record.read_text())["config"]
-        composed = recipe_config(*overrides, name=recipe.removesuffix(".py"))
-        assert without_run_fields(OmegaConf.to_container(composed, resolve=True)) == without_run_fields(recorded), row
+        composed = OmegaConf.to_container(recipe_config("figure=study", "profile=final", f"row={row}",
+                                                        name="experiments"), resolve=True)
+        composed = {k: v for k, v in composed.items() if k not in PIPELINE_FIELDS}
+        assert without_run_fields(composed) == without_run_fields(recorded), row
+        named_seed = re.search(r"-seed(\d+)$", row)
+        if named_seed:
+            assert composed["seed"] == int(named_seed.group(1)) == recorded["seed"], row

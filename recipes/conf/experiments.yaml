@@ -3,17 +3,21 @@
 #   figure  (conf/figure/):  what is plotted (metric, x axis, series) and which parameters a job records
 #   profile (conf/profile/): the scale (episodes, updates, seeds)
 #   grid    (conf/grid/<figure>_<profile>.yaml): the sweep, methods x parameters x seeds
+#   row     (conf/row/):     a configuration of the learning study (figure=study), as a method of its own
 defaults:
   - gdrs
+  - _self_
   - method: gdrs
   - figure: fig3_methods
   - profile: quick
   - grid: ${figure}_${profile}
+  - row: null
   - override hydra/launcher: basic
-  - _self_
 
 results_dir: results/${profile.name}
 threads: null          # torch CPU threads per job; null: torch's default. Set 1 with a parallel launcher.
+chunk_episodes: null   # train in processes of this many episodes, each resuming the last; a job whose directory
+                       # holds a checkpoint continues it, one whose eval.json is at the budget is skipped; null: all at once
 
 hydra:
   mode: MULTIRUN

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
 from rsma_torchrl.experiments.aggregate import aggregate
+from rsma_torchrl.experiments.study import write_part
 
 
 class AggregateFigure(Callback):
@@ -22,5 +24,9 @@ class AggregateFigure(Callback):
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:
         figure = OmegaConf.to_container(config.figure, resolve=True)
-        paths = aggregate(str(config.hydra.sweep.dir), self.out_dir, figure)
+        if figure["kind"] == "optimality":  # the learning study: the part's tables over every row it holds
+            paths = write_part(Path(config.hydra.sweep.dir), config.episodes, config.population, figure["pairs"],
+                               figure["references"])
+        else:
+            paths = aggregate(str(config.hydra.sweep.dir), self.out_dir, figure)
         print(f"[{figure['name']}] " + ", ".join(f"{k}: {v}" for k, v in paths.items()))

@@ -21,6 +21,7 @@ from tensordict.nn import TensorDictModuleBase
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.solvers import reference_policy
 from rsma_torchrl.trainers.builders import make_eval_env, scenario, seed_everything
+from rsma_torchrl.trainers.checkpoint import read_checkpoint
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, trajectory
 from rsma_torchrl.trainers.loops import train
 from rsma_torchrl.trainers.run import member_dirs
@@ -60,6 +61,34 @@ def node_name() -> str:
     return socket.gethostname()
 
 
+def train_in_chunks(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
+    """Train to ``episodes`` in processes of ``chunk_episodes`` (all at once for null), each resuming the last
+    one's checkpoint, so a long job can be stopped and continued (resume is exact: the result is the
+    uninterrupted run's). A job whose directory already holds a checkpoint of this configuration continues it;
+    one whose eval.json is at the budget is done and returns it; results without a checkpoint are refused."""
+    result = (run_dir if cfg.population == 1 else run_dir / "member_0") / "eval.json"
+    if result.is_file() and json.loads(result.read_text())["episodes"] >= cfg.episodes:
+        return json.loads(result.read_text())
+    checkpoint = run_dir / "checkpoint.pt"
+    if checkpoint.is_file():
+        done = read_checkpoint(checkpoint)["counters"]["episodes"]
+    elif result.is_file():
+        raise FileExistsError(f"{run_dir} holds results but no checkpoint to continue them from: delete it to "
+                              f"train {cfg.method.name} from the start")
+    else:
+        done = 0
+    chunk = cfg.get("chunk_episodes") or cfg.episodes
+    if not (isinstance(chunk, int) and chunk >= 1):
+        raise ValueError(f"chunk_episodes={chunk!r} is invalid: must be null or an integer >= 1")
+    while True:
+        target = min(done + chunk, cfg.episodes)
+        resume = str(checkpoint) if done else cfg.resume
+        metrics = train(OmegaConf.merge(cfg, {"episodes": target, "resume": resume}), run_dir)
+        done = target
+        if done >= cfg.episodes:
+            return metrics
+
+
 def run_experiment(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     """Run the job ``cfg.method`` names in ``run_dir`` and write its experiment.json.
 
@@ -90,7 +119,7 @@ def run_experiment(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
                   "kind": cfg.method.kind, "seed": cfg.seed + member, "params": params, "node": node_name()}
         (directory / "experiment.json").write_text(json.dumps(record, indent=2))
     if cfg.method.kind == "train":
-        return train(cfg, run_dir)
+        return train_in_chunks(cfg, run_dir)
     results = [evaluate_reference(OmegaConf.merge(cfg, {"seed": cfg.seed + member, "population": 1}), directory)
                for member, directory in enumerate(members)]
     return results[0]

@@ -1,5 +1,5 @@
 # @package _global_
-# DQNRS tuned with the learning study (scripts/learning_study.py ablation, RESULTS.md): 3-step TD targets.
+# DQNRS tuned with the learning study (the learning study's ablation, docs/study/ablation.md): 3-step TD targets.
 # Everything else is the paper's.
 defaults:
   - override /loss: dqn

@@ -1,5 +1,5 @@
 # @package _global_
-# GDRS tuned against the DP optimum (scripts/learning_study.py; RESULTS.md, "Keeping the tanh out of
+# GDRS tuned against the DP optimum (the learning study, docs/study/: "Keeping the tanh out of
 # saturation", "One critic and a moving average" and "Two critics averaged"): a 5-step chain, fresh chain
 # noise in every loss evaluation, the penalty that keeps the chain's tanh out of saturation, two critics
 # averaged (their mean, not the paper's minimum) and a moving average of the actor's weights for evaluation;

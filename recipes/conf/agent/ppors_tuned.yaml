@@ -1,5 +1,5 @@
 # @package _global_
-# PPORS tuned with the learning study (scripts/learning_study.py ablation, RESULTS.md): collection batches of
+# PPORS tuned with the learning study (the learning study's ablation, docs/study/ablation.md): collection batches of
 # 250 steps instead of 1,000, so the same budget gets four times the policy updates. Everything else is the paper's.
 defaults:
   - override /loss: ppo

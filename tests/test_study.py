@@ -1,15 +1,19 @@
-"""The learning study: a configuration trained in resumed chunks ends as one uninterrupted run, tabulated."""
+"""The learning study through recipes/experiments.py: a row trained in resumed chunks ends as one
+uninterrupted run, tabulated; the tables' parts against hand-made runs; the named rows keep their options."""
 
 import csv
-import importlib.util
 import json
 import os
 import subprocess
 import sys
 
 import pytest
+import yaml
 from conftest import ROOT, TINY
+from omegaconf import OmegaConf
 
+from rsma_torchrl.experiments import study
+from rsma_torchrl.experiments.runner import train_in_chunks
 from rsma_torchrl.trainers.curves import CurvesFile
 from rsma_torchrl.trainers.loops import train
 
@@ -21,14 +25,16 @@ STUDY_OVERRIDES = [o for o in TINY if not o.startswith(("eval.", "checkpoint."))
 
 @pytest.mark.long(43)
 def test_chunked_training_resumes_to_the_uninterrupted_run_and_tabulates_it(tmp_path, recipe_config):
-    out = tmp_path / "study"
-    cmd = [sys.executable, str(ROOT / "scripts" / "learning_study.py"), "ablation", "--only", "dqnrs-paper",
-           "--out", str(out), "--episodes", "4", "--layouts", "2", "--every", "2", "--chunk", "2", *STUDY_OVERRIDES]
-    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True,
-                          env={**os.environ, "OMP_NUM_THREADS": "1", "WANDB_SILENT": "true"})
+    out = tmp_path / "ablation"
+    cmd = [sys.executable, str(ROOT / "recipes" / "experiments.py"), "figure=study", "profile=ablation",
+           "row=dqnrs-paper", f"results_dir={out}", "episodes=4", "population=2", "eval.every_episodes=2",
+           "checkpoint.every_episodes=2", "chunk_episodes=2", "mish=torch", *STUDY_OVERRIDES]
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "WANDB_SILENT": "true"}
+    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, env=env)
     assert done.returncode == 0, done.stderr[-3000:]
-    assert done.stdout.count("recipes/dqn.py") == 2 and done.stdout.count("resume=") == 1  # two chunks
-    # the study's command line, uninterrupted
+    processes = yaml.safe_load((out / "dqnrs-paper" / "member_0" / "config.yaml").read_text())["processes"]
+    assert [p["start_episode"] for p in processes] == [0, 2]  # two chunks, the second resuming the first
+    # the same row uninterrupted, as recipes/dqn.py runs it
     train(recipe_config(*STUDY_OVERRIDES, "episodes=4", "population=2", "seed=0", "eval.every_episodes=2",
                         "checkpoint.every_episodes=2", "eval.optimality=true", name="dqn"), tmp_path / "whole")
     for member in ("member_0", "member_1"):
@@ -44,6 +50,10 @@ def test_chunked_training_resumes_to_the_uninterrupted_run_and_tabulates_it(tmp_
     summary = list(csv.DictReader((out / "summary.csv").open()))
     assert {(row["method"], row["vs"]) for row in summary} == {("dqnrs-paper", "centroid")}
     assert (out / "curves.png").stat().st_size > 10_000
+    before = (out / "dqnrs-paper" / "member_0" / "eval.json").read_bytes()
+    again = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, env=env)  # done: skipped, not retrained
+    assert again.returncode == 0 and (out / "dqnrs-paper" / "member_0" / "eval.json").read_bytes() == before
+    assert len(yaml.safe_load((out / "dqnrs-paper" / "member_0" / "config.yaml").read_text())["processes"]) == 2
 
 
 def write_curves(run_dir, eval_points):
@@ -55,27 +65,19 @@ def write_curves(run_dir, eval_points):
     curves.flush()
 
 
-def load_study():
-    spec = importlib.util.spec_from_file_location("learning_study", ROOT / "scripts" / "learning_study.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_a_single_layout_run_is_tabulated_and_results_without_a_checkpoint_are_not_overwritten(tmp_path):
-    study = load_study()
     run_dir = tmp_path / "dqnrs-paper"  # what population=1 writes: the run directory itself
     write_curves(run_dir, {"optimality": ((2, 0.5), (4, 0.75))})
     (run_dir / "eval.json").write_text(json.dumps({"return": 3.0, "optimality": 0.75, "optimum": 4.0,
                                                    "episodes": 4, "updates": 8, "wall_s": 1.0}))
     (row,) = study.member_rows(tmp_path, ("dqnrs-paper",))
     assert (row["layout_seed"], row["optimality"], row["optimality_last3_mean"]) == (0, 0.75, 0.625)
-    with pytest.raises(SystemExit, match="no checkpoint to continue them from"):
-        study.run("dqnrs-paper", tmp_path, 8, 1, 2, 2, [])
+    cfg = OmegaConf.create({"population": 1, "episodes": 8, "chunk_episodes": None, "method": {"name": "dqnrs-paper"}})
+    with pytest.raises(FileExistsError, match="no checkpoint to continue them from"):
+        train_in_chunks(cfg, run_dir)
 
 
 def test_a_run_of_an_averaged_actor_is_tabulated_with_its_trained_weights_beside_it(tmp_path):
-    study = load_study()
     write_curves(tmp_path / "gdrs-tuned-ema", {"optimality": ((2, 0.5), (4, 0.75)),
                                                "online_optimality": ((2, 0.4), (4, 0.6))})
     (tmp_path / "gdrs-tuned-ema" / "eval.json").write_text(json.dumps({
@@ -89,17 +91,15 @@ def test_a_run_of_an_averaged_actor_is_tabulated_with_its_trained_weights_beside
 
 
 def test_the_summary_leaves_out_comparisons_with_unfinished_configurations():
-    study = load_study()
     rows = [{"method": method, "layout_seed": seed, "optimality": value, "optimality_last3_range": 0.0}
             for method, values in (("gdrs-tuned", (0.9, 0.8)), ("centroid", (0.95, 0.97))) for seed, value in
             enumerate(values)]
-    (row,) = study.summary_rows(rows)  # gdrs-paper has no finished rows: only the centroid comparison
+    (row,) = study.summary_rows(rows, {"gdrs-tuned": "gdrs-paper"})  # no gdrs-paper rows: only the centroid
     assert (row["method"], row["vs"]) == ("gdrs-tuned", "centroid")
     assert abs(row["diff_mean"] - (-0.11)) < 1e-12
 
 
 def test_the_seeds_of_a_configuration_are_averaged_per_layout_against_the_centroid():
-    study = load_study()
     values = {"gdrs-tuned": (0.99, 0.90), "gdrs-tuned-seed5": (0.97, 0.94), "gdrs-tuned-seed10": (0.98, 0.98),
               "gdrs-tuned-ema": (0.5, 0.5), "gdrs-tuned-ema-seed5": (0.7, 0.9), "centroid": (0.985, 0.95)}
     rows = [{"method": method, "layout_seed": seed, "optimality": value}
@@ -115,7 +115,6 @@ def test_the_seeds_of_a_configuration_are_averaged_per_layout_against_the_centro
 
 
 def test_a_reference_run_is_read_at_the_screens_episode_and_compared_paired(tmp_path):
-    study = load_study()
     curves = {"member_0": ((2, 0.5), (4, 0.7), (6, 0.8), (8, 0.9)), "member_1": ((6, 0.6),), "member_2": ((2, 0.4),)}
     for member, points in curves.items():
         write_curves(tmp_path / "final" / "gdrs-T5" / member,
@@ -130,7 +129,7 @@ def test_a_reference_run_is_read_at_the_screens_episode_and_compared_paired(tmp_
     others = [{"method": method, "layout_seed": seed, "optimality": value, "optimality_last3_range": 0.0}
               for method, values in (("gdrs-T5-scale", (0.85, 0.75)), ("centroid", (0.95, 0.97)))
               for seed, value in enumerate(values)]
-    summary = study.summary_rows(others + rows, pairs=(("gdrs-T5-scale", "gdrs-T5@6"),))
+    summary = study.summary_rows(others + rows, {}, pairs=(("gdrs-T5-scale", "gdrs-T5@6"),))
     (paired,) = [r for r in summary if r["vs"] == "gdrs-T5@6"]
     assert (paired["method"], paired["n"]) == ("gdrs-T5-scale", 2) and abs(paired["diff_mean"] - 0.1) < 1e-12
 
@@ -147,9 +146,13 @@ def test_the_tuned_rows_keep_the_options_they_were_trained_with(recipe_config, r
     """agent=gdrs_tuned gained the moving average, then one critic, then two averaged critics after the
     study's earlier rows that name it were run; each row still resolves to the configuration it was trained
     with."""
-    def without_agent(cfg):
-        return {key: cfg[key] for key in cfg if key != "agent"}
+    def training_keys(cfg):
+        return {key: cfg[key] for key in cfg if key not in ("agent", "method", "figure", "profile", "results_dir",
+                                                            "threads", "chunk_episodes", "mish", "population",
+                                                            "episodes", "eval", "checkpoint", "logger")}
 
     earlier = ["actor.denoising_steps=5", "actor.loss_noise=fresh", "actor.saturation_penalty=1"]
-    assert without_agent(recipe_config(*load_study().ABLATIONS[row][1])) == without_agent(
-        recipe_config(*earlier, *options))
+    composed = recipe_config("figure=study", "profile=final", f"row={row}", name="experiments")
+    expected = recipe_config(*earlier, *options)
+    assert training_keys(composed) == training_keys(expected)
+    assert composed.eval.mode_draws == expected.eval.mode_draws

@@ -1,0 +1,9 @@
+# @package _global_
+# Study row gdrs-T5-fresh-noise: actor.denoising_steps=5 actor.loss_noise=fresh (gdrs.py).
+# A row's name never changes meaning: tests/test_committed_runs.py resolves it against its committed runs.
+actor:
+  denoising_steps: 5
+  loss_noise: fresh
+method:
+  name: gdrs-T5-fresh-noise
+  kind: train

@@ -1,0 +1,11 @@
+# @package _global_
+# Study row gdrs-T5-lr5e-5: actor.denoising_steps=5 optim.lr_actor=5e-5 actor.loss_noise=fixed (gdrs.py).
+# A row's name never changes meaning: tests/test_committed_runs.py resolves it against its committed runs.
+actor:
+  denoising_steps: 5
+  loss_noise: fixed
+optim:
+  lr_actor: 5.0e-05
+method:
+  name: gdrs-T5-lr5e-5
+  kind: train

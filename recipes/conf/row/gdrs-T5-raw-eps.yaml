@@ -1,0 +1,10 @@
+# @package _global_
+# Study row gdrs-T5-raw-eps: actor.denoising_steps=5 actor.eps_tanh=false actor.loss_noise=fixed (gdrs.py).
+# A row's name never changes meaning: tests/test_committed_runs.py resolves it against its committed runs.
+actor:
+  denoising_steps: 5
+  eps_tanh: false
+  loss_noise: fixed
+method:
+  name: gdrs-T5-raw-eps
+  kind: train

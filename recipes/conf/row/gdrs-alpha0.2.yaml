@@ -1,0 +1,10 @@
+# @package _global_
+# Study row gdrs-alpha0.2: loss.alpha=0.2 actor.loss_noise=fixed (gdrs.py).
+# A row's name never changes meaning: tests/test_committed_runs.py resolves it against its committed runs.
+loss:
+  alpha: 0.2
+actor:
+  loss_noise: fixed
+method:
+  name: gdrs-alpha0.2
+  kind: train

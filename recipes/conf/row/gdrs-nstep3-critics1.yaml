@@ -1,0 +1,12 @@
+# @package _global_
+# Study row gdrs-nstep3-critics1: optim.n_steps=3 loss.num_critics=1 actor.loss_noise=fixed (gdrs.py).
+# A row's name never changes meaning: tests/test_committed_runs.py resolves it against its committed runs.
+optim:
+  n_steps: 3
+loss:
+  num_critics: 1
+actor:
+  loss_noise: fixed
+method:
+  name: gdrs-nstep3-critics1
+  kind: train

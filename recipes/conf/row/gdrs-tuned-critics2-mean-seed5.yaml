@@ -1,0 +1,15 @@
+# @package _global_
+# Study row gdrs-tuned-critics2-mean-seed5: agent=gdrs_tuned loss.num_critics=2 loss.critic_combine=mean seed=5 env_seed=0 (gdrs.py).
+# two critics averaged (loss.critic_combine=mean) instead of one: agent=gdrs_tuned as it is now
+# A row's name never changes meaning: tests/test_committed_runs.py resolves it against its committed runs.
+defaults:
+- override /agent: gdrs_tuned
+- _self_
+loss:
+  num_critics: 2
+  critic_combine: mean
+seed: 5
+env_seed: 0
+method:
+  name: gdrs-tuned-critics2-mean-seed5
+  kind: train

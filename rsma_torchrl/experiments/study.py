@@ -1,0 +1,304 @@
+"""The learning study's tables: each row's members in % of the DP optimum, paired comparisons, the curves.
+
+A part of the study (``results/learning/<part>/``) holds one directory per row (``recipes/conf/row/``), with
+``member_<i>/`` the run on the layout of seed i (or the run itself for one layout). ``write_part`` writes
+the part's ``runs.csv`` (a row per member: final evaluation, the mean and range of its last three),
+``summary.csv`` (per row: mean and worst layout, and paired differences) and ``curves.png``;
+``write_headline`` writes RESULTS.md's first table from the final and explore parts.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import re
+from collections.abc import Sequence
+from pathlib import Path
+
+import yaml
+
+from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.experiments.stats import mean_ci, paired_difference
+from rsma_torchrl.plotting import plot_optimality_curves
+from rsma_torchrl.solvers import reference_policy
+from rsma_torchrl.trainers.curves import curve
+from rsma_torchrl.trainers.evaluation import eval_optima, evaluate
+
+FIELDS = ("method", "layout_seed", "return", "optimality", "optimality_last3_mean", "optimality_last3_range",
+          "optimum", "episodes", "updates", "wall_s")
+SUMMARY_FIELDS = ("method", "n", "optimality_mean", "optimality_min", "last3_range_max", "vs", "diff_mean",
+                  "diff_ci_low", "diff_ci_high")
+SEED_FIELDS = ("method", "layout_seed", "seeds", "optimality_mean", "optimality_min", "optimality_max",
+               "minus_centroid")
+FAMILIES = ("sac-mlp", "gdrs", "dqnrs", "ppors")
+# RESULTS.md's first table: (row, the part it ran in, what it is), every agent at the paper's budget on layouts 0-4
+HEADLINE = (
+    ("gdrs-paper", "final", "GDRS as the paper samples it (`python recipes/gdrs.py`)"),
+    ("gdrs-paper-fixed-noise", "final", "GDRS with one fixed noise draw in the loss (the main job before 2026-12-21)"),
+    ("gdrs-tuned-critics2-mean", "explore", "tuned GDRS (`agent=gdrs_tuned`)"),
+    ("sac-mlp-paper", "final", "discrete SAC with an MLP actor (`actor=mlp`)"),
+    ("ppors-paper", "final", "PPORS (`loss=ppo`)"),
+    ("ppors-tuned", "final", "PPORS tuned (`agent=ppors_tuned`)"),
+    ("dqnrs-paper", "final", "DQNRS (`loss=dqn`)"),
+    ("dqnrs-tuned", "final", "DQNRS tuned (`agent=dqnrs_tuned`)"),
+)
+# Fig. 3's ranking at the paper's budget, paired by layout: (claim, row a, row b), the claim being a > b
+RANKING = (("GDRS > PPORS", "gdrs-paper", "ppors-paper"), ("GDRS > DQNRS", "gdrs-paper", "dqnrs-paper"),
+           ("PPORS > DQNRS", "ppors-paper", "dqnrs-paper"), ("GDRS > the MLP-actor SAC", "gdrs-paper", "sac-mlp-paper"),
+           ("GDRS (fixed loss noise) > PPORS", "gdrs-paper-fixed-noise", "ppors-paper"),
+           ("GDRS (fixed loss noise) > DQNRS", "gdrs-paper-fixed-noise", "dqnrs-paper"),
+           ("tuned GDRS > the MLP-actor SAC", "gdrs-tuned-critics2-mean", "sac-mlp-paper"),
+           ("tuned GDRS > PPORS", "gdrs-tuned-critics2-mean", "ppors-paper"))
+HEADLINE_FIELDS = ("method", "what", *(f"layout_{i}" for i in range(5)), "mean", "ci_low", "ci_high",
+                   "minus_gdrs_paper", "minus_gdrs_paper_low", "minus_gdrs_paper_high", "minus_centroid",
+                   "minus_centroid_low", "minus_centroid_high", "wall_min")
+
+
+def layout_dirs(row_dir: Path) -> list[Path]:
+    """Where a row's runs write, layout i at index i: member_<i>/ of a population, or the row directory
+    itself for a single layout."""
+    members = sorted(row_dir.glob("member_*"), key=lambda d: int(d.name.split("_")[1]))
+    return members or ([row_dir] if (row_dir / "eval.json").is_file() else [])
+
+
+def row_names(part_dir: Path) -> list[str]:
+    """The rows of a part: its directories holding a run, sorted."""
+    return sorted(d.name for d in part_dir.iterdir() if d.is_dir() and layout_dirs(d))
+
+
+def row_config(row_dir: Path) -> dict:
+    """The configuration a row ran with: its config.yaml, else its first member's."""
+    for path in (row_dir / "config.yaml", *(d / "config.yaml" for d in layout_dirs(row_dir))):
+        if path.is_file():
+            return yaml.safe_load(path.read_text())["config"]
+    return {}
+
+
+def family_paper(name: str, config: dict | None = None) -> str:
+    """The paper configuration of a row's agent (gdrs-nstep3 -> gdrs-paper); for a GDRS row trained with the
+    fixed loss noise (``config``), the paper's GDRS with it (gdrs-bound3 -> gdrs-paper-fixed-noise)."""
+    family = next(family for family in FAMILIES if name.startswith(family))
+    actor = (config or {}).get("actor", {})
+    if family == "gdrs" and actor.get("name") == "diffusion" and actor.get("loss_noise") == "fixed":
+        return "gdrs-paper-fixed-noise"
+    return f"{family}-paper"
+
+
+def member_rows(part_dir: Path, names: Sequence[str]) -> list[dict]:
+    """One row per member with an eval.json: its final evaluation and the last three evaluations up to it. A
+    run that evaluates a moving average of its actor also gets the row ``<name>-online``: its trained weights."""
+    rows = []
+    for name in names:
+        for seed, member_dir in enumerate(layout_dirs(part_dir / name)):
+            if not (member_dir / "eval.json").is_file():
+                continue
+            result = json.loads((member_dir / "eval.json").read_text())
+            for prefix in ("", "online_") if "online_optimality" in result else ("",):
+                last = [value for episode, value in curve(member_dir, "eval", f"{prefix}optimality")
+                        if episode <= result["episodes"]][-3:]
+                rows.append({"method": name + ("-online" if prefix else ""), "layout_seed": seed,
+                             "return": result[f"{prefix}return"], "optimality": result[f"{prefix}optimality"],
+                             "optimality_last3_mean": sum(last) / len(last),
+                             "optimality_last3_range": max(last) - min(last), "optimum": result["optimum"],
+                             "episodes": result["episodes"], "updates": result["updates"],
+                             "wall_s": result["wall_s"]})
+    return rows
+
+
+def rows_at_episode(part_dir: Path, names: Sequence[str], episode: int) -> list[dict]:
+    """Each member of each row that evaluated at ``episode``, as method '<name>@<episode>': the rows the row
+    would have had, trained to ``episode`` only (resume is exact)."""
+    rows = []
+    for name in names:
+        for seed, member_dir in enumerate(layout_dirs(part_dir / name)):
+            points = [p for p in curve(member_dir, "eval", "optimality") if p[0] <= episode]
+            if not points or points[-1][0] != episode:
+                continue
+            last = [value for _, value in points[-3:]]
+            rows.append({"method": f"{name}@{episode}", "layout_seed": seed,
+                         "return": dict(curve(member_dir, "eval", "return"))[episode],
+                         "optimality": points[-1][1], "optimality_last3_mean": sum(last) / len(last),
+                         "optimality_last3_range": max(last) - min(last),
+                         "optimum": dict(curve(member_dir, "eval", "optimum"))[episode], "episodes": episode})
+    return rows
+
+
+def summary_rows(rows: list[dict], papers: dict[str, str], pairs: Sequence[Sequence[str]] = ()) -> list[dict]:
+    """Per row: the mean and minimum optimality over its layouts, the largest range of a layout's last three
+    evaluations, and the paired difference (same layout) against its paper configuration (``papers``), the
+    centroid heuristic and each of ``pairs``, as a 95 % t interval; comparisons with absent rows are left out."""
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    comparisons = [(m, papers[m]) for m in methods if m in papers and m != papers[m] and papers[m] in methods]
+    comparisons += [(m, "centroid") for m in methods if m != "centroid"]
+    comparisons += [tuple(pair) for pair in pairs if pair[0] in methods and pair[1] in methods]
+    out = []
+    for method, other in comparisons:
+        own = [r for r in rows if r["method"] == method]
+        stats = mean_ci([r["optimality"] for r in own])
+        diff = paired_difference(rows, "optimality", {"method": method}, {"method": other}, pair_on=("layout_seed",))
+        out.append({"method": method, "n": stats["n"], "optimality_mean": stats["mean"],
+                    "optimality_min": min(r["optimality"] for r in own),
+                    "last3_range_max": max(r["optimality_last3_range"] for r in own), "vs": other,
+                    "diff_mean": diff["mean"], "diff_ci_low": diff["ci_low"], "diff_ci_high": diff["ci_high"]})
+    return out
+
+
+def seed_rows(rows: list[dict]) -> list[dict]:
+    """Per row with rows ``<name>-seed<s>`` (other training seeds, same layouts) and per layout: the
+    optimality's mean, minimum and maximum over the row's seeds, and the mean minus the centroid's."""
+    centroid = {r["layout_seed"]: r["optimality"] for r in rows if r["method"] == "centroid"}
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    out = []
+    for name in methods:
+        family = [name] + [m for m in methods if re.fullmatch(re.escape(name) + r"-seed\d+", m)]
+        if len(family) == 1:
+            continue
+        for layout in sorted({r["layout_seed"] for r in rows if r["method"] == name}):
+            values = [r["optimality"] for r in rows if r["method"] in family and r["layout_seed"] == layout]
+            mean = sum(values) / len(values)
+            out.append({"method": f"{name}-seeds", "layout_seed": layout, "seeds": len(values),
+                        "optimality_mean": mean, "optimality_min": min(values), "optimality_max": max(values),
+                        "minus_centroid": mean - centroid[layout]})
+    return out
+
+
+def part_scenario(part_dir: Path) -> ScenarioConfig:
+    """The scenario every row of the part trained on (from their config.yaml; the default before any ran)."""
+    scenarios = {json.dumps(row_config(part_dir / name).get("env", {}), sort_keys=True) for name in row_names(part_dir)}
+    scenarios.discard("{}")
+    if len(scenarios) > 1:
+        raise ValueError(f"{part_dir} is invalid: its rows trained on {len(scenarios)} different scenarios, "
+                         "one allowed")
+    return ScenarioConfig.from_dict(json.loads(scenarios.pop())) if scenarios else ScenarioConfig()
+
+
+def centroid_rows(layouts: int, cfg: ScenarioConfig) -> list[dict]:
+    """The centroid heuristic's deterministic episode on each layout, as a fraction of that layout's optimum."""
+    rows = []
+    for seed in range(layouts):
+        env = RsmaMecEnv(cfg, batch_size=1, seed=seed)
+        metrics, _ = evaluate(reference_policy("centroid", env), env, optima=eval_optima(env))
+        rows.append({"method": "centroid", "layout_seed": seed, "return": metrics["return"],
+                     "optimality": metrics["optimality"], "optimality_last3_mean": metrics["optimality"],
+                     "optimality_last3_range": 0.0, "optimum": metrics["optimum"], "episodes": 0, "updates": 0,
+                     "wall_s": 0.0})
+    return rows
+
+
+def write_rows(rows: list[dict], path: Path, fields: Sequence[str]) -> None:
+    with path.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=fields, restval="")
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def write_part(part_dir: Path, episodes: int, layouts: int, pairs: Sequence[Sequence[str]] = (),
+               references: Sequence[str] = ()) -> dict[str, Path]:
+    """The part's runs.csv (every member so far, runs in progress with their ``episodes``), summary.csv (the
+    rows finished at ``episodes``), seeds.csv (rows with other training seeds) and curves.png; ``references``
+    are rows of the sibling ``final`` part read at ``episodes`` and compared with every row, paired."""
+    names = row_names(part_dir)
+    configs = {name: row_config(part_dir / name) for name in names}
+    papers = {name: family_paper(name, configs[name]) for name in names}
+    papers |= {f"{name}-online": papers[name] for name in names}
+    final = part_dir.parent / "final"
+    reference_rows = rows_at_episode(final, references, episodes) if references else []
+    rows = member_rows(part_dir, names) + reference_rows + centroid_rows(layouts, part_scenario(part_dir))
+    methods = {row["method"] for row in rows}
+    pairs = [*pairs, *((name, f"{ref}@{episodes}") for name in names for ref in references),
+             *((name, f"{name}-online") for name in names if f"{name}-online" in methods)]
+    paths = {"runs": part_dir / "runs.csv", "summary": part_dir / "summary.csv", "curves": part_dir / "curves.png"}
+    write_rows(rows, paths["runs"], FIELDS)
+    finished = [r for r in rows if r["method"] == "centroid" or r["episodes"] == episodes]
+    write_rows(summary_rows(finished, papers, pairs), paths["summary"], SUMMARY_FIELDS)
+    seeds = seed_rows(finished)
+    if seeds:
+        paths["seeds"] = part_dir / "seeds.csv"
+        write_rows(seeds, paths["seeds"], SEED_FIELDS)
+    curves = {name: [curve(d, "eval", "optimality") for d in layout_dirs(part_dir / name)
+                     if (d / "eval.json").is_file()] for name in names}
+    curves |= {f"{name}-online": [curve(d, "eval", "online_optimality") for d in layout_dirs(part_dir / name)
+                                  if (d / "eval.json").is_file()] for name in names if f"{name}-online" in methods}
+    for ref in references:
+        curves[f"{ref}@{episodes}"] = [[p for p in curve(d, "eval", "optimality") if p[0] <= episodes]
+                                       for d in layout_dirs(final / ref)]
+    centroid = sum(r["optimality"] for r in rows if r["method"] == "centroid") / layouts
+    plot_optimality_curves({k: v for k, v in curves.items() if v}, centroid, paths["curves"],
+                           panel_of=lambda name: family_paper(name).removesuffix("-paper"),
+                           title=f"{part_dir.name}: deterministic evaluations, {layouts} layouts",
+                           secondary=lambda name: name.endswith("-online") or "@" in name)
+    return paths
+
+
+def headline_rows(results: Path) -> list[dict]:
+    """The members of the finished HEADLINE rows and the centroid heuristic's episodes on layouts 0-4."""
+    rows = [r for name, part, _ in HEADLINE for r in member_rows(results / part, (name,))
+            if r["episodes"] == 500 and not r["method"].endswith("-online")]
+    return rows + centroid_rows(5, ScenarioConfig())
+
+
+def headline(rows: list[dict]) -> list[dict]:
+    """Each HEADLINE row of ``rows`` and the centroid heuristic in % of the optimum per layout, the mean with
+    its 95 % t interval, the paired differences against the paper's GDRS and the centroid (points), and the
+    wall time of its job (minutes; a row trained as several jobs: the longest)."""
+    what = {name: label for name, _, label in HEADLINE} | {"centroid": "centroid heuristic (no training)"}
+    table = []
+    for method in [name for name in what if any(r["method"] == name for r in rows)]:
+        own = sorted((r for r in rows if r["method"] == method), key=lambda r: r["layout_seed"])
+        stats = mean_ci([100 * r["optimality"] for r in own])
+        entry = {"method": method, "what": what[method],
+                 **{f"layout_{r['layout_seed']}": 100 * r["optimality"] for r in own},
+                 "mean": stats["mean"], "ci_low": stats["ci_low"], "ci_high": stats["ci_high"],
+                 "wall_min": max(r["wall_s"] for r in own) / 60}
+        for other, key in (("gdrs-paper", "minus_gdrs_paper"), ("centroid", "minus_centroid")):
+            if other != method and any(r["method"] == other for r in rows):
+                diff = paired_difference(rows, "optimality", {"method": method}, {"method": other},
+                                         pair_on=("layout_seed",))
+                entry |= {key: 100 * diff["mean"], f"{key}_low": 100 * diff["ci_low"],
+                          f"{key}_high": 100 * diff["ci_high"]}
+        table.append(entry)
+    return table
+
+
+def ranking(rows: list[dict]) -> list[dict]:
+    """Each RANKING claim whose two rows are in ``rows``: a - b in points with its 95 % t interval, paired by
+    layout, and the verdict: holds (interval above 0), fails (below 0) or not shown (the interval holds 0)."""
+    methods = {r["method"] for r in rows}
+    out = []
+    for claim, a, b in RANKING:
+        if a in methods and b in methods:
+            diff = paired_difference(rows, "optimality", {"method": a}, {"method": b}, pair_on=("layout_seed",))
+            verdict = "holds" if diff["ci_low"] > 0 else "fails" if diff["ci_high"] < 0 else "not shown either way"
+            out.append({"claim": claim, "a": a, "b": b, "diff": 100 * diff["mean"], "low": 100 * diff["ci_low"],
+                        "high": 100 * diff["ci_high"], "verdict": verdict})
+    return out
+
+
+def headline_markdown(table: list[dict], claims: list[dict]) -> str:
+    """The headline table and the ranking as RESULTS.md shows them."""
+    def diff(row, key):
+        return f"{row[key]:+.1f} [{row[key + '_low']:+.1f}, {row[key + '_high']:+.1f}]" if key in row else ""
+
+    lines = ["| agent | L0 | L1 | L2 | L3 | L4 | mean [95 % CI] | minus the paper's GDRS | minus centroid | wall |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for row in table:
+        layouts = " | ".join(f"{row[f'layout_{i}']:.1f}" for i in range(5))
+        wall = f"{row['wall_min']:.0f} min" if row["wall_min"] else ""
+        lines.append(f"| {row['what']} | {layouts} | **{row['mean']:.1f}** [{row['ci_low']:.1f}, "
+                     f"{row['ci_high']:.1f}] | {diff(row, 'minus_gdrs_paper')} | {diff(row, 'minus_centroid')} "
+                     f"| {wall} |")
+    lines += ["", "| claim | a - b, points, paired by layout [95 % CI] | verdict |", "|---|---|---|"]
+    lines += [f"| {c['claim']} | {c['diff']:+.1f} [{c['low']:+.1f}, {c['high']:+.1f}] | {c['verdict']} |"
+              for c in claims]
+    return "\n".join(lines) + "\n"
+
+
+def write_headline(results: Path) -> str:
+    """Write ``<results>/headline.csv`` and ``headline.md``; returns the markdown."""
+    rows = headline_rows(results)
+    table = headline(rows)
+    write_rows(table, results / "headline.csv", HEADLINE_FIELDS)
+    text = headline_markdown(table, ranking(rows))
+    (results / "headline.md").write_text(text)
+    return text
