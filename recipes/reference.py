@@ -21,7 +21,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
-from rsma_torchrl.plotting import plot_trajectory
+from rsma_torchrl.plotting import plot_trajectory, save_png
 from rsma_torchrl.solvers import (
     CentroidPolicy,
     TablePolicy,
@@ -51,7 +51,7 @@ def plot_study(rows: list[dict], path: Path) -> None:
     ax.set_title("SIC decoding orders (triangles: worst case)")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_png(fig, path, dpi=120)
     plt.close(fig)
 
 

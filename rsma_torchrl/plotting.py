@@ -9,6 +9,16 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from PIL import Image  # noqa: E402  (matplotlib's own dependency)
+
+
+def save_png(fig, path: str | Path, **kwargs) -> None:
+    """Save ``fig`` as a 256-colour palette PNG: line plots look the same at about a third of the bytes,
+    which keeps the committed figures small."""
+    fig.savefig(path, format="png", **kwargs)
+    image = Image.open(path)
+    image.convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE).save(
+        path, optimize=True)
 
 
 def plot_trajectory(traj: dict, path: str | Path, title: str = "UAV trajectory", ax=None) -> None:
@@ -41,7 +51,7 @@ def plot_trajectory(traj: dict, path: str | Path, title: str = "UAV trajectory",
     if own:
         fig.colorbar(points, ax=ax, shrink=0.6, label="slot")
         fig.tight_layout()
-        fig.savefig(path, dpi=120)
+        save_png(fig, path, dpi=120)
         plt.close(fig)
 
 
@@ -76,7 +86,7 @@ def plot_diagnosis(report: dict, path: str | Path) -> None:
         ax.legend(fontsize=7)
     fig.suptitle(f"{report['agent']}, layout seed {report['seed']}: {100 * report['optimality']:.1f} % of the optimum")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_png(fig, path, dpi=110)
     plt.close(fig)
 
 
@@ -109,5 +119,5 @@ def plot_optimality_curves(curves: dict[str, list[list[tuple[int, float]]]], cen
         ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12))
     axes[0][0].set_ylabel("return, % of the DP optimum")
     fig.suptitle(title)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
+    save_png(fig, path, dpi=110, bbox_inches="tight")
     plt.close(fig)

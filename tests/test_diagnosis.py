@@ -195,7 +195,7 @@ def test_the_diagnose_recipe_writes_json_and_png_and_random_layouts_are_refused(
     report = json.loads((run_dir / "diagnosis.json").read_text())
     assert set(report["return_lost"]) == {"move", "altitude", "duration", "offload_0", "offload_1", "offload_2",
                                           "power_0", "power_1", "power_2"}
-    assert (run_dir / "diagnosis.png").stat().st_size > 10_000
+    assert (run_dir / "diagnosis.png").stat().st_size > 5_000  # a drawn figure (palette PNG)
     # (d) replays the run's own evaluation episodes: the agent's return is its eval.json's
     assert report["return"] == pytest.approx(json.loads((run_dir / "eval.json").read_text())["return"], rel=1e-5)
     done = run_recipe("diagnose.py", run_dir, f"run={run_dir}", "mode_draws=2", "replay_states=16")

@@ -177,7 +177,7 @@ def assert_micro_results(out: Path, figure: str, methods: set[str], seeds: set[i
     assert {r["method"] for r in table} == methods and {r["seed"] for r in table} == seeds
     assert RUN_COLUMNS <= set(table[0])
     assert all(math.isfinite(r["eta"]) and r["energy"] > 0 for r in table)
-    assert (out / f"{figure}.png").stat().st_size > 10_000
+    assert (out / f"{figure}.png").stat().st_size > 5_000  # a drawn figure (palette PNG)
     return table
 
 

@@ -84,7 +84,7 @@ def test_resume_continues_counters_and_evaluate_writes_json_and_png(tmp_path):
     run("evaluate.py", evaluation, f"checkpoint={second / 'checkpoint.pt'}", "episodes=2", "optimality=false")
     report = json.loads((evaluation / "metrics.json").read_text())
     assert report["policy"] == "gdrs-mlp" and len(report["trajectory"]["uav_position"]) == 6
-    assert (evaluation / "trajectory.png").stat().st_size > 10_000
+    assert (evaluation / "trajectory.png").stat().st_size > 5_000  # a drawn figure (palette PNG)
 
 
 def test_evaluate_takes_the_mode_over_chain_draws_of_a_diffusion_checkpoint(tmp_path, recipe_config):

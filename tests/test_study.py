@@ -49,7 +49,7 @@ def test_chunked_training_resumes_to_the_uninterrupted_run_and_tabulates_it(tmp_
     assert all(0 < float(row["optimality"]) <= 1 + 1e-6 for row in runs[2:])  # the centroid, on the same scenario
     summary = list(csv.DictReader((out / "summary.csv").open()))
     assert {(row["method"], row["vs"]) for row in summary} == {("dqnrs-paper", "centroid")}
-    assert (out / "curves.png").stat().st_size > 10_000
+    assert (out / "curves.png").stat().st_size > 5_000  # a drawn figure (palette PNG)
     before = (out / "dqnrs-paper" / "member_0" / "eval.json").read_bytes()
     again = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, env=env)  # done: skipped, not retrained
     assert again.returncode == 0 and (out / "dqnrs-paper" / "member_0" / "eval.json").read_bytes() == before

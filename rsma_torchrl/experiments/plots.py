@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from rsma_torchrl.experiments.stats import group_rows, mean_ci  # noqa: E402
-from rsma_torchrl.plotting import plot_trajectory  # noqa: E402
+from rsma_torchrl.plotting import plot_trajectory, save_png  # noqa: E402
 
 METHOD_LABELS = {
     "gdrs": "GDRS", "ppors": "PPORS", "dqnrs": "DQNRS", "gdrs_random": "GDRS-Random", "gdno": "GDNO (NOMA)",
@@ -79,7 +79,7 @@ def plot_sweep(figure: dict, runs: list[dict], path: Path) -> None:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, title="mean, 95 % CI over seeds", title_fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_png(fig, path, dpi=120)
     plt.close(fig)
 
 
@@ -129,7 +129,7 @@ def plot_curves(figure: dict, runs: list[dict], curves: list[dict], path: Path) 
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, title="mean, 95 % CI over seeds", title_fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_png(fig, path, dpi=120)
     plt.close(fig)
 
 
@@ -144,7 +144,7 @@ def plot_trajectories(figure: dict, runs: list[dict], trajectories: dict[str, di
         title = f"{METHOD_LABELS.get(row['method'], row['method'])}\neta = {row['eta']:.3f} kbit/J"
         plot_trajectory(trajectories[row["run"]], path, title=title, ax=ax)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_png(fig, path, dpi=110)
     plt.close(fig)
 
 
