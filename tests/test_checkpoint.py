@@ -251,7 +251,7 @@ def test_garbage_truncated_and_foreign_files_name_the_path(tmp_path, checkpoint)
     garbage.write_bytes(os.urandom(4096))
     truncated.write_bytes(checkpoint.read_bytes()[: checkpoint.stat().st_size // 2])
     torch.save({"weights": torch.zeros(3)}, foreign)
-    for path, message in ((garbage, "not a readable"), (truncated, "not a readable"), (foreign, "lacks"),
+    for path, message in ((garbage, "not a readable"), (truncated, "is corrupt"), (foreign, "lacks"),
                           (tmp_path / "missing.pt", "no checkpoint file")):
         with pytest.raises(CheckpointError, match=message) as err:
             read_checkpoint(path)

@@ -2,14 +2,18 @@
 
 A checkpoint holds the loss (weights, targets, temperature), the optimisers, the exploration state, the
 replay rows written so far, the counters and loop state, the config, every RNG state, the env's runtime
-state and the collector's carrier. ``read_checkpoint`` loads it with ``torch.load(weights_only=True)``,
-so a crafted file cannot run code.
+state and the collector's carrier. The file is a one-line header with the SHA-256 digest of the payload,
+then the payload (``torch.save``); ``read_checkpoint`` verifies the digest, loads the payload with
+``torch.load(weights_only=True)``, so a crafted file cannot run code, and checks its structure.
 """
 
 from __future__ import annotations
 
+import hashlib
+import io
 import os
 import random
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -30,16 +34,32 @@ ADDED_FIELDS = {"actor.learn_logit_scale": True, "actor.eps_tanh": True, "actor.
                 "loss.critic_pairs": "none", "loss.critic_combine": "min"}
 
 
+# the header of a checkpoint file: MAGIC, the payload's SHA-256 in hex, a newline
+MAGIC = b"rsma-torchrl checkpoint sha256="
+DIGEST_HEX = 64
+# the structure every checkpoint has (entry -> type), and the entries of a full one, which a run resumes from
+# (a population member's weights-only checkpoint, marked "member_of", has only the first)
+SCHEMA = {"agent": str, "agent_state": dict, "counters": dict, "config": dict, "rng": dict}
+RESUME_SCHEMA = {"member_episodes": list, "loop": dict, "tracker": dict, "update_sums": list, "update_count": int,
+                 "last_eval": int, "last_checkpoint": int, "env": dict, "eval_env": dict, "collector": dict}
+COUNTERS = ("frames", "updates", "episodes")
+
+
 class CheckpointError(ValueError):
     """A checkpoint file that cannot be read, or one that does not fit the run resuming from it."""
 
 
 def save_checkpoint(path: str | Path, state: dict[str, Any]) -> None:
-    """Write ``state`` to ``path`` atomically: a temporary file, flushed and fsynced, then renamed."""
+    """Write ``state`` to ``path`` atomically (a temporary file of this process, flushed and fsynced, then
+    renamed), behind the header with its digest."""
     path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
+    payload = io.BytesIO()
+    torch.save({"format": CHECKPOINT_FORMAT, **state}, payload)
+    payload = payload.getvalue()
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
     with open(tmp, "wb") as f:
-        torch.save({"format": CHECKPOINT_FORMAT, **state}, f)
+        f.write(MAGIC + hashlib.sha256(payload).hexdigest().encode() + b"\n")
+        f.write(payload)
         f.flush()
         os.fsync(f.fileno())
     os.replace(tmp, path)
@@ -51,13 +71,26 @@ def save_checkpoint(path: str | Path, state: dict[str, Any]) -> None:
 
 
 def read_checkpoint(path: str | Path) -> dict[str, Any]:
-    """Load a checkpoint with ``weights_only=True``; a missing, garbage, truncated or foreign file raises
-    CheckpointError naming the path."""
+    """Load a checkpoint with ``weights_only=True`` after verifying its digest; a missing, corrupt, garbage,
+    truncated or foreign file, or one whose structure is not a checkpoint's, raises CheckpointError naming the
+    path. A file without the header (written before checkpoints carried a digest) loads with a warning."""
     path = Path(path)
     if not path.is_file():
         raise CheckpointError(f"checkpoint {str(path)!r} is invalid: no checkpoint file there")
+    data = path.read_bytes()
+    if data.startswith(MAGIC):
+        digest, newline, payload = (data[len(MAGIC):len(MAGIC) + DIGEST_HEX], data[len(MAGIC) + DIGEST_HEX:
+                                    len(MAGIC) + DIGEST_HEX + 1], data[len(MAGIC) + DIGEST_HEX + 1:])
+        if newline != b"\n" or hashlib.sha256(payload).hexdigest().encode() != digest:
+            raise CheckpointError(f"checkpoint {str(path)!r} is corrupt: its content does not match the SHA-256 "
+                                  "digest it was written with (a changed or truncated file); use an earlier "
+                                  "checkpoint or train again")
+    else:
+        payload = data
+        warnings.warn(f"checkpoint {str(path)!r} has no digest (written before checkpoints carried one): it is "
+                      "loaded unverified", stacklevel=2)
     try:
-        state = torch.load(path, weights_only=True, map_location="cpu")
+        state = torch.load(io.BytesIO(payload), weights_only=True, map_location="cpu")
     except Exception as err:  # the unpickler of a corrupt or truncated file can raise almost anything
         raise CheckpointError(
             f"checkpoint {str(path)!r} is not a readable rsma-torchrl checkpoint (corrupt, truncated, or holding "
@@ -69,7 +102,27 @@ def read_checkpoint(path: str | Path) -> dict[str, Any]:
     if state["format"] != CHECKPOINT_FORMAT:
         raise CheckpointError(f"checkpoint {str(path)!r} has format {state['format']!r}; this version reads "
                               f"format {CHECKPOINT_FORMAT}")
+    check_structure(state, path)
     return state
+
+
+def check_structure(state: dict[str, Any], path: str | Path) -> None:
+    """Refuse a checkpoint whose entries are not of SCHEMA's (and, for a full one, RESUME_SCHEMA's) types, whose
+    counters are not integers >= 0 or whose agent state has no loss weights, naming the entry."""
+    schema = SCHEMA if "member_of" in state else {**SCHEMA, **RESUME_SCHEMA}
+    for key, kind in schema.items():
+        value = state.get(key, "<absent>")
+        if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
+            raise CheckpointError(f"checkpoint {str(path)!r} is invalid: entry {key!r} must be a {kind.__name__}, "
+                                  f"found {type(value).__name__ if key in state else 'no such entry'}")
+    for key in COUNTERS:
+        value = state["counters"].get(key)
+        if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+            raise CheckpointError(f"checkpoint {str(path)!r} is invalid: entry 'counters.{key}' must be an integer "
+                                  f">= 0, found {value!r}")
+    if not isinstance(state["agent_state"].get("loss"), dict):
+        raise CheckpointError(f"checkpoint {str(path)!r} is invalid: entry 'agent_state.loss' (the loss's weights) "
+                              "is missing")
 
 
 def _flatten(tree: Any, prefix: str = "") -> dict[str, Any]:

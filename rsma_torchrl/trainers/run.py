@@ -36,6 +36,7 @@ from rsma_torchrl.trainers.episodes import EpisodeTracker
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate_members, trajectory
 from rsma_torchrl.trainers.loggers import RunLogger
 from rsma_torchrl.trainers.provenance import write_run_config
+from rsma_torchrl.trainers.run_lock import RunDirectoryLock
 
 
 def member_dirs(run_dir: Path, population: int) -> list[Path]:
@@ -92,13 +93,19 @@ class TrainingRun:
             with torch.random.fork_rng():  # the template's initial weights must not draw from the run's RNG
                 self.member_template = make_agent(OmegaConf.create(self.member_configs[0]),
                                                   RsmaMecEnv(env.config, device=env.device)).loss.state_dict()
-        resumed = self.saved is not None
-        self.loggers = [RunLogger(d, self.name, cfg.logger.mode, cfg.logger.project, c, resumed=resumed)
-                        for d, c in zip(self.member_dirs, self.member_configs)]
-        if resumed:
-            self._drop_rows_after_checkpoint()
-        for directory, config in zip(self.member_dirs, self.member_configs):
-            write_run_config(directory, config, self.counters["episodes"])
+        self.lock = RunDirectoryLock(run_dir)  # before the first write into the run directory
+        self.lock.acquire()
+        try:
+            resumed = self.saved is not None
+            self.loggers = [RunLogger(d, self.name, cfg.logger.mode, cfg.logger.project, c, resumed=resumed)
+                            for d, c in zip(self.member_dirs, self.member_configs)]
+            if resumed:
+                self._drop_rows_after_checkpoint()
+            for directory, config in zip(self.member_dirs, self.member_configs):
+                write_run_config(directory, config, self.counters["episodes"])
+        except BaseException:
+            self.lock.release()
+            raise
         self.progress = tqdm(total=cfg.episodes, initial=self.counters["episodes"], desc=self.name, unit="ep")
         self.start, self.start_counts = time.perf_counter(), dict(self.counters)
 
@@ -320,10 +327,11 @@ class TrainingRun:
         return self.counters["episodes"] // every > last // every
 
     def close(self) -> None:
-        """Close the progress bar and the loggers of a run that stops early (an error)."""
+        """Close the progress bar and the loggers of a run that stops early (an error); release the directory."""
         self.progress.close()
-        for logger in self.loggers:
+        for logger in getattr(self, "loggers", []):
             logger.close()
+        self.lock.release()
 
     def finish(self) -> dict[str, float]:
         """Final evaluation and checkpoint; writes each member's trajectory.json and eval.json, returns the
@@ -343,6 +351,7 @@ class TrainingRun:
             results.append(result)
         for logger in self.loggers:
             logger.close()
+        self.lock.release()
         for result in results:
             print(json.dumps(result))
         return results[0]

@@ -1,0 +1,108 @@
+"""Nothing written is silently corrupted: checkpoints carry a digest and a checked structure, and one run
+directory has one writer."""
+
+import os
+import subprocess
+import sys
+import warnings
+
+import pytest
+import torch
+from conftest import ROOT, TINY
+from hydra import compose, initialize_config_dir
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint, save_checkpoint
+from rsma_torchrl.trainers.loops import train
+from rsma_torchrl.trainers.run_lock import LOCK_FILE, RunDirectoryBusyError, RunDirectoryLock
+
+
+@pytest.fixture(scope="module")
+def saved(tmp_path_factory, request):
+    """A small GDRS run's checkpoint (bytes) and its state."""
+
+    run_dir = tmp_path_factory.mktemp("run")
+    with initialize_config_dir(config_dir=str(ROOT / "recipes" / "conf"), version_base=None):
+        cfg = compose(config_name="gdrs", overrides=[*TINY, "episodes=2"])
+    train(cfg, run_dir)
+    path = run_dir / "checkpoint.pt"
+    return path.read_bytes(), read_checkpoint(path)
+
+
+@settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(position=st.floats(0, 1, exclude_max=True), flip=st.integers(1, 255))
+def test_every_flipped_byte_is_refused_naming_the_file(tmp_path, saved, position, flip):
+    data = bytearray(saved[0])
+    data[int(position * len(data))] ^= flip
+    path = tmp_path / "flipped.pt"
+    path.write_bytes(bytes(data))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # a flip inside the header's magic reads as a file without a digest
+        with pytest.raises(CheckpointError, match="flipped.pt") as err:
+            read_checkpoint(path)
+    assert "corrupt" in str(err.value)
+
+
+@pytest.mark.parametrize("change, entry", [
+    (lambda state: state.update(counters="4 episodes"), "'counters' must be a dict"),
+    (lambda state: state["counters"].update(episodes=-1), "'counters.episodes' must be an integer >= 0"),
+    (lambda state: state["agent_state"].pop("loss"), "'agent_state.loss'"),
+    (lambda state: state.pop("tracker"), "'tracker' must be a dict, found no such entry"),
+])
+def test_a_well_formed_file_with_a_wrong_structure_is_refused_naming_the_entry(tmp_path, saved, change, entry):
+    state = read_checkpoint_copy(tmp_path, saved)
+    change(state)
+    save_checkpoint(tmp_path / "wrong.pt", state)
+    with pytest.raises(CheckpointError, match=entry):
+        read_checkpoint(tmp_path / "wrong.pt")
+
+
+def read_checkpoint_copy(tmp_path, saved):
+    (tmp_path / "copy.pt").write_bytes(saved[0])
+    return read_checkpoint(tmp_path / "copy.pt")
+
+
+def test_a_checkpoint_without_a_digest_loads_with_a_warning(tmp_path, saved):
+    torch.save(read_checkpoint_copy(tmp_path, saved), tmp_path / "older.pt")
+    with pytest.warns(UserWarning, match="no digest"):
+        assert read_checkpoint(tmp_path / "older.pt")["counters"] == saved[1]["counters"]
+
+
+def holder(directory):
+    """A process that takes ``directory``'s lock and waits for its stdin to close."""
+    code = ("import sys; from rsma_torchrl.trainers.run_lock import RunDirectoryLock; "
+            f"RunDirectoryLock({str(directory)!r}).acquire(); print('held', flush=True); sys.stdin.read()")
+    proc = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().strip() == "held"
+    return proc
+
+
+def test_a_second_writer_is_refused_naming_the_holder_and_a_dead_holders_lock_is_taken_over(tmp_path):
+    proc = holder(tmp_path)
+    try:
+        with pytest.raises(RunDirectoryBusyError, match=f"in use by process {proc.pid}"):
+            RunDirectoryLock(tmp_path).acquire()
+    finally:
+        proc.stdin.close()
+        proc.wait()
+    assert (tmp_path / LOCK_FILE).is_file()  # the holder died without releasing it
+    lock = RunDirectoryLock(tmp_path)
+    with pytest.warns(UserWarning, match=f"taking over the lock of process {proc.pid}"):
+        lock.acquire()
+    lock.release()
+    assert not (tmp_path / LOCK_FILE).exists()
+
+
+def test_a_training_run_refuses_a_directory_another_process_writes_and_releases_its_own(tmp_path, recipe_config):
+    proc = holder(tmp_path / "busy")
+    try:
+        with pytest.raises(RunDirectoryBusyError):
+            train(recipe_config(*TINY, "episodes=2"), tmp_path / "busy")
+    finally:
+        proc.stdin.close()
+        proc.wait()
+    assert not list((tmp_path / "busy").glob("*.csv")) and not (tmp_path / "busy" / "checkpoint.pt").exists()
+    train(recipe_config(*TINY, "episodes=2"), tmp_path / "free")
+    assert not (tmp_path / "free" / LOCK_FILE).exists() and not list((tmp_path / "free").glob("*.tmp"))
+    assert os.listdir(tmp_path / "free")
