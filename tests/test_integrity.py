@@ -6,13 +6,18 @@ import subprocess
 import sys
 import warnings
 
+import numpy as np
 import pytest
 import torch
 from conftest import ROOT, TINY
 from hydra import compose, initialize_config_dir
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from tensordict import TensorDict
 
+from rsma_torchrl import RsmaMecEnv, ScenarioConfig
+from rsma_torchrl.envs.gym_env import RsmaMecGymEnv
+from rsma_torchrl.envs.gym_vector_env import RsmaMecVectorEnv
 from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint, save_checkpoint
 from rsma_torchrl.trainers.loops import train
 from rsma_torchrl.trainers.run_lock import LOCK_FILE, RunDirectoryBusyError, RunDirectoryLock
@@ -106,3 +111,42 @@ def test_a_training_run_refuses_a_directory_another_process_writes_and_releases_
     train(recipe_config(*TINY, "episodes=2"), tmp_path / "free")
     assert not (tmp_path / "free" / LOCK_FILE).exists() and not list((tmp_path / "free").glob("*.tmp"))
     assert os.listdir(tmp_path / "free")
+
+
+@settings(max_examples=60, deadline=None)
+@given(values=st.lists(st.one_of(st.booleans(), st.integers(-2, 3), st.floats(allow_nan=True), st.text(max_size=5)),
+                       min_size=1, max_size=5))
+def test_the_vector_envs_reset_mask_is_a_bool_or_0_1_array_of_its_size_or_refused(values):
+    envs = RsmaMecVectorEnv(3, num_gts=2)
+    envs.reset(seed=0)
+    array = np.asarray(values)
+    valid = array.shape == (3,) and (array.dtype.kind == "b" or (array.dtype.kind in "iu" and set(array) <= {0, 1}))
+    if valid:
+        envs.reset(options={"reset_mask": array})
+    else:
+        with pytest.raises(ValueError, match="reset_mask"):
+            envs.reset(options={"reset_mask": array})
+
+
+def test_the_gym_fronts_refuse_bool_actions_and_bad_seeds():
+    env = RsmaMecGymEnv(num_gts=2)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="is boolean"):
+        env.step(np.ones(env.action_space.shape, dtype=bool))
+    for seed in ("a", 2**70, -1, 1.5, True):
+        with pytest.raises(ValueError, match="seed=.* is invalid: must be an integer in"):
+            env.reset(seed=seed)
+
+
+def test_the_torchrl_env_refuses_a_step_before_reset_a_non_bool_reset_mask_and_bad_seeds():
+    env = RsmaMecEnv(ScenarioConfig(num_gts=2), batch_size=2)
+    action = env.action_spec.rand()
+    with pytest.raises(ValueError, match="step before reset"):
+        env.step(TensorDict({"action": action}, batch_size=[2]))
+    state = env.reset()
+    env.step(state.set("action", action))  # after a reset it steps
+    with pytest.raises(ValueError, match="'_reset' has dtype torch.float32"):
+        env.reset(TensorDict({"_reset": torch.ones(2, 1)}, batch_size=[2]))
+    for seed in ("a", 2**70, -3, True):
+        with pytest.raises(ValueError, match="seed=.* is invalid"):
+            env.set_seed(seed)

@@ -137,7 +137,9 @@ class ActionBranches:
         array = np.asarray(actions)
         if array.shape != expected_shape:
             raise ValueError(f"action has shape {array.shape}, expected {expected_shape}: {expected}")
-        if array.dtype.kind not in "iub" and not (
+        if array.dtype.kind == "b":
+            raise ValueError(f"action {array.tolist()} is boolean: expected {expected}")
+        if array.dtype.kind not in "iu" and not (
                 array.dtype.kind == "f" and np.isfinite(array).all() and (array == np.round(array)).all()):
             raise ValueError(f"action {array.tolist()} is not integer-valued: expected {expected}")
         index = torch.as_tensor(array.astype(np.int64))

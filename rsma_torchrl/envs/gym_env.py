@@ -12,6 +12,7 @@ from rsma_torchrl.envs.action_space import ActionBranches
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.observation import observation, observation_size
 from rsma_torchrl.envs.physics.slot import build_tables, initial_state, step_slot, uav_position
+from rsma_torchrl.envs.rsma_mec import check_seed
 from rsma_torchrl.envs.terminals import draw_terminals
 
 
@@ -43,6 +44,8 @@ class RsmaMecGymEnv(gym.Env):
         return observation(self.config, self._tables, self._terminals, self._state).numpy()
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if seed is not None:
+            check_seed(seed)
         super().reset(seed=seed)
         if seed is not None:
             self._seed(seed)

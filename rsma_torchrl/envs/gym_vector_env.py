@@ -19,10 +19,24 @@ from rsma_torchrl.envs.action_space import ActionBranches
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.observation import observation, observation_size
 from rsma_torchrl.envs.physics.slot import UavState, build_tables, initial_state, step_slot, uav_position
+from rsma_torchrl.envs.rsma_mec import check_seed
 from rsma_torchrl.envs.terminals import draw_terminals, restart_episodes
 
 INFO_KEYS = ("energy", "duration", "rate", "processed", "efficiency", "violation", "boundary")
 
+
+
+def reset_mask(mask, num_envs: int) -> torch.Tensor:
+    """``options['reset_mask']`` as a bool tensor: a bool array, or one of 0/1 integers, of shape (num_envs,);
+    anything else (floats, strings, other integers, another shape) is a ValueError."""
+    array = np.asarray(mask)
+    expected = f"a bool (or 0/1 integer) array of shape ({num_envs},)"
+    if array.dtype.kind not in "biu" or (array.dtype.kind != "b" and not np.isin(array, (0, 1)).all()):
+        raise ValueError(f"options['reset_mask'] must be {expected}, got dtype {array.dtype} with values "
+                         f"{array.ravel()[:8].tolist()}")
+    if array.shape != (num_envs,):
+        raise ValueError(f"options['reset_mask'] has shape {array.shape}, expected ({num_envs},): {expected}")
+    return torch.as_tensor(array.astype(bool))
 
 class RsmaMecVectorEnv(gym.vector.VectorEnv):
     """N scenario copies with a batched ``MultiDiscrete`` action [N, branches] and ``Box(0, 1)`` observation.
@@ -68,6 +82,8 @@ class RsmaMecVectorEnv(gym.vector.VectorEnv):
                                                         mask)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if seed is not None:
+            check_seed(seed)
         super().reset(seed=seed)
         mask = None if options is None else options.get("reset_mask")
         if seed is not None:
@@ -78,9 +94,7 @@ class RsmaMecVectorEnv(gym.vector.VectorEnv):
                 self._terminals = draw_terminals(self.config, self._batch, self._generator, "cpu")
             self._autoreset = torch.zeros(self.num_envs, dtype=torch.bool)
         else:
-            mask = torch.as_tensor(np.asarray(mask, dtype=bool))
-            if mask.shape != self._batch:
-                raise ValueError(f"options['reset_mask'] has shape {tuple(mask.shape)}, expected ({self.num_envs},)")
+            mask = reset_mask(mask, self.num_envs)
             self._reset_where(mask)
             self._autoreset &= ~mask
         return self._observe(), {}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import torch
 from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Bounded, Categorical, Composite, MultiOneHot, Unbounded
@@ -22,6 +23,15 @@ from rsma_torchrl.envs.physics.slot import (
 from rsma_torchrl.envs.terminals import draw_terminals, restart_episodes
 
 METRIC_KEYS = ("energy", "duration", "rate", "processed", "efficiency", "violation", "boundary")
+
+
+SEED_MAX = 2**63 - 1
+
+
+def check_seed(seed) -> None:
+    """A seed of an env: an integer (bool excluded) in [0, 2**63 - 1], else ValueError naming it."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= int(seed) <= SEED_MAX:
+        raise ValueError(f"seed={seed!r} is invalid: must be an integer in [0, 2**63 - 1]")
 
 
 class RsmaMecEnv(EnvBase):
@@ -102,6 +112,7 @@ class RsmaMecEnv(EnvBase):
         self._state = UavState(*(saved[f"state.{k}"].to(self.device) for k in UavState._fields))
         self.set_terminals(GroundTerminals(*(saved[f"terminals.{k}"] for k in GroundTerminals._fields)))
         self._generator.set_state(saved["generator"])
+        self._started = True
 
     def set_terminals(self, terminals: GroundTerminals) -> None:
         """Use these GT positions [B, K, 2], C_k and D_k [B, K] from now on (e.g. a held-out layout)."""
@@ -124,8 +135,10 @@ class RsmaMecEnv(EnvBase):
 
     def _set_seed(self, seed: int | None) -> None:
         if seed is None:
-            seed = int(torch.empty((), dtype=torch.int64).random_().item())
+            seed = int(torch.empty((), dtype=torch.int64).random_().item()) & SEED_MAX
+        check_seed(seed)
         self._generator.manual_seed(seed)
+        self._started = False  # new layouts and a new start: reset() before the next step
         self._terminals_pinned = False
         self._terminals = draw_terminals(self.config, self.batch_size, self._generator, self.device)
         self._state = initial_state(self.config, self.batch_size, self.device)
@@ -155,7 +168,11 @@ class RsmaMecEnv(EnvBase):
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         mask = None if tensordict is None else tensordict.get("_reset", None)
+        if mask is not None and mask.dtype != torch.bool:
+            raise ValueError(f"'_reset' has dtype {mask.dtype}: expected a torch.bool mask of batch_size "
+                             f"{tuple(self.batch_size)} (True: reset that copy)")
         mask = None if mask is None else mask.reshape(self.batch_size)
+        self._started = True
         self._state, self._terminals = restart_episodes(self.config, self._state, self._terminals, self._generator,
                                                         mask, keep_terminals=self._terminals_pinned)
         false = torch.zeros(*self.batch_size, 1, dtype=torch.bool, device=self.device)
@@ -166,6 +183,8 @@ class RsmaMecEnv(EnvBase):
         )
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        if not self._started:
+            raise ValueError("step before reset: call env.reset() first (a new env, or one re-seeded with set_seed)")
         action = tensordict.get("action")
         expected = (*self.batch_size, self.action_branches.onehot_size)
         if action.shape != expected:
