@@ -9,7 +9,8 @@
 Algorithm 1 of the paper (``rsma_torchrl.trainers.loops``): a torchrl Collector steps the batched env,
 transitions go to a LazyTensorStorage replay buffer, and every collected transition is followed by
 ``optim.updates_per_transition`` gradient steps of the stock loss with soft target updates.
-Writes CSV (always), an offline wandb run, checkpoint.pt, eval.json and trajectory.json to the run directory.
+Writes config.yaml (config and commit), curves.csv (always), an offline wandb run, checkpoint.pt, eval.json and
+trajectory.json to the run directory.
 """
 
 from __future__ import annotations

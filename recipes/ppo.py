@@ -4,7 +4,7 @@
 
 On-policy: each collector batch (loss.steps_per_batch env steps per copy) gets loss.epochs
 passes, each recomputing the GAE advantages and drawing minibatches without replacement.
-Writes the same CSV, wandb run, checkpoint.pt and eval.json as recipes/gdrs.py.
+Writes the same config.yaml, curves.csv, wandb run, checkpoint.pt and eval.json as recipes/gdrs.py.
 """
 
 from __future__ import annotations

@@ -150,3 +150,9 @@ def test_the_torchrl_env_refuses_a_step_before_reset_a_non_bool_reset_mask_and_b
     for seed in ("a", 2**70, -3, True):
         with pytest.raises(ValueError, match="seed=.* is invalid"):
             env.set_seed(seed)
+
+
+def test_a_replay_buffer_larger_than_memory_is_refused_before_allocating(tmp_path, recipe_config):
+    message = r"replay.size=1000000000000 is invalid here: .* GiB \(420 bytes per transition\)"
+    with pytest.raises(ValueError, match=message):
+        train(recipe_config(*TINY, "replay.size=1000000000000", "env.num_slots=100"), tmp_path)

@@ -3,7 +3,7 @@
 Every job leaves in its run directory ``eval.json`` (final deterministic evaluation), ``trajectory.json``
 (the first evaluation episode's path) and ``experiment.json`` (figure, profile, method, seed, the
 figure's swept parameters and the node that ran it), which is all that ``rsma_torchrl.experiments.aggregate``
-reads, with the training CSVs.
+reads, with the run's curves.csv.
 """
 
 from __future__ import annotations

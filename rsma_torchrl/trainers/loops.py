@@ -62,6 +62,37 @@ def _setup(cfg: DictConfig) -> tuple[RsmaMecEnv, Agent]:
     return env, make_agent(cfg, env, cfg.population)
 
 
+def available_memory() -> int | None:
+    """Bytes of memory available to new allocations (Linux's MemAvailable), None where unknown."""
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return None
+
+
+def check_replay_memory(cfg: DictConfig, env: RsmaMecEnv) -> None:
+    """Refuse, before allocating, a replay buffer that cannot fit in memory: replay.size rows of one transition
+    per member, each the env's observation and done flags twice (now and next), its action and its reward,
+    sized from the env's specs (no step is taken)."""
+    batch = len(env.batch_size)
+
+    def spec_bytes(spec) -> int:
+        return sum(leaf.shape[batch:].numel() * torch.empty((), dtype=leaf.dtype).element_size()
+                   for leaf in spec.values(True, True))
+
+    per_transition = (2 * (spec_bytes(env.full_observation_spec) + spec_bytes(env.full_done_spec))
+                      + spec_bytes(env.full_reward_spec) + spec_bytes(env.full_action_spec))
+    needed = cfg.replay.size * cfg.population * per_transition
+    available = available_memory() if cfg.device == "cpu" else None
+    if available is not None and needed > available:
+        raise ValueError(f"replay.size={cfg.replay.size} is invalid here: with population={cfg.population} it needs "
+                         f"about {needed / 2**30:.1f} GiB ({per_transition} bytes per transition), and this machine "
+                         f"has {available / 2**30:.1f} GiB available; lower replay.size or population")
+
+
 def train_off_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     """Algorithm 1 of the paper: a Collector steps the batched env, transitions go to a replay buffer,
     and every collected transition is followed by ``optim.updates_per_transition`` gradient steps
@@ -70,6 +101,7 @@ def train_off_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     collected."""
     env, agent = _setup(cfg)
     population = agent.population
+    check_replay_memory(cfg, env)
     buffer = ReplayBuffer(storage=LazyTensorStorage(cfg.replay.size, device=cfg.device),
                           sampler=RandomSampler(), batch_size=cfg.replay.batch_size)
     n_steps = cfg.optim.get("n_steps", 1)

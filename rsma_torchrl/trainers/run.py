@@ -59,7 +59,7 @@ class TrainingRun:
 
     A population (``population`` = P > 1) is P runs in one: the counters count per member (frames,
     episodes; every member takes each update), and member i writes the outputs of a single run seeded
-    ``seed + i`` (CSVs, eval.json, trajectory.json, and a checkpoint of its own weights for
+    ``seed + i`` (config.yaml, curves.csv, eval.json, trajectory.json, and a checkpoint of its own weights for
     ``recipes/evaluate.py``) to ``member_<i>/``; the population's checkpoint.pt, to resume from, stays in
     the run directory.
     """
