@@ -23,7 +23,9 @@ from rsma_torchrl.trainers.curves import CurvesFile
 
 ROOT = Path(__file__).resolve().parents[1]
 CONF = ROOT / "recipes" / "conf"
-FIGURES = sorted(p.stem for p in (CONF / "figure").glob("*.yaml"))
+# the paper's figures; figure=study (the learning study) has the study's parts as its profiles
+FIGURES = sorted(p.stem for p in (CONF / "figure").glob("*.yaml") if p.stem != "study")
+STUDY_PARTS = ("final", "explore", "ablation", "screen")
 T_975_2 = 4.302652729911275      # Student t quantile 0.975 with 2 degrees of freedom (tables)
 RUN_COLUMNS = {"figure", "profile", "method", "kind", "seed", "return", "eta", "energy", "processed",
                "c2_satisfied", "violations", "wall_s", "run"}
@@ -116,6 +118,16 @@ def test_claims_on_fixed_tables():
     assert rising_claim(power, "fig6_power", "env.p_max_mw", "P_max")["holds"] == "yes"
     falling = [r | {"eta": -r["eta"]} for r in power]
     assert rising_claim(falling, "fig6_power", "env.p_max_mw", "P_max")["holds"] == "no"
+
+
+@pytest.mark.parametrize("part", STUDY_PARTS)
+def test_every_part_of_the_study_lists_defined_rows_and_writes_them_into_its_results(part):
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        cfg = compose("experiments", overrides=["figure=study", f"profile={part}"], return_hydra_config=True)
+    rows = str(cfg.hydra.sweeper.params.row).split(",")
+    assert rows and all((CONF / "row" / f"{row}.yaml").is_file() for row in rows)
+    assert cfg.results_dir == f"results/learning/{part}" and cfg.eval.optimality and cfg.chunk_episodes >= 1
+    assert cfg.figure.kind == "optimality" and cfg.hydra.sweep.subdir == cfg.method.name  # a directory per row
 
 
 @pytest.mark.parametrize("figure", FIGURES)

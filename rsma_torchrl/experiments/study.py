@@ -50,7 +50,7 @@ RANKING = (("GDRS > PPORS", "gdrs-paper", "ppors-paper"), ("GDRS > DQNRS", "gdrs
            ("GDRS (fixed loss noise) > DQNRS", "gdrs-paper-fixed-noise", "dqnrs-paper"),
            ("tuned GDRS > the MLP-actor SAC", "gdrs-tuned-critics2-mean", "sac-mlp-paper"),
            ("tuned GDRS > PPORS", "gdrs-tuned-critics2-mean", "ppors-paper"))
-HEADLINE_FIELDS = ("method", "what", *(f"layout_{i}" for i in range(5)), "mean", "ci_low", "ci_high",
+HEADLINE_FIELDS = ("method", "what", "episodes", *(f"layout_{i}" for i in range(5)), "mean", "ci_low", "ci_high",
                    "minus_gdrs_paper", "minus_gdrs_paper_low", "minus_gdrs_paper_high", "minus_centroid",
                    "minus_centroid_low", "minus_centroid_high", "wall_min")
 
@@ -232,9 +232,10 @@ def write_part(part_dir: Path, episodes: int, layouts: int, pairs: Sequence[Sequ
 
 
 def headline_rows(results: Path) -> list[dict]:
-    """The members of the finished HEADLINE rows and the centroid heuristic's episodes on layouts 0-4."""
+    """The members of the HEADLINE rows (at their final evaluation, whatever its episode: the table shows it)
+    and the centroid heuristic's episodes on layouts 0-4."""
     rows = [r for name, part, _ in HEADLINE for r in member_rows(results / part, (name,))
-            if r["episodes"] == 500 and not r["method"].endswith("-online")]
+            if not r["method"].endswith("-online")]
     return rows + centroid_rows(5, ScenarioConfig())
 
 
@@ -247,7 +248,10 @@ def headline(rows: list[dict]) -> list[dict]:
     for method in [name for name in what if any(r["method"] == name for r in rows)]:
         own = sorted((r for r in rows if r["method"] == method), key=lambda r: r["layout_seed"])
         stats = mean_ci([100 * r["optimality"] for r in own])
+        episodes = sorted({r["episodes"] for r in own})
         entry = {"method": method, "what": what[method],
+                 "episodes": "-".join(str(e) for e in (episodes[0], episodes[-1]) if e) if len(episodes) > 1
+                 else str(episodes[0] or ""),
                  **{f"layout_{r['layout_seed']}": 100 * r["optimality"] for r in own},
                  "mean": stats["mean"], "ci_low": stats["ci_low"], "ci_high": stats["ci_high"],
                  "wall_min": max(r["wall_s"] for r in own) / 60}
@@ -280,12 +284,12 @@ def headline_markdown(table: list[dict], claims: list[dict]) -> str:
     def diff(row, key):
         return f"{row[key]:+.1f} [{row[key + '_low']:+.1f}, {row[key + '_high']:+.1f}]" if key in row else ""
 
-    lines = ["| agent | L0 | L1 | L2 | L3 | L4 | mean [95 % CI] | minus the paper's GDRS | minus centroid | wall |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| agent | episodes | L0 | L1 | L2 | L3 | L4 | mean [95 % CI] | minus the paper's GDRS | minus centroid "
+             "| wall |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in table:
         layouts = " | ".join(f"{row[f'layout_{i}']:.1f}" for i in range(5))
         wall = f"{row['wall_min']:.0f} min" if row["wall_min"] else ""
-        lines.append(f"| {row['what']} | {layouts} | **{row['mean']:.1f}** [{row['ci_low']:.1f}, "
+        lines.append(f"| {row['what']} | {row['episodes']} | {layouts} | **{row['mean']:.1f}** [{row['ci_low']:.1f}, "
                      f"{row['ci_high']:.1f}] | {diff(row, 'minus_gdrs_paper')} | {diff(row, 'minus_centroid')} "
                      f"| {wall} |")
     lines += ["", "| claim | a - b, points, paired by layout [95 % CI] | verdict |", "|---|---|---|"]

@@ -38,7 +38,7 @@ ADDED_FIELDS = {"actor.learn_logit_scale": True, "actor.eps_tanh": True, "actor.
 MAGIC = b"rsma-torchrl checkpoint sha256="
 DIGEST_HEX = 64
 # the structure every checkpoint has (entry -> type), and the entries of a full one, which a run resumes from
-# (a population member's weights-only checkpoint, marked "member_of", has only the first)
+# (the weights-only checkpoint of a member or a snapshot, marked "member", has only the first)
 SCHEMA = {"agent": str, "agent_state": dict, "counters": dict, "config": dict, "rng": dict}
 RESUME_SCHEMA = {"member_episodes": list, "loop": dict, "tracker": dict, "update_sums": list, "update_count": int,
                  "last_eval": int, "last_checkpoint": int, "env": dict, "eval_env": dict, "collector": dict}
@@ -109,7 +109,7 @@ def read_checkpoint(path: str | Path) -> dict[str, Any]:
 def check_structure(state: dict[str, Any], path: str | Path) -> None:
     """Refuse a checkpoint whose entries are not of SCHEMA's (and, for a full one, RESUME_SCHEMA's) types, whose
     counters are not integers >= 0 or whose agent state has no loss weights, naming the entry."""
-    schema = SCHEMA if "member_of" in state else {**SCHEMA, **RESUME_SCHEMA}
+    schema = SCHEMA if "member" in state else {**SCHEMA, **RESUME_SCHEMA}
     for key, kind in schema.items():
         value = state.get(key, "<absent>")
         if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
