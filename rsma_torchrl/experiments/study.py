@@ -62,6 +62,11 @@ def layout_dirs(row_dir: Path) -> list[Path]:
     return members or ([row_dir] if (row_dir / "eval.json").is_file() else [])
 
 
+def layout_of(member_dir: Path) -> int:
+    """The layout (seed) a run trained on: i for member_<i>/, 0 for a single run's own directory."""
+    return int(member_dir.name.split("_")[1]) if member_dir.name.startswith("member_") else 0
+
+
 def row_names(part_dir: Path) -> list[str]:
     """The rows of a part: its directories holding a run, sorted."""
     return sorted(d.name for d in part_dir.iterdir() if d.is_dir() and layout_dirs(d))
@@ -90,7 +95,8 @@ def member_rows(part_dir: Path, names: Sequence[str]) -> list[dict]:
     run that evaluates a moving average of its actor also gets the row ``<name>-online``: its trained weights."""
     rows = []
     for name in names:
-        for seed, member_dir in enumerate(layout_dirs(part_dir / name)):
+        for member_dir in layout_dirs(part_dir / name):
+            seed = layout_of(member_dir)
             if not (member_dir / "eval.json").is_file():
                 continue
             result = json.loads((member_dir / "eval.json").read_text())
@@ -111,7 +117,8 @@ def rows_at_episode(part_dir: Path, names: Sequence[str], episode: int) -> list[
     would have had, trained to ``episode`` only (resume is exact)."""
     rows = []
     for name in names:
-        for seed, member_dir in enumerate(layout_dirs(part_dir / name)):
+        for member_dir in layout_dirs(part_dir / name):
+            seed = layout_of(member_dir)
             points = [p for p in curve(member_dir, "eval", "optimality") if p[0] <= episode]
             if not points or points[-1][0] != episode:
                 continue
@@ -287,7 +294,7 @@ def headline_markdown(table: list[dict], claims: list[dict]) -> str:
     lines = ["| agent | episodes | L0 | L1 | L2 | L3 | L4 | mean [95 % CI] | minus the paper's GDRS | minus centroid "
              "| wall |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in table:
-        layouts = " | ".join(f"{row[f'layout_{i}']:.1f}" for i in range(5))
+        layouts = " | ".join(f"{row[f'layout_{i}']:.1f}" if f"layout_{i}" in row else "-" for i in range(5))
         wall = f"{row['wall_min']:.0f} min" if row["wall_min"] else ""
         lines.append(f"| {row['what']} | {row['episodes']} | {layouts} | **{row['mean']:.1f}** [{row['ci_low']:.1f}, "
                      f"{row['ci_high']:.1f}] | {diff(row, 'minus_gdrs_paper')} | {diff(row, 'minus_centroid')} "
