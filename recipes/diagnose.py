@@ -24,10 +24,12 @@ from omegaconf import DictConfig
 
 from rsma_torchrl.plotting import plot_diagnosis
 from rsma_torchrl.trainers.diagnosis import diagnose_member, member_runs
+from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
 
 
 @hydra.main(config_path="conf", config_name="diagnose", version_base=None)
 def main(cfg: DictConfig) -> None:
+    refuse_unknown_keys()
     if cfg.run is None:
         raise ValueError("run=None is invalid: give run=<a run directory holding checkpoint.pt>")
     name = "diagnosis" if cfg.mode_draws is None else f"diagnosis_mode{cfg.mode_draws}"

@@ -13,11 +13,13 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
+from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
 from rsma_torchrl.trainers.loops import train_off_policy
 
 
 @hydra.main(config_path="conf", config_name="dqn", version_base=None)
 def main(cfg: DictConfig) -> None:
+    refuse_unknown_keys()
     train_off_policy(cfg, Path(HydraConfig.get().runtime.output_dir))
 
 

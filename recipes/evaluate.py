@@ -26,6 +26,7 @@ from rsma_torchrl.solvers import REFERENCE_POLICIES, reference_policy
 from rsma_torchrl.trainers.builders import MAX_MODE_DRAWS, env_seed, make_agent, make_env, seed_everything
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, trajectory
+from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
 
 POLICIES = ("checkpoint", *REFERENCE_POLICIES)
 
@@ -57,6 +58,7 @@ def build(cfg: DictConfig):
 
 @hydra.main(config_path="conf", config_name="evaluate", version_base=None)
 def main(cfg: DictConfig) -> None:
+    refuse_unknown_keys()
     run_dir = Path(HydraConfig.get().runtime.output_dir)
     seed_everything(cfg.seed)
     env, policy, name = build(cfg)

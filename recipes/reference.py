@@ -34,6 +34,7 @@ from rsma_torchrl.solvers import (
 )
 from rsma_torchrl.trainers.builders import scenario
 from rsma_torchrl.trainers.evaluation import evaluate, trajectory
+from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
 
 
 def plot_study(rows: list[dict], path: Path) -> None:
@@ -57,6 +58,7 @@ def plot_study(rows: list[dict], path: Path) -> None:
 
 @hydra.main(config_path="conf", config_name="reference", version_base=None)
 def main(cfg: DictConfig) -> None:
+    refuse_unknown_keys()
     out = Path(cfg.out_dir or HydraConfig.get().runtime.output_dir)
     out.mkdir(parents=True, exist_ok=True)
     scen = scenario(cfg)

@@ -84,9 +84,11 @@ def test_a_resume_into_the_directory_of_a_stopped_run_drops_what_it_logged_after
     train(recipe_config(*overrides, "episodes=6"), tmp_path / "full")
     stopped = tmp_path / "stopped"
     train(recipe_config(*overrides, "episodes=2"), stopped)
-    (stopped / "checkpoint.pt").rename(tmp_path / "at_2.pt")
-    train(recipe_config(*overrides, "episodes=4", f"resume={tmp_path / 'at_2.pt'}"), stopped)
-    train(recipe_config(*overrides, "episodes=6", f"resume={tmp_path / 'at_2.pt'}"), stopped)
+    kept = stopped / "kept" / "at_2.pt"  # a checkpoint of the run, kept in its directory
+    kept.parent.mkdir()
+    (stopped / "checkpoint.pt").rename(kept)
+    train(recipe_config(*overrides, "episodes=4", f"resume={kept}"), stopped)
+    train(recipe_config(*overrides, "episodes=6", f"resume={kept}"), stopped)
     assert scalars(stopped) == scalars(tmp_path / "full") and any(name.endswith("/train") for name in scalars(stopped))
 
 

@@ -18,7 +18,7 @@ from omegaconf import OmegaConf
 
 from rsma_torchrl.experiments import aggregate, collect_runs, mean_ci, paired_difference, run_experiment, summarize
 from rsma_torchrl.experiments.aggregate import read_csv
-from rsma_torchrl.experiments.claims import best_value_claim, gain_claim, rising_claim
+from rsma_torchrl.experiments.claims import best_value_claim, check_claims, gain_claim, optimum_claims, rising_claim
 from rsma_torchrl.trainers.curves import CurvesFile
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -118,6 +118,36 @@ def test_claims_on_fixed_tables():
     assert rising_claim(power, "fig6_power", "env.p_max_mw", "P_max")["holds"] == "yes"
     falling = [r | {"eta": -r["eta"]} for r in power]
     assert rising_claim(falling, "fig6_power", "env.p_max_mw", "P_max")["holds"] == "no"
+
+
+def test_the_system_claims_at_the_optimum_on_a_fixed_table(tmp_path):
+    """RSMA equal to NOMA (as at equal split ratios), NOMA above FDMA, eta rising with N except under FDMA."""
+    rows = [{"method": "dp", "seed": s, "env.access": a, "env.num_slots": n,
+             "eta": n * (1.0 if a != "fdma" else 0.5) * (1 + 0.1 * s) * (1 if a != "fdma" or n < 100 else 0.1)}
+            for a in ("rsma", "noma", "fdma") for n in (50, 100) for s in range(5)]
+    claims = {(c["claim"]): c for c in optimum_claims(rows, "fig7_subslots")}
+    assert claims["eta rises with N (dp, access = rsma)"]["holds"] == "yes"
+    assert claims["eta rises with N (dp, access = fdma)"]["holds"] == "no"
+    assert claims["RSMA > NOMA (eta of the optimum)"]["holds"] == "no"
+    assert "above at 0, below at 0 of 2 grid points" in claims["RSMA > NOMA (eta of the optimum)"]["note"]
+    noma_fdma = claims["NOMA > FDMA (eta of the optimum)"]
+    assert noma_fdma["holds"] == "yes" and "above at 2, below at 0 of 2" in noma_fdma["note"]
+    keys = ["method", "seed", "env.access", "env.num_slots", "eta"]
+    (tmp_path / "fig7_subslots.csv").write_text("\n".join([",".join(keys)] + [",".join(str(r[k]) for k in keys)
+                                                                              for r in rows]) + "\n")
+    assert [c["claim"] for c in check_claims(tmp_path)] == list(claims)
+
+
+@pytest.mark.parametrize("figure", ["fig6_power", "fig7_subslots", "fig8_task", "fig9_fu_b"])
+def test_the_optimum_profile_solves_each_figures_grid_under_every_access_scheme(figure):
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        cfg = compose("experiments", overrides=[f"figure={figure}", "profile=optimum"], return_hydra_config=True)
+        quick = compose("experiments", overrides=[f"figure={figure}", "profile=quick"], return_hydra_config=True)
+    params = cfg.hydra.sweeper.params
+    assert params.method == "dp" and str(params["env.access"]).split(",") == ["rsma", "noma", "fdma"]
+    assert cfg.figure.series == ["env.access"] and "env.access" in cfg.figure.params and cfg.population == 5
+    assert cfg.results_dir == "results/optimum" and cfg.eval.episodes == 1
+    assert "dp" in str(quick.hydra.sweeper.params.method).split(",") and quick.eval.optimality  # the optimum beside
 
 
 @pytest.mark.parametrize("part", STUDY_PARTS)

@@ -1,7 +1,9 @@
-"""Nothing written is silently corrupted: checkpoints carry a digest and a checked structure, and one run
-directory has one writer."""
+"""Nothing written is silently corrupted and no input silently ignored: checkpoints and the DP cache carry a
+digest, checkpoints a checked structure, one run directory has one writer, and unknown keys and path names are
+refused."""
 
 import os
+import re
 import subprocess
 import sys
 import warnings
@@ -11,14 +13,22 @@ import pytest
 import torch
 from conftest import ROOT, TINY
 from hydra import compose, initialize_config_dir
+from hydra.core.hydra_config import HydraConfig
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from omegaconf import OmegaConf
+from omegaconf.errors import InterpolationResolutionError
 from tensordict import TensorDict
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.envs.gym_env import RsmaMecGymEnv
 from rsma_torchrl.envs.gym_vector_env import RsmaMecVectorEnv
+from rsma_torchrl.envs.physics.slot import GroundTerminals
+from rsma_torchrl.experiments import resolvers  # noqa: F401  (the path_name resolver of experiments.yaml)
+from rsma_torchrl.sealed_file import read_sealed
+from rsma_torchrl.solvers.optimum import CACHE_KIND, dp_optimum
 from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint, save_checkpoint
+from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
 from rsma_torchrl.trainers.loops import train
 from rsma_torchrl.trainers.run_lock import LOCK_FILE, RunDirectoryBusyError, RunDirectoryLock
 
@@ -156,3 +166,78 @@ def test_a_replay_buffer_larger_than_memory_is_refused_before_allocating(tmp_pat
     message = r"replay.size=1000000000000 is invalid here: .* GiB \(420 bytes per transition\)"
     with pytest.raises(ValueError, match=message):
         train(recipe_config(*TINY, "replay.size=1000000000000", "env.num_slots=100"), tmp_path)
+
+
+def check_keys(*overrides, config="gdrs"):
+    """``refuse_unknown_keys`` of ``python recipes/<config>.py <overrides>``, in-process."""
+    with initialize_config_dir(config_dir=str(ROOT / "recipes" / "conf"), version_base=None):
+        HydraConfig.instance().set_config(compose(config_name=config, overrides=list(overrides),
+                                                  return_hydra_config=True))
+        refuse_unknown_keys()
+
+
+@pytest.mark.parametrize("overrides, message", [
+    (["+optim.lr_actr=1e-3"], "'optim.lr_actr', which the config does not have: did you mean 'optim.lr_actor'"),
+    (["+eval.evry_episodes=3"], "did you mean 'eval.every_episodes'"),
+    (["+foo=1"], "'+foo=1' adds the key 'foo'"),
+    (["actor=mlp", "++actor.denoising_steps=3"], "adds the key 'actor.denoising_steps'"),
+    (["agent=gdrs_tuned", "++loss.critic_pair=sum"], "did you mean 'loss.critic_pairs'"),
+])
+def test_an_added_key_the_config_does_not_have_is_refused_naming_the_nearest(overrides, message):
+    with pytest.raises(ValueError, match=re.escape(message)):
+        check_keys(*overrides)
+
+
+def test_a_forced_key_the_config_has_and_a_group_choice_pass_and_every_recipe_checks():
+    check_keys("++optim.lr_actor=1e-3", "actor=mlp")
+    check_keys("figure=study", "profile=final", "row=gdrs-paper", "++method.name=x", config="experiments")
+    with pytest.raises(ValueError, match="did you mean 'method.kind'"):
+        check_keys("figure=study", "profile=final", "+method.knd=train", config="experiments")
+    for recipe in sorted((ROOT / "recipes").glob("*.py")):
+        if "@hydra.main" in recipe.read_text():
+            assert "    refuse_unknown_keys()\n" in recipe.read_text(), recipe.name
+
+
+def test_the_recipe_refuses_a_typo_before_writing(tmp_path):
+    proc = subprocess.run([sys.executable, str(ROOT / "recipes" / "gdrs.py"), f"hydra.run.dir={tmp_path / 'run'}",
+                           "+eval.evry_episodes=3"], capture_output=True, text=True, timeout=300)
+    assert proc.returncode != 0 and "did you mean 'eval.every_episodes'" in proc.stderr
+    assert not (tmp_path / "run" / "curves.csv").exists()
+
+
+@pytest.mark.parametrize("name", ["../../escaped", "a/b", ".hidden", "", "x\\y"])
+def test_names_that_become_paths_are_refused_naming_the_field(tmp_path, recipe_config, name):
+    with pytest.raises(ValueError, match="exp_name=.* is invalid: it names a directory or a run"):
+        train(recipe_config(*TINY, f"exp_name='{name}'"), tmp_path)
+    with initialize_config_dir(config_dir=str(ROOT / "recipes" / "conf"), version_base=None):
+        cfg = compose(config_name="experiments", overrides=["figure=study", "profile=final", "row=gdrs-paper",
+                                                            f"method.name='{name}'"], return_hydra_config=True)
+    with pytest.raises(InterpolationResolutionError, match="method.name=.* is invalid"):
+        OmegaConf.select(cfg, "hydra.sweep.subdir")
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_corrupt_dp_cache_file_is_reported_and_solved_again(tmp_path):
+    cfg = ScenarioConfig(num_gts=2, num_slots=4, area_x=40, area_y=40)
+    terminals = GroundTerminals(*(value[0] for value in RsmaMecEnv(cfg, batch_size=1, seed=0).terminals))
+    solved = dp_optimum(cfg, terminals, directory=tmp_path)
+    for cached in sorted(tmp_path.rglob("*.*")):
+        data = bytearray(cached.read_bytes())
+        data[len(data) // 2] ^= 0x10
+        cached.write_bytes(bytes(data))
+        with pytest.warns(UserWarning, match=f"{cached.name}' is corrupt.*solving again"):
+            again = dp_optimum(cfg, terminals, directory=tmp_path)
+        assert again["return"] == solved["return"]
+        assert read_sealed(cached, CACHE_KIND)  # rewritten, sealed again
+
+
+def test_a_fresh_run_refuses_a_used_directory_and_a_resume_there_removes_a_killed_writes_leftovers(tmp_path,
+                                                                                                  recipe_config):
+    train(recipe_config(*TINY, "episodes=2"), tmp_path)
+    with pytest.raises(RunDirectoryBusyError, match="already holds a run .*checkpoint.pt.* resume="):
+        train(recipe_config(*TINY, "episodes=2"), tmp_path)
+    leftover = tmp_path / "checkpoint.pt.99999.tmp"
+    leftover.write_bytes(b"half a checkpoint")
+    with pytest.warns(UserWarning, match=r"removing \['checkpoint.pt.99999.tmp'\]"):
+        train(recipe_config(*TINY, "episodes=4", f"resume={tmp_path / 'checkpoint.pt'}"), tmp_path)
+    assert not leftover.exists() and read_checkpoint(tmp_path / "checkpoint.pt")["counters"]["episodes"] == 4

@@ -19,8 +19,9 @@ from rsma_torchrl.trainers.curves import curve
 from rsma_torchrl.trainers.loops import train
 
 TINY = ["env.num_slots=5", "episodes=2", "eval.every_episodes=1", "eval.episodes=2", "checkpoint.every_episodes=1",
-        "replay.batch_size=8", "++actor.denoising_steps=3", "logger.log_interval=2",
+        "replay.batch_size=8", "actor.denoising_steps=3", "logger.log_interval=2",
         "eval.optimality=false", "eval.noise_seeds=0"]
+TINY_MLP = [o for o in TINY if not o.startswith("actor.")] + ["actor=mlp"]  # the MLP actor has no chain
 
 
 def run(recipe: str, run_dir: Path, *overrides: str, check: bool = True) -> subprocess.CompletedProcess:
@@ -47,7 +48,7 @@ def assert_run_artefacts(run_dir: Path, exp_name: str) -> dict:
     "recipe, overrides, exp_name, agent",
     [
         ("gdrs.py", [], "gdrs-diffusion", "gdrs-diffusion"),
-        ("gdrs.py", ["actor=mlp", "env.decoding=random"], "gdrs-mlp", "gdrs-mlp"),
+        ("gdrs.py", ["env.decoding=random"], "gdrs-mlp", "gdrs-mlp"),
         ("dqn.py", ["loss.double_dqn=true"], "dqnrs", "dqnrs"),
         ("ppo.py", ["loss.steps_per_batch=5", "loss.epochs=2", "loss.minibatch_size=5"], "ppors", "ppors"),
         ("gdrs.py", ["loss=ppo", "loss.steps_per_batch=5", "loss.epochs=1", "loss.minibatch_size=5",
@@ -55,7 +56,7 @@ def assert_run_artefacts(run_dir: Path, exp_name: str) -> dict:
     ],
 )
 def test_recipe_runs_end_to_end(tmp_path, recipe, overrides, exp_name, agent):
-    run(recipe, tmp_path, *TINY, *overrides)
+    run(recipe, tmp_path, *(TINY_MLP if agent == "gdrs-mlp" or recipe == "ppo.py" else TINY), *overrides)
     result = assert_run_artefacts(tmp_path, exp_name)
     assert result["agent"] == agent and result["episodes"] == 2 and result["frames"] == 10
     assert result["updates"] > 0 and "eta" in result
@@ -71,10 +72,10 @@ def test_update_scalars_are_logged(tmp_path):
 @pytest.mark.long(45)
 def test_resume_continues_counters_and_evaluate_writes_json_and_png(tmp_path):
     first, second, evaluation = tmp_path / "first", tmp_path / "second", tmp_path / "eval"
-    one = run("gdrs.py", first, *TINY, "actor=mlp")
+    one = run("gdrs.py", first, *TINY_MLP)
     assert one.returncode == 0
     saved = read_checkpoint(first / "checkpoint.pt")
-    run("gdrs.py", second, *TINY, "actor=mlp", "episodes=4", f"resume={first / 'checkpoint.pt'}")
+    run("gdrs.py", second, *TINY_MLP, "episodes=4", f"resume={first / 'checkpoint.pt'}")
     resumed = json.loads((second / "eval.json").read_text())
     assert resumed["episodes"] == 4 and resumed["frames"] == 20
     assert resumed["updates"] > saved["counters"]["updates"]

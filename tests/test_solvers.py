@@ -12,6 +12,7 @@ import torch
 from torchrl.collectors import RandomPolicy
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
+from rsma_torchrl.envs.physics.channel import channel_gain
 from rsma_torchrl.objectives import make_gdrs
 from rsma_torchrl.solvers import (
     REFERENCE_POLICIES,
@@ -26,6 +27,7 @@ from rsma_torchrl.solvers import (
     solve,
     start_state,
 )
+from rsma_torchrl.solvers.allocation import choice_rates, position_grid, reducible
 from rsma_torchrl.trainers.evaluation import evaluate
 
 TINY = ScenarioConfig(num_gts=1, num_slots=2, area_x=20.0, area_y=20.0, h_max=110.0, start_h=110.0, t_max=2.0,
@@ -91,15 +93,42 @@ def test_discount_and_decoding_are_checked():
                          env.terminals.task_data[0])
 
 
-def test_large_k_uses_labelled_coordinate_ascent():
+def test_k5_is_exact_where_reducible_and_coordinate_ascent_labels_the_rest():
     cfg = ScenarioConfig(num_gts=5, area_x=20.0, area_y=20.0, num_slots=3)
-    env = RsmaMecEnv(cfg, batch_size=1)
-    gts = env.terminals
-    table = allocation_table(cfg, gts.gt_position[0], gts.task_cycles[0], gts.task_data[0])
+    gts = RsmaMecEnv(cfg, batch_size=1).terminals
+    assert allocation_table(cfg, gts.gt_position[0], gts.task_cycles[0], gts.task_data[0]).exact
+    unequal = cfg.replace(split_ratios=(0.3, 0.7))  # priority order: sub-messages interleave, 16^5 choices
+    assert not reducible(unequal)
+    table = allocation_table(unequal, gts.gt_position[0], gts.task_cycles[0], gts.task_data[0])
     assert not table.exact and torch.isfinite(table.rate_all).all()
-    small = allocation_table(SMALL, RsmaMecEnv(SMALL, batch_size=1).terminals.gt_position[0],
-                             torch.full((3,), 1500.0), torch.full((3,), 1200.0))
-    assert small.exact
+
+
+SCENARIOS = [dict(), dict(access="noma"), dict(access="fdma"), dict(decoding="gain", split_ratios=(0.3, 0.7)),
+             dict(r_min=0.0), dict(power_levels=(0.0, 0.5, 1.0), num_gts=2),
+             dict(num_submessages=3, split_ratios=(1 / 3, 1 / 3, 1 / 3), power_levels=(0.0, 0.5, 1.0)),
+             dict(p_max_mw=10.0, num_gts=4, power_levels=(0.0, 0.5, 1.0))]
+
+
+@pytest.mark.parametrize("changes", SCENARIOS, ids=lambda c: ",".join(f"{k}={v}" for k, v in c.items()) or "default")
+def test_the_reduced_enumeration_finds_the_full_ones_best_values(changes):
+    """Wherever it applies, the total-power enumeration gives the full enumeration's best A at every position
+    (to the float32 rounding of the split sum the env computes: 1e-4 relative, at most 5e-5 seen on the default
+    area) and the same positions without a C10-compliant choice; its choices reach that A in the env's own rate
+    function."""
+    cfg = ScenarioConfig(area_x=40.0, area_y=40.0, **changes)
+    assert reducible(cfg)
+    for seed in range(2):
+        gts = RsmaMecEnv(cfg, batch_size=1, seed=seed).terminals
+        args = gts.gt_position[0], gts.task_cycles[0], gts.task_data[0]
+        full, reduced = allocation_table(cfg, *args, reduce=False), allocation_table(cfg, *args)
+        assert full.exact and reduced.exact
+        feasible = torch.isfinite(full.rate_ok)
+        assert torch.equal(feasible, torch.isfinite(reduced.rate_ok))
+        torch.testing.assert_close(reduced.rate_ok[feasible], full.rate_ok[feasible], rtol=1e-4, atol=0)
+        torch.testing.assert_close(reduced.rate_all, full.rate_all, rtol=1e-4, atol=0)
+        gain = channel_gain(position_grid(cfg).reshape(-1, 3), gts.gt_position[0], cfg)
+        rate, _ = choice_rates(cfg, gain, reduced.choice_all.reshape(-1, 1, 2 * cfg.num_gts), *args[1:])
+        torch.testing.assert_close(rate[:, 0], full.rate_all.flatten(), rtol=1e-4, atol=0)
 
 
 def test_decoding_study_rows():

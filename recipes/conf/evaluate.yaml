@@ -13,7 +13,7 @@ episodes: 4           # evaluation copies, stepped together
 layout_seed: 100000   # held-out layouts when the scenario has layout=random
 deterministic: true
 mode_draws: null      # a diffusion checkpoint's deterministic action over N chain runs (eval.mode_draws); null: its own
-optimality: true      # also report return / the DP optimum of the layout (solved once and cached; minutes for the default area)
+optimality: true      # also report return / the DP optimum of the layout (solved once and cached; seconds for the default area)
 device: cpu
 
 hydra:

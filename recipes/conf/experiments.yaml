@@ -14,7 +14,7 @@ defaults:
   - row: null
   - override hydra/launcher: basic
 
-results_dir: results/${profile.name}
+results_dir: results/${path_name:profile.name,${profile.name}}
 threads: null          # torch CPU threads per job; null: torch's default. Set 1 with a parallel launcher.
 chunk_episodes: null   # train in processes of this many episodes, each resuming the last; a job whose directory
                        # holds a checkpoint continues it, one whose eval.json is at the budget is skipped; null: all at once
@@ -22,7 +22,7 @@ chunk_episodes: null   # train in processes of this many episodes, each resuming
 hydra:
   mode: MULTIRUN
   sweep:
-    dir: ${abspath:runs}/experiments/${figure.name}/${profile.name}/${now:%Y-%m-%d_%H-%M-%S}
+    dir: ${abspath:runs}/experiments/${path_name:figure.name,${figure.name}}/${path_name:profile.name,${profile.name}}/${now:%Y-%m-%d_%H-%M-%S}
     subdir: ${hydra:job.num}
   callbacks:
     aggregate:

@@ -92,7 +92,8 @@ def rising_claim(rows: list[dict], figure: str, key: str, label: str, method: st
     rising = all(b > a for a, b in zip(means, means[1:]))
     low, high = stats[0][key], stats[-1][key]
     diff = paired_difference(sub, "eta", {key: high}, {key: low})
-    cond = "".join(f", {k.split('.')[-1]} = {v:.7g}" for k, v in where.items())
+    cond = "".join(f", {k.split('.')[-1]} = {v:.7g}" if isinstance(v, int | float) else f", {k.split('.')[-1]} = {v}"
+                   for k, v in where.items())
     measured = (" -> ".join(f"{num(s['mean'])}" for s in stats)
                 + f" kbit/J; paired change {low:.7g} -> {high:.7g}: {fmt(diff)}")
     steps = "means rise at every step" if rising else "means do not rise at every step"
@@ -126,14 +127,63 @@ def gain_claim(rows: list[dict], f_uav: float = 500.0, bandwidth: float = 1e5) -
                   f"{'yes' if within else 'no'}")
 
 
+ACCESS = ("rsma", "noma", "fdma")
+# the optimum profile's figures: (x, its label, the column of panels or None) of each trend claim
+OPTIMUM_TRENDS = {
+    "fig6_power": [("env.p_max_mw", "P_max", "env.num_gts")],
+    "fig7_subslots": [("env.num_slots", "N", None)],
+    "fig8_task": [("env.task_data_range_mid", "task data size", None)],
+    "fig9_fu_b": [("env.f_uav", "f_u", "env.bandwidth_hz"), ("env.bandwidth_hz", "B", "env.f_uav")],
+}
+
+
+def optimum_access_claims(rows: list[dict], figure: str, grid: list[str]) -> list[dict]:
+    """RSMA > NOMA > FDMA in the DP optimum's eta: the paired difference (same layout, same grid point) at each
+    grid point, counted, and over all of them."""
+    out = []
+    for better, worse in (("rsma", "noma"), ("noma", "fdma")):
+        points = sorted({tuple(r[k] for k in grid) for r in rows})
+        diffs = [paired_difference([r for r in rows if tuple(r[k] for k in grid) == point], "eta",
+                                   {"env.access": better}, {"env.access": worse}, relative=True) for point in points]
+        above = sum(d["ci_low"] > 0 for d in diffs)
+        below = sum(d["ci_high"] < 0 for d in diffs)
+        pooled = paired_difference(rows, "eta", {"env.access": better}, {"env.access": worse}, relative=True,
+                                   pair_on=("seed", *grid))
+        largest = max(abs(d["mean"]) for d in diffs)
+        out.append(_claim(f"{better.upper()} > {worse.upper()} (eta of the optimum)", figure,
+                          f"relative difference over all {len(points)} grid points x layouts {fmt(pooled, 100, ' %')}; "
+                          f"largest mean at a point {100 * largest:.3g} %",
+                          above == len(points),
+                          f"significantly above at {above}, below at {below} of {len(points)} grid points (5 layouts "
+                          "each, paired)"))
+    return out
+
+
+def optimum_claims(rows: list[dict], figure: str) -> list[dict]:
+    """The paper's system claims of ``figure`` judged on the DP optimum (the optimum profile's table): each trend
+    per access scheme (and panel), then the access ordering."""
+    out = []
+    for key, label, panel in OPTIMUM_TRENDS[figure]:
+        for access in ACCESS:
+            for value in sorted({r[panel] for r in rows}) if panel else [None]:
+                where = {"env.access": access, **({panel: value} if panel else {})}
+                out.append(rising_claim(rows, figure, key, label, method="dp", where=where))
+    grid = sorted({k for key, _, panel in OPTIMUM_TRENDS[figure] for k in (key, panel) if k})
+    return out + optimum_access_claims(rows, figure, grid)
+
+
 def check_claims(results_dir: str | Path) -> list[dict]:
-    """Every claim whose figure's table ``<results_dir>/<figure>.csv`` exists, in the paper's order."""
+    """Every claim whose figure's table ``<results_dir>/<figure>.csv`` exists, in the paper's order; on the
+    optimum profile's tables (every run the DP's), the system claims at the optimum."""
     results_dir = Path(results_dir)
 
     def table(name: str) -> list[dict] | None:
         path = results_dir / f"{name}.csv"
         return read_csv(path) if path.is_file() else None
 
+    optimum = [(name, rows) for name in OPTIMUM_TRENDS if (rows := table(name)) is not None]
+    if optimum and all(r["method"] == "dp" for _, rows in optimum for r in rows):
+        return [claim for name, rows in optimum for claim in optimum_claims(rows, name)]
     out = []
     if (rows := table("fig3_methods")) is not None:
         out += method_claims(rows)

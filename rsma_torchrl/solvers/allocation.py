@@ -4,6 +4,14 @@ A slot's reward is lambda1 * sum_k processed_k / E - lambda2 * PV. Processed dat
 are both proportional to t_n, so for a UAV at a given position the choice only enters through
 the processed data per second A = lambda1 * sum_k processed_k / t_n and the C10 flag. For each
 position this module keeps the best A over C10-compliant choices and over all choices.
+
+The search is exact and cheap where a GT's rate depends only on its total power (``reducible``): under NOMA and
+FDMA always, and under RSMA when each GT's sub-messages are decoded back to back (equal split ratios, or the
+gain order), since the chain rule then sums their SIC rates to one, B log2(1 + g_k p_k / (B N0 + later)). A GT's
+options collapse to computing locally or offloading at each distinct total power (offloading at total 0 is
+dominated by computing locally): 5^K joint choices instead of 16^K at the defaults. Elsewhere (unequal split
+ratios under the priority order) every joint choice is enumerated while there are at most EXHAUSTIVE_LIMIT, and
+coordinate ascent (``exact=False``) takes over beyond. Both sort the decoding order once per position.
 """
 
 from __future__ import annotations
@@ -18,7 +26,15 @@ from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.grid import grid_position
 from rsma_torchrl.envs.physics.channel import channel_gain
 from rsma_torchrl.envs.physics.computing import processed_data
-from rsma_torchrl.envs.physics.multiple_access import priority_weights, uplink_rates
+from rsma_torchrl.envs.physics.multiple_access import (
+    decoding_order,
+    fdma_rates,
+    gain_order,
+    priority_order,
+    priority_weights,
+    sic_rates,
+    uplink_rates,
+)
 from rsma_torchrl.envs.physics.slot import rate_violation
 
 EXHAUSTIVE_LIMIT = 100_000
@@ -47,19 +63,67 @@ def choice_rates(cfg: ScenarioConfig, gain: torch.Tensor, choices: torch.Tensor,
                  data: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """A (kbit/s) and the C10 flag of every choice at every position's gains [P, K]: [P, C] each.
 
-    ``choices`` (offload_k, power_k) is [C, 2K], shared by all positions, or [P, C, 2K].
+    ``choices`` (offload_k, power_k) is [C, 2K], shared by all positions, or [P, C, 2K]. The SIC order is
+    the scenario's, computed once per position.
     """
     k = cfg.num_gts
     choices = choices.expand(gain.shape[0], *choices.shape[-2:])
     fractions_table = torch.tensor(ActionBranches.from_config(cfg).power_fractions, dtype=gain.dtype)
     offload = choices[..., :k] == 1
     fractions = fractions_table[choices[..., k:]]
+    weights = priority_weights(cfg)
+    repeats = cfg.num_submessages if cfg.access == "rsma" else 1
+    order = None
+    if cfg.access != "fdma":
+        order = decoding_order(gain, gain.repeat_interleave(repeats, dim=-1), cfg, weights=weights)[:, None, :]
     g = gain[:, None, :].expand(-1, choices.shape[1], -1)
-    rate = uplink_rates(g, offload, fractions, cfg, weights=priority_weights(cfg))
-    one = torch.ones(1, dtype=gain.dtype)
+    rate = uplink_rates(g, offload, fractions, cfg, weights=weights, order=order)
+    return _score(cfg, offload, rate, cycles, data)
+
+
+def _score(cfg: ScenarioConfig, offload: torch.Tensor, rate: torch.Tensor, cycles: torch.Tensor,
+           data: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """A (kbit/s) and the C10 flag of GT rates [P, C, K] (bit/s)."""
+    one = torch.ones(1, dtype=rate.dtype)
     processed = processed_data(offload, rate / cfg.rate_unit, cycles, data, one, cfg.f_uav, cfg.f_gt)
-    c10 = rate_violation(offload, rate, cfg)
-    return cfg.reward_scale * processed.sum(-1), c10
+    return cfg.reward_scale * processed.sum(-1), rate_violation(offload, rate, cfg)
+
+
+def reducible(cfg: ScenarioConfig) -> bool:
+    """Whether each GT's rate depends only on its total power: its sub-messages are decoded back to back."""
+    return cfg.access != "rsma" or cfg.decoding == "gain" or len(set(cfg.split_ratios)) == 1
+
+
+def gt_order(cfg: ScenarioConfig, gain: torch.Tensor) -> torch.Tensor:
+    """The order in which the GTs' (back-to-back) messages are decoded, [P, K]: that of each GT's first message."""
+    if cfg.decoding == "gain":
+        return gain_order(gain)
+    return priority_order(gain, priority_weights(cfg, gain.device)[:1])
+
+
+def total_power_options(cfg: ScenarioConfig) -> tuple[torch.Tensor, torch.Tensor]:
+    """One GT's options when its rate depends on its total power only: (offload, power index) [1 + T, 2], local
+    first, then offloading at each distinct total > 0 with the first power tuple of that total; and the totals
+    (fractions of P_max) [1 + T]."""
+    totals: dict[float, int] = {}
+    for index, fractions in enumerate(ActionBranches.from_config(cfg).power_fractions):
+        totals.setdefault(round(sum(fractions), 9), index)
+    offloading = sorted((total, index) for total, index in totals.items() if total > 0)
+    options = torch.tensor([(0, 0)] + [(1, index) for _, index in offloading], dtype=torch.long)
+    return options, torch.tensor([0.0] + [total for total, _ in offloading])
+
+
+def reduced_choice_rates(cfg: ScenarioConfig, gain: torch.Tensor, offload: torch.Tensor, power_w: torch.Tensor,
+                         cycles: torch.Tensor, data: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """``choice_rates`` where ``reducible``: A and C10 [P, C] of choices given as offload flags and total
+    transmit powers (W) [C, K], each GT's sub-messages decoded together in ``gt_order``."""
+    g = gain[:, None, :]
+    if cfg.access == "fdma":
+        rate = fdma_rates(g, power_w, cfg)
+    else:
+        snr = g * power_w / cfg.noise_power_w
+        rate = sic_rates(snr, gt_order(cfg, gain)[:, None, :].expand_as(snr), cfg.bandwidth_hz)
+    return _score(cfg, offload, rate, cycles, data)
 
 
 def gt_options(cfg: ScenarioConfig) -> torch.Tensor:
@@ -114,25 +178,35 @@ def position_grid(cfg: ScenarioConfig) -> torch.Tensor:
 
 
 def allocation_table(cfg: ScenarioConfig, gt_position: torch.Tensor, cycles: torch.Tensor, data: torch.Tensor,
-                     chunk_rows: int = 1 << 21) -> AllocationTable:
+                     chunk_rows: int = 1 << 21, reduce: bool = True) -> AllocationTable:
     """The best choices at every grid position for one layout (gt_position [K, 2], cycles and data [K]).
 
-    Exhaustive over the (1 + n_power)^K distinct choices while that is <= EXHAUSTIVE_LIMIT
-    (K <= 4 at the defaults), in chunks of positions; otherwise coordinate ascent (``exact=False``).
+    Exact over the reduced choices where ``reducible`` (and ``reduce``), else over all (1 + n_power)^K distinct
+    choices while that is <= EXHAUSTIVE_LIMIT, in chunks of positions; otherwise coordinate ascent
+    (``exact=False``).
     """
     _check(cfg)
     grid = position_grid(cfg)
     flat = grid.reshape(-1, 3)
     gain = channel_gain(flat, gt_position.float(), cfg)
-    n_choices = (1 + len(ActionBranches.from_config(cfg).power_fractions)) ** cfg.num_gts
-    exact = n_choices <= EXHAUSTIVE_LIMIT
+    k = cfg.num_gts
+    if reduce and reducible(cfg):
+        options, totals = total_power_options(cfg)
+        picks = torch.cartesian_prod(*[torch.arange(len(options))] * k).reshape(-1, k)
+        choices = torch.cat([options[picks, 0], options[picks, 1]], dim=-1)
+        offload, power_w = choices[:, :k] == 1, totals[picks].to(gain.dtype) * cfg.p_max_w
+        score = lambda part: reduced_choice_rates(cfg, part, offload, power_w, cycles, data)  # noqa: E731
+        exact = True
+    else:
+        n_choices = (1 + len(ActionBranches.from_config(cfg).power_fractions)) ** k
+        exact = n_choices <= EXHAUSTIVE_LIMIT
+        choices = all_choices(cfg) if exact else None
+        score = lambda part: choice_rates(cfg, part, choices, cycles, data)  # noqa: E731
     parts = []
     if exact:
-        choices = all_choices(cfg)
-        step = max(1, chunk_rows // n_choices)
+        step = max(1, chunk_rows // len(choices))
         for start in range(0, flat.shape[0], step):
-            rate, c10 = choice_rates(cfg, gain[start:start + step], choices, cycles, data)
-            parts.append(_best(rate, c10, choices))
+            parts.append(_best(*score(gain[start:start + step]), choices))
     else:
         for start in range(0, flat.shape[0], 4096):
             parts.append(_coordinate_ascent(cfg, gain[start:start + 4096], cycles, data))

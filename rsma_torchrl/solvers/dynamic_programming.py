@@ -74,18 +74,25 @@ class DPSolution:
 
 
 def solve(cfg: ScenarioConfig, table: AllocationTable, discount: float = 1.0) -> DPSolution:
-    """Backward induction V_n(s) = max_a r(s, a) + discount * V_{n+1}(s'), V_N = 0."""
+    """Backward induction V_n(s) = max_a r(s, a) + discount * V_{n+1}(s'), V_N = 0.
+
+    The next state does not depend on the duration, so each (move, climb)'s best duration is chosen once, before
+    the induction (ties, like the maximum over motions, go to the first index)."""
     if not 0 <= discount <= 1:
         raise ValueError(f"discount={discount} is invalid: must be in [0, 1]")
     model = motion_model(cfg, table)
-    n_motion, n_states = model.next_state.shape
-    reward = model.reward.view(n_motion, cfg.n_duration, n_states)
+    n_move, n_states = model.next_state.shape
+    best = model.reward.view(n_move, cfg.n_duration, n_states).double().max(1)
+    # state-major [S, moves]: each state's options contiguous
+    reward, next_state = best.values.T.contiguous(), model.next_state.T.contiguous()
+    motion = (best.indices + cfg.n_duration * torch.arange(n_move)[:, None]).T.contiguous()
     values = torch.zeros(cfg.num_slots + 1, n_states, dtype=torch.float64)
     policy = torch.zeros(cfg.num_slots, n_states, dtype=torch.int16)
     for n in reversed(range(cfg.num_slots)):
-        q = reward.double() + discount * values[n + 1][model.next_state][:, None, :]
-        best = q.reshape(-1, n_states).max(0)
-        values[n], policy[n] = best.values, best.indices.to(torch.int16)
+        q = values[n + 1].take(next_state).mul_(discount).add_(reward)
+        best = q.max(1)
+        values[n] = best.values
+        policy[n] = motion.gather(1, best.indices[:, None])[:, 0].to(torch.int16)
     return DPSolution(values, policy, model, discount)
 
 

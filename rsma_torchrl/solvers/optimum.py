@@ -4,7 +4,8 @@ The cache key is a SHA-256 of everything the optimum depends on: every ScenarioC
 positions and tasks (their float32 bytes), the discount and ``OPTIMUM_VERSION`` (raised whenever the model
 or the solver changes what an optimum is). A cached file also stores those inputs and is used only if
 they equal the request, so a hash collision or a stale file can never pass one scenario's optimum off as
-another's. The optimum's return is that of the DP policy replayed in RsmaMecEnv, the same evaluation
+another's. Cache files are sealed (``sealed_file``): one whose digest does not match is reported and solved
+again, never used. The optimum's return is that of the DP policy replayed in RsmaMecEnv, the same evaluation
 code as every agent's, so ``optimality = return / optimum`` is 1 for the DP policy.
 """
 
@@ -12,9 +13,11 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import io
 import json
 import os
 import time
+import warnings
 from pathlib import Path
 
 import torch
@@ -24,11 +27,13 @@ from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.metrics import episode_metrics, summarize
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.sealed_file import CorruptFileError, read_sealed, write_sealed
 from rsma_torchrl.solvers.allocation import AllocationTable, allocation_table
-from rsma_torchrl.solvers.dynamic_programming import solve, start_state
+from rsma_torchrl.solvers.dynamic_programming import DPSolution, solve, start_state
 from rsma_torchrl.solvers.policies import TablePolicy
 
-OPTIMUM_VERSION = 1
+OPTIMUM_VERSION = 2  # 2: sealed cache files
+CACHE_KIND = "dp-cache"
 CACHE_ENV = "RSMA_TORCHRL_CACHE"
 SOLVABLE_DECODINGS = ("priority", "gain")
 
@@ -58,21 +63,37 @@ def solvable(cfg: ScenarioConfig) -> bool:
 
 def cached_allocation_table(cfg: ScenarioConfig, terminals: GroundTerminals,
                             directory: Path | None = None) -> AllocationTable:
-    """The per-position best choices of one placement (minutes for the default area), cached on disk
+    """The per-position best choices of one placement (seconds for the default area), cached on disk
     under the same key rules as the optimum (``table/<key>.pt``, its inputs checked on every read)."""
     inputs = {k: v for k, v in _inputs(cfg, terminals, 0.0).items() if k != "discount"} | {"kind": "allocation_table"}
     key = hashlib.sha256(json.dumps(inputs, sort_keys=True).encode()).hexdigest()
     path = (directory or cache_dir()) / "table" / f"{key}.pt"
-    if path.is_file():
-        stored = torch.load(path, weights_only=True)
+    stored = _read_cache(path)
+    if stored is not None:
+        stored = torch.load(io.BytesIO(stored), weights_only=True)
         if json.loads(stored["inputs"]) == inputs:
             return AllocationTable(**stored["table"])
     table = allocation_table(cfg, *terminals)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
-    torch.save({"inputs": json.dumps(inputs), "table": dataclasses.asdict(table)}, tmp)
-    os.replace(tmp, path)
+    payload = io.BytesIO()
+    torch.save({"inputs": json.dumps(inputs), "table": dataclasses.asdict(table)}, payload)
+    _write_cache(path, payload.getvalue())
     return table
+
+
+def _read_cache(path: Path) -> bytes | None:
+    """A cache file's payload; None when it is absent, unsealed or corrupt (the last with a warning)."""
+    if not path.is_file():
+        return None
+    try:
+        return read_sealed(path, CACHE_KIND)
+    except CorruptFileError as err:
+        warnings.warn(f"{err}: solving again", stacklevel=3)
+        return None
+
+
+def _write_cache(path: Path, payload: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_sealed(path, payload, CACHE_KIND)
 
 
 def solve_optimum(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float = 1.0) -> dict:
@@ -80,6 +101,12 @@ def solve_optimum(cfg: ScenarioConfig, terminals: GroundTerminals, discount: flo
     start = time.perf_counter()
     table = cached_allocation_table(cfg, terminals)
     solution = solve(cfg, table, discount)
+    return {**replay_optimum(cfg, terminals, table, solution), "solve_s": time.perf_counter() - start}
+
+
+def replay_optimum(cfg: ScenarioConfig, terminals: GroundTerminals, table: AllocationTable,
+                   solution: DPSolution) -> dict:
+    """The DP policy's episode in RsmaMecEnv, the evaluation code of every agent: return, eta, value and C2."""
     env = RsmaMecEnv(cfg, batch_size=1)
     env.pin_terminals(GroundTerminals(*(value[None] for value in terminals)))
     with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
@@ -87,8 +114,7 @@ def solve_optimum(cfg: ScenarioConfig, terminals: GroundTerminals, discount: flo
                               break_when_any_done=False)
     metrics = summarize(episode_metrics(rollout))
     return {"return": metrics["return"], "eta": metrics["eta"], "c2_satisfied": metrics["c2_satisfied"],
-            "value_from_start": float(solution.values[0, start_state(cfg)]), "exact": table.exact,
-            "solve_s": time.perf_counter() - start}
+            "value_from_start": float(solution.values[0, start_state(cfg)]), "exact": table.exact}
 
 
 def dp_optimum(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float = 1.0,
@@ -99,15 +125,13 @@ def dp_optimum(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float 
                          f"deterministic order, one of {SOLVABLE_DECODINGS}")
     inputs = _inputs(cfg, terminals, discount)
     path = (directory or cache_dir()) / "dp" / f"{optimum_key(cfg, terminals, discount)}.json"
-    if path.is_file():
-        stored = json.loads(path.read_text())
+    stored = _read_cache(path)
+    if stored is not None:
+        stored = json.loads(stored)
         if stored.get("inputs") == inputs:
             return stored["optimum"]
     optimum = solve_optimum(cfg, terminals, discount)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps({"inputs": inputs, "optimum": optimum}))
-    os.replace(tmp, path)
+    _write_cache(path, json.dumps({"inputs": inputs, "optimum": optimum}).encode())
     return optimum
 
 

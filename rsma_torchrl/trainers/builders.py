@@ -19,6 +19,7 @@ from rsma_torchrl.modules.pairwise import CRITIC_PAIRS
 from rsma_torchrl.modules.population import with_member_state
 from rsma_torchrl.objectives import ACTORS, Agent, make_dqn, make_gdrs, make_ppo
 from rsma_torchrl.objectives.gdrs import CRITIC_COMBINE
+from rsma_torchrl.path_names import check_path_name
 
 LOSSES = ("sac", "dqn", "ppo")
 MAX_SEED = 2**63 - 1
@@ -127,8 +128,10 @@ def validate_training_config(cfg: DictConfig) -> None:
     if cfg.replay.size < cfg.replay.batch_size:
         _fail("replay.size", cfg.replay.size, f"must be >= replay.batch_size={cfg.replay.batch_size}, or no "
               "minibatch can ever be drawn")
-    for field in ("resume", "exp_name"):
-        _optional_string(cfg, field)
+    _optional_string(cfg, "resume")
+    _optional_string(cfg, "exp_name")
+    if cfg.exp_name is not None:
+        check_path_name("exp_name", cfg.exp_name)
     _validate_loss(cfg)
     if cfg.device not in ("cpu", "cuda") and not str(cfg.device).startswith("cuda:"):
         _fail("device", cfg.device, "must be 'cpu', 'cuda' or 'cuda:N'")

@@ -9,9 +9,7 @@ then the payload (``torch.save``); ``read_checkpoint`` verifies the digest, load
 
 from __future__ import annotations
 
-import hashlib
 import io
-import os
 import random
 import warnings
 from pathlib import Path
@@ -22,6 +20,8 @@ import torch
 from tensordict import TensorDict, TensorDictBase
 from torchrl.collectors import Collector
 from torchrl.data import ReplayBuffer
+
+from rsma_torchrl.sealed_file import CorruptFileError, read_sealed, write_sealed
 
 CHECKPOINT_FORMAT = 3
 REQUIRED_KEYS = ("format", "agent", "agent_state", "counters", "config", "rng")
@@ -34,9 +34,7 @@ ADDED_FIELDS = {"actor.learn_logit_scale": True, "actor.eps_tanh": True, "actor.
                 "loss.critic_pairs": "none", "loss.critic_combine": "min"}
 
 
-# the header of a checkpoint file: MAGIC, the payload's SHA-256 in hex, a newline
-MAGIC = b"rsma-torchrl checkpoint sha256="
-DIGEST_HEX = 64
+KIND = "checkpoint"  # the sealed file's header: "rsma-torchrl checkpoint sha256=<hex>"
 # the structure every checkpoint has (entry -> type), and the entries of a full one, which a run resumes from
 # (the weights-only checkpoint of a member or a snapshot, marked "member", has only the first)
 SCHEMA = {"agent": str, "agent_state": dict, "counters": dict, "config": dict, "rng": dict}
@@ -50,24 +48,10 @@ class CheckpointError(ValueError):
 
 
 def save_checkpoint(path: str | Path, state: dict[str, Any]) -> None:
-    """Write ``state`` to ``path`` atomically (a temporary file of this process, flushed and fsynced, then
-    renamed), behind the header with its digest."""
-    path = Path(path)
+    """Write ``state`` to ``path`` atomically behind the header with its digest (``sealed_file``)."""
     payload = io.BytesIO()
     torch.save({"format": CHECKPOINT_FORMAT, **state}, payload)
-    payload = payload.getvalue()
-    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "wb") as f:
-        f.write(MAGIC + hashlib.sha256(payload).hexdigest().encode() + b"\n")
-        f.write(payload)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-    directory = os.open(path.parent, os.O_RDONLY)
-    try:
-        os.fsync(directory)
-    finally:
-        os.close(directory)
+    write_sealed(path, payload.getvalue(), KIND)
 
 
 def read_checkpoint(path: str | Path) -> dict[str, Any]:
@@ -77,16 +61,12 @@ def read_checkpoint(path: str | Path) -> dict[str, Any]:
     path = Path(path)
     if not path.is_file():
         raise CheckpointError(f"checkpoint {str(path)!r} is invalid: no checkpoint file there")
-    data = path.read_bytes()
-    if data.startswith(MAGIC):
-        digest, newline, payload = (data[len(MAGIC):len(MAGIC) + DIGEST_HEX], data[len(MAGIC) + DIGEST_HEX:
-                                    len(MAGIC) + DIGEST_HEX + 1], data[len(MAGIC) + DIGEST_HEX + 1:])
-        if newline != b"\n" or hashlib.sha256(payload).hexdigest().encode() != digest:
-            raise CheckpointError(f"checkpoint {str(path)!r} is corrupt: its content does not match the SHA-256 "
-                                  "digest it was written with (a changed or truncated file); use an earlier "
-                                  "checkpoint or train again")
-    else:
-        payload = data
+    try:
+        payload = read_sealed(path, KIND)
+    except CorruptFileError as err:
+        raise CheckpointError(f"{err}; use an earlier checkpoint or train again") from None
+    if payload is None:
+        payload = path.read_bytes()
         warnings.warn(f"checkpoint {str(path)!r} has no digest (written before checkpoints carried one): it is "
                       "loaded unverified", stacklevel=2)
     try:

@@ -9,11 +9,16 @@ checks it on construction as it checks every other field.
 
 from __future__ import annotations
 
+import difflib
 import typing
 from dataclasses import field, fields, make_dataclass
 from typing import Any
 
+from hydra import compose
 from hydra.core.config_store import ConfigStore
+from hydra.core.hydra_config import HydraConfig
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from omegaconf import OmegaConf
 
 from rsma_torchrl.envs.config import ScenarioConfig
 
@@ -32,3 +37,39 @@ def scenario_node(config_class: type = ScenarioConfig) -> type:
 def register_configs() -> None:
     """Store the env group's ``default`` node (idempotent)."""
     ConfigStore.instance().store(group=ENV_GROUP, name=ENV_NODE, node=scenario_node())
+
+
+def dotted_keys(tree: dict, prefix: str = "") -> list[str]:
+    """Every key of a nested dict, nested ones dotted (``optim.lr_actor``)."""
+    keys = []
+    for key, value in tree.items():
+        keys.append(f"{prefix}{key}")
+        if isinstance(value, dict):
+            keys += dotted_keys(value, f"{prefix}{key}.")
+    return keys
+
+
+def refuse_unknown_keys() -> None:
+    """Refuse a ``+key=value`` or ``++key=value`` override of the running Hydra app that adds a key its config
+    does not have (Hydra's struct mode refuses a plain ``key=value`` of an unknown key already), naming the nearest
+    known key. The known keys are those of the config composed with every other override of the command line."""
+    hydra_cfg = HydraConfig.get()
+    overrides = OverridesParser.create().parse_overrides(list(hydra_cfg.overrides.task))
+    groups = set(hydra_cfg.runtime.choices)
+    added = [o for o in overrides if (o.is_add() or o.is_force_add()) and o.key_or_group not in groups]
+    if not added:
+        return
+    known = compose(config_name=hydra_cfg.job.config_name,
+                    overrides=[o.input_line for o in overrides if o not in added])
+    keys = dotted_keys(OmegaConf.to_container(known, resolve=False))
+    for override in added:
+        key = override.key_or_group
+        if OmegaConf.select(known, key, default=_ABSENT) is _ABSENT:
+            nearest = difflib.get_close_matches(key, keys, n=1, cutoff=0.6)
+            hint = f"did you mean {nearest[0]!r}?" if nearest else "no key of the config is close to it"
+            raise ValueError(f"{override.input_line!r} adds the key {key!r}, which the config does not have: "
+                             f"{hint} (recipes/conf/ lists every option; an option of another group choice, e.g. "
+                             f"actor.denoising_steps of actor=diffusion, needs that choice)")
+
+
+_ABSENT = object()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -42,7 +43,7 @@ def write_run_config(directory: Path, config: dict[str, Any], episode: int) -> N
         processes = (yaml.safe_load(path.read_text()) or {}).get("processes", [])
     record = {"config": config, "processes": [*processes, process_record(episode)]}
     directory.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f"{path.name}.tmp")
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
     tmp.write_text(yaml.safe_dump(record, sort_keys=False))
     tmp.replace(path)
 

@@ -36,7 +36,7 @@ from rsma_torchrl.trainers.episodes import EpisodeTracker
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate_members, trajectory
 from rsma_torchrl.trainers.loggers import RunLogger
 from rsma_torchrl.trainers.provenance import write_run_config
-from rsma_torchrl.trainers.run_lock import RunDirectoryLock
+from rsma_torchrl.trainers.run_lock import RunDirectoryLock, check_unused, remove_leftover_temporaries
 
 
 def member_dirs(run_dir: Path, population: int) -> list[Path]:
@@ -96,6 +96,9 @@ class TrainingRun:
         self.lock = RunDirectoryLock(run_dir)  # before the first write into the run directory
         self.lock.acquire()
         try:
+            directories = self.member_dirs if self.population == 1 else [run_dir, *self.member_dirs]
+            check_unused(directories, cfg.resume)
+            remove_leftover_temporaries(directories)
             resumed = self.saved is not None
             self.loggers = [RunLogger(d, self.name, cfg.logger.mode, cfg.logger.project, c, resumed=resumed)
                             for d, c in zip(self.member_dirs, self.member_configs)]

@@ -73,3 +73,34 @@ class RunDirectoryLock:
         if self.owned:
             self.path.unlink(missing_ok=True)
             self.owned = False
+
+
+RUN_FILES = ("checkpoint.pt", "curves.csv", "config.yaml", "eval.json")  # what a training run writes
+
+
+def check_unused(directories: list[Path], resume: str | None) -> None:
+    """Refuse a run into directories that hold another run's files, unless it resumes a checkpoint of the first
+    directory (its own run, continued): a fresh run there would mix or overwrite the earlier one's files."""
+    own = resume is not None and Path(directories[0]).resolve() in Path(resume).resolve().parents
+    if own:
+        return
+    for directory in directories:
+        found = [name for name in RUN_FILES if (Path(directory) / name).exists()]
+        if found:
+            raise RunDirectoryBusyError(
+                f"run directory {str(directory)!r} already holds a run ({', '.join(found)}): a new run would overwrite "
+                f"it. Continue that run with resume={str(Path(directories[0]) / 'checkpoint.pt')!r}, or choose "
+                "another hydra.run.dir")
+
+
+def remove_leftover_temporaries(directories: list[Path]) -> None:
+    """Delete the temporary files (``<file>.<pid>.tmp``) that a killed writer left in directories this process
+    now holds, with a warning naming them: the file they were to replace is intact, they are never read."""
+    for directory in directories:
+        leftovers = sorted(p for name in RUN_FILES for p in Path(directory).glob(f"{name}.*.tmp"))
+        if leftovers:
+            warnings.warn(f"removing {[p.name for p in leftovers]} from {str(directory)!r}: temporary files of a "
+                          "write that did not finish (a killed process); the files they were to replace are intact",
+                          stacklevel=2)
+            for path in leftovers:
+                path.unlink(missing_ok=True)

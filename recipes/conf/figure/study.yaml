@@ -56,8 +56,8 @@ figure:
     - [gdrs-tuned-critics4-mean-seed10, gdrs-tuned-critics2-mean-seed10]
     - [gdrs-tuned-critics4-mean-seed10, gdrs-tuned-ema-critics1-seed10]
     - [gdrs-tuned-critics4-mean, gdrs-tuned-critics2-mean]
-results_dir: results/learning/${profile.name}
+results_dir: results/learning/${path_name:profile.name,${profile.name}}
 hydra:
   sweep:
     dir: ${abspath:${results_dir}}
-    subdir: ${method.name}
+    subdir: ${path_name:method.name,${method.name}}

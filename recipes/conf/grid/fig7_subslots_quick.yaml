@@ -2,5 +2,5 @@
 hydra:
   sweeper:
     params:
-      method: gdrs,gdno,gdfd,hover
+      method: gdrs,gdno,gdfd,hover,dp
       env.num_slots: 50,100,150

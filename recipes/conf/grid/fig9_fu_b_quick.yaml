@@ -2,6 +2,6 @@
 hydra:
   sweeper:
     params:
-      method: gdrs,ppors,hover
+      method: gdrs,ppors,hover,dp
       env.f_uav: 100.0,300.0,500.0
       env.bandwidth_hz: 1.0e5,1.0e6

@@ -1,6 +1,6 @@
 # @package _global_
 # Reference solver: the exact DP optimum over (altitude, cell, slot) for the run's fixed layout
-# (rsma_torchrl.solvers; about 5 min for K = 3 on this 2-core CPU).
+# (rsma_torchrl.solvers; about 8 s for K = 3 at one thread, docs/benchmarks.md for K = 2..5).
 method:
   name: dp
   kind: reference

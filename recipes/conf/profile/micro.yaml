@@ -15,7 +15,7 @@ optim:
 eval:
   every_episodes: 1000000
   episodes: 2
-  optimality: false      # the DP of the default area takes minutes
+  optimality: false      # a smoke test of the pipeline: no DP solves
 checkpoint:
   every_episodes: 1000000
 logger:

@@ -14,7 +14,7 @@ episodes: 500
 optim:
   updates_per_transition: 1.0
 eval:
-  optimality: false     # a DP per scenario and layout takes minutes; fig3 of the paper profile turns it on
+  optimality: true      # return / the DP optimum of each run's own scenario and layout (seconds a solve, cached)
   every_episodes: 50
 checkpoint:
   every_episodes: 50

@@ -145,20 +145,24 @@ def uplink_rates(
     permutations: torch.Tensor | None = None,
     optimal_inputs: tuple[torch.Tensor, ...] | None = None,
     weights: torch.Tensor | None = None,
+    order: torch.Tensor | None = None,
 ) -> torch.Tensor:
     """R_k = sum_i R_{k,i} in bit/s for every GT under the scenario's access scheme: [..., K].
 
     ``gain`` [..., K], ``offload`` bool [..., K], ``fractions`` [..., K, I] of P_max.
     ``optimal_inputs`` = (offload, task_cycles, task_data, duration) for decoding='optimal';
-    ``weights`` the cached ``priority_weights`` (computed from ``cfg`` when None).
+    ``weights`` the cached ``priority_weights`` (computed from ``cfg`` when None); ``order`` the SIC order
+    [..., M] when the caller has it (the priority and gain orders depend on the gains only: the DP sorts once
+    per position, not once per choice).
     """
     powers = message_powers(fractions, offload, cfg.p_max_w, cfg.access)
     if cfg.access == "fdma":
         return fdma_rates(gain, powers, cfg)
     repeats = cfg.num_submessages if cfg.access == "rsma" else 1
     snr = gain.repeat_interleave(repeats, dim=-1) * powers / cfg.noise_power_w
-    order = decoding_order(gain, snr, cfg, generator, permutations, optimal_inputs, weights)
-    rates = sic_rates(snr, order, cfg.bandwidth_hz)
+    if order is None:
+        order = decoding_order(gain, snr, cfg, generator, permutations, optimal_inputs, weights)
+    rates = sic_rates(snr, order.expand_as(snr), cfg.bandwidth_hz)
     return rates.unflatten(-1, (cfg.num_gts, repeats)).sum(-1)
 
 
