@@ -7,9 +7,10 @@ import math
 import torch
 from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
 from torchrl.envs.utils import ExplorationType
-from torchrl.objectives import DiscreteSACLoss, SoftUpdate
+from torchrl.objectives import SoftUpdate
 from torchrl.objectives.utils import distance_loss
 
+from rsma_torchrl._torchrl_compat import DiscreteSACHooks
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.diffusion import BETA_MAX, BETA_MIN, DENOISING_STEPS, ReverseDiffusion
 from rsma_torchrl.modules.networks import option_values
@@ -21,7 +22,7 @@ from rsma_torchrl.objectives.policies import make_policy, noise_marginal_policy
 CRITIC_COMBINE = ("min", "mean")
 
 
-class SaturationPenaltySACLoss(DiscreteSACLoss):
+class SaturationPenaltySACLoss(DiscreteSACHooks):
     """DiscreteSACLoss plus ``loss_saturation``, per sample, when the diffusion actor has a saturation penalty.
 
     torchrl's loss has no place for a regulariser of the actor's network, so this adds the penalty that the
@@ -50,12 +51,11 @@ class MemberTemperatureSACLoss(SaturationPenaltySACLoss):
         del self.log_alpha
         self.log_alpha = torch.nn.Parameter(value)
 
-    @property
-    def _alpha(self) -> torch.Tensor:
+    def temperature(self) -> torch.Tensor:
         with torch.no_grad():
             return self.log_alpha.exp()[:, None, None]
 
-    def _alpha_loss(self, log_prob: torch.Tensor) -> torch.Tensor:
+    def temperature_loss(self, log_prob: torch.Tensor) -> torch.Tensor:
         return -self.log_alpha[:, None] * (log_prob + self.target_entropy)
 
 
@@ -84,37 +84,35 @@ class PairwiseCriticSACLoss(SaturationPenaltySACLoss):
         log_prob = torch.log(torch.where(probs == 0, 1e-8, probs))
         expected = self.layout.joint_value(values, probs)
         expected = expected.min(0).values if self.combine == "min" else expected.mean(0)
-        return expected - (self._alpha * probs * log_prob).sum(-1)
+        return expected - (self.temperature() * probs * log_prob).sum(-1)
 
-    def _compute_target(self, tensordict):
+    def target_value(self, tensordict):
         tensordict = tensordict.clone(False)
         with torch.no_grad():
             next_tensordict = tensordict.get("next").clone(False)
             with self.actor_network_params.to_module(self.actor_network, preserve_module_state=False):
                 probs = self.actor_network.get_dist(next_tensordict).probs
-            values = self._vmap_qnetworkN0(next_tensordict, self.target_qvalue_network_params)
-            next_value = self._soft_value(values.get(self.tensor_keys.action_value), probs)
+            values = self.critic_values(next_tensordict, self.target_qvalue_network_params)
+            next_value = self._soft_value(values, probs)
             tensordict.set(("next", self.value_estimator.tensor_keys.value), next_value.unsqueeze(-1))
             return self.value_estimator.value_estimate(tensordict).squeeze(-1)
 
     def qvalue_loss(self, tensordict):
-        weights = self._maybe_get_priority_weight(tensordict)
-        target_value = self._compute_target(tensordict)
-        values = self._vmap_qnetworkN0(tensordict.select(*self.qvalue_network.in_keys, strict=False),
-                                       self.qvalue_network_params).get(self.tensor_keys.action_value)
+        weights = self.priority_weight(tensordict)
+        target_value = self.target_value(tensordict)
+        values = self.critic_values(tensordict, self.qvalue_network_params)
         chosen = self.layout.joint_value(values, tensordict.get(self.tensor_keys.action))
         loss = distance_loss(chosen, target_value.expand_as(chosen), loss_function=self.loss_function).sum(0)
-        loss = self._reduce_loss(loss, tensordict=tensordict, weights=weights)
+        loss = self.reduce(loss, tensordict, weights)
         return loss, {"td_error": (chosen - target_value).abs().detach().max(0)[0]}
 
     def actor_loss(self, tensordict):
-        weights = self._maybe_get_priority_weight(tensordict)
+        weights = self.priority_weight(tensordict)
         with self.actor_network_params.to_module(self.actor_network, preserve_module_state=False):
             dist = self.actor_network.get_dist(tensordict.clone(False))
         probs = dist.probs
-        values = self._vmap_qnetworkN0(tensordict.select(*self.qvalue_network.in_keys, strict=False),
-                                       self._cached_detached_qvalue_params).get(self.tensor_keys.action_value)
-        loss = self._reduce_loss(-self._soft_value(values, probs), tensordict=tensordict, weights=weights)
+        values = self.critic_values(tensordict, None, detached=True)
+        loss = self.reduce(-self._soft_value(values, probs), tensordict, weights)
         return loss, {"log_prob": (dist.logits * probs).sum(-1).detach()}
 
 

@@ -21,6 +21,7 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.collectors import Collector
 from torchrl.data import ReplayBuffer
 
+from rsma_torchrl._torchrl_compat import collector_carrier, collector_trajectory_pool, set_collector_carrier
 from rsma_torchrl.sealed_file import CorruptFileError, read_sealed, write_sealed
 
 CHECKPOINT_FORMAT = 3
@@ -181,11 +182,11 @@ def collector_state(collector: Collector) -> dict[str, Any]:
     state is not generally serializable"), so a resume would restart every env from a reset; saving the
     carrier lets a resumed run take exactly the step the interrupted one would have taken.
     """
-    return {"carrier": collector._carrier.to_dict(),
-            "traj_pool": collector._traj_pool.state_dict() if collector.track_traj_ids else None}
+    return {"carrier": collector_carrier(collector).to_dict(),
+            "traj_pool": collector_trajectory_pool(collector).state_dict() if collector.track_traj_ids else None}
 
 
 def load_collector_state(collector: Collector, state: dict[str, Any]) -> None:
-    collector._carrier = TensorDict(state["carrier"], batch_size=collector._carrier.batch_size)
+    set_collector_carrier(collector, state["carrier"])
     if state["traj_pool"] is not None:
-        collector._traj_pool.load_state_dict(state["traj_pool"])
+        collector_trajectory_pool(collector).load_state_dict(state["traj_pool"])

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 from tensordict import TensorDictBase
-from torchrl.envs.transforms import MultiStepTransform
+
+from rsma_torchrl._torchrl_compat import MultiStepHooks
 
 WINDOW_END = "{}_window_end"
 
 
-class EpisodeEndMultiStep(MultiStepTransform):
+class EpisodeEndMultiStep(MultiStepHooks):
     """MultiStepTransform (the discounted sum of the next n rewards, the observation n steps ahead,
     ``steps_to_next_obs`` for the loss's gamma ** n) whose done flags are those of the window's last step.
 
@@ -17,12 +18,12 @@ class EpisodeEndMultiStep(MultiStepTransform):
     which the transform moves with the observations, and puts it back.
     """
 
-    def _inv_call(self, tensordict: TensorDictBase) -> TensorDictBase | None:
+    def transform_steps(self, tensordict: TensorDictBase) -> TensorDictBase | None:
         tensordict = tensordict.clone(False)
         present = [key for key in self.done_keys if ("next", key) in tensordict.keys(True)]
         for key in present:
             tensordict["next", WINDOW_END.format(key)] = tensordict["next", key]
-        out = super()._inv_call(tensordict)
+        out = super().transform_steps(tensordict)
         if out is None:
             return None
         for key in present:

@@ -15,6 +15,7 @@ from torchrl.data import ReplayBuffer
 from torchrl.envs.transforms import MultiStepTransform
 from tqdm import tqdm
 
+from rsma_torchrl._torchrl_compat import multistep_window, set_multistep_window
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.diffusion import ReverseDiffusion
 from rsma_torchrl.modules.population import member_state_dict
@@ -136,7 +137,7 @@ class TrainingRun:
             load_buffer_state(self.buffer, saved["buffer"], self.agent.replay_left_out)
         if self.n_step is not None and saved.get("n_step_window") is not None:
             window = saved["n_step_window"]
-            self.n_step._buffer = TensorDict(window["rows"], batch_size=window["batch_shape"])
+            set_multistep_window(self.n_step, TensorDict(window["rows"], batch_size=window["batch_shape"]))
         self.counters = dict(saved["counters"])
         self.member_episodes = list(saved["member_episodes"])
         self.loop_state = dict(saved["loop"])
@@ -291,7 +292,7 @@ class TrainingRun:
 
     def _n_step_window(self) -> dict[str, Any] | None:
         """The last n collected steps that the n-step transform holds back (their transitions are not written yet)."""
-        window = None if self.n_step is None else self.n_step._buffer
+        window = None if self.n_step is None else multistep_window(self.n_step)
         if window is None:
             return None
         return {"rows": window.to_dict(), "batch_shape": list(window.batch_size)}
