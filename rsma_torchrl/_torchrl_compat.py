@@ -21,7 +21,7 @@ PRIVATE_MEMBERS = (
     (MultiStepTransform, "_inv_call"), (DiscreteSACLoss, "_vmap_qnetworkN0"),
     (DiscreteSACLoss, "_cached_detached_qvalue_params"), (DiscreteSACLoss, "_alpha"),
     (DiscreteSACLoss, "_alpha_loss"), (DiscreteSACLoss, "_maybe_get_priority_weight"),
-    (DiscreteSACLoss, "_reduce_loss"),
+    (DiscreteSACLoss, "_reduce_loss"), (DiscreteSACLoss, "_compute_target"),
 )
 
 
@@ -69,6 +69,10 @@ class DiscreteSACHooks(DiscreteSACLoss):
         params = self._cached_detached_qvalue_params if detached else params
         inputs = tensordict.select(*self.qvalue_network.in_keys, strict=False)
         return self._vmap_qnetworkN0(inputs, params).get(self.tensor_keys.action_value)
+
+    def target_value(self, tensordict: TensorDictBase) -> torch.Tensor:
+        """The critics' TD target of a batch (torchrl's by default)."""
+        return DiscreteSACLoss._compute_target(self, tensordict)
 
     def priority_weight(self, tensordict: TensorDictBase):
         return self._maybe_get_priority_weight(tensordict)

@@ -240,8 +240,8 @@ def test_two_critics_combine_by_their_mean_or_their_minimum(recipe_config, combi
     going_on = (~batch["next", "done"].squeeze(-1)).float()
     shift = share * c * branches
     with set_exploration_type(ExplorationType.DETERMINISTIC):  # the chain's noise as in the loss's forward
-        torch.testing.assert_close(two._compute_target(batch.clone()),
-                                   one._compute_target(batch.clone()) + gamma * going_on * shift, rtol=1e-5, atol=1e-5)
+        torch.testing.assert_close(two.target_value(batch.clone()),
+                                   one.target_value(batch.clone()) + gamma * going_on * shift, rtol=1e-5, atol=1e-5)
         torch.testing.assert_close(two.actor_loss(batch.clone())[0], one.actor_loss(batch.clone())[0] - shift,
                                    rtol=1e-5, atol=1e-5)
 

@@ -159,6 +159,23 @@ def optimum_access_claims(rows: list[dict], figure: str, grid: list[str]) -> lis
     return out
 
 
+TIE = 1e-6  # relative steps of eta below this are float32 noise of the replayed optimum, neither rise nor fall
+
+
+def _per_layout_trend(rows: list[dict], key: str, where: dict) -> str:
+    """How many layouts' eta rises at every step of ``key``, and how many never falls (the optimum is exact, so
+    a layout's trend is a fact, not a sample)."""
+    sub = [r for r in rows if all(r[k] == v for k, v in where.items())]
+    trends = []
+    for seed in sorted({r["seed"] for r in sub}):
+        etas = [r["eta"] for r in sorted((r for r in sub if r["seed"] == seed), key=lambda r: r[key])]
+        steps = [b - a for a, b in zip(etas, etas[1:])]
+        trends.append((all(s > TIE * abs(a) for s, a in zip(steps, etas)),
+                       all(s >= -TIE * abs(a) for s, a in zip(steps, etas))))
+    rising, never_falls = sum(t[0] for t in trends), sum(t[1] for t in trends)
+    return f"per layout: rises at every step on {rising} of {len(trends)}, never falls on {never_falls}"
+
+
 def optimum_claims(rows: list[dict], figure: str) -> list[dict]:
     """The paper's system claims of ``figure`` judged on the DP optimum (the optimum profile's table): each trend
     per access scheme (and panel), then the access ordering."""
@@ -167,7 +184,8 @@ def optimum_claims(rows: list[dict], figure: str) -> list[dict]:
         for access in ACCESS:
             for value in sorted({r[panel] for r in rows}) if panel else [None]:
                 where = {"env.access": access, **({panel: value} if panel else {})}
-                out.append(rising_claim(rows, figure, key, label, method="dp", where=where))
+                claim = rising_claim(rows, figure, key, label, method="dp", where=where)
+                out.append(claim | {"note": f"{claim['note']}; {_per_layout_trend(rows, key, where)}"})
     grid = sorted({k for key, _, panel in OPTIMUM_TRENDS[figure] for k in (key, panel) if k})
     return out + optimum_access_claims(rows, figure, grid)
 
