@@ -326,3 +326,13 @@ def test_reference_methods_write_eval_and_trajectory(tmp_path):
         assert len(json.loads((run_dir / "trajectory.json").read_text())["uav_position"]) == 6
         assert json.loads((run_dir / "eval.json").read_text())["eta"] == pytest.approx(results[method]["eta"])
     assert results["dp"]["return"] >= max(r["return"] for r in results.values()) - 1e-4
+
+
+def test_the_committed_claims_at_the_optimum_are_those_of_its_committed_tables():
+    """results/optimum/claims.csv is what check_claims reads from the committed tables beside it."""
+    committed = read_csv(ROOT / "results" / "optimum" / "claims.csv")
+    claims = check_claims(ROOT / "results" / "optimum")
+    assert [(c["claim"], c["figure"], c["holds"]) for c in claims] == [
+        (c["claim"], c["figure"], c["holds"]) for c in committed]
+    assert len(claims) == 41 and all(c["figure"] in {"fig6_power", "fig7_subslots", "fig8_task", "fig9_fu_b"}
+                                     for c in claims)
