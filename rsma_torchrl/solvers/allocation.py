@@ -190,18 +190,23 @@ def allocation_table(cfg: ScenarioConfig, gt_position: torch.Tensor, cycles: tor
     flat = grid.reshape(-1, 3)
     gain = channel_gain(flat, gt_position.float(), cfg)
     k = cfg.num_gts
-    if reduce and reducible(cfg):
+    reduced = reduce and reducible(cfg)
+    if reduced:
         options, totals = total_power_options(cfg)
         picks = torch.cartesian_prod(*[torch.arange(len(options))] * k).reshape(-1, k)
         choices = torch.cat([options[picks, 0], options[picks, 1]], dim=-1)
         offload, power_w = choices[:, :k] == 1, totals[picks].to(gain.dtype) * cfg.p_max_w
-        score = lambda part: reduced_choice_rates(cfg, part, offload, power_w, cycles, data)  # noqa: E731
         exact = True
     else:
         n_choices = (1 + len(ActionBranches.from_config(cfg).power_fractions)) ** k
         exact = n_choices <= EXHAUSTIVE_LIMIT
         choices = all_choices(cfg) if exact else None
-        score = lambda part: choice_rates(cfg, part, choices, cycles, data)  # noqa: E731
+
+    def score(part: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        if reduced:
+            return reduced_choice_rates(cfg, part, offload, power_w, cycles, data)
+        return choice_rates(cfg, part, choices, cycles, data)
+
     parts = []
     if exact:
         step = max(1, chunk_rows // len(choices))
