@@ -8,7 +8,11 @@
 
 With a checkpoint, the scenario and agent come from the checkpoint's own config (the env group
 of this recipe is then ignored); its layout is the training one for layout=fixed and held-out
-layouts from ``layout_seed`` for layout=random.
+layouts from ``layout_seed`` for layout=random: one draw of ``episodes`` layouts (layouts=drawn), or the
+fixed layout of each seed layout_seed .. layout_seed + episodes - 1 (layouts=fixed):
+
+    python recipes/evaluate.py checkpoint=<cross-layout run>/checkpoint.pt layouts=fixed layout_seed=0 episodes=20
+    python recipes/evaluate.py policy=centroid env.layout=random layouts=fixed layout_seed=0 episodes=20
 """
 
 from __future__ import annotations
@@ -21,6 +25,8 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from rsma_torchrl.envs.metrics import episode_metrics
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.envs.terminals import fixed_layouts
 from rsma_torchrl.plotting import plot_trajectory
 from rsma_torchrl.solvers import REFERENCE_POLICIES, reference_policy
 from rsma_torchrl.trainers.builders import MAX_MODE_DRAWS, env_seed, make_agent, make_env, seed_everything
@@ -29,6 +35,25 @@ from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, trajectory
 from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
 
 POLICIES = ("checkpoint", *REFERENCE_POLICIES)
+LAYOUTS = ("drawn", "fixed")
+
+
+def held_out_env(cfg: DictConfig, train_cfg: DictConfig) -> RsmaMecEnv:
+    """The env of ``cfg.episodes`` copies: the training layout for a scenario with one layout; for
+    layout=random the held-out layouts of ``cfg.layout_seed`` (``cfg.layouts``), pinned."""
+    if cfg.layouts not in LAYOUTS:
+        raise ValueError(f"layouts={cfg.layouts!r} is invalid: must be one of {LAYOUTS}")
+    if train_cfg.env.layout != "random":
+        if cfg.layouts != "drawn":
+            raise ValueError("layouts='fixed' is invalid unless the scenario has env.layout=random")
+        return make_env(train_cfg, cfg.episodes, cfg.seed if train_cfg is cfg else env_seed(train_cfg))
+    env = make_env(train_cfg, cfg.episodes, cfg.layout_seed)
+    if cfg.layouts == "fixed":
+        env.pin_terminals(fixed_layouts(env.config, list(range(cfg.layout_seed, cfg.layout_seed + cfg.episodes)),
+                                        env.device))
+    else:
+        env.pin_terminals(env.terminals)
+    return env
 
 
 def build(cfg: DictConfig):
@@ -36,8 +61,7 @@ def build(cfg: DictConfig):
     if cfg.policy not in POLICIES:
         raise ValueError(f"policy={cfg.policy!r} is invalid: must be one of {POLICIES}")
     if cfg.policy != "checkpoint":
-        seed = cfg.layout_seed if cfg.env.layout == "random" else cfg.seed
-        env = make_env(cfg, cfg.episodes, seed)
+        env = held_out_env(cfg, cfg)
         return env, reference_policy(cfg.policy, env), cfg.policy
     if cfg.checkpoint is None:
         raise ValueError("checkpoint=None is invalid with policy=checkpoint: give checkpoint=PATH")
@@ -49,8 +73,7 @@ def build(cfg: DictConfig):
         if isinstance(draws, bool) or not isinstance(draws, int) or not 1 <= draws <= MAX_MODE_DRAWS:
             raise ValueError(f"mode_draws={draws!r} is invalid: must be null or an integer in [1, {MAX_MODE_DRAWS}]")
         train_cfg.eval.mode_draws = draws
-    seed = cfg.layout_seed if train_cfg.env.layout == "random" else env_seed(train_cfg)
-    env = make_env(train_cfg, cfg.episodes, seed)
+    env = held_out_env(cfg, train_cfg)
     agent = make_agent(train_cfg, env)
     agent.loss.load_state_dict(state["agent_state"]["loss"])
     return env, agent.eval_policy, agent.name
@@ -65,6 +88,8 @@ def main(cfg: DictConfig) -> None:
     optima = eval_optima(env) if cfg.optimality else None
     metrics, rollout = evaluate(policy, env, deterministic=cfg.deterministic, optima=optima)
     per_episode = {k: v.float().tolist() for k, v in episode_metrics(rollout).items()}
+    if optima is not None:
+        per_episode["optimality"] = (episode_metrics(rollout)["return"].double() / optima).tolist()
     path = trajectory(rollout, env)
     report = {"policy": name, "checkpoint": cfg.checkpoint, "scenario": env.config.__dict__, "metrics": metrics,
               "episodes": per_episode, "trajectory": path}

@@ -11,6 +11,7 @@ checkpoint: null
 seed: 0               # env seed: the training layout for env.layout=fixed (use the training seed)
 episodes: 4           # evaluation copies, stepped together
 layout_seed: 100000   # held-out layouts when the scenario has layout=random
+layouts: drawn        # layout=random: drawn (one draw of `episodes` layouts seeded layout_seed) | fixed (the fixed layout of each seed layout_seed .. + episodes - 1)
 deterministic: true
 mode_draws: null      # a diffusion checkpoint's deterministic action over N chain runs (eval.mode_draws); null: its own
 optimality: true      # also report return / the DP optimum of the layout (solved once and cached; seconds for the default area)

@@ -33,6 +33,7 @@ eval:
   every_episodes: 50   # evaluate at the first batch end at or after every multiple of this many episodes
   episodes: 4          # evaluation copies; held-out layouts from layout_seed when env.layout=random
   layout_seed: 100000
+  layouts: drawn       # env.layout=random's held-out layouts: drawn (one draw of `episodes` layouts seeded layout_seed) | fixed (the fixed layout of each seed layout_seed .. layout_seed + episodes - 1); seeds the training uses are refused
   noise_seeds: 4       # diffusion actor: also evaluate with eval_seed + 1..4 and report the mean over the 5 noise seeds
   mode_draws: 1        # diffusion actor's deterministic action: 1, the argmax of one chain run (eval_seed's noise); N > 1, the policy's per-branch mode over N runs
   optimality: true     # also report return / DP optimum of the eval placements (solved once, cached in ~/.cache/rsma-torchrl)

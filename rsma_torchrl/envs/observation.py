@@ -9,8 +9,14 @@ from rsma_torchrl.envs.physics.slot import GroundTerminals, SlotTables, UavState
 
 
 def observation_size(cfg: ScenarioConfig) -> int:
-    """2K (GT positions) + 3 (UAV x, y, h) + 1 (last duration) + 1 (slot) + K (task progress)."""
-    return 3 * cfg.num_gts + 5
+    """2K (GT positions) + 3 (UAV x, y, h) + 1 (last duration) + 1 (slot) + K (task progress), and with
+    ``observe_tasks`` 2K more (C_k, D_k)."""
+    return (5 if cfg.observe_tasks else 3) * cfg.num_gts + 5
+
+
+def scaled(value: torch.Tensor, low: float, high: float) -> torch.Tensor:
+    """(value - low) / (high - low): a task size in its range's [0, 1]; 0 for a range of one value."""
+    return (value - low) / (high - low) if high > low else torch.zeros_like(value)
 
 
 def task_progress(state: UavState, terminals: GroundTerminals) -> torch.Tensor:
@@ -20,20 +26,22 @@ def task_progress(state: UavState, terminals: GroundTerminals) -> torch.Tensor:
 
 def observation(cfg: ScenarioConfig, tables: SlotTables, terminals: GroundTerminals, state: UavState) -> torch.Tensor:
     """GT positions / area, UAV x/area_x, y/area_y, (h - h_min)/(h_max - h_min), last duration / t_max,
-    n / N and each GT's task progress, all in [0, 1]: [..., 3K + 5] float32.
+    n / N and each GT's task progress, all in [0, 1]: [..., 3K + 5] float32; with ``observe_tasks`` also
+    each GT's C_k and D_k scaled by task_cycles_range and task_data_range: [..., 5K + 5].
 
     The clamp only removes float32 rounding (e.g. 3 * (0.1 / 3) / 0.1 = 1.0000001), so the
     observation never leaves the spec's [0, 1] bounds."""
     area = tables.grid_spacing * (tables.grid_points - 1)
     uav = uav_position(cfg, tables, state.cell, state.altitude)
     uav_norm = torch.cat([uav[..., :2] / area, (uav[..., 2:] - cfg.h_min) / (cfg.h_max - cfg.h_min)], dim=-1)
-    return torch.cat(
-        [
-            (terminals.gt_position / area).flatten(-2),
-            uav_norm,
-            (state.last_duration / cfg.t_max)[..., None],
-            (state.slot.to(torch.float32) / cfg.num_slots)[..., None],
-            task_progress(state, terminals),
-        ],
-        dim=-1,
-    ).clamp(0.0, 1.0)
+    parts = [
+        (terminals.gt_position / area).flatten(-2),
+        uav_norm,
+        (state.last_duration / cfg.t_max)[..., None],
+        (state.slot.to(torch.float32) / cfg.num_slots)[..., None],
+        task_progress(state, terminals),
+    ]
+    if cfg.observe_tasks:
+        parts += [scaled(terminals.task_cycles, *cfg.task_cycles_range),
+                  scaled(terminals.task_data, *cfg.task_data_range)]
+    return torch.cat(parts, dim=-1).clamp(0.0, 1.0)

@@ -61,6 +61,13 @@ def seeded_terminals(cfg: ScenarioConfig, copies: int, seeds: list[int], device)
     return GroundTerminals(*(torch.cat(parts) for parts in zip(*blocks)))
 
 
+def fixed_layouts(cfg: ScenarioConfig, seeds: list[int], device) -> GroundTerminals:
+    """The layout='fixed' layout of each seed, one copy each [len(seeds), ...]: what a run on one layout with
+    that env seed trains on, whatever ``cfg.layout`` says (held-out layouts for a policy trained on many)."""
+    return seeded_terminals(cfg.replace(layout="fixed", gt_positions=None, task_cycles=None, task_data=None),
+                            1, seeds, device)
+
+
 def where_envs(mask: torch.Tensor, new: torch.Tensor, old: torch.Tensor) -> torch.Tensor:
     """torch.where with a [B] mask broadcast over the trailing dims of [B, ...] tensors."""
     return torch.where(mask.reshape(mask.shape + (1,) * (new.dim() - mask.dim())), new, old)

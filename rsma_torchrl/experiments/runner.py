@@ -20,9 +20,9 @@ from tensordict.nn import TensorDictModuleBase
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.solvers import reference_policy
-from rsma_torchrl.trainers.builders import make_eval_env, scenario, seed_everything
+from rsma_torchrl.trainers.builders import held_out_seeds, make_eval_env, scenario, seed_everything
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
-from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, trajectory
+from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, per_episode, trajectory
 from rsma_torchrl.trainers.loops import train
 from rsma_torchrl.trainers.run import member_dirs
 
@@ -46,8 +46,11 @@ def evaluate_reference(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     seed_everything(cfg.seed)
     start = time.perf_counter()
     env = make_eval_env(cfg)
-    metrics, rollout = evaluate(method_policy(cfg, env), env, optima=eval_optima(env) if cfg.eval.optimality else None)
+    optima = eval_optima(env) if cfg.eval.optimality else None
+    metrics, rollout = evaluate(method_policy(cfg, env), env, optima=optima)
     result = {"agent": cfg.method.name, "wall_s": time.perf_counter() - start, **metrics}
+    if cfg.env.layout == "random":  # each copy is a held-out layout: report each, as a training run does
+        result["held_out"] = {"layouts": cfg.eval.layouts, "seeds": held_out_seeds(cfg), **per_episode(rollout, optima)}
     (run_dir / "eval.json").write_text(json.dumps(result, indent=2))
     (run_dir / "trajectory.json").write_text(json.dumps(trajectory(rollout, env)))
     return result

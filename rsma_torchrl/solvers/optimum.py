@@ -1,6 +1,7 @@
 """The exact DP optimum of one (scenario, placement of the ground terminals), solved once and cached on disk.
 
-The cache key is a SHA-256 of everything the optimum depends on: every ScenarioConfig field, the terminals'
+The cache key is a SHA-256 of everything the optimum depends on: every ScenarioConfig field (but what the agent
+observes, ``OBSERVATION_FIELDS``), the terminals'
 positions and tasks (their float32 bytes), the discount and ``OPTIMUM_VERSION`` (raised whenever the model
 or the solver changes what an optimum is). A cached file also stores those inputs and is used only if
 they equal the request, so a hash collision or a stale file can never pass one scenario's optimum off as
@@ -23,7 +24,7 @@ from pathlib import Path
 import torch
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
-from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.config import OBSERVATION_FIELDS, ScenarioConfig
 from rsma_torchrl.envs.metrics import episode_metrics, summarize
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
@@ -47,6 +48,8 @@ def cache_dir() -> Path:
 
 def _inputs(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float) -> dict:
     scenario = json.loads(json.dumps(dataclasses.asdict(cfg), default=list))
+    for name in OBSERVATION_FIELDS:
+        scenario.pop(name)
     tensors = {name: value.detach().to("cpu", torch.float32).tolist() for name, value in terminals._asdict().items()}
     return {"version": OPTIMUM_VERSION, "scenario": scenario, "terminals": tensors, "discount": float(discount)}
 

@@ -11,8 +11,9 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
-from rsma_torchrl.envs.terminals import seeded_terminals
+from rsma_torchrl.envs.terminals import fixed_layouts, seeded_terminals
 from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
 from rsma_torchrl.modules.diffusion import BETA_MAX, BETA_MIN, DENOISING_STEPS
 from rsma_torchrl.modules.pairwise import CRITIC_PAIRS
@@ -27,6 +28,7 @@ MAX_DENOISING_STEPS = 1000
 MAX_POPULATION = 4096
 MAX_MODE_DRAWS = 4096
 LOSS_NOISE = ("fixed", "fresh")  # the diffusion chain's noise in the SAC loss (objectives.gdrs.make_gdrs)
+EVAL_LAYOUTS = ("drawn", "fixed")  # env.layout=random's held-out layouts (make_eval_env)
 
 
 def _fail(field: str, value: Any, allowed: str) -> None:
@@ -119,6 +121,7 @@ def validate_training_config(cfg: DictConfig) -> None:
         _integer(cfg, field, 1)
     _integer(cfg, "collector.init_random_steps", 0)
     _integer(cfg, "eval.layout_seed", 0, MAX_SEED)
+    _validate_held_out(cfg)
     _integer(cfg, "eval.noise_seeds", 0, 1000)
     if "mode_draws" in cfg.eval:
         _integer(cfg, "eval.mode_draws", 1, MAX_MODE_DRAWS)
@@ -137,6 +140,38 @@ def validate_training_config(cfg: DictConfig) -> None:
         _fail("device", cfg.device, "must be 'cpu', 'cuda' or 'cuda:N'")
     if str(cfg.device).startswith("cuda") and not torch.cuda.is_available():
         _fail("device", cfg.device, "CUDA is not available on this machine; use device=cpu")
+
+
+def held_out_seeds(cfg: DictConfig) -> list[int]:
+    """The seeds of env.layout=random's held-out layouts: ``eval.layout_seed`` (drawn), or one per layout (fixed)."""
+    if cfg.eval.get("layouts", "drawn") == "fixed":
+        return list(range(cfg.eval.layout_seed, cfg.eval.layout_seed + cfg.eval.episodes))
+    return [cfg.eval.layout_seed]
+
+
+def training_seeds(cfg: DictConfig) -> list[int]:
+    """The seeds of the generators the training envs draw their layouts from (one per member)."""
+    return list(range(env_seed(cfg), env_seed(cfg) + cfg.population))
+
+
+def _validate_held_out(cfg: DictConfig) -> None:
+    """eval.layouts, and with env.layout=random held-out layouts whose seeds the training never uses."""
+    layouts = cfg.eval.get("layouts", "drawn")
+    if layouts not in EVAL_LAYOUTS:
+        _fail("eval.layouts", layouts, f"must be one of {EVAL_LAYOUTS}")
+    if cfg.env.layout != "random":
+        if layouts != "drawn":
+            _fail("eval.layouts", layouts, "must be 'drawn' unless env.layout=random: a run on one layout is "
+                  "evaluated on it")
+        return
+    if cfg.eval.layout_seed + cfg.eval.episodes - 1 > MAX_SEED:
+        _fail("eval.layout_seed", cfg.eval.layout_seed, f"must be <= {MAX_SEED} - (eval.episodes - 1)")
+    shared = sorted(set(held_out_seeds(cfg)) & set(training_seeds(cfg)))
+    if shared:
+        train = training_seeds(cfg)
+        _fail("env_seed", env_seed(cfg), f"draws training layouts from seeds {train[0]}..{train[-1]}, which the "
+              f"held-out layouts (eval.layout_seed={cfg.eval.layout_seed}, eval.layouts={layouts}) use too "
+              f"({shared[:5]}): give an env_seed whose seeds env_seed .. env_seed + population - 1 are not theirs")
 
 
 def _validate_loss(cfg: DictConfig) -> None:
@@ -201,11 +236,18 @@ def make_env(cfg: DictConfig, copies: int, seed: int, population: int = 1) -> Rs
 
 def make_eval_env(cfg: DictConfig, population: int = 1) -> RsmaMecEnv:
     """``eval.episodes`` copies per member: its training layout for layout='fixed'/'explicit'; for 'random'
-    the held-out layouts of ``eval.layout_seed``, the same for every member and every evaluation (pinned)."""
+    the held-out layouts, the same for every member and every evaluation (pinned): ``eval.layouts=drawn``, one
+    draw of eval.episodes layouts seeded ``eval.layout_seed``; ``fixed``, the fixed layout of each seed of
+    ``held_out_seeds`` (the layouts per-layout runs with those env seeds train on)."""
     if cfg.env.layout != "random":
         return make_env(cfg, cfg.eval.episodes, env_seed(cfg), population)
     env = make_env(cfg, cfg.eval.episodes * population, cfg.eval.layout_seed)
-    env.pin_terminals(seeded_terminals(env.config, cfg.eval.episodes, [cfg.eval.layout_seed] * population, env.device))
+    if cfg.eval.get("layouts", "drawn") == "fixed":
+        one = fixed_layouts(env.config, held_out_seeds(cfg), env.device)
+        env.pin_terminals(GroundTerminals(*(x.repeat(population, *([1] * (x.dim() - 1))) for x in one)))
+    else:
+        env.pin_terminals(seeded_terminals(env.config, cfg.eval.episodes, [cfg.eval.layout_seed] * population,
+                                           env.device))
     return env
 
 

@@ -32,7 +32,8 @@ RESUMABLE_FIELDS = ("episodes", "eval", "logger", "checkpoint", "resume", "exp_n
 # what runs did before it existed: a checkpoint without the field resumes as if it held that value.
 ADDED_FIELDS = {"actor.learn_logit_scale": True, "actor.eps_tanh": True, "actor.loss_noise": "fixed",
                 "actor.saturation_penalty": 0.0, "actor.ema_decay": 0.0, "env_seed": None,
-                "loss.critic_pairs": "none", "loss.critic_combine": "min"}
+                "loss.critic_pairs": "none", "loss.critic_combine": "min", "env.observe_tasks": False,
+                "eval.layouts": "drawn"}
 
 
 KIND = "checkpoint"  # the sealed file's header: "rsma-torchrl checkpoint sha256=<hex>"

@@ -20,7 +20,7 @@ from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.diffusion import ReverseDiffusion
 from rsma_torchrl.modules.population import member_state_dict
 from rsma_torchrl.objectives.agent import Agent
-from rsma_torchrl.trainers.builders import make_agent, make_eval_env
+from rsma_torchrl.trainers.builders import held_out_seeds, make_agent, make_eval_env
 from rsma_torchrl.trainers.checkpoint import (
     CheckpointError,
     buffer_state,
@@ -34,7 +34,7 @@ from rsma_torchrl.trainers.checkpoint import (
     set_rng_state,
 )
 from rsma_torchrl.trainers.episodes import EpisodeTracker
-from rsma_torchrl.trainers.evaluation import eval_optima, evaluate_members, trajectory
+from rsma_torchrl.trainers.evaluation import eval_optima, evaluate_members, per_episode, trajectory
 from rsma_torchrl.trainers.loggers import RunLogger
 from rsma_torchrl.trainers.provenance import write_run_config
 from rsma_torchrl.trainers.run_lock import RunDirectoryLock, check_unused, remove_leftover_temporaries
@@ -85,6 +85,8 @@ class TrainingRun:
         # the last evaluation: each member's metrics and the path of its first eval episode (trajectory.json)
         self.metrics: list[dict[str, float]] = []
         self.trajectories: list[dict[str, list]] = []
+        # with env.layout=random: each member's per-copy (held-out layout) results (evaluation.per_episode)
+        self.per_episode: list[dict[str, list[float]]] = []
         if cfg.resume:
             self._restore(read_checkpoint(cfg.resume))
         self.name = cfg.exp_name or agent.name
@@ -147,6 +149,7 @@ class TrainingRun:
         self.wall_before = saved.get("wall_s", 0.0)
         last_evaluation = saved.get("last_evaluation", {"metrics": [], "trajectories": []})
         self.metrics, self.trajectories = last_evaluation["metrics"], last_evaluation["trajectories"]
+        self.per_episode = last_evaluation.get("per_episode", [])
         self.saved = saved
 
     def _drop_rows_after_checkpoint(self) -> None:
@@ -163,8 +166,8 @@ class TrainingRun:
         if self.saved is None:
             return
         self.env.load_runtime_state(self.saved["env"])
-        same_eval_envs = all(self.saved["config"]["eval"][key] == self.config["eval"][key]
-                             for key in ("episodes", "layout_seed"))
+        same_eval_envs = all(self.saved["config"]["eval"].get(key, "drawn") == self.config["eval"].get(key, "drawn")
+                             for key in ("episodes", "layout_seed", "layouts"))
         if same_eval_envs:  # else the run asked for other evaluation envs: they start fresh
             self.eval_env.load_runtime_state(self.saved["eval_env"])
         load_collector_state(collector, self.saved["collector"])
@@ -211,8 +214,10 @@ class TrainingRun:
         if self.cfg.eval.optimality and self.eval_optima is None:
             self.eval_optima = eval_optima(self.eval_env)
         results = evaluate_members(self.agent.eval_policy, self.eval_env, self.population, optima=self.eval_optima)
-        self.metrics = [metrics for metrics, _ in results]
-        self.trajectories = [trajectory(rollout, self.eval_env) for _, rollout in results]
+        self.metrics = [metrics for metrics, _, _ in results]
+        self.trajectories = [trajectory(rollout, self.eval_env) for _, rollout, _ in results]
+        if self.cfg.env.layout == "random":  # each eval copy is its own held-out layout: report each
+            self.per_episode = [per_episode(rollout, optima) for _, rollout, optima in results]
         self._evaluate_noise_seeds()
         self._evaluate_online_weights()
         for logger, metrics in zip(self.loggers, self.metrics):
@@ -232,7 +237,7 @@ class TrainingRun:
                 chains[0].eval_seed = base + offset
                 results = evaluate_members(self.agent.eval_policy, self.eval_env, self.population,
                                            optima=self.eval_optima)
-                per_seed.append([metrics for metrics, _ in results])
+                per_seed.append([metrics for metrics, _, _ in results])
         finally:
             chains[0].eval_seed = base
         for member, metrics in enumerate(self.metrics):
@@ -248,7 +253,7 @@ class TrainingRun:
             return
         results = evaluate_members(self.agent.online_eval_policy, self.eval_env, self.population,
                                    optima=self.eval_optima)
-        for metrics, (online, _) in zip(self.metrics, results):
+        for metrics, (online, _, _) in zip(self.metrics, results):
             metrics.update({f"online_{key}": online[key] for key in ("return", "optimality") if key in online})
 
     def checkpoint(self) -> None:
@@ -269,7 +274,8 @@ class TrainingRun:
             "update_count": self.update_count,
             "last_eval": self.last_eval,
             "last_checkpoint": self.last_checkpoint,
-            "last_evaluation": {"metrics": self.metrics, "trajectories": self.trajectories},
+            "last_evaluation": {"metrics": self.metrics, "trajectories": self.trajectories,
+                                "per_episode": self.per_episode},
             "wall_s": self.wall_s(),
             "config": self.config,
             "rng": rng_state(),
@@ -346,10 +352,13 @@ class TrainingRun:
         self.checkpoint()
         wall = self.wall_s()
         results = []
-        for directory, metrics, flight in zip(self.member_dirs, self.metrics, self.trajectories):
+        for member, (directory, metrics, flight) in enumerate(zip(self.member_dirs, self.metrics, self.trajectories)):
             result = {"agent": self.agent.name, **self.counters, "wall_s": wall, **metrics}
             if self.population > 1:
                 result["population"] = self.population
+            if self.per_episode:
+                result["held_out"] = {"layouts": self.cfg.eval.get("layouts", "drawn"),
+                                      "seeds": held_out_seeds(self.cfg), **self.per_episode[member]}
             (directory / "eval.json").write_text(json.dumps(result, indent=2))
             (directory / "trajectory.json").write_text(json.dumps(flight))
             results.append(result)
