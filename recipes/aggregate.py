@@ -6,6 +6,7 @@ this by itself when its jobs end), rebuild a part of the learning study, and che
     python recipes/aggregate.py --claims results/quick      # -> results/quick/claims.{csv,md}
     python recipes/aggregate.py --study final               # -> results/learning/final/{runs,summary}.csv, curves.png
     python recipes/aggregate.py --headline                  # -> results/learning/headline.{csv,md} (RESULTS.md)
+    python recipes/aggregate.py --generalisation generalise # -> results/generalisation/generalise/*.csv, held_out.png
 """
 
 from __future__ import annotations
@@ -20,10 +21,12 @@ from omegaconf import OmegaConf
 from rsma_torchrl.experiments import aggregate
 from rsma_torchrl.experiments.aggregate import write_csv
 from rsma_torchrl.experiments.claims import check_claims, claims_markdown
+from rsma_torchrl.experiments.generalisation import write_generalisation
 from rsma_torchrl.experiments.study import write_headline, write_part
 
 CONF = Path(__file__).resolve().parent / "conf"
-LEARNING = Path(__file__).resolve().parents[1] / "results" / "learning"
+RESULTS = Path(__file__).resolve().parents[1] / "results"
+LEARNING = RESULTS / "learning"
 
 
 def study_part(part: str) -> dict[str, Path]:
@@ -34,6 +37,14 @@ def study_part(part: str) -> dict[str, Path]:
     return write_part(LEARNING / part, cfg.episodes, cfg.population, figure["pairs"], figure["references"])
 
 
+def generalisation_part(profile: str) -> dict[str, Path]:
+    """Rebuild ``results/generalisation/<profile>/``'s tables and figure from its committed runs."""
+    with initialize_config_dir(config_dir=str(CONF), version_base=None):
+        cfg = compose("experiments", overrides=["figure=generalisation", f"profile={profile}"])
+    figure = OmegaConf.to_container(cfg.figure, resolve=True)
+    return write_generalisation(RESULTS / "generalisation" / profile, LEARNING, figure["per_layout"], figure["title"])
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("sweep_dir", nargs="?", help="a sweep directory of recipes/experiments.py")
@@ -41,9 +52,10 @@ def main() -> None:
     parser.add_argument("--claims", metavar="RESULTS_DIR", help="check the claims on a profile's tables")
     parser.add_argument("--study", metavar="PART", help="rebuild a part of the learning study (final, explore, ...)")
     parser.add_argument("--headline", action="store_true", help="write RESULTS.md's first table")
+    parser.add_argument("--generalisation", metavar="PROFILE", help="rebuild a generalisation part's tables")
     args = parser.parse_args()
-    if not (args.sweep_dir or args.claims or args.study or args.headline):
-        parser.error("give a sweep directory, --claims RESULTS_DIR, --study PART or --headline")
+    if not (args.sweep_dir or args.claims or args.study or args.headline or args.generalisation):
+        parser.error("give a sweep directory, --claims RESULTS_DIR, --study PART, --headline or --generalisation")
     torch.set_num_threads(1)
     if args.sweep_dir:
         multirun = Path(args.sweep_dir) / "multirun.yaml"
@@ -61,6 +73,8 @@ def main() -> None:
         print("\n".join(f"{k}: {v}" for k, v in study_part(args.study).items()))
     if args.headline:
         print(write_headline(LEARNING))
+    if args.generalisation:
+        print("\n".join(f"{k}: {v}" for k, v in generalisation_part(args.generalisation).items()))
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
 from rsma_torchrl.experiments.aggregate import aggregate
+from rsma_torchrl.experiments.generalisation import write_generalisation
 from rsma_torchrl.experiments.study import write_part
 
 
@@ -27,6 +28,9 @@ class AggregateFigure(Callback):
         if figure["kind"] == "optimality":  # the learning study: the part's tables over every row it holds
             paths = write_part(Path(config.hydra.sweep.dir), config.episodes, config.population, figure["pairs"],
                                figure["references"])
+        elif figure["kind"] == "generalisation":  # held-out layouts: the part's methods beside their per-layout runs
+            paths = write_generalisation(Path(config.hydra.sweep.dir), Path(config.learning_dir), figure["per_layout"],
+                                         figure["title"])
         else:
             paths = aggregate(str(config.hydra.sweep.dir), self.out_dir, figure)
         print(f"[{figure['name']}] " + ", ".join(f"{k}: {v}" for k, v in paths.items()))

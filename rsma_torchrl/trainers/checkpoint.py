@@ -9,6 +9,7 @@ then the payload (``torch.save``); ``read_checkpoint`` verifies the digest, load
 
 from __future__ import annotations
 
+import copy
 import io
 import random
 import warnings
@@ -107,6 +108,21 @@ def check_structure(state: dict[str, Any], path: str | Path) -> None:
                               "is missing")
 
 
+def with_added_fields(recorded: dict[str, Any], current: dict[str, Any]) -> dict[str, Any]:
+    """A copy of a recorded config with each field of ADDED_FIELDS that it lacks and ``current`` has set to
+    that value: what the recorded run did before the field existed."""
+    recorded = copy.deepcopy(recorded)
+    have = _flatten(current)
+    for key, value in ADDED_FIELDS.items():
+        *parents, leaf = key.split(".")
+        node = recorded
+        for parent in parents:
+            node = node.get(parent) if isinstance(node, dict) else None
+        if key in have and isinstance(node, dict):
+            node.setdefault(leaf, value)
+    return recorded
+
+
 def _flatten(tree: Any, prefix: str = "") -> dict[str, Any]:
     if not isinstance(tree, dict):
         return {prefix: tree}
@@ -121,8 +137,7 @@ def check_resume_config(saved: dict[str, Any], current: dict[str, Any], saved_ep
     both values), or whose episode budget is below the checkpoint's; a budget equal to it only finishes the run
     (writes its results, as for a process stopped between its last checkpoint and eval.json). Only
     RESUMABLE_FIELDS may change; a field of ADDED_FIELDS that the checkpoint lacks counts as its value there."""
-    old, new = _flatten(saved), _flatten(current)
-    old.update({key: value for key, value in ADDED_FIELDS.items() if key in new and key not in old})
+    old, new = _flatten(with_added_fields(saved, current)), _flatten(current)
     changed = sorted(
         key for key in set(old) | set(new)
         if key.split(".")[0] not in RESUMABLE_FIELDS and old.get(key, "<absent>") != new.get(key, "<absent>")

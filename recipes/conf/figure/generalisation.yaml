@@ -22,6 +22,7 @@ eval:
   layout_seed: 0
   episodes: 20
 results_dir: results/generalisation/${path_name:profile.name,${profile.name}}
+learning_dir: ${abspath:results/learning}   # where the per-layout runs are
 hydra:
   sweep:
     dir: ${abspath:${results_dir}}

@@ -4,3 +4,4 @@ hydra:
   sweeper:
     params:
       method: centroid,sac_mlp
+      seed: 0

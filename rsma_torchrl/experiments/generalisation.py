@@ -1,0 +1,152 @@
+"""One policy for every layout, judged on held-out layouts: the tables and the figure of ``figure=generalisation``.
+
+A part (``results/generalisation/<profile>/``) holds one directory per method: a population of cross-layout
+runs (``member_<i>/``: training seed i), or a reference policy's single evaluation, each ``eval.json`` with
+``held_out``: the seed, return, eta, optimum and optimality of every held-out layout. The per-layout runs of
+the same agent (``results/learning/<part>/<row>/member_<i>/``: trained on layout i alone) are read beside them.
+``write_generalisation`` writes ``layouts.csv`` (a row per method, training seed and layout), ``summary.csv``
+(per method: mean over layouts of the mean over seeds, 95 % t interval over layouts, worst layout, each
+seed's mean), ``comparisons.csv`` (paired by layout) and ``held_out.png``.
+"""
+
+from __future__ import annotations
+
+import json
+import warnings
+from collections.abc import Mapping
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from rsma_torchrl.experiments.aggregate import write_csv  # noqa: E402
+from rsma_torchrl.experiments.stats import mean_ci  # noqa: E402
+from rsma_torchrl.plotting import save_png  # noqa: E402
+
+PER_LAYOUT = "-per-layout"  # the suffix of a method's per-layout runs (trained on the layout they are scored on)
+
+
+def run_dirs(method_dir: Path) -> list[Path]:
+    """A method's runs: member_<i>/ of a population in order, or the method directory itself."""
+    members = sorted(method_dir.glob("member_*"), key=lambda d: int(d.name.split("_")[1]))
+    return members or [method_dir]
+
+
+def held_out_rows(part_dir: Path) -> list[dict]:
+    """One row per (method, training seed, held-out layout) of a part's runs."""
+    rows = []
+    for method_dir in sorted(d for d in part_dir.iterdir() if d.is_dir()):
+        for seed, run in enumerate(run_dirs(method_dir)):
+            path = run / "eval.json"
+            if not path.is_file():
+                continue
+            result = json.loads(path.read_text())
+            held = result["held_out"]
+            for i, layout in enumerate(held["seeds"]):
+                rows.append({"method": method_dir.name, "seed": seed, "layout_seed": layout,
+                             "return": held["return"][i], "eta": held["eta"][i], "optimum": held["optimum"][i],
+                             "optimality": held["optimality"][i], "episodes": result.get("episodes", 0)})
+    return rows
+
+
+def per_layout_rows(learning: Path, per_layout: Mapping[str, str]) -> list[dict]:
+    """The per-layout runs of each method (``per_layout``: method -> ``<part>/<row>`` under ``learning``):
+    member i was trained and evaluated on the fixed layout of seed i. A missing row is reported and left out."""
+    rows = []
+    for method, row in per_layout.items():
+        if not (learning / row).is_dir():
+            warnings.warn(f"{learning / row} not found: {method}'s per-layout runs are left out of the comparison",
+                          stacklevel=2)
+            continue
+        for layout, run in enumerate(run_dirs(learning / row)):
+            result = json.loads((run / "eval.json").read_text())
+            rows.append({"method": method + PER_LAYOUT, "seed": 0, "layout_seed": layout, "return": result["return"],
+                         "eta": result["eta"], "optimum": result["optimum"], "optimality": result["optimality"],
+                         "episodes": result["episodes"]})
+    return rows
+
+
+def seed_means(rows: list[dict], method: str) -> dict[int, float]:
+    """Layout -> the mean optimality over the method's training seeds."""
+    by_layout: dict[int, list[float]] = {}
+    for row in rows:
+        if row["method"] == method:
+            by_layout.setdefault(row["layout_seed"], []).append(row["optimality"])
+    return {layout: sum(values) / len(values) for layout, values in sorted(by_layout.items())}
+
+
+def summary(rows: list[dict]) -> list[dict]:
+    """Per method: layouts, seeds, the mean over layouts of the seed mean with its 95 % t interval over layouts,
+    the worst layout of the seed mean, the worst (seed, layout), and each seed's mean over the layouts."""
+    out = []
+    for method in dict.fromkeys(row["method"] for row in rows):
+        means = seed_means(rows, method)
+        own = [row for row in rows if row["method"] == method]
+        seeds = sorted({row["seed"] for row in own})
+        per_seed = [sum(r["optimality"] for r in own if r["seed"] == s) / sum(r["seed"] == s for r in own)
+                    for s in seeds]
+        stats = mean_ci(list(means.values()))
+        worst = min(means, key=means.get)
+        out.append({"method": method, "layouts": len(means), "seeds": len(seeds), "mean": stats["mean"],
+                    "ci_low": stats["ci_low"], "ci_high": stats["ci_high"], "worst": means[worst],
+                    "worst_layout": worst, "worst_run": min(r["optimality"] for r in own),
+                    "seed_means": " ".join(f"{value:.4f}" for value in per_seed),
+                    "episodes": max(r["episodes"] for r in own)})
+    return out
+
+
+def compare(rows: list[dict], a: str, b: str) -> dict | None:
+    """a - b in optimality over the layouts both have (each the mean over its seeds), with its 95 % t interval."""
+    left, right = seed_means(rows, a), seed_means(rows, b)
+    shared = sorted(set(left) & set(right))
+    if not shared:
+        return None
+    stats = mean_ci([left[k] - right[k] for k in shared])
+    return {"a": a, "b": b, "layouts": len(shared), "diff_mean": stats["mean"], "ci_low": stats["ci_low"],
+            "ci_high": stats["ci_high"]}
+
+
+def comparisons(rows: list[dict], reference: str = "centroid") -> list[dict]:
+    """Paired by layout: each cross-layout method against the reference heuristic and against its own
+    per-layout runs; every pair of cross-layout methods; and the per-layout runs against each other."""
+    methods = list(dict.fromkeys(row["method"] for row in rows))
+    learned = [m for m in methods if m != reference and not m.endswith(PER_LAYOUT)]
+    pairs = [(m, reference) for m in learned] + [(m, m + PER_LAYOUT) for m in learned if m + PER_LAYOUT in methods]
+    pairs += [(a, b) for i, a in enumerate(learned) for b in learned[i + 1:]]
+    local = [m for m in methods if m.endswith(PER_LAYOUT)]
+    pairs += [(a, b) for i, a in enumerate(local) for b in local[i + 1:]]
+    return [result for a, b in pairs if (result := compare(rows, a, b)) is not None]
+
+
+def plot_held_out(rows: list[dict], path: Path, title: str) -> None:
+    """Each method's optimality on every held-out layout (the mean over its seeds; each seed faint)."""
+    methods = list(dict.fromkeys(row["method"] for row in rows))
+    fig, ax = plt.subplots(figsize=(1.8 + 1.5 * len(methods), 4.2))
+    for x, method in enumerate(methods):
+        own = [row for row in rows if row["method"] == method]
+        ax.scatter([x + 0.12] * len(own), [100 * r["optimality"] for r in own], s=8, color="0.7", zorder=1)
+        means = seed_means(rows, method)
+        ax.scatter([x] * len(means), [100 * v for v in means.values()], s=18, zorder=2)
+        ax.hlines(100 * sum(means.values()) / len(means), x - 0.3, x + 0.3, color="k", zorder=3)
+    ax.set_xticks(range(len(methods)), methods, rotation=20, ha="right")
+    ax.set_ylabel("return, % of the layout's DP optimum")
+    ax.set_title(title, fontsize=9)
+    ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    save_png(fig, path)
+    plt.close(fig)
+
+
+def write_generalisation(part_dir: Path, learning: Path, per_layout: Mapping[str, str],
+                         title: str = "held-out layouts") -> dict[str, Path]:
+    """The part's layouts.csv, summary.csv, comparisons.csv and held_out.png (module docstring)."""
+    rows = held_out_rows(part_dir) + per_layout_rows(learning, per_layout)
+    paths = {name: part_dir / f"{name}.csv" for name in ("layouts", "summary", "comparisons")}
+    write_csv(rows, paths["layouts"])
+    write_csv(summary(rows), paths["summary"])
+    write_csv(comparisons(rows), paths["comparisons"])
+    paths["figure"] = part_dir / "held_out.png"
+    plot_held_out(rows, paths["figure"], title)
+    return paths
