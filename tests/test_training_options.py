@@ -10,11 +10,7 @@ from rsma_torchrl.modules.diffusion import NoiseMarginalLogits, ReverseDiffusion
 from rsma_torchrl.modules.distribution import FactorizedCategorical
 from rsma_torchrl.modules.pairwise import critic_outputs
 from rsma_torchrl.objectives.agent import TrainingDivergedError
-from rsma_torchrl.objectives.gdrs import (
-    PairwiseCriticSACLoss,
-    PairwiseMemberTemperatureSACLoss,
-    SaturationPenaltySACLoss,
-)
+from rsma_torchrl.objectives.gdrs import GdrsSACLoss
 from rsma_torchrl.trainers import loops
 from rsma_torchrl.trainers.builders import (
     make_agent,
@@ -185,38 +181,38 @@ def test_the_number_of_critics_reaches_the_loss(recipe_config, critics):
     assert next(iter(loss.qvalue_network_params.values(True, True))).shape[0] == critics
 
 
-@pytest.mark.parametrize("pairs, learn_alpha, population, loss_class", [
-    ("none", False, 1, SaturationPenaltySACLoss), ("flight", False, 1, PairwiseCriticSACLoss),
-    ("all", True, 2, PairwiseMemberTemperatureSACLoss)])
-def test_the_critic_pairs_reach_the_critics_outputs_and_the_loss(recipe_config, pairs, learn_alpha, population,
-                                                                  loss_class):
+@pytest.mark.parametrize("pairs, learn_alpha, population", [("none", False, 1), ("flight", False, 1),
+                                                             ("all", True, 2)])
+def test_the_critic_pairs_reach_the_critics_outputs_and_the_loss(recipe_config, pairs, learn_alpha, population):
     cfg = recipe_config(*TINY, f"loss.critic_pairs={pairs}", f"loss.learn_alpha={learn_alpha}")
     env = make_env(cfg, population, 0)
     loss = make_agent(cfg, env, population).loss
-    assert type(loss) is loss_class
+    assert type(loss) is GdrsSACLoss
+    assert (loss.combination is None) == (pairs == "none")
+    assert loss.combination is None or loss.combination.layout.pairs == pairs
+    assert loss.log_alpha.shape == ((population,) if learn_alpha and population > 1 else ())
     outputs = loss.qvalue_network(env.reset().select("observation"))["action_value"]
     assert outputs.shape == (population, critic_outputs(env.action_branches.nvec, pairs))
 
 
-@pytest.mark.parametrize("pairs, combine, critics, loss_class", [
-    ("none", "min", 2, SaturationPenaltySACLoss), ("none", "mean", 2, PairwiseCriticSACLoss),
-    ("flight", "mean", 2, PairwiseCriticSACLoss), ("flight", "mean", 1, PairwiseCriticSACLoss)])
-def test_the_critic_combine_reaches_the_loss(recipe_config, pairs, combine, critics, loss_class):
+@pytest.mark.parametrize("pairs, combine, critics, torchrl_path", [
+    ("none", "min", 2, True), ("none", "mean", 2, False), ("flight", "mean", 2, False), ("flight", "mean", 1, False)])
+def test_the_critic_combine_reaches_the_loss(recipe_config, pairs, combine, critics, torchrl_path):
     cfg = recipe_config(*TINY, f"loss.critic_pairs={pairs}", f"loss.critic_combine={combine}",
                         f"loss.num_critics={critics}")
     loss = make_agent(cfg, make_env(cfg, 1, 0)).loss
-    assert type(loss) is loss_class and getattr(loss, "combine", "min") == combine
+    assert (loss.combination is None) == torchrl_path
+    assert torchrl_path or loss.combination.combine == combine
 
 
 def test_one_critic_averaged_is_torchrls_loss(recipe_config):
-    """The mean of one critic is its minimum: the loss is torchrl's, as with 'min'."""
+    """The mean of one critic is its minimum: the loss takes torchrl's critic path, as with 'min'."""
     cfg = recipe_config(*TINY, "loss.critic_combine=mean", "loss.num_critics=1")
-    assert type(make_agent(cfg, make_env(cfg, 1, 0)).loss) is SaturationPenaltySACLoss
+    assert make_agent(cfg, make_env(cfg, 1, 0)).loss.combination is None
 
 
-@pytest.mark.parametrize("combine, share, loss_class", [("mean", 0.5, PairwiseCriticSACLoss),
-                                                         ("min", 0.0, SaturationPenaltySACLoss)])
-def test_two_critics_combine_by_their_mean_or_their_minimum(recipe_config, combine, share, loss_class):
+@pytest.mark.parametrize("combine, share, torchrl_path", [("mean", 0.5, False), ("min", 0.0, True)])
+def test_two_critics_combine_by_their_mean_or_their_minimum(recipe_config, combine, share, torchrl_path):
     """Two critics whose second is the first plus c on every option value (Q(s, a) + c * branches) against
     the first alone: with 'mean' the soft values are higher by c * branches / 2, so the targets are by gamma times
     that on states that go on and the actor's loss is lower by it; with 'min' (torchrl's) they are equal."""
@@ -227,7 +223,7 @@ def test_two_critics_combine_by_their_mean_or_their_minimum(recipe_config, combi
     seed_everything(0)
     two = make_agent(recipe_config(*TINY, *SAME_LOSS_NOISE, "loss.num_critics=2", f"loss.critic_combine={combine}"),
                      env).loss
-    assert type(two) is loss_class
+    assert (two.combination is None) == torchrl_path
     c, branches = 0.7, len(env.action_branches.nvec)
     state = two.state_dict()
     for name, value in one.state_dict().items():
@@ -277,7 +273,7 @@ def test_pairwise_critics_with_zero_tables_give_torchrls_discrete_sac_loss(recip
     for key in ("loss_actor", "loss_qvalue", "loss_alpha"):
         torch.testing.assert_close(got[key], expected[key], rtol=1e-5, atol=1e-6)
     last = [p for name, p in pairwise.named_parameters() if name.startswith("qvalue_network_params")][-1]
-    options = pairwise.layout.options
+    options = pairwise.combination.layout.options
     torch.manual_seed(3)
     with torch.no_grad():
         last[:, options:] = torch.randn_like(last[:, options:])

@@ -164,7 +164,7 @@ class ReverseDiffusion(nn.Module):
     chain's logits outgrow the critic and the policy turns deterministic early. With ``saturation_penalty`` =
     lambda > 0 (not the paper's chain, an option; needs ``eps_tanh``) every forward pass with gradients sets
     ``saturation_loss``, per row lambda / T sum_t mean_j relu(|x_tj| - TANH_SATURATION)^2 over the
-    denoiser's outputs x, which a loss adds to the actor's (``objectives.gdrs.SaturationPenaltySACLoss``):
+    denoiser's outputs x, which a loss adds to the actor's (``objectives.gdrs.GdrsSACLoss``):
     it pulls the tanh back to where it passes gradient, and is 0 while it does. In deterministic exploration
     the noise comes from a generator re-seeded with ``eval_seed`` at every call, so the output is
     a reproducible function of the observation. With ``population`` = P > 1 the observations are

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import torch
 from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
@@ -22,13 +23,49 @@ from rsma_torchrl.objectives.policies import make_policy, noise_marginal_policy
 CRITIC_COMBINE = ("min", "mean")
 
 
-class SaturationPenaltySACLoss(DiscreteSACHooks):
-    """DiscreteSACLoss plus ``loss_saturation``, per sample, when the diffusion actor has a saturation penalty.
+@dataclass(frozen=True)
+class CriticCombination:
+    """The critics' values where they are not torchrl's per-option minimum of a per-branch sum: each critic's
+    Q(s, a) from ``layout`` (``modules.pairwise``; per branch, or with pairs of options), then 'min' or 'mean'
+    over the critics of the expectation under the policy."""
 
-    torchrl's loss has no place for a regulariser of the actor's network, so this adds the penalty that the
-    chain's pass in ``actor_loss`` (the last one with gradients; the targets' runs without) left in its
-    ``saturation_loss`` (``modules.diffusion.ReverseDiffusion``); with no penalty the output is torchrl's.
+    layout: PairwiseLayout
+    combine: str = "min"
+
+    def __post_init__(self) -> None:
+        if self.combine not in CRITIC_COMBINE:
+            raise ValueError(f"critic combine {self.combine!r} is invalid: must be one of {CRITIC_COMBINE}")
+
+    def chosen(self, values: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """Each critic's Q(s, a) of the taken one-hot action [C, ...] from critic outputs [C, ..., outputs]."""
+        return self.layout.joint_value(values, action)
+
+    def expected(self, values: torch.Tensor, probs: torch.Tensor) -> torch.Tensor:
+        """The critics' min or mean of E_pi Q(s, a) [...] (exact over the factorised policy ``probs``)."""
+        expected = self.layout.joint_value(values, probs)
+        return expected.min(0).values if self.combine == "min" else expected.mean(0)
+
+
+class GdrsSACLoss(DiscreteSACHooks):
+    """TorchRL's DiscreteSACLoss with GDRS's options, each an argument, none a subclass:
+
+    - ``combination``: None keeps torchrl's critic path (Q as a per-branch sum, the minimum over critics per
+      option); a ``CriticCombination`` replaces it in its three places (the target, the chosen value, the
+      actor's expectation). Temperature, targets and TD(0) stay torchrl's.
+    - ``member_temperatures`` P > 0: one learned temperature per member of a population (``log_alpha`` [P]), so
+      member i's alpha scales its own log-probabilities and its loss term is its own.
+    - the diffusion actor's saturation penalty: the chain's pass in ``actor_loss`` (the last with gradients)
+      leaves ``saturation_loss``, returned per sample as ``loss_saturation``.
     """
+
+    def __init__(self, *args, combination: CriticCombination | None = None, member_temperatures: int = 0,
+                 **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.combination = combination
+        if member_temperatures:
+            value = self.log_alpha.detach().expand(member_temperatures).clone()
+            del self.log_alpha
+            self.log_alpha = torch.nn.Parameter(value)
 
     def forward(self, tensordict):
         out = super().forward(tensordict)
@@ -37,56 +74,25 @@ class SaturationPenaltySACLoss(DiscreteSACHooks):
                 out.set("loss_saturation", chain.saturation_loss.reshape(out.batch_size))
         return out
 
-
-class MemberTemperatureSACLoss(SaturationPenaltySACLoss):
-    """DiscreteSACLoss with one learned temperature per member of a population: ``log_alpha`` [P].
-
-    torchrl's loss learns one scalar, which the members would share; here member i's alpha scales member i's
-    [B, options] log-probabilities and its loss term -log_alpha_i (log pi_i + target entropy) is member
-    i's own, so each temperature follows its own member's entropy.
-    """
-
-    def stack_temperature(self, population: int) -> None:
-        value = self.log_alpha.detach().expand(population).clone()
-        del self.log_alpha
-        self.log_alpha = torch.nn.Parameter(value)
-
     def temperature(self) -> torch.Tensor:
+        if self.log_alpha.dim() == 0:
+            return super().temperature()
         with torch.no_grad():
             return self.log_alpha.exp()[:, None, None]
 
     def temperature_loss(self, log_prob: torch.Tensor) -> torch.Tensor:
+        if self.log_alpha.dim() == 0:
+            return super().temperature_loss(log_prob)
         return -self.log_alpha[:, None] * (log_prob + self.target_entropy)
 
-
-class PairwiseCriticSACLoss(SaturationPenaltySACLoss):
-    """DiscreteSACLoss whose critics may see the joint action, Q(s, a) with a value for each pair of options of
-    interacting branches (``modules.pairwise``; ``layout`` says which pairs and where their tables lie in the
-    critics' outputs), and whose critics may be averaged instead of taking their minimum.
-
-    torchrl's loss reads Q(s, a) as a sum of per-option values in its three places (the target's expectation,
-    the critic's chosen value, the actor's expectation), and takes the minimum over critics per option; so
-    these three are overridden with the layout's ``joint_value`` (exact over the factorised policy; for the
-    layout without pairs, the per-branch sum) and ``combine``: 'min', the minimum over critics of the
-    expectation (there is no per-option value to take it of), or 'mean', their average, an ensemble without
-    the minimum's pessimism. Everything else (temperature, targets, TD(0)) is torchrl's.
-    """
-
-    def __init__(self, *args, layout: PairwiseLayout, combine: str = "min", **kwargs) -> None:
-        super().__init__(*args, **kwargs)
-        if combine not in CRITIC_COMBINE:
-            raise ValueError(f"critic combine {combine!r} is invalid: must be one of {CRITIC_COMBINE}")
-        self.layout = layout
-        self.combine = combine
-
     def _soft_value(self, values: torch.Tensor, probs: torch.Tensor) -> torch.Tensor:
-        """The critics' min or mean of E_pi Q minus alpha E_pi log pi, [...], of critic outputs [C, ..., outputs]."""
+        """The combination's E_pi Q minus alpha E_pi log pi, [...], of critic outputs [C, ..., outputs]."""
         log_prob = torch.log(torch.where(probs == 0, 1e-8, probs))
-        expected = self.layout.joint_value(values, probs)
-        expected = expected.min(0).values if self.combine == "min" else expected.mean(0)
-        return expected - (self.temperature() * probs * log_prob).sum(-1)
+        return self.combination.expected(values, probs) - (self.temperature() * probs * log_prob).sum(-1)
 
     def target_value(self, tensordict):
+        if self.combination is None:
+            return super().target_value(tensordict)
         tensordict = tensordict.clone(False)
         with torch.no_grad():
             next_tensordict = tensordict.get("next").clone(False)
@@ -98,15 +104,19 @@ class PairwiseCriticSACLoss(SaturationPenaltySACLoss):
             return self.value_estimator.value_estimate(tensordict).squeeze(-1)
 
     def qvalue_loss(self, tensordict):
+        if self.combination is None:
+            return super().qvalue_loss(tensordict)
         weights = self.priority_weight(tensordict)
         target_value = self.target_value(tensordict)
         values = self.critic_values(tensordict, self.qvalue_network_params)
-        chosen = self.layout.joint_value(values, tensordict.get(self.tensor_keys.action))
+        chosen = self.combination.chosen(values, tensordict.get(self.tensor_keys.action))
         loss = distance_loss(chosen, target_value.expand_as(chosen), loss_function=self.loss_function).sum(0)
         loss = self.reduce(loss, tensordict, weights)
         return loss, {"td_error": (chosen - target_value).abs().detach().max(0)[0]}
 
     def actor_loss(self, tensordict):
+        if self.combination is None:
+            return super().actor_loss(tensordict)
         weights = self.priority_weight(tensordict)
         with self.actor_network_params.to_module(self.actor_network, preserve_module_state=False):
             dist = self.actor_network.get_dist(tensordict.clone(False))
@@ -114,10 +124,6 @@ class PairwiseCriticSACLoss(SaturationPenaltySACLoss):
         values = self.critic_values(tensordict, None, detached=True)
         loss = self.reduce(-self._soft_value(values, probs), tensordict, weights)
         return loss, {"log_prob": (dist.logits * probs).sum(-1).detach()}
-
-
-class PairwiseMemberTemperatureSACLoss(PairwiseCriticSACLoss, MemberTemperatureSACLoss):
-    """The pairwise critics with one learned temperature per member of a population."""
 
 
 def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = DENOISING_STEPS,
@@ -129,45 +135,13 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
               learn_logit_scale: bool = True, eps_tanh: bool = True, loss_noise: str = "fixed",
               saturation_penalty: float = 0.0, mode_draws: int = 1, ema_decay: float = 0.0,
               critic_pairs: str = "none", critic_combine: str = "min") -> Agent:
-    """Discrete SAC on the factorised action (docs/system_model.md section 6).
-
-    Q(s, a) = sum over branches of the chosen options' critic outputs, the policy entropy is the
-    sum of the branch entropies. DiscreteSACLoss takes the minimum of the ``num_critics`` critics per
-    option before the expectation over the policy, a more pessimistic variant of the paper's min over
-    the two Q(s, a): the per-option minima of the 9 branches add up, and bootstrapping compounds
-    them. ``num_critics=1`` (an option; the paper has 2) drops the minimum. The temperature is fixed
-    at ``alpha`` unless ``learn_alpha``; the target entropy is ``target_entropy_fraction`` * sum_b log n_b.
-    ``mish`` picks the activation's implementation ('fast' or 'torch', the same function) in the actor and the critics.
-    ``population`` > 1 trains that many independent agents at once; a learned temperature is then one per
-    member (``MemberTemperatureSACLoss``). ``logit_bound``
-    (``objectives.policies.make_policy``) bounds the actor's logits and ``logit_scale`` gives the diffusion
-    actor's logits a gain, learned unless ``learn_logit_scale`` is False; None is the paper's actor, as is
-    ``eps_tanh`` True (False: the chain's noise estimate without the paper's tanh), as is ``saturation_penalty``
-    0 (lambda > 0: the loss's term ``loss_saturation`` keeps that tanh out of saturation).
-
-    torchrl's losses run their networks in DETERMINISTIC exploration, where the diffusion chain takes the
-    evaluation noise (``eval_seed``), so with ``loss_noise`` "fixed" every update feeds row j of a batch the
-    same noise draw: the actor and the critic's targets learn the policy for a pool of batch-size noise
-    draws only, not the chain's distribution, which is what collection samples. "fresh" sets the loss's
-    ``deterministic_sampling_mode`` to RANDOM, so each update draws new noise, as the paper's sampling does.
-
-    The evaluation policy's deterministic action is the argmax of one chain run from ``eval_seed``'s noise for
-    ``mode_draws`` 1, and for N > 1 the per-branch mode of the policy over N runs of the chain
-    (``objectives.policies.noise_marginal_policy``); collection and the loss are the same either way.
-
-    ``critic_pairs`` 'flight' (the pairs of branches with move, altitude or duration) or 'all' (every pair) gives
-    the critics a value for each pair of options of those branches (``PairwiseCriticSACLoss``): Q(s, a) is no
-    longer a sum over branches. 'none' is the paper's critic.
-
-    ``critic_combine`` 'mean' averages the ``num_critics`` critics in the targets and the actor's loss instead of
-    taking their minimum ('min', the paper's double critics; ``PairwiseCriticSACLoss``). One critic is its own
-    minimum and mean, so with ``num_critics`` 1 the two are one loss: torchrl's, unless ``critic_pairs`` is set.
-
-    ``ema_decay`` d in (0, 1) evaluates an exponential moving average of the actor's weights instead of the
-    trained ones (w_avg <- d w_avg + (1 - d) w after every update; torch's ``AveragedModel``), as diffusion
-    models are sampled with; the average lives in the loss's state dict (``policy_average``), so checkpoints
-    and a population's member checkpoints hold it. Training does not see it: 0, the paper's, is no average.
-    """
+    """Discrete SAC on the factorised action (docs/system_model.md section 6): ``GdrsSACLoss`` with the
+    diffusion (or MLP) actor of ``objectives.policies.make_policy``, ``num_critics`` per-option critics
+    (``modules.networks.option_values``, with ``critic_pairs`` their pair tables) and a fixed or learned
+    temperature; each option is documented in docs/options.md. ``loss_noise`` 'fresh' lets the loss's chain
+    runs draw new noise (torchrl runs losses in DETERMINISTIC mode, where the chain takes its evaluation noise);
+    ``mode_draws`` > 1 evaluates the policy's mode over that many chain runs, ``ema_decay`` > 0 a moving average
+    of the actor's weights (kept in the loss's state dict as ``policy_average``)."""
     policy = make_policy(env, actor, denoising_steps, beta_min, beta_max, eval_seed=eval_seed, mish=mish,
                          population=population, logit_bound=logit_bound, logit_scale=logit_scale,
                          learn_logit_scale=learn_logit_scale, eps_tanh=eps_tanh,
@@ -176,13 +150,10 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     critic = option_values(env.observation_spec["observation"].shape[-1], nvec, mish=mish, population=population,
                            pairs=critic_pairs).to(env.device)
     max_entropy = sum(math.log(n) for n in nvec)
-    member_temperature = learn_alpha and population > 1
-    loss_class = MemberTemperatureSACLoss if member_temperature else SaturationPenaltySACLoss
-    pairwise = {}
+    combination = None  # torchrl's per-option minimum: the paper's critics
     if critic_pairs != "none" or (critic_combine == "mean" and num_critics > 1):
-        loss_class = PairwiseMemberTemperatureSACLoss if member_temperature else PairwiseCriticSACLoss
-        pairwise = {"layout": PairwiseLayout(nvec, critic_pairs), "combine": critic_combine}
-    loss = loss_class(
+        combination = CriticCombination(PairwiseLayout(nvec, critic_pairs), critic_combine)
+    loss = GdrsSACLoss(
         policy,
         critic,
         action_space=env.action_spec_unbatched,
@@ -194,12 +165,11 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
         delay_qvalue=True,
         reduction="none",
         scalar_output_mode="non_tensor",
-        **pairwise,
+        combination=combination,
+        member_temperatures=population if learn_alpha and population > 1 else 0,
     )
     if actor == "diffusion" and loss_noise == "fresh":
         loss.deterministic_sampling_mode = ExplorationType.RANDOM
-    if member_temperature:
-        loss.stack_temperature(population)
     loss.make_value_estimator(gamma=gamma)
     optimizers = {
         "actor": torch.optim.Adam(loss.actor_network_params.flatten_keys().values(), lr=lr_actor),

@@ -107,13 +107,16 @@ def v_star(ref: DPReference, transitions: TensorDictBase) -> torch.Tensor:
 def critic_layout(agent: Agent, nvec: tuple[int, ...]) -> PairwiseLayout:
     """Which pairs of branches the agent's critic interacts (``modules.pairwise``): a pairwise SAC loss's, else
     none (the per-branch sum of SAC's and DQN's critics)."""
-    return getattr(agent.loss, "layout", None) or PairwiseLayout(tuple(nvec), "none")
+    combination = getattr(agent.loss, "combination", None)
+    return combination.layout if combination is not None else PairwiseLayout(tuple(nvec), "none")
 
 
 def combined(agent: Agent, values: torch.Tensor) -> torch.Tensor:
     """The critics' values [C, ...] combined as the agent's loss combines them: their mean for
     ``loss.critic_combine=mean``, else their minimum."""
-    return values.mean(0) if getattr(agent.loss, "combine", "min") == "mean" else values.min(0).values
+    combination = getattr(agent.loss, "combination", None)
+    mean = combination is not None and combination.combine == "mean"
+    return values.mean(0) if mean else values.min(0).values
 
 
 def option_values(agent: Agent, transitions: TensorDictBase) -> torch.Tensor | None:

@@ -1,0 +1,24 @@
+"""One line for a finished run directory (or population): each member's final evaluation and a digest of the
+trained weights, independent of the state dict's key names (each tensor's bytes hashed, the hashes sorted)."""
+
+import hashlib
+import json
+import sys
+from pathlib import Path
+
+import torch
+
+from rsma_torchrl.trainers.checkpoint import read_checkpoint
+
+run = Path(sys.argv[1])
+members = sorted(run.glob("member_*")) or [run]
+fields = ("return", "eta", "energy", "processed", "updates", "online_return")
+parts = []
+for member in members:
+    result = json.loads((member / "eval.json").read_text())
+    parts.append(" ".join(f"{k}={result[k]!r}" for k in fields if k in result))
+weights = read_checkpoint(run / "checkpoint.pt")["agent_state"]["loss"]
+digests = sorted(hashlib.sha256(v.detach().contiguous().numpy().tobytes()).hexdigest()
+                 for v in weights.values() if isinstance(v, torch.Tensor))
+parts.append("weights=" + hashlib.sha256("".join(digests).encode()).hexdigest()[:16])
+print(" | ".join(parts))
