@@ -144,31 +144,13 @@ class ReverseDiffusion(nn.Module):
     """Runs the reverse chain z_T ~ N(0, I) -> z_0 conditioned on the observation; returns z_0.
 
     mean = (z_t - phi_t tanh(eps) / sqrt(1 - nu_bar_t)) / sqrt(nu_t) (mean_of_reverse_process),
-    z_{t-1} = mean + sqrt(phi_tilde_t) * noise, no noise at the last step (update_rule, reading
-    the paper's (phi_tilde/2)^2 as the DDPM std sqrt(phi_tilde)). With ``x0_bound`` = c (not the
-    paper's chain, an option) every step forms DDPM's estimate x0 = (z_t - sqrt(1 - nu_bar_t) eps) /
-    sqrt(nu_bar_t), bounds it smoothly, c tanh(x0 / c) (clip_denoised without its dead gradients), and
-    takes the posterior mean sqrt(nu_bar_{t-1}) phi_t / (1 - nu_bar_t) x0 + sqrt(nu_t) (1 - nu_bar_{t-1})
-    / (1 - nu_bar_t) z_t, which equals the mean above for the unbounded x0; z_0 is then the bounded
-    x0 itself, so the logits lie in (-c, c). With ``logit_scale`` = s0 (not the paper's chain, an option)
-    the logits are exp(log_logit_scale) * z_0, one learned gain per logit starting at s0: the untrained
-    chain multiplies z_T by up to 1 / sqrt(nu_bar_T) (12.5 at the paper's schedule), so its softmax starts
-    near-deterministic, and a gain of about sqrt(nu_bar_T) starts it near-uniform, as an MLP actor starts,
-    while leaving the actor free to sharpen any branch. With ``learn_logit_scale=False`` the gain stays s0,
-    a fixed temperature 1 / s0 of the softmax: an Adam step then moves the logits s0 times as far as the
-    paper's chain's, and since tanh keeps eps in (-1, 1), z_0 is the chain's linear map of its noise plus at
-    most 17.5 (T = 5; 22.3 at T = 20), so s0 also bounds how sharp the policy can get. With ``eps_tanh=False``
-    (not the paper's chain, an option) eps is the denoiser's raw output, as in DDPM: the paper's tanh
-    saturates in training (median |x| of 6-126 in trained runs, diagnosis (e)), after which the actor loss
-    has no gradient left to move the chain and z_0 is a fixed map of its noise; unbounded, though, the
-    chain's logits outgrow the critic and the policy turns deterministic early. With ``saturation_penalty`` =
-    lambda > 0 (not the paper's chain, an option; needs ``eps_tanh``) every forward pass with gradients sets
-    ``saturation_loss``, per row lambda / T sum_t mean_j relu(|x_tj| - TANH_SATURATION)^2 over the
-    denoiser's outputs x, which a loss adds to the actor's (``objectives.gdrs.GdrsSACLoss``):
-    it pulls the tanh back to where it passes gradient, and is 0 while it does. In deterministic exploration
-    the noise comes from a generator re-seeded with ``eval_seed`` at every call, so the output is
-    a reproducible function of the observation. With ``population`` = P > 1 the observations are
-    member-major (``modules.population``) and member i's rows go through member i's denoiser.
+    z_{t-1} = mean + sqrt(phi_tilde_t) * noise, no noise at the last step (update_rule, reading the paper's
+    (phi_tilde/2)^2 as the DDPM std sqrt(phi_tilde)). The options that are not the paper's chain (``x0_bound``,
+    ``logit_scale``, ``learn_logit_scale``, ``eps_tanh=False``, ``saturation_penalty``) and why they exist are in
+    docs/options.md ("The diffusion actor's options"). With a saturation penalty every forward pass with
+    gradients sets ``saturation_loss`` for the loss to add. In deterministic exploration the noise comes from a
+    generator re-seeded with ``eval_seed`` at every call: the output is a reproducible function of the
+    observation. With ``population`` = P > 1 member i's rows (member-major) go through member i's denoiser.
     """
 
     def __init__(self, obs_dim: int, z_dim: int, steps: int = DENOISING_STEPS, beta_min: float = BETA_MIN,
