@@ -39,18 +39,20 @@ from torchrl.data import LazyTensorStorage, ReplayBuffer
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.cpus import available_cpus
 from rsma_torchrl.objectives import make_dqn, make_gdrs, make_ppo
+from rsma_torchrl.objectives.configs import DiffusionActorConfig, MlpActorConfig, SacLossConfig
 from rsma_torchrl.trainers.builders import seed_everything
 from rsma_torchrl.trainers.loops import member_batch, member_rows
 
 BATCH = 64
+PAPER_CHAIN = DiffusionActorConfig(denoising_steps=20, loss_noise="fixed")  # as these rows were first measured
 BUILDERS = {  # agent -> (env, P) -> its population
-    "GDRS T=20": lambda env, p: make_gdrs(env, denoising_steps=20, population=p),
-    "GDRS T=20, mish=fast": lambda env, p: make_gdrs(env, denoising_steps=20, mish="fast", population=p),
-    "GDRS T=20, mish=fast, critic_pairs=flight": lambda env, p: make_gdrs(env, denoising_steps=20, mish="fast",
-                                                                          population=p, critic_pairs="flight"),
-    "GDRS T=20, mish=fast, critic_pairs=all": lambda env, p: make_gdrs(env, denoising_steps=20, mish="fast",
-                                                                       population=p, critic_pairs="all"),
-    "SAC, MLP actor": lambda env, p: make_gdrs(env, actor="mlp", population=p),
+    "GDRS T=20": lambda env, p: make_gdrs(env, PAPER_CHAIN, population=p),
+    "GDRS T=20, mish=fast": lambda env, p: make_gdrs(env, PAPER_CHAIN, mish="fast", population=p),
+    "GDRS T=20, mish=fast, critic_pairs=flight": lambda env, p: make_gdrs(
+        env, PAPER_CHAIN, SacLossConfig(critic_pairs="flight"), mish="fast", population=p),
+    "GDRS T=20, mish=fast, critic_pairs=all": lambda env, p: make_gdrs(
+        env, PAPER_CHAIN, SacLossConfig(critic_pairs="all"), mish="fast", population=p),
+    "SAC, MLP actor": lambda env, p: make_gdrs(env, MlpActorConfig(), population=p),
     "PPORS": lambda env, p: make_ppo(env, population=p),
     "DQNRS": lambda env, p: make_dqn(env, population=p),
 }

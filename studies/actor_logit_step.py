@@ -19,14 +19,17 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.objectives import make_gdrs
+from rsma_torchrl.objectives.configs import DiffusionActorConfig, MlpActorConfig, OptimConfig
 from rsma_torchrl.trainers.builders import seed_everything
 
-CONFIGURATIONS = {  # name -> make_gdrs keyword arguments (T = 5 throughout: the screen's chain)
-    "MLP actor, lr 5e-4": dict(actor="mlp"),
-    "diffusion, lr 5e-4": dict(denoising_steps=5),
-    "diffusion, lr 5e-5": dict(denoising_steps=5, lr_actor=5e-5),
-    "diffusion, logit_scale 0.04, lr 5e-4": dict(denoising_steps=5, logit_scale=0.04),
-    "diffusion, fixed logit_scale 0.1, lr 5e-4": dict(denoising_steps=5, logit_scale=0.1, learn_logit_scale=False),
+CHAIN = dict(denoising_steps=5, loss_noise="fixed")  # the screen's chain, as first measured
+CONFIGURATIONS = {  # name -> make_gdrs keyword arguments
+    "MLP actor, lr 5e-4": dict(actor=MlpActorConfig()),
+    "diffusion, lr 5e-4": dict(actor=DiffusionActorConfig(**CHAIN)),
+    "diffusion, lr 5e-5": dict(actor=DiffusionActorConfig(**CHAIN), optim=OptimConfig(lr_actor=5e-5)),
+    "diffusion, logit_scale 0.04, lr 5e-4": dict(actor=DiffusionActorConfig(**CHAIN, logit_scale=0.04)),
+    "diffusion, fixed logit_scale 0.1, lr 5e-4": dict(actor=DiffusionActorConfig(**CHAIN, logit_scale=0.1,
+                                                                                 learn_logit_scale=False)),
 }
 
 

@@ -20,8 +20,9 @@ os.environ.setdefault("RSMA_TORCHRL_CACHE", tempfile.mkdtemp(prefix="rsma-torchr
 if os.environ.get("PYTEST_XDIST_WORKER"):
     torch.set_num_threads(1)
 # A few 5-slot episodes with a 3-step chain: every recipe path in about a second.
+TINY_CHAIN = "++actor.denoising_steps=3"
 TINY = ["env.num_slots=5", "eval.every_episodes=2", "eval.episodes=2", "checkpoint.every_episodes=2",
-        "replay.batch_size=8", "++actor.denoising_steps=3", "logger.log_interval=3", "logger.mode=disabled",
+        "replay.batch_size=8", TINY_CHAIN, "logger.log_interval=3", "logger.mode=disabled",
         "eval.optimality=false", "eval.noise_seeds=0"]
 
 
@@ -53,9 +54,12 @@ def pytest_collection_modifyitems(items):
 
 @pytest.fixture
 def recipe_config():
-    """Compose recipes/conf/<name>.yaml with overrides, as the recipe's command line would."""
+    """Compose recipes/conf/<name>.yaml with overrides, as the recipe's command line would; with ``actor=mlp``,
+    which has no chain, TINY's chain option is left out (the typed actor config refuses it)."""
 
     def make(*overrides: str, name: str = "gdrs"):
+        if "actor=mlp" in overrides:
+            overrides = tuple(o for o in overrides if o != TINY_CHAIN)
         with initialize_config_dir(config_dir=str(ROOT / "recipes" / "conf"), version_base=None):
             return compose(config_name=name, overrides=list(overrides))
 

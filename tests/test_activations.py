@@ -9,6 +9,7 @@ from torch import nn
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.modules.activations import CLOSED_FORM_MIN_NUMEL, FastMish, fast_mish, mish_class
 from rsma_torchrl.objectives import make_gdrs
+from rsma_torchrl.objectives.configs import DiffusionActorConfig
 from rsma_torchrl.trainers.loops import train
 
 EDGES = [-1e4, -200.0, -103.0, -88.0, -20.0, -1e-30, 0.0, 1e-30, 19.99, 20.0, 20.01, 88.0, 200.0, 1e4, 3e38]
@@ -85,7 +86,7 @@ def test_gdrs_losses_agree_between_implementations():
     agents = {}
     for mish in ("torch", "fast"):
         torch.manual_seed(0)
-        agents[mish] = make_gdrs(env, denoising_steps=5, mish=mish)
+        agents[mish] = make_gdrs(env, DiffusionActorConfig(denoising_steps=5), mish=mish)
     for mish, agent in agents.items():
         for network in (agent.collect_policy, agent.loss.qvalue_network):
             assert any(isinstance(m, FastMish) for m in network.modules()) == (mish == "fast")

@@ -11,7 +11,7 @@ from conftest import ROOT
 from omegaconf import OmegaConf
 
 import rsma_torchrl.experiments  # noqa: F401  (the env group and the ${abspath:} resolver that figure=study uses)
-from rsma_torchrl.trainers.checkpoint import with_added_fields
+from rsma_torchrl.trainers.checkpoint import upgrade_config
 
 RESULTS = ROOT / "results" / "learning"
 # what a run sets for itself beside its row (budget, schedule, seeds, speed options), not part of a row's meaning
@@ -61,7 +61,7 @@ def test_every_committed_row_resolves_to_the_configuration_it_ran_with(recipe_co
         composed = OmegaConf.to_container(recipe_config("figure=study", "profile=final", f"row={row}",
                                                         name="experiments"), resolve=True)
         composed = {k: v for k, v in composed.items() if k not in PIPELINE_FIELDS}
-        recorded = with_added_fields(recorded, composed)
+        recorded = upgrade_config(recorded)
         assert without_run_fields(composed) == without_run_fields(recorded), row
         named_seed = re.search(r"-seed(\d+)$", row)
         if named_seed:

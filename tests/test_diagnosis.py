@@ -12,6 +12,7 @@ from test_solvers import TINY as TINY_SCENARIO
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.modules.pairwise import PairwiseLayout
+from rsma_torchrl.objectives.configs import DiffusionActorConfig
 from rsma_torchrl.objectives.policies import make_policy
 from rsma_torchrl.solvers.policies import TablePolicy
 from rsma_torchrl.trainers.builders import make_agent, make_env, make_eval_env
@@ -77,7 +78,8 @@ def test_the_saturation_of_the_chains_tanh_is_measured_where_there_is_one():
     env = RsmaMecEnv(ScenarioConfig(area_x=100.0, area_y=100.0, num_slots=8), batch_size=16)
     states = env.reset()
     torch.manual_seed(0)
-    paper, raw = (SimpleNamespace(eval_policy=make_policy(env, denoising_steps=3, eps_tanh=eps_tanh))
+    paper, raw = (SimpleNamespace(eval_policy=make_policy(env, DiffusionActorConfig(denoising_steps=3,
+                                                                                    eps_tanh=eps_tanh)))
                   for eps_tanh in (True, False))
     assert chain_saturation(paper, states)["saturated"] < 0.05 and chain_saturation(raw, states) is None
     last = paper.eval_policy.module[0].module.denoiser.out[-1]

@@ -19,6 +19,7 @@ from rsma_torchrl.modules.diffusion import (
 from rsma_torchrl.modules.distribution import FactorizedCategorical
 from rsma_torchrl.modules.networks import mlp_logits
 from rsma_torchrl.objectives import make_dqn, make_gdrs, make_ppo
+from rsma_torchrl.objectives.configs import DiffusionActorConfig
 
 NVEC = (5, 3, 4, 2, 7)
 
@@ -139,7 +140,7 @@ def test_the_noise_marginal_logits_are_the_branch_softmaxes_averaged_over_the_ch
 def test_actor_loss_gradient_flows_through_the_whole_chain():
     torch.manual_seed(0)
     env = RsmaMecEnv(ScenarioConfig(num_slots=4), batch_size=16)
-    agent = make_gdrs(env, denoising_steps=10)
+    agent = make_gdrs(env, DiffusionActorConfig(denoising_steps=10))
     batch = env.rollout(4, agent.collect_policy).reshape(-1)
     loss = agent.loss(batch)
     loss["loss_actor"].mean().backward()
@@ -331,7 +332,7 @@ def test_a_bounded_actor_starts_near_the_uniform_policy():
     entropies = {}
     for bound in (None, 1.0):
         torch.manual_seed(0)
-        policy = make_gdrs(env, denoising_steps=20, logit_bound=bound).collect_policy
+        policy = make_gdrs(env, DiffusionActorConfig(logit_bound=bound)).collect_policy
         with torch.no_grad():
             dist = policy.get_dist(env.reset())
         entropies[bound] = float(dist.entropy().mean())

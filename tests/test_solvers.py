@@ -14,6 +14,7 @@ from torchrl.collectors import RandomPolicy
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.envs.physics.channel import channel_gain
 from rsma_torchrl.objectives import make_gdrs
+from rsma_torchrl.objectives.configs import DiffusionActorConfig
 from rsma_torchrl.solvers import (
     REFERENCE_POLICIES,
     CentroidPolicy,
@@ -77,7 +78,7 @@ def test_heuristics_and_agents_are_at_most_the_dp_optimum():
         "centroid": CentroidPolicy(SMALL),
         "hover": HoverFullPowerPolicy(env),
         "random": RandomPolicy(env.action_spec),
-        "gdrs_untrained": make_gdrs(env, denoising_steps=5).eval_policy,
+        "gdrs_untrained": make_gdrs(env, DiffusionActorConfig(denoising_steps=5)).eval_policy,
     }
     returns = {name: evaluate(policy, env)[0]["return"] for name, policy in others.items()}
     assert all(value <= optimum * (1 + 1e-6) for value in returns.values()), (optimum, returns)

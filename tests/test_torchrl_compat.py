@@ -17,6 +17,7 @@ from rsma_torchrl._torchrl_compat import (
     set_collector_carrier,
 )
 from rsma_torchrl.objectives import make_gdrs
+from rsma_torchrl.objectives.configs import MlpActorConfig
 from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
 
 ENV = ScenarioConfig(num_gts=2, num_slots=4)
@@ -25,7 +26,7 @@ ENV = ScenarioConfig(num_gts=2, num_slots=4)
 @pytest.fixture(scope="module")
 def instances():
     env = RsmaMecEnv(ENV, batch_size=2, seed=0)
-    agent = make_gdrs(env, actor="mlp")
+    agent = make_gdrs(env, MlpActorConfig())
     collector = Collector(env, agent.collect_policy, frames_per_batch=2, total_frames=4, track_traj_ids=True)
     next(iter(collector))
     return {"Collector": collector, "MultiStepTransform": EpisodeEndMultiStep(2, 0.9),

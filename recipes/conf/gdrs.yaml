@@ -1,10 +1,14 @@
 # GDRS: discrete SAC with the diffusion actor on the default scenario, the paper's hyperparameters.
 # Swap the agent from the command line: loss=dqn, loss=ppo, actor=mlp (SAC ablation).
 # GDRS-Random / GDFD / GDNO: env.decoding=random / env.access=fdma / env.access=noma.
+# The env, actor, loss and optim groups are typed configs, each field documented where it is defined:
+# envs/config.py (ScenarioConfig) and objectives/configs.py (DiffusionActorConfig, MlpActorConfig,
+# SacLossConfig, DqnLossConfig, PpoLossConfig, OptimConfig).
 defaults:
   - env: default
   - actor: diffusion
   - loss: sac
+  - optim: default
   - _self_
   - agent: null        # a named tuned configuration, e.g. agent=gdrs_tuned (recipes/conf/agent/); null: the paper's
 
@@ -23,12 +27,6 @@ collector:
 replay:
   size: 100000
   batch_size: 64
-optim:
-  lr_actor: 5.0e-4
-  lr_critic: 5.0e-4
-  gamma: 0.95
-  updates_per_transition: 1.0
-  n_steps: 1           # n-step TD targets from the replay buffer (MultiStepTransform); 1: the paper's one-step target
 eval:
   every_episodes: 50   # evaluate at the first batch end at or after every multiple of this many episodes
   episodes: 4          # evaluation copies; held-out layouts from layout_seed when env.layout=random

@@ -11,11 +11,11 @@ from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.networks import option_values
 from rsma_torchrl.modules.qvalue import FirstMaxQValueModule
 from rsma_torchrl.objectives.agent import Agent
+from rsma_torchrl.objectives.configs import DqnLossConfig, OptimConfig
 
 
-def make_dqn(env: RsmaMecEnv, lr: float = 5e-4, gamma: float = 0.95, tau: float = 0.005, double_dqn: bool = False,
-             eps_init: float = 1.0, eps_end: float = 0.05, eps_steps: int = 10_000, mish: str = "torch",
-             population: int = 1) -> Agent:
+def make_dqn(env: RsmaMecEnv, loss: DqnLossConfig = DqnLossConfig(), optim: OptimConfig = OptimConfig(),
+             mish: str = "torch", population: int = 1) -> Agent:
     """Q-network with one output per branch option; the greedy action is the per-branch argmax.
 
     ``QValueActor`` does not pass ``var_nums`` for MultiOneHot, so the actor is spelled out as qnet followed
@@ -28,11 +28,12 @@ def make_dqn(env: RsmaMecEnv, lr: float = 5e-4, gamma: float = 0.95, tau: float 
                          population=population)
     greedy = TensorDictSequential(qnet, FirstMaxQValueModule(spec=spec, var_nums=list(env.action_branches.nvec)))
     greedy = greedy.to(env.device)
-    exploration = EGreedyModule(spec, eps_init=eps_init, eps_end=eps_end, annealing_num_steps=eps_steps).to(env.device)
+    exploration = EGreedyModule(spec, eps_init=loss.eps_init, eps_end=loss.eps_end,
+                                annealing_num_steps=loss.eps_steps).to(env.device)
     collect = TensorDictSequential(greedy, exploration)
-    loss = DQNLoss(greedy, action_space=spec, delay_value=True, double_dqn=double_dqn, loss_function="l2",
-                   reduction="none")
-    loss.make_value_estimator(gamma=gamma)
-    optimizers = {"qvalue": torch.optim.Adam(loss.value_network_params.flatten_keys().values(), lr=lr)}
-    return Agent("dqnrs", loss, collect, greedy, optimizers, SoftUpdate(loss, tau=tau), exploration=exploration,
+    dqn = DQNLoss(greedy, action_space=spec, delay_value=True, double_dqn=loss.double_dqn, loss_function="l2",
+                  reduction="none")
+    dqn.make_value_estimator(gamma=optim.gamma)
+    optimizers = {"qvalue": torch.optim.Adam(dqn.value_network_params.flatten_keys().values(), lr=optim.lr_critic)}
+    return Agent("dqnrs", dqn, collect, greedy, optimizers, SoftUpdate(dqn, tau=loss.tau), exploration=exploration,
                  population=population)

@@ -13,14 +13,18 @@ from torchrl.objectives.utils import distance_loss
 
 from rsma_torchrl._torchrl_compat import DiscreteSACHooks
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
-from rsma_torchrl.modules.diffusion import BETA_MAX, BETA_MIN, DENOISING_STEPS, ReverseDiffusion
+from rsma_torchrl.modules.diffusion import ReverseDiffusion
 from rsma_torchrl.modules.networks import option_values
 from rsma_torchrl.modules.pairwise import PairwiseLayout
 from rsma_torchrl.objectives.agent import Agent
+from rsma_torchrl.objectives.configs import (
+    CRITIC_COMBINE,
+    ActorConfig,
+    DiffusionActorConfig,
+    OptimConfig,
+    SacLossConfig,
+)
 from rsma_torchrl.objectives.policies import make_policy, noise_marginal_policy
-
-# how SAC's critics combine in the targets and the actor's loss: torchrl's minimum, or their average
-CRITIC_COMBINE = ("min", "mean")
 
 
 @dataclass(frozen=True)
@@ -126,15 +130,9 @@ class GdrsSACLoss(DiscreteSACHooks):
         return loss, {"log_prob": (dist.logits * probs).sum(-1).detach()}
 
 
-def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = DENOISING_STEPS,
-              beta_min: float = BETA_MIN, beta_max: float = BETA_MAX, lr_actor: float = 5e-4,
-              lr_critic: float = 5e-4, gamma: float = 0.95, tau: float = 0.005, alpha: float = 0.05,
-              learn_alpha: bool = False, lr_alpha: float = 3e-4, target_entropy_fraction: float = 0.2,
-              eval_seed: int = 0, mish: str = "torch", population: int = 1,
-              logit_bound: float | None = None, num_critics: int = 2, logit_scale: float | None = None,
-              learn_logit_scale: bool = True, eps_tanh: bool = True, loss_noise: str = "fixed",
-              saturation_penalty: float = 0.0, mode_draws: int = 1, ema_decay: float = 0.0,
-              critic_pairs: str = "none", critic_combine: str = "min") -> Agent:
+def make_gdrs(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), loss: SacLossConfig = SacLossConfig(),
+              optim: OptimConfig = OptimConfig(), mode_draws: int = 1, mish: str = "torch",
+              population: int = 1) -> Agent:
     """Discrete SAC on the factorised action (docs/system_model.md section 6): ``GdrsSACLoss`` with the
     diffusion (or MLP) actor of ``objectives.policies.make_policy``, ``num_critics`` per-option critics
     (``modules.networks.option_values``, with ``critic_pairs`` their pair tables) and a fixed or learned
@@ -142,50 +140,47 @@ def make_gdrs(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = 
     runs draw new noise (torchrl runs losses in DETERMINISTIC mode, where the chain takes its evaluation noise);
     ``mode_draws`` > 1 evaluates the policy's mode over that many chain runs, ``ema_decay`` > 0 a moving average
     of the actor's weights (kept in the loss's state dict as ``policy_average``)."""
-    policy = make_policy(env, actor, denoising_steps, beta_min, beta_max, eval_seed=eval_seed, mish=mish,
-                         population=population, logit_bound=logit_bound, logit_scale=logit_scale,
-                         learn_logit_scale=learn_logit_scale, eps_tanh=eps_tanh,
-                         saturation_penalty=saturation_penalty)
+    policy = make_policy(env, actor, mish=mish, population=population)
     nvec = env.action_branches.nvec
     critic = option_values(env.observation_spec["observation"].shape[-1], nvec, mish=mish, population=population,
-                           pairs=critic_pairs).to(env.device)
+                           pairs=loss.critic_pairs).to(env.device)
     max_entropy = sum(math.log(n) for n in nvec)
     combination = None  # torchrl's per-option minimum: the paper's critics
-    if critic_pairs != "none" or (critic_combine == "mean" and num_critics > 1):
-        combination = CriticCombination(PairwiseLayout(nvec, critic_pairs), critic_combine)
-    loss = GdrsSACLoss(
+    if loss.critic_pairs != "none" or (loss.critic_combine == "mean" and loss.num_critics > 1):
+        combination = CriticCombination(PairwiseLayout(nvec, loss.critic_pairs), loss.critic_combine)
+    sac = GdrsSACLoss(
         policy,
         critic,
         action_space=env.action_spec_unbatched,
-        num_qvalue_nets=num_critics,
+        num_qvalue_nets=loss.num_critics,
         loss_function="l2",
-        alpha_init=alpha,
-        fixed_alpha=not learn_alpha,
-        target_entropy=target_entropy_fraction * max_entropy,
+        alpha_init=loss.alpha,
+        fixed_alpha=not loss.learn_alpha,
+        target_entropy=loss.target_entropy_fraction * max_entropy,
         delay_qvalue=True,
         reduction="none",
         scalar_output_mode="non_tensor",
         combination=combination,
-        member_temperatures=population if learn_alpha and population > 1 else 0,
+        member_temperatures=population if loss.learn_alpha and population > 1 else 0,
     )
-    if actor == "diffusion" and loss_noise == "fresh":
-        loss.deterministic_sampling_mode = ExplorationType.RANDOM
-    loss.make_value_estimator(gamma=gamma)
+    if actor.name == "diffusion" and actor.loss_noise == "fresh":
+        sac.deterministic_sampling_mode = ExplorationType.RANDOM
+    sac.make_value_estimator(gamma=optim.gamma)
     optimizers = {
-        "actor": torch.optim.Adam(loss.actor_network_params.flatten_keys().values(), lr=lr_actor),
-        "critic": torch.optim.Adam(loss.qvalue_network_params.flatten_keys().values(), lr=lr_critic),
+        "actor": torch.optim.Adam(sac.actor_network_params.flatten_keys().values(), lr=optim.lr_actor),
+        "critic": torch.optim.Adam(sac.qvalue_network_params.flatten_keys().values(), lr=optim.lr_critic),
     }
-    if learn_alpha:
-        optimizers["alpha"] = torch.optim.Adam([loss.log_alpha], lr=lr_alpha)
+    if loss.learn_alpha:
+        optimizers["alpha"] = torch.optim.Adam([sac.log_alpha], lr=loss.lr_alpha)
     def evaluated(actor_policy):
         return noise_marginal_policy(env, actor_policy, mode_draws) if mode_draws > 1 else actor_policy
 
-    target_updater = SoftUpdate(loss, tau=tau)
-    if ema_decay == 0:
-        return Agent(f"gdrs-{actor}", loss, policy, evaluated(policy), optimizers, target_updater,
-                     population=population)
-    average = AveragedModel(policy, multi_avg_fn=get_ema_multi_avg_fn(ema_decay), use_buffers=False)
+    target_updater = SoftUpdate(sac, tau=loss.tau)
+    name = f"gdrs-{actor.name}"
+    if actor.ema_decay == 0:
+        return Agent(name, sac, policy, evaluated(policy), optimizers, target_updater, population=population)
+    average = AveragedModel(policy, multi_avg_fn=get_ema_multi_avg_fn(actor.ema_decay), use_buffers=False)
     average.requires_grad_(False)
-    loss.policy_average = average
-    return Agent(f"gdrs-{actor}", loss, policy, evaluated(average.module), optimizers, target_updater,
+    sac.policy_average = average
+    return Agent(name, sac, policy, evaluated(average.module), optimizers, target_updater,
                  population=population, policy_average=average, online_eval_policy=evaluated(policy))

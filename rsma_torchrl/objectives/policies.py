@@ -7,49 +7,25 @@ from torchrl.envs.utils import ExplorationType
 from torchrl.modules import ProbabilisticActor
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
-from rsma_torchrl.modules.diffusion import (
-    BETA_MAX,
-    BETA_MIN,
-    DENOISING_STEPS,
-    DiffusionActor,
-    NoiseMarginalLogits,
-    ReverseDiffusion,
-)
+from rsma_torchrl.modules.diffusion import DiffusionActor, NoiseMarginalLogits, ReverseDiffusion
 from rsma_torchrl.modules.distribution import FactorizedCategorical
 from rsma_torchrl.modules.networks import mlp_logits
+from rsma_torchrl.objectives.configs import ActorConfig, DiffusionActorConfig
 
-ACTORS = ("diffusion", "mlp")
 
-
-def make_policy(env: RsmaMecEnv, actor: str = "diffusion", denoising_steps: int = DENOISING_STEPS,
-                beta_min: float = BETA_MIN, beta_max: float = BETA_MAX, eval_seed: int = 0,
-                return_log_prob: bool = False, mish: str = "torch", population: int = 1,
-                logit_bound: float | None = None, logit_scale: float | None = None,
-                learn_logit_scale: bool = True, eps_tanh: bool = True, saturation_penalty: float = 0.0
-                ) -> ProbabilisticActor:
-    """ProbabilisticActor: logits from the DiffusionActor (GDRS) or an MLP, then FactorizedCategorical;
-    ``population`` independent actors on member-major batches (``modules.population``). ``logit_bound`` = c
-    keeps the logits in (-c, c): the diffusion chain bounds its x0 estimate, the MLP ends in c tanh(x / c).
-    ``logit_scale`` = s0 gives the diffusion actor's logits a gain starting at s0, learned unless
-    ``learn_logit_scale`` is False, and ``eps_tanh`` False drops the paper's tanh of the chain's noise
-    estimate and ``saturation_penalty`` > 0 penalises its saturation (``ReverseDiffusion``)."""
+def make_policy(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), return_log_prob: bool = False,
+                mish: str = "torch", population: int = 1) -> ProbabilisticActor:
+    """ProbabilisticActor: logits from the DiffusionActor (GDRS) or an MLP, as ``actor`` says, then
+    FactorizedCategorical; ``population`` independent actors on member-major batches (``modules.population``)."""
     obs_dim = env.observation_spec["observation"].shape[-1]
     nvec = env.action_branches.nvec
-    if actor == "diffusion":
-        logits = DiffusionActor(obs_dim, nvec, denoising_steps, beta_min, beta_max, eval_seed, mish=mish,
-                                population=population, x0_bound=logit_bound, logit_scale=logit_scale,
-                                learn_logit_scale=learn_logit_scale, eps_tanh=eps_tanh,
-                                saturation_penalty=saturation_penalty)
-    elif actor == "mlp":
-        if logit_scale is not None:
-            raise ValueError(f"logit_scale={logit_scale} is invalid for actor='mlp': it is an option of the "
-                             "diffusion actor, must be null")
-        if saturation_penalty:
-            raise ValueError(f"saturation_penalty={saturation_penalty} is invalid for actor='mlp': it is an option "
-                             "of the diffusion actor, must be 0")
-        logits = mlp_logits(obs_dim, nvec, mish=mish, population=population, logit_bound=logit_bound)
+    if isinstance(actor, DiffusionActorConfig):
+        logits = DiffusionActor(obs_dim, nvec, actor.denoising_steps, actor.beta_min, actor.beta_max,
+                                actor.eval_seed, mish=mish, population=population, x0_bound=actor.logit_bound,
+                                logit_scale=actor.logit_scale, learn_logit_scale=actor.learn_logit_scale,
+                                eps_tanh=actor.eps_tanh, saturation_penalty=actor.saturation_penalty)
     else:
-        raise ValueError(f"actor={actor!r} is invalid: must be one of {ACTORS}")
+        logits = mlp_logits(obs_dim, nvec, mish=mish, population=population, logit_bound=actor.logit_bound)
     return _categorical_actor(env, logits, return_log_prob)
 
 

@@ -15,19 +15,14 @@ from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.envs.terminals import fixed_layouts, seeded_terminals
 from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
-from rsma_torchrl.modules.diffusion import BETA_MAX, BETA_MIN, DENOISING_STEPS
-from rsma_torchrl.modules.pairwise import CRITIC_PAIRS
 from rsma_torchrl.modules.population import with_member_state
-from rsma_torchrl.objectives import ACTORS, Agent, make_dqn, make_gdrs, make_ppo
-from rsma_torchrl.objectives.gdrs import CRITIC_COMBINE
+from rsma_torchrl.objectives import Agent, make_dqn, make_gdrs, make_ppo
+from rsma_torchrl.objectives.configs import ActorConfig, LossConfig, OptimConfig, actor_config, loss_config
 from rsma_torchrl.path_names import check_path_name
 
-LOSSES = ("sac", "dqn", "ppo")
 MAX_SEED = 2**63 - 1
-MAX_DENOISING_STEPS = 1000
 MAX_POPULATION = 4096
 MAX_MODE_DRAWS = 4096
-LOSS_NOISE = ("fixed", "fresh")  # the diffusion chain's noise in the SAC loss (objectives.gdrs.make_gdrs)
 EVAL_LAYOUTS = ("drawn", "fixed")  # env.layout=random's held-out layouts (make_eval_env)
 
 
@@ -62,43 +57,26 @@ def _optional_string(cfg: DictConfig, field: str) -> None:
         _fail(field, value, "must be null or a string")
 
 
+def agent_configs(cfg: DictConfig) -> tuple[ActorConfig, LossConfig, OptimConfig]:
+    """The run's actor, loss and optimisation as typed configs, each validated (``objectives.configs``)."""
+    def plain(node: DictConfig) -> dict:
+        return OmegaConf.to_container(node, resolve=True)
+
+    return actor_config(plain(cfg.actor)), loss_config(plain(cfg.loss)), OptimConfig.from_dict(plain(cfg.optim))
+
+
 def validate_training_config(cfg: DictConfig) -> None:
-    """Raise ValueError naming the first bad training field and its allowed range (the env's fields are
-    checked by ScenarioConfig)."""
-    if cfg.loss.name not in LOSSES:
-        _fail("loss.name", cfg.loss.name, f"must be one of {LOSSES}")
-    if cfg.actor.name not in ACTORS:
-        _fail("actor.name", cfg.actor.name, f"must be one of {ACTORS}")
+    """Raise ValueError naming the first bad training field and its allowed range: the typed configs check their
+    own fields (the env's ScenarioConfig, the agent's ``objectives.configs``), this the rest and the fields that
+    constrain one another."""
+    actor, loss, optim = agent_configs(cfg)
     if cfg.mish not in MISH_IMPLEMENTATIONS:
         _fail("mish", cfg.mish, f"must be one of {MISH_IMPLEMENTATIONS}")
-    if cfg.loss.name == "sac" and cfg.actor.name == "diffusion":
-        _integer(cfg, "actor.denoising_steps", 1, MAX_DENOISING_STEPS)
-        _integer(cfg, "actor.eval_seed", 0, MAX_SEED)
-        _number(cfg, "actor.beta_min", 0.0, 1e3, low_open=True)
-        _number(cfg, "actor.beta_max", cfg.actor.beta_min, 1e3)
-        _boolean(cfg, "actor.eps_tanh")
-        _number(cfg, "actor.saturation_penalty", 0.0, 1e6)
-        if cfg.actor.saturation_penalty > 0 and not cfg.actor.eps_tanh:
-            _fail("actor.saturation_penalty", cfg.actor.saturation_penalty, "must be 0 with actor.eps_tanh=false "
-                  "(it penalises the saturation of the chain's tanh)")
-        if cfg.actor.loss_noise not in LOSS_NOISE:
-            _fail("actor.loss_noise", cfg.actor.loss_noise, f"must be one of {LOSS_NOISE}")
-    if cfg.loss.name in ("sac", "ppo") and cfg.actor.get("logit_bound") is not None:
-        _number(cfg, "actor.logit_bound", 0.0, 1e3, low_open=True)
-    if cfg.actor.name != "diffusion" and cfg.actor.get("saturation_penalty", 0):
-        _fail("actor.saturation_penalty", cfg.actor.saturation_penalty, "must be 0 unless actor=diffusion")
-    if cfg.loss.name == "sac" and cfg.actor.get("logit_scale") is not None:
-        if cfg.actor.name != "diffusion":
-            _fail("actor.logit_scale", cfg.actor.logit_scale, "must be null unless actor=diffusion")
-        _number(cfg, "actor.logit_scale", 0.0, 1e3, low_open=True)
-        _boolean(cfg, "actor.learn_logit_scale")
-    if cfg.actor.get("ema_decay", 0.0) != 0.0:
-        _number(cfg, "actor.ema_decay", 0.0, 1.0, low_open=True)
-        if cfg.actor.ema_decay >= 1.0:
-            _fail("actor.ema_decay", cfg.actor.ema_decay, "must be < 1 (1 would never move the average)")
-        if cfg.loss.name != "sac":
-            _fail("actor.ema_decay", cfg.actor.ema_decay, "must be 0 unless loss=sac (the SAC actor's weights "
-                  "are averaged for evaluation)")
+    if actor.ema_decay and loss.name != "sac":
+        _fail("actor.ema_decay", actor.ema_decay, "must be 0 unless loss=sac (the SAC actor's weights are averaged "
+              "for evaluation)")
+    if loss.name == "ppo" and optim.n_steps != 1:
+        _fail("optim.n_steps", optim.n_steps, "must be 1 with loss=ppo: PPORS's returns are GAE's (loss.gae_lambda)")
     _integer(cfg, "seed", 0, MAX_SEED)
     _integer(cfg, "population", 1, MAX_POPULATION)
     if cfg.seed + cfg.population - 1 > MAX_SEED:
@@ -108,14 +86,6 @@ def validate_training_config(cfg: DictConfig) -> None:
     _boolean(cfg, "flush_denormals")
     _boolean(cfg, "eval.optimality")
     _boolean(cfg, "checkpoint.snapshots")
-    for field in ("optim.lr_actor", "optim.lr_critic"):
-        _number(cfg, field, 0.0, low_open=True)
-    _number(cfg, "optim.gamma", 0.0, 1.0)
-    _number(cfg, "optim.updates_per_transition", 0.0, 1e4)
-    _integer(cfg, "optim.n_steps", 1, 1000)
-    if cfg.loss.name == "ppo" and cfg.optim.n_steps != 1:
-        _fail("optim.n_steps", cfg.optim.n_steps,
-              "must be 1 with loss=ppo: PPORS's returns are GAE's (loss.gae_lambda)")
     for field in ("episodes", "num_envs", "replay.batch_size", "replay.size", "collector.steps_per_batch",
                   "eval.episodes", "eval.every_episodes", "checkpoint.every_episodes", "logger.log_interval"):
         _integer(cfg, field, 1)
@@ -125,7 +95,7 @@ def validate_training_config(cfg: DictConfig) -> None:
     _integer(cfg, "eval.noise_seeds", 0, 1000)
     if "mode_draws" in cfg.eval:
         _integer(cfg, "eval.mode_draws", 1, MAX_MODE_DRAWS)
-        if cfg.eval.mode_draws > 1 and not (cfg.loss.name == "sac" and cfg.actor.name == "diffusion"):
+        if cfg.eval.mode_draws > 1 and not (loss.name == "sac" and actor.name == "diffusion"):
             _fail("eval.mode_draws", cfg.eval.mode_draws, "must be 1 unless loss=sac and actor=diffusion: the "
                   "mode of the other policies is exact and needs no draws")
     if cfg.replay.size < cfg.replay.batch_size:
@@ -135,7 +105,6 @@ def validate_training_config(cfg: DictConfig) -> None:
     _optional_string(cfg, "exp_name")
     if cfg.exp_name is not None:
         check_path_name("exp_name", cfg.exp_name)
-    _validate_loss(cfg)
     if cfg.device not in ("cpu", "cuda") and not str(cfg.device).startswith("cuda:"):
         _fail("device", cfg.device, "must be 'cpu', 'cuda' or 'cuda:N'")
     if str(cfg.device).startswith("cuda") and not torch.cuda.is_available():
@@ -172,36 +141,6 @@ def _validate_held_out(cfg: DictConfig) -> None:
         _fail("env_seed", env_seed(cfg), f"draws training layouts from seeds {train[0]}..{train[-1]}, which the "
               f"held-out layouts (eval.layout_seed={cfg.eval.layout_seed}, eval.layouts={layouts}) use too "
               f"({shared[:5]}): give an env_seed whose seeds env_seed .. env_seed + population - 1 are not theirs")
-
-
-def _validate_loss(cfg: DictConfig) -> None:
-    """The options of the loss group ``cfg.loss.name`` selects."""
-    name = cfg.loss.name
-    if name in ("sac", "dqn"):
-        _number(cfg, "loss.tau", 0.0, 1.0, low_open=True)
-    if name == "sac":
-        _number(cfg, "loss.alpha", 0.0, 1e6, low_open=True)
-        _boolean(cfg, "loss.learn_alpha")
-        _number(cfg, "loss.lr_alpha", 0.0, low_open=True)
-        _number(cfg, "loss.target_entropy_fraction", 0.0, 1.0)
-        _integer(cfg, "loss.num_critics", 1, 10)
-        if cfg.loss.get("critic_pairs", "none") not in CRITIC_PAIRS:  # absent: a checkpoint from before the option
-            _fail("loss.critic_pairs", cfg.loss.get("critic_pairs"), f"must be one of {CRITIC_PAIRS}")
-        if cfg.loss.get("critic_combine", "min") not in CRITIC_COMBINE:
-            _fail("loss.critic_combine", cfg.loss.get("critic_combine"), f"must be one of {CRITIC_COMBINE}")
-    elif name == "dqn":
-        _boolean(cfg, "loss.double_dqn")
-        _number(cfg, "loss.eps_init", 0.0, 1.0)
-        _number(cfg, "loss.eps_end", 0.0, 1.0)
-        _integer(cfg, "loss.eps_steps", 1)
-    else:
-        for field in ("loss.steps_per_batch", "loss.epochs", "loss.minibatch_size"):
-            _integer(cfg, field, 1)
-        _number(cfg, "loss.clip_epsilon", 0.0, 1.0, low_open=True)
-        _number(cfg, "loss.entropy_coeff", 0.0, 1e6)
-        _number(cfg, "loss.critic_coeff", 0.0, 1e6)
-        _number(cfg, "loss.gae_lambda", 0.0, 1.0)
-        _number(cfg, "loss.max_grad_norm", 0.0, low_open=True)
 
 
 def seed_everything(seed: int) -> None:
@@ -267,26 +206,10 @@ def make_agent(cfg: DictConfig, env: RsmaMecEnv, population: int = 1) -> Agent:
 
 
 def _build_agent(cfg: DictConfig, env: RsmaMecEnv, population: int) -> Agent:
-    optim, loss = cfg.optim, cfg.loss
+    actor, loss, optim = agent_configs(cfg)
     if loss.name == "sac":
-        return make_gdrs(env, actor=cfg.actor.name, denoising_steps=cfg.actor.get("denoising_steps", DENOISING_STEPS),
-                         beta_min=cfg.actor.get("beta_min", BETA_MIN), beta_max=cfg.actor.get("beta_max", BETA_MAX),
-                         lr_actor=optim.lr_actor, lr_critic=optim.lr_critic, gamma=optim.gamma, tau=loss.tau,
-                         alpha=loss.alpha, learn_alpha=loss.learn_alpha, lr_alpha=loss.lr_alpha,
-                         target_entropy_fraction=loss.target_entropy_fraction,
-                         eval_seed=cfg.actor.get("eval_seed", 0), mish=cfg.mish, population=population,
-                         logit_bound=cfg.actor.get("logit_bound"), num_critics=loss.get("num_critics", 2),
-                         logit_scale=cfg.actor.get("logit_scale"),
-                         learn_logit_scale=cfg.actor.get("learn_logit_scale", True),
-                         eps_tanh=cfg.actor.get("eps_tanh", True), loss_noise=cfg.actor.get("loss_noise", "fixed"),
-                         saturation_penalty=cfg.actor.get("saturation_penalty", 0.0),
-                         mode_draws=cfg.eval.get("mode_draws", 1), ema_decay=cfg.actor.get("ema_decay", 0.0),
-                         critic_pairs=loss.get("critic_pairs", "none"),
-                         critic_combine=loss.get("critic_combine", "min"))
+        return make_gdrs(env, actor, loss, optim, mode_draws=cfg.eval.get("mode_draws", 1), mish=cfg.mish,
+                         population=population)
     if loss.name == "dqn":
-        return make_dqn(env, lr=optim.lr_critic, gamma=optim.gamma, tau=loss.tau, double_dqn=loss.double_dqn,
-                        eps_init=loss.eps_init, eps_end=loss.eps_end, eps_steps=loss.eps_steps, mish=cfg.mish,
-                        population=population)
-    return make_ppo(env, lr=optim.lr_actor, gamma=optim.gamma, gae_lambda=loss.gae_lambda,
-                    clip_epsilon=loss.clip_epsilon, entropy_coeff=loss.entropy_coeff, critic_coeff=loss.critic_coeff,
-                    mish=cfg.mish, population=population, logit_bound=cfg.actor.get("logit_bound"))
+        return make_dqn(env, loss, optim, mish=cfg.mish, population=population)
+    return make_ppo(env, actor, loss, optim, mish=cfg.mish, population=population)

@@ -10,6 +10,7 @@ then the payload (``torch.save``); ``read_checkpoint`` verifies the digest, load
 from __future__ import annotations
 
 import copy
+import dataclasses
 import io
 import random
 import warnings
@@ -23,6 +24,7 @@ from torchrl.collectors import Collector
 from torchrl.data import ReplayBuffer
 
 from rsma_torchrl._torchrl_compat import collector_carrier, collector_trajectory_pool, set_collector_carrier
+from rsma_torchrl.objectives.configs import ACTOR_CONFIGS, LOSS_CONFIGS
 from rsma_torchrl.sealed_file import CorruptFileError, read_sealed, write_sealed
 
 CHECKPOINT_FORMAT = 3
@@ -86,6 +88,7 @@ def read_checkpoint(path: str | Path) -> dict[str, Any]:
         raise CheckpointError(f"checkpoint {str(path)!r} has format {state['format']!r}; this version reads "
                               f"format {CHECKPOINT_FORMAT}")
     check_structure(state, path)
+    state["config"] = upgrade_config(state["config"])
     return state
 
 
@@ -108,19 +111,25 @@ def check_structure(state: dict[str, Any], path: str | Path) -> None:
                               "is missing")
 
 
-def with_added_fields(recorded: dict[str, Any], current: dict[str, Any]) -> dict[str, Any]:
-    """A copy of a recorded config with each field of ADDED_FIELDS that it lacks and ``current`` has set to
-    that value: what the recorded run did before the field existed."""
-    recorded = copy.deepcopy(recorded)
-    have = _flatten(current)
+def upgrade_config(config: dict[str, Any]) -> dict[str, Any]:
+    """A recorded config (a checkpoint's, a committed run's) in today's layout, the one place that knows old
+    ones: each field of ADDED_FIELDS that it lacks, where its section has the field (for the actor and the loss,
+    the typed config of their kind), set to what the run did before the field existed."""
+    config = copy.deepcopy(config)
+    kinds = {"actor": ACTOR_CONFIGS, "loss": LOSS_CONFIGS}
     for key, value in ADDED_FIELDS.items():
         *parents, leaf = key.split(".")
-        node = recorded
+        node = config
         for parent in parents:
             node = node.get(parent) if isinstance(node, dict) else None
-        if key in have and isinstance(node, dict):
-            node.setdefault(leaf, value)
-    return recorded
+        if not isinstance(node, dict) or leaf in node:
+            continue
+        if parents and parents[0] in kinds:
+            kind = kinds[parents[0]].get(node.get("name"))
+            if kind is None or leaf not in {f.name for f in dataclasses.fields(kind)}:
+                continue
+        node[leaf] = value
+    return config
 
 
 def _flatten(tree: Any, prefix: str = "") -> dict[str, Any]:
@@ -137,7 +146,7 @@ def check_resume_config(saved: dict[str, Any], current: dict[str, Any], saved_ep
     both values), or whose episode budget is below the checkpoint's; a budget equal to it only finishes the run
     (writes its results, as for a process stopped between its last checkpoint and eval.json). Only
     RESUMABLE_FIELDS may change; a field of ADDED_FIELDS that the checkpoint lacks counts as its value there."""
-    old, new = _flatten(with_added_fields(saved, current)), _flatten(current)
+    old, new = _flatten(upgrade_config(saved)), _flatten(current)
     changed = sorted(
         key for key in set(old) | set(new)
         if key.split(".")[0] not in RESUMABLE_FIELDS and old.get(key, "<absent>") != new.get(key, "<absent>")

@@ -1,4 +1,5 @@
-"""The env config group's ``default`` node, generated from ScenarioConfig and registered in Hydra's ConfigStore.
+"""The env config group's ``default`` node, generated from ScenarioConfig and registered in Hydra's ConfigStore,
+beside the agent configs' nodes (``objectives.configs``: groups actor, loss and optim).
 
 ScenarioConfig is the one source of truth: every field, type and default reaches the recipes' ``env`` group
 from the dataclass itself, so a new field is overridable (``env.<field>=...``) the moment it exists, and
@@ -21,6 +22,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import OmegaConf
 
 from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.objectives.configs import ACTOR_CONFIGS, LOSS_CONFIGS, OptimConfig
 
 ENV_GROUP, ENV_NODE = "env", "default"
 _UNTYPED = {"gt_positions": list[Any] | None}
@@ -34,9 +36,23 @@ def scenario_node(config_class: type = ScenarioConfig) -> type:
     ])
 
 
+def checked_node(config_class: type) -> type:
+    """A dataclass with ``config_class``'s fields and defaults, untyped: the agent configs check their own types
+    and ranges on construction (``objectives.configs``), with errors that name the field."""
+    return make_dataclass(f"{config_class.__name__}Node", [
+        (f.name, Any, field(default=f.default)) for f in fields(config_class)
+    ])
+
+
 def register_configs() -> None:
-    """Store the env group's ``default`` node (idempotent)."""
-    ConfigStore.instance().store(group=ENV_GROUP, name=ENV_NODE, node=scenario_node())
+    """Store the env group's ``default`` node and the agent configs' nodes (groups actor, loss, optim; idempotent)."""
+    store = ConfigStore.instance()
+    store.store(group=ENV_GROUP, name=ENV_NODE, node=scenario_node())
+    for name, config_class in ACTOR_CONFIGS.items():
+        store.store(group="actor", name=name, node=checked_node(config_class))
+    for name, config_class in LOSS_CONFIGS.items():
+        store.store(group="loss", name=name, node=checked_node(config_class))
+    store.store(group="optim", name="default", node=checked_node(OptimConfig))
 
 
 def dotted_keys(tree: dict, prefix: str = "") -> list[str]:

@@ -1,0 +1,241 @@
+"""The agents' typed configs: the actor, the losses (critics and temperature) and the optimisation.
+
+Each is a frozen dataclass validated once, in ``__post_init__``, with an error naming the field and its range,
+and holds the one default of each of its fields. ``register_configs`` stores a node of each in Hydra's
+ConfigStore (groups ``actor``, ``loss``, ``optim``), so the recipes compose them as they compose the env's
+``ScenarioConfig``; the nodes leave the types to ``__post_init__``, which checks them with the ranges.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Any
+
+from rsma_torchrl.modules.diffusion import BETA_MAX, BETA_MIN, DENOISING_STEPS
+from rsma_torchrl.modules.pairwise import CRITIC_PAIRS
+
+MAX_SEED = 2**63 - 1
+MAX_DENOISING_STEPS = 1000
+LOSS_NOISE = ("fixed", "fresh")
+CRITIC_COMBINE = ("min", "mean")  # how SAC's critics combine in the targets and the actor's loss
+
+
+class Checked:
+    """Field checks for a config dataclass whose errors read ``<section>.<field>=<value> is invalid: ...``."""
+
+    SECTION = ""
+
+    def _fail(self, name: str, allowed: str) -> None:
+        raise ValueError(f"{self.SECTION}.{name}={getattr(self, name)!r} is invalid: {allowed}")
+
+    def _integer(self, name: str, low: int, high: int | None = None) -> None:
+        value = getattr(self, name)
+        if not (isinstance(value, int) and not isinstance(value, bool) and value >= low
+                and (high is None or value <= high)):
+            self._fail(name, f"must be an integer >= {low}" + ("" if high is None else f" and <= {high}"))
+
+    def _number(self, name: str, low: float, high: float = math.inf, low_open: bool = False) -> None:
+        value = getattr(self, name)
+        ok = (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+              and (value > low if low_open else value >= low) and value <= high)
+        if not ok:
+            self._fail(name, f"must be a finite number in {'(' if low_open else '['}{low:g}, {high:g}]")
+
+    def _optional_number(self, name: str, low: float, high: float) -> None:
+        if getattr(self, name) is not None:
+            self._number(name, low, high, low_open=True)
+
+    def _boolean(self, name: str) -> None:
+        if not isinstance(getattr(self, name), bool):
+            self._fail(name, "must be true or false")
+
+    def _choice(self, name: str, allowed: tuple[str, ...]) -> None:
+        if getattr(self, name) not in allowed:
+            self._fail(name, f"must be one of {allowed}")
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any]):
+        """Build from a plain mapping (a Hydra node), refusing unknown keys by name."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise ValueError(f"{cls.SECTION}.{unknown[0]}={values[unknown[0]]!r} is invalid: must be absent, "
+                             f"{cls.__name__} ({cls.SECTION}={values.get('name', '')}) has no such field; its fields: "
+                             f"{sorted(known)}")
+        return cls(**values)
+
+
+@dataclass(frozen=True)
+class DiffusionActorConfig(Checked):
+    """GDRS's diffusion actor (docs/system_model.md section 6); the options that are not the paper's chain are
+    explained in docs/options.md ("The diffusion actor's options")."""
+
+    SECTION = "actor"
+    name: str = "diffusion"
+    denoising_steps: int = DENOISING_STEPS  # T, the reverse chain's steps
+    beta_min: float = BETA_MIN  # the VP noise schedule's first beta
+    beta_max: float = BETA_MAX  # its last beta
+    eval_seed: int = 0  # the chain's noise in deterministic exploration (evaluation)
+    logit_scale: float | None = None  # s0 > 0: logits = a per-logit gain (starting at s0) times z_0; None: the paper's
+    learn_logit_scale: bool = True  # false: the gain stays s0 (a fixed softmax temperature 1 / s0)
+    loss_noise: str = "fresh"  # fresh: new chain noise in every loss evaluation, as collection samples (the paper)
+    eps_tanh: bool = True  # false: the chain's noise estimate without the paper's tanh
+    saturation_penalty: float = 0.0  # lambda > 0: the actor loss adds lambda * mean relu(|x| - 2.65)^2 (eps_tanh)
+    logit_bound: float | None = None  # c > 0: a bounded x0 estimate at every step, logits in (-c, c); None: the paper's
+    ema_decay: float = 0.0  # d in (0, 1): evaluate a moving average of the actor's weights; 0: the trained weights
+
+    def __post_init__(self) -> None:
+        self._choice("name", ("diffusion",))
+        self._integer("denoising_steps", 1, MAX_DENOISING_STEPS)
+        self._integer("eval_seed", 0, MAX_SEED)
+        self._number("beta_min", 0.0, 1e3, low_open=True)
+        self._number("beta_max", self.beta_min, 1e3)
+        self._optional_number("logit_scale", 0.0, 1e3)
+        self._boolean("learn_logit_scale")
+        self._choice("loss_noise", LOSS_NOISE)
+        self._boolean("eps_tanh")
+        self._number("saturation_penalty", 0.0, 1e6)
+        if self.saturation_penalty > 0 and not self.eps_tanh:
+            self._fail("saturation_penalty", "must be 0 with actor.eps_tanh=false (it penalises the saturation of "
+                       "the chain's tanh)")
+        self._optional_number("logit_bound", 0.0, 1e3)
+        _check_ema(self)
+
+
+@dataclass(frozen=True)
+class MlpActorConfig(Checked):
+    """A plain MLP actor: with loss=sac, the "discrete SAC without diffusion" ablation; PPORS's policy."""
+
+    SECTION = "actor"
+    name: str = "mlp"
+    logit_bound: float | None = None  # c > 0: logits c tanh(x / c); None: the paper's
+    ema_decay: float = 0.0  # d in (0, 1): evaluate a moving average of the actor's weights; 0: the trained weights
+
+    def __post_init__(self) -> None:
+        self._choice("name", ("mlp",))
+        self._optional_number("logit_bound", 0.0, 1e3)
+        _check_ema(self)
+
+
+def _check_ema(config: Checked) -> None:
+    if config.ema_decay != 0.0:
+        config._number("ema_decay", 0.0, 1.0, low_open=True)
+        if config.ema_decay >= 1.0:
+            config._fail("ema_decay", "must be < 1 (1 would never move the average)")
+
+
+@dataclass(frozen=True)
+class SacLossConfig(Checked):
+    """TorchRL's DiscreteSACLoss (GDRS): the critics and the temperature."""
+
+    SECTION = "loss"
+    name: str = "sac"
+    alpha: float = 0.05  # the temperature (its start when learned)
+    learn_alpha: bool = False  # learn the temperature towards target_entropy_fraction of the maximum entropy
+    lr_alpha: float = 3e-4
+    target_entropy_fraction: float = 0.2
+    tau: float = 0.005  # the target critics' soft update
+    num_critics: int = 2  # critics that the targets and the actor combine (the paper's double critics); 1: no minimum
+    critic_combine: str = "min"  # min: the critics' minimum per option (the paper's) | mean: their average
+    critic_pairs: str = "none"  # none: Q the per-branch sum (the paper's) | flight | all: pair tables (pairwise)
+
+    def __post_init__(self) -> None:
+        self._choice("name", ("sac",))
+        self._number("alpha", 0.0, 1e6, low_open=True)
+        self._boolean("learn_alpha")
+        self._number("lr_alpha", 0.0, low_open=True)
+        self._number("target_entropy_fraction", 0.0, 1.0)
+        self._number("tau", 0.0, 1.0, low_open=True)
+        self._integer("num_critics", 1, 10)
+        self._choice("critic_combine", CRITIC_COMBINE)
+        self._choice("critic_pairs", CRITIC_PAIRS)
+
+
+@dataclass(frozen=True)
+class DqnLossConfig(Checked):
+    """TorchRL's DQNLoss with branch-decomposed Q-values (DQNRS) and its epsilon-greedy exploration."""
+
+    SECTION = "loss"
+    name: str = "dqn"
+    double_dqn: bool = False
+    eps_init: float = 1.0
+    eps_end: float = 0.05
+    eps_steps: int = 20000  # env steps (per copy) of the linear epsilon schedule
+    tau: float = 0.005  # the target network's soft update
+
+    def __post_init__(self) -> None:
+        self._choice("name", ("dqn",))
+        self._boolean("double_dqn")
+        self._number("eps_init", 0.0, 1.0)
+        self._number("eps_end", 0.0, 1.0)
+        self._integer("eps_steps", 1)
+        self._number("tau", 0.0, 1.0, low_open=True)
+
+
+@dataclass(frozen=True)
+class PpoLossConfig(Checked):
+    """TorchRL's ClipPPOLoss + GAE with an MLP policy (PPORS); on-policy, so replay and updates_per_transition
+    do not apply."""
+
+    SECTION = "loss"
+    name: str = "ppo"
+    steps_per_batch: int = 1000  # env steps (per copy) collected between two rounds of updates
+    epochs: int = 10
+    minibatch_size: int = 64
+    clip_epsilon: float = 0.2
+    entropy_coeff: float = 0.01
+    critic_coeff: float = 0.5
+    gae_lambda: float = 0.95
+    max_grad_norm: float = 0.5
+
+    def __post_init__(self) -> None:
+        self._choice("name", ("ppo",))
+        for name in ("steps_per_batch", "epochs", "minibatch_size"):
+            self._integer(name, 1)
+        self._number("clip_epsilon", 0.0, 1.0, low_open=True)
+        self._number("entropy_coeff", 0.0, 1e6)
+        self._number("critic_coeff", 0.0, 1e6)
+        self._number("gae_lambda", 0.0, 1.0)
+        self._number("max_grad_norm", 0.0, low_open=True)
+
+
+@dataclass(frozen=True)
+class OptimConfig(Checked):
+    """The optimisation: learning rates, discount, updates per collected transition, n-step targets."""
+
+    SECTION = "optim"
+    lr_actor: float = 5e-4
+    lr_critic: float = 5e-4
+    gamma: float = 0.95
+    updates_per_transition: float = 1.0
+    n_steps: int = 1  # n-step TD targets from the replay buffer (MultiStepTransform); 1: the paper's one-step target
+
+    def __post_init__(self) -> None:
+        self._number("lr_actor", 0.0, low_open=True)
+        self._number("lr_critic", 0.0, low_open=True)
+        self._number("gamma", 0.0, 1.0)
+        self._number("updates_per_transition", 0.0, 1e4)
+        self._integer("n_steps", 1, 1000)
+
+
+ACTOR_CONFIGS = {"diffusion": DiffusionActorConfig, "mlp": MlpActorConfig}
+LOSS_CONFIGS = {"sac": SacLossConfig, "dqn": DqnLossConfig, "ppo": PpoLossConfig}
+ActorConfig = DiffusionActorConfig | MlpActorConfig
+LossConfig = SacLossConfig | DqnLossConfig | PpoLossConfig
+
+
+def actor_config(values: dict[str, Any]) -> ActorConfig:
+    """The actor config a node's ``name`` selects, validated."""
+    name = values.get("name")
+    if name not in ACTOR_CONFIGS:
+        raise ValueError(f"actor.name={name!r} is invalid: must be one of {tuple(ACTOR_CONFIGS)}")
+    return ACTOR_CONFIGS[name].from_dict(values)
+
+
+def loss_config(values: dict[str, Any]) -> LossConfig:
+    """The loss config a node's ``name`` selects, validated."""
+    name = values.get("name")
+    if name not in LOSS_CONFIGS:
+        raise ValueError(f"loss.name={name!r} is invalid: must be one of {tuple(LOSS_CONFIGS)}")
+    return LOSS_CONFIGS[name].from_dict(values)
