@@ -78,8 +78,9 @@ def seed_means(rows: list[dict], method: str) -> dict[int, float]:
 
 
 def summary(rows: list[dict]) -> list[dict]:
-    """Per method: layouts, seeds, the mean over layouts of the seed mean with its 95 % t interval over layouts,
-    the worst layout of the seed mean, the worst (seed, layout), and each seed's mean over the layouts."""
+    """Per method: layouts, seeds, the mean over layouts of the seed mean with its 95 % t interval over layouts
+    and over the training seeds (of each seed's mean), the worst layout of the seed mean, the worst (seed,
+    layout), and each seed's mean over the layouts."""
     out = []
     for method in dict.fromkeys(row["method"] for row in rows):
         means = seed_means(rows, method)
@@ -87,10 +88,11 @@ def summary(rows: list[dict]) -> list[dict]:
         seeds = sorted({row["seed"] for row in own})
         per_seed = [sum(r["optimality"] for r in own if r["seed"] == s) / sum(r["seed"] == s for r in own)
                     for s in seeds]
-        stats = mean_ci(list(means.values()))
+        stats, over_seeds = mean_ci(list(means.values())), mean_ci(per_seed)
         worst = min(means, key=means.get)
         out.append({"method": method, "layouts": len(means), "seeds": len(seeds), "mean": stats["mean"],
-                    "ci_low": stats["ci_low"], "ci_high": stats["ci_high"], "worst": means[worst],
+                    "ci_low": stats["ci_low"], "ci_high": stats["ci_high"], "seeds_ci_low": over_seeds["ci_low"],
+                    "seeds_ci_high": over_seeds["ci_high"], "worst": means[worst],
                     "worst_layout": worst, "worst_run": min(r["optimality"] for r in own),
                     "seed_means": " ".join(f"{value:.4f}" for value in per_seed),
                     "episodes": max(r["episodes"] for r in own)})

@@ -24,7 +24,7 @@ from rsma_torchrl.objectives.configs import (
     OptimConfig,
     SacLossConfig,
 )
-from rsma_torchrl.objectives.policies import make_policy, noise_marginal_policy
+from rsma_torchrl.objectives.policies import make_policy
 
 
 @dataclass(frozen=True)
@@ -131,14 +131,13 @@ class GdrsSACLoss(DiscreteSACHooks):
 
 
 def make_gdrs(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), loss: SacLossConfig = SacLossConfig(),
-              optim: OptimConfig = OptimConfig(), mode_draws: int = 1, mish: str = "torch",
-              population: int = 1) -> Agent:
+              optim: OptimConfig = OptimConfig(), mish: str = "torch", population: int = 1) -> Agent:
     """Discrete SAC on the factorised action (docs/system_model.md section 6): ``GdrsSACLoss`` with the
     diffusion (or MLP) actor of ``objectives.policies.make_policy``, ``num_critics`` per-option critics
     (``modules.networks.option_values``, with ``critic_pairs`` their pair tables) and a fixed or learned
     temperature; each option is documented in docs/options.md. ``loss_noise`` 'fresh' lets the loss's chain
     runs draw new noise (torchrl runs losses in DETERMINISTIC mode, where the chain takes its evaluation noise);
-    ``mode_draws`` > 1 evaluates the policy's mode over that many chain runs, ``ema_decay`` > 0 a moving average
+    ``actor.ema_decay`` > 0 evaluates a moving average
     of the actor's weights (kept in the loss's state dict as ``policy_average``)."""
     policy = make_policy(env, actor, mish=mish, population=population)
     nvec = env.action_branches.nvec
@@ -172,15 +171,12 @@ def make_gdrs(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), loss
     }
     if loss.learn_alpha:
         optimizers["alpha"] = torch.optim.Adam([sac.log_alpha], lr=loss.lr_alpha)
-    def evaluated(actor_policy):
-        return noise_marginal_policy(env, actor_policy, mode_draws) if mode_draws > 1 else actor_policy
-
     target_updater = SoftUpdate(sac, tau=loss.tau)
     name = f"gdrs-{actor.name}"
     if actor.ema_decay == 0:
-        return Agent(name, sac, policy, evaluated(policy), optimizers, target_updater, population=population)
+        return Agent(name, sac, policy, policy, optimizers, target_updater, population=population)
     average = AveragedModel(policy, multi_avg_fn=get_ema_multi_avg_fn(actor.ema_decay), use_buffers=False)
     average.requires_grad_(False)
     sac.policy_average = average
-    return Agent(name, sac, policy, evaluated(average.module), optimizers, target_updater,
-                 population=population, policy_average=average, online_eval_policy=evaluated(policy))
+    return Agent(name, sac, policy, average.module, optimizers, target_updater,
+                 population=population, policy_average=average, online_eval_policy=policy)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 from tensordict.nn import TensorDictModule
 from torchrl.envs.utils import ExplorationType
 from torchrl.modules import ProbabilisticActor
@@ -10,6 +12,7 @@ from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.diffusion import DiffusionActor, NoiseMarginalLogits, ReverseDiffusion
 from rsma_torchrl.modules.distribution import FactorizedCategorical
 from rsma_torchrl.modules.networks import mlp_logits
+from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.objectives.configs import ActorConfig, DiffusionActorConfig
 
 
@@ -40,6 +43,16 @@ def noise_marginal_policy(env: RsmaMecEnv, policy: ProbabilisticActor, draws: in
     logits = TensorDictModule(NoiseMarginalLogits(chains[0], env.action_branches.nvec, draws),
                               in_keys=["observation"], out_keys=["logits"])
     return _categorical_actor(env, logits, False)
+
+
+def with_mode_over_draws(agent: Agent, env: RsmaMecEnv, draws: int) -> Agent:
+    """The agent whose evaluation policies (the averaged and the online one) act by the policy's mode over
+    ``draws`` chain runs (``noise_marginal_policy``); collection and the loss are unchanged; 1: the agent."""
+    if draws == 1:
+        return agent
+    online = agent.online_eval_policy
+    return dataclasses.replace(agent, eval_policy=noise_marginal_policy(env, agent.eval_policy, draws),
+                               online_eval_policy=None if online is None else noise_marginal_policy(env, online, draws))
 
 
 def _categorical_actor(env: RsmaMecEnv, logits: TensorDictModule, return_log_prob: bool) -> ProbabilisticActor:

@@ -18,6 +18,7 @@ from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
 from rsma_torchrl.modules.population import with_member_state
 from rsma_torchrl.objectives import Agent, make_dqn, make_gdrs, make_ppo
 from rsma_torchrl.objectives.configs import ActorConfig, LossConfig, OptimConfig, actor_config, loss_config
+from rsma_torchrl.objectives.policies import with_mode_over_draws
 from rsma_torchrl.path_names import check_path_name
 
 MAX_SEED = 2**63 - 1
@@ -208,8 +209,8 @@ def make_agent(cfg: DictConfig, env: RsmaMecEnv, population: int = 1) -> Agent:
 def _build_agent(cfg: DictConfig, env: RsmaMecEnv, population: int) -> Agent:
     actor, loss, optim = agent_configs(cfg)
     if loss.name == "sac":
-        return make_gdrs(env, actor, loss, optim, mode_draws=cfg.eval.get("mode_draws", 1), mish=cfg.mish,
-                         population=population)
+        agent = make_gdrs(env, actor, loss, optim, mish=cfg.mish, population=population)
+        return with_mode_over_draws(agent, env, cfg.eval.get("mode_draws", 1))
     if loss.name == "dqn":
         return make_dqn(env, loss, optim, mish=cfg.mish, population=population)
     return make_ppo(env, actor, loss, optim, mish=cfg.mish, population=population)
