@@ -135,3 +135,22 @@ def test_summary_and_comparisons_on_hand_made_rows():
     (pair,) = comparisons(rows)
     assert (pair["a"], pair["b"], pair["layouts"]) == ("a", "centroid", 2)
     assert math.isclose(pair["diff_mean"], 0.0, abs_tol=1e-12)  # (0.8 - 0.9 + 1.0 - 0.9) / 2
+
+
+def test_the_generalisation_grid_composes_every_method_with_held_out_layouts_the_training_never_uses():
+    from hydra import compose, initialize_config_dir
+
+    conf = ROOT / "recipes" / "conf"
+    with initialize_config_dir(config_dir=str(conf), version_base=None):
+        grid = compose("experiments", overrides=["figure=generalisation", "profile=generalise"],
+                       return_hydra_config=True)
+        methods = str(grid.hydra.sweeper.params.method).split(",")
+        assert "centroid" in methods and {"sac_mlp", "gdrs_tuned"} <= set(methods)
+        for method in methods:
+            cfg = compose("experiments", overrides=["figure=generalisation", "profile=generalise", f"method={method}"])
+            assert cfg.env.layout == "random" and cfg.env.observe_tasks and cfg.eval.layouts == "fixed"
+            assert held_out_seeds(cfg) == list(range(20)) and cfg.episodes == 500
+            if cfg.method.kind == "train":
+                validate_training_config(cfg)  # the held-out seeds are disjoint from the training ones
+                assert set(held_out_seeds(cfg)).isdisjoint(training_seeds(cfg))
+            assert set(cfg.figure.per_layout) <= set(methods)

@@ -6,8 +6,6 @@ profile:
 episodes: 2
 env:
   num_slots: 10
-actor:
-  denoising_steps: 3
 replay:
   batch_size: 8
 optim:
