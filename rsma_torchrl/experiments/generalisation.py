@@ -5,8 +5,9 @@ runs (``member_<i>/``: training seed i), or a reference policy's single evaluati
 ``held_out``: the seed, return, eta, optimum and optimality of every held-out layout. The per-layout runs of
 the same agent (``results/learning/<part>/<row>/member_<i>/``: trained on layout i alone) are read beside them.
 ``write_generalisation`` writes ``layouts.csv`` (a row per method, training seed and layout), ``summary.csv``
-(per method: mean over layouts of the mean over seeds, 95 % t interval over layouts, worst layout, each
-seed's mean), ``comparisons.csv`` (paired by layout) and ``held_out.png``.
+(per method: mean over layouts of the mean over seeds, 95 % t intervals over layouts and seeds, worst layout,
+each seed's mean), ``comparisons.csv`` (paired by layout), ``summary.md`` (RESULTS.md's table) and
+``held_out.png``.
 """
 
 from __future__ import annotations
@@ -122,6 +123,29 @@ def comparisons(rows: list[dict], reference: str = "centroid") -> list[dict]:
     return [result for a, b in pairs if (result := compare(rows, a, b)) is not None]
 
 
+def summary_markdown(table: list[dict], pairs: list[dict], reference: str = "centroid") -> str:
+    """RESULTS.md's table: per method the mean over the held-out layouts (95 % t interval over layouts, and over
+    the training seeds), each seed's mean, the worst layout, and the paired differences to the reference and to
+    the method's per-layout runs, in % of the optimum and points."""
+    by_pair = {(p["a"], p["b"]): p for p in pairs}
+
+    def diff(a: str, b: str) -> str:
+        p = by_pair.get((a, b))
+        return "" if p is None else (f"{100 * p['diff_mean']:+.1f} [{100 * p['ci_low']:+.1f}, "
+                                     f"{100 * p['ci_high']:+.1f}] (n = {p['layouts']})")
+
+    lines = ["| method | layouts | seeds | mean [95 % CI over layouts] | [95 % CI over seeds] | each seed "
+             f"| worst layout | minus {reference} | minus its per-layout runs |", "|---|---|---|---|---|---|---|---|---|"]
+    for row in table:
+        seeds = "" if row["seeds"] < 2 else f"[{100 * row['seeds_ci_low']:.1f}, {100 * row['seeds_ci_high']:.1f}]"
+        each = " / ".join(f"{100 * float(v):.1f}" for v in row["seed_means"].split()) if row["seeds"] > 1 else ""
+        interval = "" if row["layouts"] < 2 else f" [{100 * row['ci_low']:.1f}, {100 * row['ci_high']:.1f}]"
+        lines.append(f"| {row['method']} | {row['layouts']} | {row['seeds']} | **{100 * row['mean']:.1f}**{interval} "
+                     f"| {seeds} | {each} | {100 * row['worst']:.1f} (L{row['worst_layout']}) "
+                     f"| {diff(row['method'], reference)} | {diff(row['method'], row['method'] + PER_LAYOUT)} |")
+    return "\n".join(lines) + "\n"
+
+
 def plot_held_out(rows: list[dict], path: Path, title: str) -> None:
     """Each method's optimality on every held-out layout (the mean over its seeds; each seed faint)."""
     methods = list(dict.fromkeys(row["method"] for row in rows))
@@ -147,8 +171,11 @@ def write_generalisation(part_dir: Path, learning: Path, per_layout: Mapping[str
     rows = held_out_rows(part_dir) + per_layout_rows(learning, per_layout)
     paths = {name: part_dir / f"{name}.csv" for name in ("layouts", "summary", "comparisons")}
     write_csv(rows, paths["layouts"])
-    write_csv(summary(rows), paths["summary"])
-    write_csv(comparisons(rows), paths["comparisons"])
+    table, pairs = summary(rows), comparisons(rows)
+    write_csv(table, paths["summary"])
+    write_csv(pairs, paths["comparisons"])
+    paths["markdown"] = part_dir / "summary.md"
+    paths["markdown"].write_text(summary_markdown(table, pairs))
     paths["figure"] = part_dir / "held_out.png"
     plot_held_out(rows, paths["figure"], title)
     return paths
