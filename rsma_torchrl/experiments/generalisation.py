@@ -135,7 +135,7 @@ def summary_markdown(table: list[dict], pairs: list[dict], reference: str = "cen
                                      f"{100 * p['ci_high']:+.1f}] (n = {p['layouts']})")
 
     lines = ["| method | layouts | seeds | mean [95 % CI over layouts] | [95 % CI over seeds] | each seed "
-             f"| worst layout | minus {reference} | minus its per-layout runs |", "|---|---|---|---|---|---|---|---|---|"]
+             f"| worst layout | minus {reference} | minus its per-layout runs |", "|---" * 9 + "|"]
     for row in table:
         seeds = "" if row["seeds"] < 2 else f"[{100 * row['seeds_ci_low']:.1f}, {100 * row['seeds_ci_high']:.1f}]"
         each = " / ".join(f"{100 * float(v):.1f}" for v in row["seed_means"].split()) if row["seeds"] > 1 else ""
