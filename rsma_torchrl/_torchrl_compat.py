@@ -1,6 +1,6 @@
 """The one place this package touches torchrl's private members; ``tests/test_torchrl_compat.py`` checks each.
 
-torchrl (pinned below 0.15) has no public API for these: the collector's carrier (the tensordict its next
+torchrl (0.14 and 0.15, the pinned range) has no public API for these: the collector's carrier (the tensordict its next
 step starts from) and trajectory-id pool, which an exact resume must restore; the n-step transform's window
 of held-back steps; and the parts of DiscreteSACLoss a subclass with another critic layout or temperature
 needs (its vmapped critics, their detached parameters, its temperature and temperature loss, its priority
