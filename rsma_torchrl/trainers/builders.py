@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import random
 from typing import Any
 
@@ -36,15 +35,6 @@ def _integer(cfg: DictConfig, field: str, low: int, high: int | None = None) -> 
     ok = isinstance(value, int) and not isinstance(value, bool) and value >= low and (high is None or value <= high)
     if not ok:
         _fail(field, value, f"must be an integer >= {low}" + ("" if high is None else f" and <= {high}"))
-
-
-def _number(cfg: DictConfig, field: str, low: float, high: float = math.inf, low_open: bool = False) -> None:
-    value = OmegaConf.select(cfg, field)
-    ok = (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-          and (value > low if low_open else value >= low) and value <= high)
-    if not ok:
-        bounds = f"{'(' if low_open else '['}{low:g}, {high:g}]"
-        _fail(field, value, f"must be a finite number in {bounds}")
 
 
 def _boolean(cfg: DictConfig, field: str) -> None:
