@@ -27,9 +27,10 @@ from omegaconf import DictConfig, OmegaConf
 from rsma_torchrl.envs.metrics import episode_metrics
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.envs.terminals import fixed_layouts
+from rsma_torchrl.objectives.configs import MAX_MODE_DRAWS
 from rsma_torchrl.plotting import plot_trajectory
 from rsma_torchrl.solvers import REFERENCE_POLICIES, reference_policy
-from rsma_torchrl.trainers.builders import MAX_MODE_DRAWS, env_seed, make_agent, make_env, seed_everything
+from rsma_torchrl.trainers.builders import env_seed, make_agent, make_env, seed_everything
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, trajectory
 from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
@@ -75,7 +76,7 @@ def build(cfg: DictConfig):
         train_cfg.eval.mode_draws = draws
     env = held_out_env(cfg, train_cfg)
     agent = make_agent(train_cfg, env)
-    agent.loss.load_state_dict(state["agent_state"]["loss"])
+    agent.load_weights(state["agent_state"])
     return env, agent.eval_policy, agent.name
 
 

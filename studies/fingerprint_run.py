@@ -1,5 +1,6 @@
 """One line for a finished run directory (or population): each member's final evaluation and a digest of the
-trained weights, independent of the state dict's key names (each tensor's bytes hashed, the hashes sorted)."""
+trained weights (the loss's and the weight average's), independent of the state dicts' key names and of which of
+the two holds a tensor (each tensor's bytes hashed, the hashes sorted)."""
 
 import hashlib
 import json
@@ -17,8 +18,9 @@ parts = []
 for member in members:
     result = json.loads((member / "eval.json").read_text())
     parts.append(" ".join(f"{k}={result[k]!r}" for k in fields if k in result))
-weights = read_checkpoint(run / "checkpoint.pt")["agent_state"]["loss"]
+agent_state = read_checkpoint(run / "checkpoint.pt")["agent_state"]
+weights = [v for part in ("loss", "policy_average") for v in agent_state.get(part, {}).values()]
 digests = sorted(hashlib.sha256(v.detach().contiguous().numpy().tobytes()).hexdigest()
-                 for v in weights.values() if isinstance(v, torch.Tensor))
+                 for v in weights if isinstance(v, torch.Tensor))
 parts.append("weights=" + hashlib.sha256("".join(digests).encode()).hexdigest()[:16])
 print(" | ".join(parts))

@@ -55,7 +55,7 @@ def main() -> None:
         env = RsmaMecEnv(config, batch_size=1, seed=seed)
         env.pin_terminals(terminals)
         agent = make_agent(cfg, env)
-        agent.loss.load_state_dict(state["agent_state"]["loss"])
+        agent.load_weights(state["agent_state"])
         optimum_env = RsmaMecEnv(config.replace(layout="fixed"), batch_size=1, seed=seed)  # the same layout
         rows = {"policy": episode(env, agent.eval_policy), "optimum": episode(optimum_env, reference_policy(
             "dp", optimum_env))}

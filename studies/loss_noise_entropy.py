@@ -2,12 +2,11 @@
 
     python studies/loss_noise_entropy.py results/learning/final/gdrs-learned-alpha/member_2 [--states 1024]
 
-torchrl's losses run their networks in DETERMINISTIC exploration, where the diffusion chain takes its
-evaluation noise (re-drawn from ``eval_seed`` at every call), so with ``actor.loss_noise=fixed`` row j of
-every training batch gets the same noise draw. On states of the agent's replay rows, cut into batches of
-the training batch size and of other sizes, this prints the mean entropy (nats) of the policy with the
-noise the loss gives that batch and with fresh noise (what collection samples). An actor that has learned
-the pool of noise draws of its batch size has a much higher entropy there than anywhere else.
+With ``actor.loss_noise=fixed`` the loss runs the diffusion chain on its evaluation noise (seeded ``eval_seed`` at
+every call), so row j of every training batch gets the same noise draw. On states of the agent's replay rows,
+cut into batches of the training batch size and of other sizes, this prints the mean entropy (nats) of the
+policy with the noise the loss gives that batch and with fresh noise (what collection samples). An actor that
+has learned the pool of noise draws of its batch size has a much higher entropy there than anywhere else.
 """
 
 from __future__ import annotations
@@ -18,22 +17,25 @@ from pathlib import Path
 import torch
 from omegaconf import OmegaConf
 from tensordict import TensorDictBase
-from torchrl.envs.utils import ExplorationType, set_exploration_type
 
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.modules.diffusion import ChainNoise
 from rsma_torchrl.objectives.agent import Agent
+from rsma_torchrl.objectives.policies import with_chain_noise
 from rsma_torchrl.trainers.builders import make_agent, make_env
 from rsma_torchrl.trainers.diagnosis import evenly_spaced, member_runs
 
 
-def batch_entropies(agent: Agent, states: TensorDictBase, size: int) -> dict[str, float]:
+def batch_entropies(env: RsmaMecEnv, agent: Agent, states: TensorDictBase, size: int,
+                    loss_noise: ChainNoise) -> dict[str, float]:
     """Mean policy entropy over ``states`` cut into consecutive batches of ``size``: with the noise the SAC
-    loss draws for such a batch (its ``deterministic_sampling_mode``) and with fresh noise."""
+    loss draws for such a batch (``loss_noise``) and with fresh noise (collection's)."""
     batches = states[: states.shape[0] // size * size].reshape(-1, size)
     result = {}
-    for name, mode in (("loss noise", agent.loss.deterministic_sampling_mode), ("fresh noise", ExplorationType.RANDOM)):
-        with torch.no_grad(), set_exploration_type(mode):
-            values = [agent.collect_policy.get_dist(batch.select("observation").clone()).entropy().mean()
-                      for batch in batches]
+    for name, noise in (("loss noise", loss_noise), ("fresh noise", ChainNoise())):
+        policy = with_chain_noise(env, agent.collect_policy, noise)
+        with torch.no_grad():
+            values = [policy.get_dist(batch.select("observation").clone()).entropy().mean() for batch in batches]
         result[name] = float(torch.stack(values).mean())
     return result
 
@@ -46,16 +48,18 @@ def main() -> None:
     torch.set_num_threads(1)
     member = member_runs(args.run)[0]
     cfg = OmegaConf.create(member.checkpoint["config"])
-    agent = make_agent(cfg, make_env(cfg, 1, cfg.seed))
-    agent.loss.load_state_dict(member.checkpoint["agent_state"]["loss"])
+    env = make_env(cfg, 1, cfg.seed)
+    agent = make_agent(cfg, env)
+    agent.load_weights(member.checkpoint["agent_state"])
     rows = evenly_spaced(member.replay, args.states)
     size = cfg.replay.batch_size
     print(f"{args.run}: {member.checkpoint['counters']['updates']} updates, batch size {size}, "
-          f"actor.loss_noise={cfg.actor.get('loss_noise', 'fixed')}")
+          f"actor.loss_noise={cfg.actor.loss_noise}")
+    loss_noise = ChainNoise(None if cfg.actor.loss_noise == "fresh" else cfg.actor.eval_seed)
     print("| batch size | entropy, the loss's noise | entropy, fresh noise |")
     print("|---|---|---|")
     for n in sorted({size, size // 2, 2 * size, 4 * size, 100}):
-        entropy = batch_entropies(agent, rows, n)
+        entropy = batch_entropies(env, agent, rows, n, loss_noise)
         label = f"{n} (training)" if n == size else str(n)
         print(f"| {label} | {entropy['loss noise']:.2f} | {entropy['fresh noise']:.2f} |")
 

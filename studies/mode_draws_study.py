@@ -28,7 +28,6 @@ import torch
 from omegaconf import OmegaConf
 
 from rsma_torchrl.experiments.stats import paired_difference
-from rsma_torchrl.modules.diffusion import ReverseDiffusion
 from rsma_torchrl.trainers.builders import env_seed, make_agent, make_env, make_eval_env
 from rsma_torchrl.trainers.diagnosis import member_runs
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate
@@ -45,12 +44,10 @@ def member_rows(method: str, checkpoint: dict, draws: list[int], noise_seeds: in
     for n in draws:
         cfg.eval.mode_draws = n
         agent = make_agent(cfg, make_env(cfg, 1, env_seed(cfg)))
-        agent.loss.load_state_dict(checkpoint["agent_state"]["loss"])
-        chain = next(m for m in agent.eval_policy.modules() if isinstance(m, ReverseDiffusion))
-        base = chain.eval_seed
+        agent.load_weights(checkpoint["agent_state"])
+        base = agent.evaluation.noise_seed
         for offset in range(noise_seeds):
-            chain.eval_seed = base + offset
-            metrics = evaluate(agent.eval_policy, env, optima=optima)[0]
+            metrics = evaluate(agent.evaluation.with_noise_seed(base + offset), env, optima=optima)[0]
             rows.append({"method": method, "layout_seed": env_seed(cfg), "episodes": checkpoint["counters"]["episodes"],
                          "draws": n, "noise_seed": base + offset, "return": metrics["return"],
                          "optimality": metrics["optimality"]})

@@ -12,7 +12,7 @@ from conftest import TINY, run_recipe
 from omegaconf import OmegaConf
 
 from rsma_torchrl.trainers.builders import validate_training_config
-from rsma_torchrl.trainers.checkpoint import CheckpointError, check_resume_config, read_checkpoint
+from rsma_torchrl.trainers.checkpoint import CheckpointError, check_resume_config, read_checkpoint, upgrade_config
 from rsma_torchrl.trainers.curves import curve, read_curves
 from rsma_torchrl.trainers.loops import train
 from rsma_torchrl.trainers.provenance import read_run_config
@@ -31,7 +31,7 @@ AGENTS = {
     # the checkpoint falls while the n-step transform holds the last 3 steps back
     "gdrs-n-step-bounded": ["population=2", "optim.n_steps=3", "actor.logit_bound=3"],
     # the moving average of the actor's weights, evaluated by the policy's mode, with its online figures
-    "gdrs-ema-population": ["population=2", "actor.ema_decay=0.9", "eval.mode_draws=2"],
+    "gdrs-ema-population": ["population=2", "eval.ema_decay=0.9", "eval.mode_draws=2"],
 }
 
 
@@ -176,7 +176,7 @@ def test_a_checkpoint_from_before_an_added_field_resumes_as_its_old_behaviour(tm
     assert state["config"].pop("env_seed") is None
     assert state["config"]["loss"].pop("critic_pairs") == "none"
     assert state["config"]["loss"].pop("critic_combine") == "min"
-    validate_training_config(OmegaConf.create(state["config"]))  # as the diagnosis and evaluation read it
+    validate_training_config(OmegaConf.create(upgrade_config(state["config"])))  # as read_checkpoint gives it
     older = tmp_path / "older.pt"
     torch.save(state, older)
     assert train(recipe_config(*TINY, "episodes=5", f"resume={older}"), tmp_path / "run")["episodes"] == 5
@@ -215,6 +215,46 @@ def test_the_replay_rows_leave_out_the_policys_outputs_and_older_rows_with_them_
                for name, path in starts.items()]
     assert resumed[0]["return"] == resumed[1]["return"] and resumed[0]["updates"] == resumed[1]["updates"]
     assert not left_out & set(read_checkpoint(tmp_path / "from_old" / "checkpoint.pt")["buffer"]["rows"])
+
+
+def as_format_3(state: dict) -> dict:
+    """A format-4 checkpoint as format 3 wrote it: the weight average inside the loss's state dict
+    (``policy_average.*``), its decay in the actor's config."""
+    agent_state = dict(state["agent_state"])
+    average = agent_state.pop("policy_average")
+    agent_state["loss"] = {**agent_state["loss"], **{f"policy_average.{k}": v for k, v in average.items()}}
+    config = {**state["config"], "actor": dict(state["config"]["actor"]), "eval": dict(state["config"]["eval"])}
+    config["actor"]["ema_decay"] = config["eval"].pop("ema_decay")
+    return {**state, "format": 3, "agent_state": agent_state, "config": config}
+
+
+def test_a_format_3_checkpoint_of_an_averaged_run_upgrades_in_one_step_and_resumes_as_the_original(tmp_path,
+                                                                                                   recipe_config):
+    """Format 3 kept the actor's weight average in the loss's state dict and its decay as actor.ema_decay; the
+    format 3 -> 4 step moves both to the evaluation's, and the resumed run equals the one from format 4."""
+    options = [*TINY, "eval.ema_decay=0.9", "eval.mode_draws=2", "actor.loss_noise=fixed"]
+    train(recipe_config(*options, "episodes=4"), tmp_path / "first")
+    state = read_checkpoint(tmp_path / "first" / "checkpoint.pt")
+    assert state["format"] == 4 and set(state["agent_state"]["policy_average"]) >= {"n_averaged"}
+    torch.save(as_format_3(state), tmp_path / "format3.pt")
+    with pytest.warns(UserWarning, match="no digest"):
+        upgraded = read_checkpoint(tmp_path / "format3.pt")
+    assert upgraded["format"] == 4 and "ema_decay" not in upgraded["config"]["actor"]
+    assert upgraded["config"]["eval"]["ema_decay"] == 0.9
+    assert set(upgraded["agent_state"]["loss"]) == set(state["agent_state"]["loss"])
+    for key, value in state["agent_state"]["policy_average"].items():
+        assert torch.equal(upgraded["agent_state"]["policy_average"][key], value), key
+    starts = {"from_4": tmp_path / "first" / "checkpoint.pt", "from_3": tmp_path / "format3.pt"}
+    resumed = [train(recipe_config(*options, "episodes=6", f"resume={path}"), tmp_path / name)
+               for name, path in starts.items()]
+    assert resumed[0]["return"] == resumed[1]["return"] and resumed[0]["online_return"] == resumed[1]["online_return"]
+    with pytest.raises(CheckpointError, match="eval.ema_decay: checkpoint 0.9, this run 0.5"):
+        train(recipe_config(*TINY, "eval.ema_decay=0.5", "eval.mode_draws=2", "actor.loss_noise=fixed",
+                            "episodes=6", f"resume={tmp_path / 'format3.pt'}"), tmp_path / "changed")
+    state["format"] = 2
+    torch.save(state, tmp_path / "format2.pt")
+    with pytest.warns(UserWarning), pytest.raises(CheckpointError, match="has format 2; this version reads formats"):
+        read_checkpoint(tmp_path / "format2.pt")
 
 
 def serialized_without_wall_time(path: Path) -> bytes:

@@ -11,6 +11,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.modules.diffusion import (
     TANH_SATURATION,
+    ChainNoise,
     DiffusionActor,
     NoiseMarginalLogits,
     ReverseDiffusion,
@@ -26,6 +27,11 @@ NVEC = (5, 3, 4, 2, 7)
 
 def branches(logits):
     return [Categorical(logits=p) for p in logits.split(NVEC, dim=-1)]
+
+
+def run(chain: ReverseDiffusion, obs: torch.Tensor, seed: int | None = None) -> torch.Tensor:
+    """z_0 of one run of ``chain``: on the noise seeded ``seed`` (evaluation's), or None on torch's global RNG."""
+    return chain(obs, ChainNoise(seed).generator(obs.device))[0]
 
 
 def test_distribution_matches_product_of_categoricals():
@@ -76,7 +82,7 @@ def test_reverse_chain_shape_and_gradient_reaches_every_parameter(steps):
     torch.manual_seed(0)
     chain = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=steps)
     obs = torch.rand(8, 14)
-    z0 = chain(obs)
+    z0 = run(chain, obs)
     assert z0.shape == (8, sum(NVEC)) and torch.isfinite(z0).all()
     FactorizedCategorical(z0, NVEC).entropy().sum().backward()
     for name, p in chain.named_parameters():
@@ -96,7 +102,7 @@ def test_reverse_chain_is_the_papers_update_rule_with_the_plain_denoiser():
     update_rule, float64 schedule), with the same draws: z_T, then the noise of t = T..2."""
     torch.manual_seed(0)
     steps, obs = 8, torch.rand(5, 14)
-    chain = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=steps, eval_seed=7)
+    chain = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=steps)
     s = vp_schedule(steps, dtype=torch.float64)
     draws = torch.randn((steps, 5, sum(NVEC)), generator=torch.Generator().manual_seed(7))
     z = draws[0]
@@ -106,35 +112,38 @@ def test_reverse_chain_is_the_papers_update_rule_with_the_plain_denoiser():
         z = (z - phi * eps / (1 - nu_bar) ** 0.5) / nu ** 0.5
         if t > 1:
             z = z + float(s["phi_tilde"][t - 1]) ** 0.5 * draws[k + 1]
-    with set_exploration_type(ExplorationType.DETERMINISTIC):
-        fused = chain(obs)
+    fused = run(chain, obs, seed=7)
     assert torch.allclose(fused, z, rtol=1e-4, atol=1e-4)
 
 
-def test_deterministic_mode_is_reproducible_and_random_mode_is_not():
-    actor = DiffusionActor(14, NVEC, steps=10, eval_seed=3)
-    obs = torch.rand(5, 14)
-    with set_exploration_type(ExplorationType.DETERMINISTIC):
-        a, b = actor.module(obs), actor.module(obs)
-    assert torch.equal(a, b)
-    with set_exploration_type(ExplorationType.RANDOM):
-        c, d = actor.module(obs), actor.module(obs)
-    assert not torch.equal(c, d)
+def test_seeded_chain_noise_is_reproducible_and_fresh_noise_is_not_whatever_the_exploration_mode():
+    """The actor's noise is its owner's choice (collection and the loss: fresh; evaluation: seeded), not the
+    global exploration mode's."""
+    chain, obs = ReverseDiffusion(14, sum(NVEC), steps=10), torch.rand(5, 14)
+    seeded, fresh = DiffusionActor(chain, ChainNoise(3)), DiffusionActor(chain, ChainNoise())
+    for mode in (ExplorationType.DETERMINISTIC, ExplorationType.RANDOM):
+        with set_exploration_type(mode):
+            a, b = (seeded(TensorDict({"observation": obs}, [5]))["logits"] for _ in range(2))
+            c, d = (fresh(TensorDict({"observation": obs}, [5]))["logits"] for _ in range(2))
+        assert torch.equal(a, b) and not torch.equal(c, d)
+        torch.testing.assert_close(a, run(chain, obs, seed=3), rtol=0, atol=0)
+    with pytest.raises(ValueError, match="chain noise seed=-1 is invalid"):
+        ChainNoise(-1)
 
 
 def test_the_noise_marginal_logits_are_the_branch_softmaxes_averaged_over_the_chain_runs():
-    chain, obs, draws = ReverseDiffusion(14, sum(NVEC), steps=4, eval_seed=2), torch.rand(3, 14), 6
-    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
-        marginal = NoiseMarginalLogits(chain, NVEC, draws)(obs)
-        runs = chain(obs.repeat_interleave(draws, 0)).reshape(3, draws, -1)  # draw n of row b: row b * N + n
-        one = NoiseMarginalLogits(chain, NVEC, 1)(obs)
-        single = chain(obs)
+    chain, obs, draws = ReverseDiffusion(14, sum(NVEC), steps=4), torch.rand(3, 14), 6
+    with torch.no_grad():
+        marginal = NoiseMarginalLogits(chain, NVEC, draws, ChainNoise(2))(obs)
+        runs = run(chain, obs.repeat_interleave(draws, 0), seed=2).reshape(3, draws, -1)  # draw n of row b: b * N + n
+        one = NoiseMarginalLogits(chain, NVEC, 1, ChainNoise(2))(obs)
+        single = run(chain, obs, seed=2)
     assert not torch.allclose(runs[:, 0], runs[:, 1]), "the draws should differ"
     for got, z in zip(marginal.split(NVEC, -1), runs.split(NVEC, -1)):
         torch.testing.assert_close(got.exp(), z.softmax(-1).mean(1))
     torch.testing.assert_close(one, FactorizedCategorical(single, NVEC).logits)
     with pytest.raises(ValueError, match="draws=0 is invalid: must be an integer >= 1"):
-        NoiseMarginalLogits(chain, NVEC, 0)
+        NoiseMarginalLogits(chain, NVEC, 0, ChainNoise(2))
 
 
 def test_actor_loss_gradient_flows_through_the_whole_chain():
@@ -180,17 +189,16 @@ def test_hover_policy_action():
 
 def test_a_loose_x0_bound_is_the_paper_chain_and_a_tight_one_bounds_the_logits():
     obs = torch.rand(6, 14)
-    paper = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=20, eval_seed=1)
-    loose = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=20, eval_seed=1, x0_bound=1e6)
-    tight = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=20, eval_seed=1, x0_bound=2.0)
+    paper = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=20)
+    loose = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=20, x0_bound=1e6)
+    tight = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=20, x0_bound=2.0)
     loose.load_state_dict(paper.state_dict())
     tight.load_state_dict(paper.state_dict())
-    with set_exploration_type(ExplorationType.DETERMINISTIC):
-        z_paper, z_loose, z_tight = paper(obs), loose(obs), tight(obs)
+    z_paper, z_loose, z_tight = run(paper, obs, 1), run(loose, obs, 1), run(tight, obs, 1)
     # the posterior-mean form equals the eps form to float rounding (|z_0| reaches about 12.5 here)
     assert torch.allclose(z_loose, z_paper, atol=1e-3, rtol=1e-4)
     assert z_paper.abs().max() > 2.0 and z_tight.abs().max() < 2.0
-    FactorizedCategorical(tight(obs), NVEC).entropy().sum().backward()
+    FactorizedCategorical(run(tight, obs, 1), NVEC).entropy().sum().backward()
     assert all(p.grad is not None and p.grad.abs().sum() > 0 for p in tight.parameters())
     with pytest.raises(ValueError, match="x0_bound=0 is invalid"):
         ReverseDiffusion(obs_dim=14, z_dim=4, x0_bound=0)
@@ -199,11 +207,10 @@ def test_a_loose_x0_bound_is_the_paper_chain_and_a_tight_one_bounds_the_logits()
 def test_a_logit_scale_is_a_learned_gain_on_the_paper_chain_that_starts_the_policy_near_uniform():
     obs = torch.rand(6, 14)
     torch.manual_seed(0)
-    paper = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=20, eval_seed=1)
+    paper = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=20)
     torch.manual_seed(0)
-    scaled = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=20, eval_seed=1, logit_scale=0.04)
-    with set_exploration_type(ExplorationType.DETERMINISTIC):
-        z_paper, z_scaled = paper(obs), scaled(obs)
+    scaled = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=20, logit_scale=0.04)
+    z_paper, z_scaled = run(paper, obs, 1), run(scaled, obs, 1)
     assert torch.allclose(z_scaled, 0.04 * z_paper, rtol=1e-5, atol=1e-6)
     max_entropy = sum(math.log(n) for n in NVEC)
     assert FactorizedCategorical(z_paper, NVEC).entropy().mean() < 0.5 * max_entropy
@@ -217,16 +224,15 @@ def test_a_logit_scale_is_a_learned_gain_on_the_paper_chain_that_starts_the_poli
 def test_a_fixed_logit_scale_is_the_same_gain_and_stays_at_its_start():
     obs = torch.rand(6, 14)
     torch.manual_seed(0)
-    learned = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=5, eval_seed=1, logit_scale=0.2)
+    learned = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=5, logit_scale=0.2)
     torch.manual_seed(0)
-    fixed = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=5, eval_seed=1, logit_scale=0.2,
+    fixed = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=5, logit_scale=0.2,
                              learn_logit_scale=False)
-    with set_exploration_type(ExplorationType.DETERMINISTIC):
-        assert torch.equal(learned(obs), fixed(obs))
+    assert torch.equal(run(learned, obs, 1), run(fixed, obs, 1))
     assert "log_logit_scale" in fixed.state_dict() and "log_logit_scale" not in dict(fixed.named_parameters())
     optimizers = [torch.optim.Adam(chain.parameters(), lr=0.1) for chain in (learned, fixed)]
     for chain, optimizer in zip((learned, fixed), optimizers):
-        FactorizedCategorical(chain(obs), NVEC).entropy().sum().backward()
+        FactorizedCategorical(run(chain, obs, 1), NVEC).entropy().sum().backward()
         optimizer.step()
     assert not torch.allclose(learned.log_logit_scale, torch.full_like(learned.log_logit_scale, math.log(0.2)))
     assert torch.equal(fixed.log_logit_scale, torch.full_like(fixed.log_logit_scale, math.log(0.2)))
@@ -234,18 +240,18 @@ def test_a_fixed_logit_scale_is_the_same_gain_and_stays_at_its_start():
 
 def test_without_eps_tanh_the_chain_takes_the_raw_noise_estimate():
     obs = torch.rand(6, 14)
-    chain = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=1, eval_seed=3, eps_tanh=False)
+    chain = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=1, eps_tanh=False)
     z_T = torch.randn((1, 6, sum(NVEC)), generator=torch.Generator().manual_seed(3))[0]
     a, b = chain.step_weights[0][:2]
-    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
+    with torch.no_grad():
         expected = a * z_T - b * chain.denoiser(z_T, torch.ones(1), obs)
-        assert torch.allclose(chain(obs), expected, rtol=1e-5, atol=1e-6)
+        assert torch.allclose(run(chain, obs, 3), expected, rtol=1e-5, atol=1e-6)
 
 
 def saturated_chain(**options) -> ReverseDiffusion:
     """A 5-step chain whose last layer is scaled up to a trained chain's pre-activations (|x| of 15-100)."""
     torch.manual_seed(0)
-    chain = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=5, eval_seed=1, **options)
+    chain = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=5, **options)
     with torch.no_grad():
         chain.denoiser.out[-1].weight.mul_(300.0)
         chain.denoiser.out[-1].bias.mul_(300.0)
@@ -257,8 +263,7 @@ def test_a_saturated_eps_tanh_stops_the_gradient_and_the_raw_estimate_keeps_it()
     norms = {}
     for eps_tanh in (True, False):
         chain = saturated_chain(eps_tanh=eps_tanh)
-        with set_exploration_type(ExplorationType.DETERMINISTIC):
-            (chain(obs) * direction).sum().backward()
+        (run(chain, obs, 1) * direction).sum().backward()
         norms[eps_tanh] = chain.denoiser.inp.weight.grad.norm()
     assert norms[True] < 1e-4 * norms[False] and norms[False] > 1.0
 
@@ -267,16 +272,12 @@ def test_the_saturation_loss_is_the_mean_squared_excess_of_the_tanh_inputs_over_
     obs, outputs = torch.rand(6, 14), []
     chain = saturated_chain(saturation_penalty=0.5)
     chain.denoiser.out.register_forward_hook(lambda module, args, out: outputs.append(out.detach()))
-    with set_exploration_type(ExplorationType.DETERMINISTIC):
-        chain(obs)
-        by_hand = sum(torch.relu(x.abs() - TANH_SATURATION).square().mean(-1) for x in outputs) * 0.5 / 5
-        assert torch.allclose(chain.saturation_loss, by_hand, rtol=1e-5) and bool((by_hand > 0).all())
-        with torch.no_grad():
-            chain(obs)
-        assert chain.saturation_loss is None
-        unpenalised = saturated_chain()
-        unpenalised(obs)
-        assert unpenalised.saturation_loss is None
+    _, saturation = chain(obs, ChainNoise(1).generator(obs.device))
+    by_hand = sum(torch.relu(x.abs() - TANH_SATURATION).square().mean(-1) for x in outputs) * 0.5 / 5
+    assert torch.allclose(saturation, by_hand, rtol=1e-5) and bool((by_hand > 0).all())
+    with torch.no_grad():
+        assert chain(obs)[1] is None
+    assert saturated_chain()(obs)[1] is None
 
 
 def test_adam_on_the_saturation_loss_pulls_a_saturated_chains_tanh_inputs_back_toward_the_limit():
@@ -285,14 +286,12 @@ def test_adam_on_the_saturation_loss_pulls_a_saturated_chains_tanh_inputs_back_t
     chain.denoiser.out.register_forward_hook(lambda module, args, out: outputs.append(out.detach()))
     optimizer = torch.optim.Adam(chain.parameters(), lr=5e-4)
     medians = []
-    with set_exploration_type(ExplorationType.DETERMINISTIC):
-        for _ in range(300):
-            outputs.clear()
-            optimizer.zero_grad()
-            chain(obs)
-            chain.saturation_loss.mean().backward()
-            optimizer.step()
-            medians.append(float(torch.cat(outputs).abs().median()))
+    for _ in range(300):
+        outputs.clear()
+        optimizer.zero_grad()
+        chain(obs, ChainNoise(1).generator(obs.device))[1].mean().backward()
+        optimizer.step()
+        medians.append(float(torch.cat(outputs).abs().median()))
     assert medians[0] > 50 and medians[-1] < medians[0] / 5, (medians[0], medians[-1])
 
 
@@ -304,15 +303,14 @@ def test_the_saturation_penalty_needs_the_tanh_and_a_number_at_least_zero():
 
 def test_a_population_logit_scale_is_one_gain_per_member():
     population, obs = 3, torch.rand(3 * 4, 14)
-    chain = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=5, eval_seed=1, population=population,
+    chain = ReverseDiffusion(obs_dim=14, z_dim=sum(NVEC), steps=5, population=population,
                              logit_scale=0.04)
     with torch.no_grad():
         chain.log_logit_scale[1] += math.log(2.0)
-    with set_exploration_type(ExplorationType.DETERMINISTIC):
-        doubled = chain(obs)
-        with torch.no_grad():
-            chain.log_logit_scale[1] -= math.log(2.0)
-        plain = chain(obs)
+    doubled = run(chain, obs, 1)
+    with torch.no_grad():
+        chain.log_logit_scale[1] -= math.log(2.0)
+    plain = run(chain, obs, 1)
     assert torch.allclose(doubled[4:8], 2 * plain[4:8], rtol=1e-5)
     assert torch.equal(doubled[:4], plain[:4]) and torch.equal(doubled[8:], plain[8:])
 

@@ -25,7 +25,7 @@ P = 3
 AGENTS = {
     "gdrs": [],
     "gdrs-scale": ["actor.logit_scale=0.04"],  # one learned logit gain per member
-    "gdrs-ema": ["actor.ema_decay=0.9"],  # the moving average of each member's actor
+    "gdrs-ema": ["eval.ema_decay=0.9"],  # the moving average of each member's actor
     "gdrs-mlp": ["actor=mlp"],
     "gdrs-mlp-learned-alpha": ["actor=mlp", "loss.learn_alpha=true"],  # one temperature per member
     "dqnrs": ["loss=dqn"],

@@ -136,11 +136,11 @@ def test_a_reference_run_is_read_at_the_screens_episode_and_compared_paired(tmp_
 
 @pytest.mark.parametrize("row, options", [
     ("gdrs-tuned", ["eval.mode_draws=1"]),
-    ("gdrs-tuned-ema", ["actor.ema_decay=0.999", "eval.mode_draws=16"]),
-    ("gdrs-tuned-ema-critics1", ["actor.ema_decay=0.999", "loss.num_critics=1", "eval.mode_draws=16"]),
-    ("gdrs-tuned-pairs-flight", ["actor.ema_decay=0.999", "loss.num_critics=1", "loss.critic_pairs=flight",
+    ("gdrs-tuned-ema", ["eval.ema_decay=0.999", "eval.mode_draws=16"]),
+    ("gdrs-tuned-ema-critics1", ["eval.ema_decay=0.999", "loss.num_critics=1", "eval.mode_draws=16"]),
+    ("gdrs-tuned-pairs-flight", ["eval.ema_decay=0.999", "loss.num_critics=1", "loss.critic_pairs=flight",
                                  "eval.mode_draws=16"]),
-    ("gdrs-tuned-critics2-mean", ["actor.ema_decay=0.999", "loss.critic_combine=mean", "eval.mode_draws=16"]),
+    ("gdrs-tuned-critics2-mean", ["eval.ema_decay=0.999", "loss.critic_combine=mean", "eval.mode_draws=16"]),
 ])
 def test_the_tuned_rows_keep_the_options_they_were_trained_with(recipe_config, row, options):
     """agent=gdrs_tuned gained the moving average, then one critic, then two averaged critics after the
@@ -156,3 +156,4 @@ def test_the_tuned_rows_keep_the_options_they_were_trained_with(recipe_config, r
     expected = recipe_config(*earlier, *options)
     assert training_keys(composed) == training_keys(expected)
     assert composed.eval.mode_draws == expected.eval.mode_draws
+    assert composed.eval.ema_decay == expected.eval.ema_decay

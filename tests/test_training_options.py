@@ -6,11 +6,12 @@ from conftest import TINY
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
-from rsma_torchrl.modules.diffusion import NoiseMarginalLogits, ReverseDiffusion
+from rsma_torchrl.modules.diffusion import ChainNoise, NoiseMarginalLogits, ReverseDiffusion
 from rsma_torchrl.modules.distribution import FactorizedCategorical
 from rsma_torchrl.modules.pairwise import critic_outputs
 from rsma_torchrl.objectives.agent import TrainingDivergedError
 from rsma_torchrl.objectives.gdrs import GdrsSACLoss
+from rsma_torchrl.objectives.policies import with_chain_noise
 from rsma_torchrl.trainers import loops
 from rsma_torchrl.trainers.builders import (
     make_agent,
@@ -27,6 +28,11 @@ from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
 # the loss's chain noise from the evaluation seed (not the default fresh draw): two losses compared on one batch
 # see the same noise, and a tiny run's average and trained weights act differently
 SAME_LOSS_NOISE = ["actor.loss_noise=fixed"]
+
+
+def same_parameters(a, b) -> bool:
+    """Whether two policies act with the very same parameter tensors (evaluation's and collection's do)."""
+    return {id(p) for p in a.parameters()} == {id(p) for p in b.parameters()}
 
 
 @pytest.mark.parametrize(
@@ -89,10 +95,10 @@ SAME_LOSS_NOISE = ["actor.loss_noise=fixed"]
         (["actor.saturation_penalty=-1"], "actor.saturation_penalty=-1 is invalid: must be"),
         (["actor.saturation_penalty=1", "actor.eps_tanh=false"],
          "actor.saturation_penalty=1 is invalid: must be 0 with actor.eps_tanh=false"),
-        (["actor.ema_decay=1"], "actor.ema_decay=1 is invalid: must be < 1"),
-        (["actor.ema_decay=-0.5"], "actor.ema_decay=-0.5 is invalid: must be a finite number in (0, 1]"),
-        (["actor.ema_decay=fast"], "actor.ema_decay='fast' is invalid: must be a finite number"),
-        (["loss=dqn", "actor.ema_decay=0.99"], "actor.ema_decay=0.99 is invalid: must be 0 unless loss=sac"),
+        (["eval.ema_decay=1"], "eval.ema_decay=1 is invalid: must be < 1"),
+        (["eval.ema_decay=-0.5"], "eval.ema_decay=-0.5 is invalid: must be a finite number in (0, 1]"),
+        (["eval.ema_decay=fast"], "eval.ema_decay='fast' is invalid: must be a finite number"),
+        (["loss=dqn", "eval.ema_decay=0.99"], "eval.ema_decay=0.99 is invalid: must be 0 unless loss=sac"),
         (["actor=mlp", "+actor.saturation_penalty=0.5"],
          "actor.saturation_penalty=0.5 is invalid: must be absent, MlpActorConfig"),
         (["eval.mode_draws=0"], "eval.mode_draws=0 is invalid: must be"),
@@ -303,12 +309,13 @@ def test_the_mode_draws_option_makes_the_eval_policy_the_mode_over_that_many_cha
         seed_everything(0)
         agents[draws] = make_agent(cfg, env)
     one, many = agents[1], agents[8]
-    assert one.eval_policy is one.collect_policy and many.eval_policy is not many.collect_policy
+    assert same_parameters(one.eval_policy, one.collect_policy) and same_parameters(many.eval_policy,
+                                                                                     many.collect_policy)
     state = env.reset()
     chain = next(m for m in many.collect_policy.modules() if isinstance(m, ReverseDiffusion))
     with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
-        expected = NoiseMarginalLogits(chain, env.action_branches.nvec, 8)(state["observation"])
-        single = many.collect_policy.get_dist(state.clone()).logits
+        expected = NoiseMarginalLogits(chain, env.action_branches.nvec, 8, ChainNoise(0))(state["observation"])
+        single = with_chain_noise(env, many.collect_policy, ChainNoise(0)).get_dist(state.clone()).logits
         torch.testing.assert_close(one.eval_policy.get_dist(state.clone()).logits, single)
         torch.testing.assert_close(many.eval_policy.get_dist(state.clone()).logits, expected)
         action = many.eval_policy(state.clone())["action"]
@@ -352,7 +359,7 @@ def test_the_tuned_gdrs_is_the_measured_configuration(recipe_config):
     row was, so the committed results are those of the named agent."""
     tuned = recipe_config("agent=gdrs_tuned")
     measured = recipe_config("actor.denoising_steps=5", "actor.loss_noise=fresh", "actor.saturation_penalty=1",
-                             "actor.ema_decay=0.999", "loss.critic_combine=mean", "eval.mode_draws=16")
+                             "eval.ema_decay=0.999", "loss.critic_combine=mean", "eval.mode_draws=16")
     assert {key: tuned[key] for key in tuned if key != "agent"} == {key: measured[key] for key in measured
                                                                      if key != "agent"}
 
@@ -362,7 +369,7 @@ def test_a_short_tuned_run_improves_on_a_small_scenario(tmp_path, recipe_config)
     untrained self. Its moving average's decay is scaled to the run's 240 updates (0.999 would still weigh
     the initial weights by 0.79)."""
     cfg = recipe_config("agent=gdrs_tuned", "env.num_gts=2", "env.num_slots=20", "episodes=12",
-                        "actor.denoising_steps=5", "actor.ema_decay=0.9", "eval.every_episodes=100",
+                        "actor.denoising_steps=5", "eval.ema_decay=0.9", "eval.every_episodes=100",
                         "eval.optimality=false", "eval.noise_seeds=0", "logger.mode=disabled", "seed=0")
     seed_everything(cfg.seed)
     untrained = make_agent(cfg, make_env(cfg, 1, cfg.seed))
@@ -373,15 +380,15 @@ def test_a_short_tuned_run_improves_on_a_small_scenario(tmp_path, recipe_config)
 
 @pytest.mark.parametrize("population", [1, 2])
 def test_the_ema_option_evaluates_a_moving_average_of_the_actors_weights(recipe_config, population):
-    """actor.ema_decay = d: after every update the averaged weights move (1 - d) of the way to the trained
+    """eval.ema_decay = d: after every update the averaged weights move (1 - d) of the way to the trained
     ones (the first update copies them), the eval policy acts with the average and the online eval policy
     with the trained weights; collection and the loss see only the trained weights."""
     decay = 0.5
-    cfg = recipe_config(*TINY, f"actor.ema_decay={decay}", f"population={population}")
+    cfg = recipe_config(*TINY, f"eval.ema_decay={decay}", f"population={population}")
     env = make_env(cfg, 4, 0, population)
     agent = make_agent(cfg, env, population)
     online = list(agent.collect_policy.parameters())
-    averaged = list(agent.policy_average.module.parameters())
+    averaged = list(agent.evaluation.average.module.parameters())
     assert len(online) == len(averaged) and not any(p.requires_grad for p in averaged)
     batch = env.rollout(3, agent.collect_policy, break_when_any_done=False)
     batch = batch.reshape(population, -1) if population > 1 else batch.reshape(-1)
@@ -394,24 +401,28 @@ def test_the_ema_option_evaluates_a_moving_average_of_the_actors_weights(recipe_
         torch.testing.assert_close(average, value)
     assert any(not torch.allclose(a, t) for a, t in zip(averaged, online))
     state = env.reset()
+    trained = with_chain_noise(env, agent.collect_policy, ChainNoise(0))  # evaluation's noise
     with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
         evaluated = agent.eval_policy.get_dist(state.clone()).logits
         torch.testing.assert_close(agent.online_eval_policy.get_dist(state.clone()).logits,
-                                   agent.collect_policy.get_dist(state.clone()).logits)
-        torch.testing.assert_close(evaluated, agent.policy_average.module.get_dist(state.clone()).logits)
-    assert not torch.allclose(evaluated, agent.collect_policy.get_dist(state.clone()).logits)
-    assert any(key.startswith("policy_average.") for key in agent.loss.state_dict())
+                                   trained.get_dist(state.clone()).logits)
+        torch.testing.assert_close(evaluated, with_chain_noise(env, agent.evaluation.average.module, ChainNoise(0))
+                                   .get_dist(state.clone()).logits)
+        assert not torch.allclose(evaluated, trained.get_dist(state.clone()).logits)
+    # the average is the evaluation's: beside the loss's state, not in it
+    assert "policy_average" in agent.weights() and not any(key.startswith("policy_average")
+                                                           for key in agent.loss.state_dict())
 
 
 def test_without_the_ema_option_the_eval_policy_is_the_trained_actor(recipe_config):
     agent = make_agent(recipe_config(*TINY), make_env(recipe_config(*TINY), 2, 0))
-    assert agent.policy_average is None and agent.online_eval_policy is None
-    assert agent.eval_policy is agent.collect_policy
-    assert not any(key.startswith("policy_average.") for key in agent.loss.state_dict())
+    assert agent.evaluation.average is None and agent.online_eval_policy is None
+    assert same_parameters(agent.eval_policy, agent.collect_policy)
+    assert set(agent.weights()) == {"loss"}
 
 
 def test_an_ema_run_reports_the_average_and_the_trained_weights(tmp_path, recipe_config):
-    result = train(recipe_config(*TINY, *SAME_LOSS_NOISE, "episodes=4", "actor.ema_decay=0.9", "eval.mode_draws=2"),
+    result = train(recipe_config(*TINY, *SAME_LOSS_NOISE, "episodes=4", "eval.ema_decay=0.9", "eval.mode_draws=2"),
                    tmp_path)
     assert {"return", "online_return"} <= set(result) and result["return"] != result["online_return"]
 
@@ -427,18 +438,20 @@ def test_the_random_steps_come_before_the_first_update(tmp_path, recipe_config, 
 
 def test_the_main_job_samples_the_chain_in_the_loss_as_collection_does(recipe_config):
     """The paper's GDRS (no overrides) draws new chain noise in every loss evaluation, from the same sampler
-    as collection: with the same RNG state the chain gives the loss exactly the logits collection gets."""
+    as collection: with the same RNG state the loss's actor gives exactly the logits collection gets."""
     cfg = recipe_config(*TINY)
     assert cfg.actor.loss_noise == "fresh"
     env = make_env(cfg, 4, 0)
     agent = make_agent(cfg, env)
-    chain = next(m for m in agent.collect_policy.modules() if isinstance(m, ReverseDiffusion))
-    obs = env.reset()["observation"]
-    outputs = []
-    for mode in (ExplorationType.RANDOM, agent.loss.deterministic_sampling_mode):  # collection's, the loss's
-        torch.manual_seed(7)
-        with torch.no_grad(), set_exploration_type(mode):
-            outputs.append(chain(obs))
-    torch.testing.assert_close(outputs[0], outputs[1], rtol=0, atol=0)
-    with torch.no_grad(), set_exploration_type(agent.loss.deterministic_sampling_mode):
-        assert not torch.equal(chain(obs), chain(obs))  # and a new draw at every evaluation
+    state = env.reset()
+
+    def loss_logits():
+        with torch.no_grad(), agent.loss.actor_network_params.to_module(agent.loss.actor_network):
+            return agent.loss.actor_network.get_dist(state.clone()).logits
+
+    torch.manual_seed(7)
+    with torch.no_grad():
+        collected = agent.collect_policy.get_dist(state.clone()).logits
+    torch.manual_seed(7)
+    torch.testing.assert_close(loss_logits(), collected, rtol=0, atol=0)
+    assert not torch.equal(loss_logits(), loss_logits())  # and a new draw at every evaluation

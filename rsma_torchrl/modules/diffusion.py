@@ -11,9 +11,9 @@ import math
 from collections.abc import Sequence
 
 import torch
-from tensordict.nn import TensorDictModule
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
 from torch import nn
-from torchrl.envs.utils import ExplorationType, exploration_type
 
 from rsma_torchrl.modules.activations import mish_class
 from rsma_torchrl.modules.population import linear, linear_layer, member_blocks
@@ -140,21 +140,37 @@ class Denoiser(nn.Module):
         return self.out(torch.addmm(condition, z, w.t()))
 
 
+class ChainNoise:
+    """Where a chain run's N(0, I) draws come from, chosen by whoever runs the chain: ``seed`` None, torch's
+    global RNG (collection and the loss: new noise at every call); an integer, a generator seeded with it at
+    every call (evaluation: the logits a reproducible function of the observation)."""
+
+    def __init__(self, seed: int | None = None) -> None:
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
+            raise ValueError(f"chain noise seed={seed!r} is invalid: must be null or an integer >= 0")
+        self.seed = seed
+
+    def generator(self, device: torch.device) -> torch.Generator | None:
+        return None if self.seed is None else torch.Generator(device=device).manual_seed(self.seed)
+
+    def __repr__(self) -> str:
+        return f"ChainNoise(seed={self.seed})"
+
+
 class ReverseDiffusion(nn.Module):
-    """Runs the reverse chain z_T ~ N(0, I) -> z_0 conditioned on the observation; returns z_0.
+    """Runs the reverse chain z_T ~ N(0, I) -> z_0 conditioned on the observation, with the noise its caller
+    passes (a generator, or None for torch's global RNG); returns z_0 and the saturation term.
 
     mean = (z_t - phi_t tanh(eps) / sqrt(1 - nu_bar_t)) / sqrt(nu_t) (mean_of_reverse_process),
     z_{t-1} = mean + sqrt(phi_tilde_t) * noise, no noise at the last step (update_rule, reading the paper's
     (phi_tilde/2)^2 as the DDPM std sqrt(phi_tilde)). The options that are not the paper's chain (``x0_bound``,
     ``logit_scale``, ``learn_logit_scale``, ``eps_tanh=False``, ``saturation_penalty``) and why they exist are in
-    docs/options.md ("The diffusion actor's options"). With a saturation penalty every forward pass with
-    gradients sets ``saturation_loss`` for the loss to add. In deterministic exploration the noise comes from a
-    generator re-seeded with ``eval_seed`` at every call: the output is a reproducible function of the
-    observation. With ``population`` = P > 1 member i's rows (member-major) go through member i's denoiser.
+    docs/options.md ("The diffusion actor's options"). With ``population`` = P > 1 member i's rows
+    (member-major) go through member i's denoiser.
     """
 
     def __init__(self, obs_dim: int, z_dim: int, steps: int = DENOISING_STEPS, beta_min: float = BETA_MIN,
-                 beta_max: float = BETA_MAX, eval_seed: int = 0, mish: str = "torch", population: int = 1,
+                 beta_max: float = BETA_MAX, mish: str = "torch", population: int = 1,
                  x0_bound: float | None = None, logit_scale: float | None = None,
                  learn_logit_scale: bool = True, eps_tanh: bool = True, saturation_penalty: float = 0.0) -> None:
         super().__init__()
@@ -165,9 +181,8 @@ class ReverseDiffusion(nn.Module):
         if not saturation_penalty >= 0 or (saturation_penalty > 0 and not eps_tanh):
             raise ValueError(f"saturation_penalty={saturation_penalty} is invalid: must be a number >= 0, and 0 "
                              "without eps_tanh (it penalises the saturation of the chain's tanh)")
-        self.steps, self.z_dim, self.eval_seed, self.population = steps, z_dim, eval_seed, population
+        self.steps, self.z_dim, self.population = steps, z_dim, population
         self.x0_bound, self.eps_tanh, self.saturation_penalty = x0_bound, eps_tanh, saturation_penalty
-        self.saturation_loss: torch.Tensor | None = None
         shape = (population, z_dim) if population > 1 else (z_dim,)
         initial = None if logit_scale is None else torch.full(shape, math.log(logit_scale))
         if initial is not None and learn_logit_scale:
@@ -180,25 +195,23 @@ class ReverseDiffusion(nn.Module):
             self.register_buffer(name, value.float())
         self.step_weights = chain_weights(schedule, x0_bound)
 
-    def _noise_source(self, device: torch.device) -> torch.Generator | None:
-        if exploration_type() not in (ExplorationType.DETERMINISTIC, ExplorationType.MODE):
-            return None
-        return torch.Generator(device=device).manual_seed(self.eval_seed)
-
     def _noise(self, shape: tuple[int, ...], generator: torch.Generator | None, obs: torch.Tensor) -> torch.Tensor:
         """All the chain's N(0, I) draws at once, [T, *shape]: z_T first, then the noise of steps T..2. The
-        evaluation noise of a population is one draw for [m, dim] shared by every member, the draw a single
+        seeded noise of a population is one draw for [m, dim] shared by every member, the draw a single
         agent evaluating the same m observations gets."""
         if generator is not None and self.population > 1:
             one = torch.randn((self.steps, *shape[1:]), generator=generator, device=obs.device, dtype=obs.dtype)
             return one.unsqueeze(1).expand(self.steps, *shape)
         return torch.randn((self.steps, *shape), generator=generator, device=obs.device, dtype=obs.dtype)
 
-    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+    def forward(self, obs: torch.Tensor, generator: torch.Generator | None = None
+                ) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """z_0 [..., z_dim], and with a saturation penalty and gradients on, the penalty term per row [...]
+        (lambda / T sum_t mean relu(|eps_t| - 2.65)^2), else None."""
         batch_shape = obs.shape[:-1]
         obs = member_blocks(obs, self.population) if self.population > 1 else obs.reshape(-1, obs.shape[-1])
         shape = (*obs.shape[:-1], self.z_dim)
-        noise = self._noise(shape, self._noise_source(obs.device), obs)
+        noise = self._noise(shape, generator, obs)
         conditions = self.denoiser.condition(obs, self.steps).unbind(0)  # unbind: one gradient op for all rows
         z = noise[0]
         penalise = self.saturation_penalty > 0 and torch.is_grad_enabled()
@@ -218,10 +231,10 @@ class ReverseDiffusion(nn.Module):
         if self.log_logit_scale is not None:
             gain = self.log_logit_scale.exp()
             z = z * (gain.unsqueeze(1) if self.population > 1 else gain)
-        self.saturation_loss = None
+        saturation = None
         if penalise:
-            self.saturation_loss = (excess * (self.saturation_penalty / self.steps)).reshape(batch_shape)
-        return z.reshape(*batch_shape, self.z_dim)
+            saturation = (excess * (self.saturation_penalty / self.steps)).reshape(batch_shape)
+        return z.reshape(*batch_shape, self.z_dim), saturation
 
 
 class NoiseMarginalLogits(nn.Module):
@@ -230,39 +243,47 @@ class NoiseMarginalLogits(nn.Module):
 
     The policy a GDRS actor samples is the softmax of z_0 mixed over the chain's noise, so its mode per branch
     is the argmax of this average, where one run of the chain (the paper's sampling made deterministic by a
-    fixed noise draw) gives the mode of one draw only. Under DETERMINISTIC exploration the N draws are the
-    chain's evaluation noise (``eval_seed``) for N copies of every observation, so the result is a
-    reproducible function of the observation, and a population member's equals the single agent's. torchrl has
-    no module that marginalises an actor's latent noise, hence this one; it shares ``chain``'s parameters.
+    fixed noise draw) gives the mode of one draw only. With seeded ``noise`` the N draws are one seeded draw
+    for N copies of every observation, so the result is a reproducible function of the observation, and a
+    population member's equals the single agent's. torchrl has no module that marginalises an actor's latent
+    noise, hence this one; it shares ``chain``'s parameters.
     """
 
-    def __init__(self, chain: ReverseDiffusion, nvec: Sequence[int], draws: int) -> None:
+    def __init__(self, chain: ReverseDiffusion, nvec: Sequence[int], draws: int, noise: ChainNoise) -> None:
         super().__init__()
         if isinstance(draws, bool) or not isinstance(draws, int) or draws < 1:
             raise ValueError(f"draws={draws!r} is invalid: must be an integer >= 1")
-        self.chain, self.nvec, self.draws = chain, tuple(int(n) for n in nvec), draws
+        self.chain, self.nvec, self.draws, self.noise = chain, tuple(int(n) for n in nvec), draws, noise
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         batch_shape = obs.shape[:-1]
         rows = obs.reshape(-1, obs.shape[-1])
         copies = rows.unsqueeze(1).expand(-1, self.draws, -1).reshape(-1, rows.shape[-1])  # member-major kept
-        logits = self.chain(copies).reshape(rows.shape[0], self.draws, -1)
+        logits = self.chain(copies, self.noise.generator(obs.device))[0].reshape(rows.shape[0], self.draws, -1)
         marginal = [part.log_softmax(-1).logsumexp(1) - math.log(self.draws) for part in logits.split(self.nvec, -1)]
         return torch.cat(marginal, -1).reshape(*batch_shape, -1)
 
 
-class DiffusionActor(TensorDictModule):
-    """TensorDictModule reading ``observation`` and writing ``logits`` [..., sum(nvec)] = z_0 of the chain.
+class DiffusionActor(TensorDictModuleBase):
+    """Reads ``observation`` and writes ``logits`` [..., z_dim] = z_0 of one run of ``chain`` with ``noise``'s
+    draws, and with ``saturation_key`` the chain's saturation term there (the loss's actor, which adds it).
 
-    Wrap it in a ``ProbabilisticActor`` with ``FactorizedCategorical`` to get the branch-wise
-    softmax policy (probability_distribution_softmax) that DiscreteSACLoss trains.
+    Collection, the loss and evaluation each hold one over the same chain, with their own noise. Wrap it in a
+    ``ProbabilisticActor`` with ``FactorizedCategorical`` to get the branch-wise softmax policy
+    (probability_distribution_softmax) that DiscreteSACLoss trains.
     """
 
-    def __init__(self, obs_dim: int, nvec: Sequence[int], steps: int = DENOISING_STEPS, beta_min: float = BETA_MIN,
-                 beta_max: float = BETA_MAX, eval_seed: int = 0, in_key: str = "observation",
-                 out_key: str = "logits", mish: str = "torch", population: int = 1,
-                 x0_bound: float | None = None, logit_scale: float | None = None,
-                 learn_logit_scale: bool = True, eps_tanh: bool = True, saturation_penalty: float = 0.0) -> None:
-        chain = ReverseDiffusion(obs_dim, sum(nvec), steps, beta_min, beta_max, eval_seed, mish, population, x0_bound,
-                                 logit_scale, learn_logit_scale, eps_tanh, saturation_penalty)
-        super().__init__(chain, in_keys=[in_key], out_keys=[out_key])
+    def __init__(self, chain: ReverseDiffusion, noise: ChainNoise, in_key: str = "observation",
+                 out_key: str = "logits", saturation_key: str | None = None) -> None:
+        super().__init__()
+        self.module, self.noise, self.saturation_key = chain, noise, saturation_key
+        self.in_keys = [in_key]
+        self.out_keys = [out_key] + ([saturation_key] if saturation_key else [])
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        obs = tensordict.get(self.in_keys[0])
+        logits, saturation = self.module(obs, self.noise.generator(obs.device))
+        tensordict.set(self.out_keys[0], logits)
+        if self.saturation_key and saturation is not None:
+            tensordict.set(self.saturation_key, saturation)
+        return tensordict

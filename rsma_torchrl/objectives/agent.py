@@ -7,11 +7,11 @@ from dataclasses import dataclass, field
 import torch
 from tensordict import NonTensorData
 from tensordict.nn import TensorDictModuleBase
-from torch.optim.swa_utils import AveragedModel
 from torchrl.objectives import LossModule
 from torchrl.objectives.utils import TargetNetUpdater
 
 from rsma_torchrl.modules.population import clip_grad_norm_per_member
+from rsma_torchrl.objectives.evaluation_policy import EvaluationPolicy
 
 
 class TrainingDivergedError(ValueError):
@@ -22,27 +22,32 @@ class TrainingDivergedError(ValueError):
 class Agent:
     """A stock TorchRL loss with the modules around it.
 
-    ``collect_policy`` explores (sampling, epsilon-greedy); ``eval_policy`` is run under
-    ``ExplorationType.DETERMINISTIC`` for evaluation; ``optimizers`` maps a name to an optimiser
-    over one part of ``loss`` (actor, critic, alpha, ...), so checkpoints can name them.
+    ``collect_policy`` explores (sampling, epsilon-greedy); ``evaluation`` holds the policies run under
+    ``ExplorationType.DETERMINISTIC`` for evaluation (``objectives.evaluation_policy``); ``optimizers`` maps a
+    name to an optimiser over one part of ``loss`` (actor, critic, alpha, ...), so checkpoints can name them.
     ``population`` is the number of independent members whose networks are stacked
     (``modules.population``); the loss runs with ``reduction='none'`` on [P, B] batches.
-    ``policy_average``, when set, is an exponential moving average of ``collect_policy``'s weights, updated
-    after every optimiser step; ``eval_policy`` then acts with the averaged weights and
-    ``online_eval_policy`` with the trained ones, so an evaluation can report both.
     """
 
     name: str
     loss: LossModule
     collect_policy: TensorDictModuleBase
-    eval_policy: TensorDictModuleBase
+    evaluation: EvaluationPolicy
     optimizers: dict[str, torch.optim.Optimizer]
     target_updater: TargetNetUpdater | None = None
     exploration: TensorDictModuleBase | None = None
     extras: dict = field(default_factory=dict)
     population: int = 1
-    policy_average: AveragedModel | None = None
-    online_eval_policy: TensorDictModuleBase | None = None
+
+    @property
+    def eval_policy(self) -> TensorDictModuleBase:
+        """The policy an evaluation acts with (the weight average's, where there is one)."""
+        return self.evaluation.policy
+
+    @property
+    def online_eval_policy(self) -> TensorDictModuleBase | None:
+        """With a weight average, the policy of the trained weights; else None."""
+        return self.evaluation.online
 
     @property
     def replay_left_out(self) -> list:
@@ -50,16 +55,26 @@ class Agent:
         recomputes them from the observation, so the replay rows leave them out (most of a row's bytes)."""
         return [key for key in self.collect_policy.out_keys if key != "action"]
 
+    def weights(self) -> dict[str, dict]:
+        """What evaluating the agent needs: the loss module's state (networks, targets, temperature) and, with
+        one, the weight average's (``policy_average``)."""
+        average = self.evaluation.state_dict()
+        return {"loss": self.loss.state_dict(), **({} if average is None else {"policy_average": average})}
+
+    def load_weights(self, weights: dict[str, dict]) -> None:
+        self.loss.load_state_dict(weights["loss"])
+        self.evaluation.load_state_dict(weights.get("policy_average"))
+
     def state_dict(self) -> dict:
-        """The loss module (networks, targets, temperature), every optimiser and the exploration state."""
+        """The weights, every optimiser and the exploration state."""
         return {
-            "loss": self.loss.state_dict(),
+            **self.weights(),
             "optimizers": {name: opt.state_dict() for name, opt in self.optimizers.items()},
             "exploration": self.exploration.state_dict() if self.exploration is not None else None,
         }
 
     def load_state_dict(self, state: dict) -> None:
-        self.loss.load_state_dict(state["loss"])
+        self.load_weights(state)
         for name, opt in self.optimizers.items():
             opt.load_state_dict(state["optimizers"][name])
         if self.exploration is not None:
@@ -68,7 +83,7 @@ class Agent:
     def step_optimizers(self, loss_td, max_grad_norm: float | None = None, update: int | None = None
                         ) -> list[dict[str, float]]:
         """Backward the members' losses, clip each member's gradient norm if asked, step every optimiser and
-        the target updater, then the policy average; returns each member's scalars, for logging.
+        the target updater, then the evaluation's weight average; returns each member's scalars, for logging.
 
         The loss terms (``loss``/``loss_*``) are per sample, [P, B]: member i's loss is the mean of its row,
         and the backward runs on the sum over members, so each member's gradient is exactly that of its
@@ -101,8 +116,7 @@ class Agent:
             opt.step()
         if self.target_updater is not None:
             self.target_updater.step()
-        if self.policy_average is not None:
-            self.policy_average.update_parameters(self.collect_policy)
+        self.evaluation.update()
         values = torch.stack(list(terms.values())).detach().tolist()
         members = [{k: column[i] for k, column in zip(terms, values)} for i in range(population)]
         for key, value in loss_td.items():

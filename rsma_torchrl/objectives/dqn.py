@@ -12,6 +12,7 @@ from rsma_torchrl.modules.networks import option_values
 from rsma_torchrl.modules.qvalue import FirstMaxQValueModule
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.objectives.configs import DqnLossConfig, OptimConfig
+from rsma_torchrl.objectives.evaluation_policy import EvaluationPolicy
 
 
 def make_dqn(env: RsmaMecEnv, loss: DqnLossConfig = DqnLossConfig(), optim: OptimConfig = OptimConfig(),
@@ -35,5 +36,5 @@ def make_dqn(env: RsmaMecEnv, loss: DqnLossConfig = DqnLossConfig(), optim: Opti
                   reduction="none")
     dqn.make_value_estimator(gamma=optim.gamma)
     optimizers = {"qvalue": torch.optim.Adam(dqn.value_network_params.flatten_keys().values(), lr=optim.lr_critic)}
-    return Agent("dqnrs", dqn, collect, greedy, optimizers, SoftUpdate(dqn, tau=loss.tau), exploration=exploration,
-                 population=population)
+    return Agent("dqnrs", dqn, collect, EvaluationPolicy(env, greedy), optimizers, SoftUpdate(dqn, tau=loss.tau),
+                 exploration=exploration, population=population)

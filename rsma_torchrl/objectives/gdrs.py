@@ -6,14 +6,12 @@ import math
 from dataclasses import dataclass
 
 import torch
-from torch.optim.swa_utils import AveragedModel, get_ema_multi_avg_fn
-from torchrl.envs.utils import ExplorationType
 from torchrl.objectives import SoftUpdate
 from torchrl.objectives.utils import distance_loss
 
 from rsma_torchrl._torchrl_compat import DiscreteSACHooks
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
-from rsma_torchrl.modules.diffusion import ReverseDiffusion
+from rsma_torchrl.modules.diffusion import ChainNoise
 from rsma_torchrl.modules.networks import option_values
 from rsma_torchrl.modules.pairwise import PairwiseLayout
 from rsma_torchrl.objectives.agent import Agent
@@ -24,7 +22,8 @@ from rsma_torchrl.objectives.configs import (
     OptimConfig,
     SacLossConfig,
 )
-from rsma_torchrl.objectives.policies import make_policy
+from rsma_torchrl.objectives.evaluation_policy import EvaluationPolicy
+from rsma_torchrl.objectives.policies import SATURATION_KEY, make_policy, with_chain_noise
 
 
 @dataclass(frozen=True)
@@ -58,8 +57,8 @@ class GdrsSACLoss(DiscreteSACHooks):
       actor's expectation). Temperature, targets and TD(0) stay torchrl's.
     - ``member_temperatures`` P > 0: one learned temperature per member of a population (``log_alpha`` [P]), so
       member i's alpha scales its own log-probabilities and its loss term is its own.
-    - the diffusion actor's saturation penalty: the chain's pass in ``actor_loss`` (the last with gradients)
-      leaves ``saturation_loss``, returned per sample as ``loss_saturation``.
+    - the diffusion actor's saturation penalty: the loss's actor writes its chain's saturation term beside the
+      logits, and ``actor_loss`` passes it on as ``loss_saturation`` (per sample).
     """
 
     def __init__(self, *args, combination: CriticCombination | None = None, member_temperatures: int = 0,
@@ -73,9 +72,8 @@ class GdrsSACLoss(DiscreteSACHooks):
 
     def forward(self, tensordict):
         out = super().forward(tensordict)
-        for chain in self.actor_network.modules():
-            if isinstance(chain, ReverseDiffusion) and chain.saturation_loss is not None:
-                out.set("loss_saturation", chain.saturation_loss.reshape(out.batch_size))
+        if "loss_saturation" in tensordict.keys():  # actor_loss's, beside torchrl's td_error
+            out.set("loss_saturation", tensordict.get("loss_saturation").reshape(out.batch_size))
         return out
 
     def temperature(self) -> torch.Tensor:
@@ -119,15 +117,21 @@ class GdrsSACLoss(DiscreteSACHooks):
         return loss, {"td_error": (chosen - target_value).abs().detach().max(0)[0]}
 
     def actor_loss(self, tensordict):
-        if self.combination is None:
-            return super().actor_loss(tensordict)
+        """E_pi [alpha log pi - Q]: torchrl's with the critics' minimum per option, or the combination's; the
+        actor's saturation term, where it writes one, goes back in ``tensordict`` as ``loss_saturation``."""
         weights = self.priority_weight(tensordict)
+        actor_input = tensordict.clone(False)
         with self.actor_network_params.to_module(self.actor_network, preserve_module_state=False):
-            dist = self.actor_network.get_dist(tensordict.clone(False))
-        probs = dist.probs
+            dist = self.actor_network.get_dist(actor_input)
+        probs, log_prob = dist.probs, dist.logits
         values = self.critic_values(tensordict, None, detached=True)
-        loss = self.reduce(-self._soft_value(values, probs), tensordict, weights)
-        return loss, {"log_prob": (dist.logits * probs).sum(-1).detach()}
+        if self.combination is None:
+            loss = (probs * (self.temperature() * log_prob - values.min(0)[0])).sum(-1)
+        else:
+            loss = -self._soft_value(values, probs)
+        if SATURATION_KEY in actor_input.keys():
+            tensordict.set("loss_saturation", actor_input.get(SATURATION_KEY))
+        return self.reduce(loss, tensordict, weights), {"log_prob": (log_prob * probs).sum(-1).detach()}
 
 
 def make_gdrs(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), loss: SacLossConfig = SacLossConfig(),
@@ -135,11 +139,13 @@ def make_gdrs(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), loss
     """Discrete SAC on the factorised action (docs/system_model.md section 6): ``GdrsSACLoss`` with the
     diffusion (or MLP) actor of ``objectives.policies.make_policy``, ``num_critics`` per-option critics
     (``modules.networks.option_values``, with ``critic_pairs`` their pair tables) and a fixed or learned
-    temperature; each option is documented in docs/options.md. ``loss_noise`` 'fresh' lets the loss's chain
-    runs draw new noise (torchrl runs losses in DETERMINISTIC mode, where the chain takes its evaluation noise);
-    ``actor.ema_decay`` > 0 evaluates a moving average
-    of the actor's weights (kept in the loss's state dict as ``policy_average``)."""
+    temperature; each option is documented in docs/options.md. Collection runs the chain on fresh noise, the loss
+    on fresh noise or (``loss_noise`` 'fixed') the evaluation noise, evaluation on the noise seeded
+    ``actor.eval_seed``; the three share the chain's parameters."""
     policy = make_policy(env, actor, mish=mish, population=population)
+    diffusion = isinstance(actor, DiffusionActorConfig)
+    loss_noise = ChainNoise(None if not diffusion or actor.loss_noise == "fresh" else actor.eval_seed)
+    loss_actor = with_chain_noise(env, policy, loss_noise, saturation=diffusion and actor.saturation_penalty > 0)
     nvec = env.action_branches.nvec
     critic = option_values(env.observation_spec["observation"].shape[-1], nvec, mish=mish, population=population,
                            pairs=loss.critic_pairs).to(env.device)
@@ -148,7 +154,7 @@ def make_gdrs(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), loss
     if loss.critic_pairs != "none" or (loss.critic_combine == "mean" and loss.num_critics > 1):
         combination = CriticCombination(PairwiseLayout(nvec, loss.critic_pairs), loss.critic_combine)
     sac = GdrsSACLoss(
-        policy,
+        loss_actor,
         critic,
         action_space=env.action_spec_unbatched,
         num_qvalue_nets=loss.num_critics,
@@ -162,8 +168,6 @@ def make_gdrs(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), loss
         combination=combination,
         member_temperatures=population if loss.learn_alpha and population > 1 else 0,
     )
-    if actor.name == "diffusion" and actor.loss_noise == "fresh":
-        sac.deterministic_sampling_mode = ExplorationType.RANDOM
     sac.make_value_estimator(gamma=optim.gamma)
     optimizers = {
         "actor": torch.optim.Adam(sac.actor_network_params.flatten_keys().values(), lr=optim.lr_actor),
@@ -171,12 +175,6 @@ def make_gdrs(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), loss
     }
     if loss.learn_alpha:
         optimizers["alpha"] = torch.optim.Adam([sac.log_alpha], lr=loss.lr_alpha)
-    target_updater = SoftUpdate(sac, tau=loss.tau)
-    name = f"gdrs-{actor.name}"
-    if actor.ema_decay == 0:
-        return Agent(name, sac, policy, policy, optimizers, target_updater, population=population)
-    average = AveragedModel(policy, multi_avg_fn=get_ema_multi_avg_fn(actor.ema_decay), use_buffers=False)
-    average.requires_grad_(False)
-    sac.policy_average = average
-    return Agent(name, sac, policy, average.module, optimizers, target_updater,
-                 population=population, policy_average=average, online_eval_policy=policy)
+    evaluation = EvaluationPolicy(env, policy, noise_seed=actor.eval_seed if diffusion else 0)
+    return Agent(f"gdrs-{actor.name}", sac, policy, evaluation, optimizers, SoftUpdate(sac, tau=loss.tau),
+                 population=population)

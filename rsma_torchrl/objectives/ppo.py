@@ -10,6 +10,7 @@ from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.networks import state_value
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.objectives.configs import ActorConfig, MlpActorConfig, OptimConfig, PpoLossConfig
+from rsma_torchrl.objectives.evaluation_policy import EvaluationPolicy
 from rsma_torchrl.objectives.policies import make_policy
 
 
@@ -30,5 +31,5 @@ def make_ppo(env: RsmaMecEnv, actor: ActorConfig = MlpActorConfig(), loss: PpoLo
                       loss_critic_type="l2", reduction="none")
     advantage = GAE(gamma=optim.gamma, lmbda=loss.gae_lambda, value_network=value, average_gae=False)
     optimizers = {"actor_critic": torch.optim.Adam(ppo.parameters(), lr=optim.lr_actor)}
-    return Agent("ppors", ppo, policy, policy, optimizers, extras={"advantage": advantage},
+    return Agent("ppors", ppo, policy, EvaluationPolicy(env, policy), optimizers, extras={"advantage": advantage},
                  population=population)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import random
 from typing import Any
 
@@ -16,14 +17,19 @@ from rsma_torchrl.envs.terminals import fixed_layouts, seeded_terminals
 from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
 from rsma_torchrl.modules.population import with_member_state
 from rsma_torchrl.objectives import Agent, make_dqn, make_gdrs, make_ppo
-from rsma_torchrl.objectives.configs import ActorConfig, LossConfig, OptimConfig, actor_config, loss_config
-from rsma_torchrl.objectives.policies import with_mode_over_draws
+from rsma_torchrl.objectives.configs import (
+    MAX_SEED,
+    SECTION_CONFIGS,
+    ActorConfig,
+    EvalConfig,
+    LossConfig,
+    OptimConfig,
+    actor_config,
+    loss_config,
+)
 from rsma_torchrl.path_names import check_path_name
 
-MAX_SEED = 2**63 - 1
 MAX_POPULATION = 4096
-MAX_MODE_DRAWS = 4096
-EVAL_LAYOUTS = ("drawn", "fixed")  # env.layout=random's held-out layouts (make_eval_env)
 
 
 def _fail(field: str, value: Any, allowed: str) -> None:
@@ -37,61 +43,55 @@ def _integer(cfg: DictConfig, field: str, low: int, high: int | None = None) -> 
         _fail(field, value, f"must be an integer >= {low}" + ("" if high is None else f" and <= {high}"))
 
 
-def _boolean(cfg: DictConfig, field: str) -> None:
-    if not isinstance(OmegaConf.select(cfg, field), bool):
-        _fail(field, OmegaConf.select(cfg, field), "must be true or false")
-
-
 def _optional_string(cfg: DictConfig, field: str) -> None:
     value = OmegaConf.select(cfg, field)
     if value is not None and not isinstance(value, str):
         _fail(field, value, "must be null or a string")
 
 
+def _plain(node: DictConfig) -> dict:
+    return OmegaConf.to_container(node, resolve=True)
+
+
 def agent_configs(cfg: DictConfig) -> tuple[ActorConfig, LossConfig, OptimConfig]:
     """The run's actor, loss and optimisation as typed configs, each validated (``objectives.configs``)."""
-    def plain(node: DictConfig) -> dict:
-        return OmegaConf.to_container(node, resolve=True)
+    return actor_config(_plain(cfg.actor)), loss_config(_plain(cfg.loss)), OptimConfig.from_dict(_plain(cfg.optim))
 
-    return actor_config(plain(cfg.actor)), loss_config(plain(cfg.loss)), OptimConfig.from_dict(plain(cfg.optim))
+
+def eval_config(cfg: DictConfig) -> EvalConfig:
+    """The run's evaluation section as its typed config, validated."""
+    return EvalConfig.from_dict(_plain(cfg.eval))
 
 
 def validate_training_config(cfg: DictConfig) -> None:
-    """Raise ValueError naming the first bad training field and its allowed range: the typed configs check their
-    own fields (the env's ScenarioConfig, the agent's ``objectives.configs``), this the rest and the fields that
-    constrain one another."""
+    """Raise ValueError naming the first bad training field and its allowed range: each section's typed config
+    checks its own fields (the env's ScenarioConfig, ``objectives.configs``), this the run's own fields and the
+    fields of different sections that constrain one another."""
     actor, loss, optim = agent_configs(cfg)
+    evaluation = eval_config(cfg)
+    for section in ("replay", "collector", "checkpoint", "logger"):
+        SECTION_CONFIGS[section].from_dict(_plain(cfg[section]))
     if cfg.mish not in MISH_IMPLEMENTATIONS:
         _fail("mish", cfg.mish, f"must be one of {MISH_IMPLEMENTATIONS}")
-    if actor.ema_decay and loss.name != "sac":
-        _fail("actor.ema_decay", actor.ema_decay, "must be 0 unless loss=sac (the SAC actor's weights are averaged "
-              "for evaluation)")
+    if evaluation.ema_decay and loss.name != "sac":
+        _fail("eval.ema_decay", evaluation.ema_decay, "must be 0 unless loss=sac (the SAC actor's weights are "
+              "averaged for evaluation)")
+    if evaluation.mode_draws > 1 and not (loss.name == "sac" and actor.name == "diffusion"):
+        _fail("eval.mode_draws", evaluation.mode_draws, "must be 1 unless loss=sac and actor=diffusion: the mode of "
+              "the other policies is exact and needs no draws")
     if loss.name == "ppo" and optim.n_steps != 1:
         _fail("optim.n_steps", optim.n_steps, "must be 1 with loss=ppo: PPORS's returns are GAE's (loss.gae_lambda)")
     _integer(cfg, "seed", 0, MAX_SEED)
     _integer(cfg, "population", 1, MAX_POPULATION)
     if cfg.seed + cfg.population - 1 > MAX_SEED:
         _fail("seed", cfg.seed, f"must be <= {MAX_SEED} - (population - 1): member i trains with seed + i")
-    if cfg.get("env_seed") is not None:
+    if cfg.env_seed is not None:
         _integer(cfg, "env_seed", 0, MAX_SEED - (cfg.population - 1))
-    _boolean(cfg, "flush_denormals")
-    _boolean(cfg, "eval.optimality")
-    _boolean(cfg, "checkpoint.snapshots")
-    for field in ("episodes", "num_envs", "replay.batch_size", "replay.size", "collector.steps_per_batch",
-                  "eval.episodes", "eval.every_episodes", "checkpoint.every_episodes", "logger.log_interval"):
-        _integer(cfg, field, 1)
-    _integer(cfg, "collector.init_random_steps", 0)
-    _integer(cfg, "eval.layout_seed", 0, MAX_SEED)
+    if not isinstance(cfg.flush_denormals, bool):
+        _fail("flush_denormals", cfg.flush_denormals, "must be true or false")
+    _integer(cfg, "episodes", 1)
+    _integer(cfg, "num_envs", 1)
     _validate_held_out(cfg)
-    _integer(cfg, "eval.noise_seeds", 0, 1000)
-    if "mode_draws" in cfg.eval:
-        _integer(cfg, "eval.mode_draws", 1, MAX_MODE_DRAWS)
-        if cfg.eval.mode_draws > 1 and not (loss.name == "sac" and actor.name == "diffusion"):
-            _fail("eval.mode_draws", cfg.eval.mode_draws, "must be 1 unless loss=sac and actor=diffusion: the "
-                  "mode of the other policies is exact and needs no draws")
-    if cfg.replay.size < cfg.replay.batch_size:
-        _fail("replay.size", cfg.replay.size, f"must be >= replay.batch_size={cfg.replay.batch_size}, or no "
-              "minibatch can ever be drawn")
     _optional_string(cfg, "resume")
     _optional_string(cfg, "exp_name")
     if cfg.exp_name is not None:
@@ -104,7 +104,7 @@ def validate_training_config(cfg: DictConfig) -> None:
 
 def held_out_seeds(cfg: DictConfig) -> list[int]:
     """The seeds of env.layout=random's held-out layouts: ``eval.layout_seed`` (drawn), or one per layout (fixed)."""
-    if cfg.eval.get("layouts", "drawn") == "fixed":
+    if cfg.eval.layouts == "fixed":
         return list(range(cfg.eval.layout_seed, cfg.eval.layout_seed + cfg.eval.episodes))
     return [cfg.eval.layout_seed]
 
@@ -115,17 +115,14 @@ def training_seeds(cfg: DictConfig) -> list[int]:
 
 
 def _validate_held_out(cfg: DictConfig) -> None:
-    """eval.layouts, and with env.layout=random held-out layouts whose seeds the training never uses."""
-    layouts = cfg.eval.get("layouts", "drawn")
-    if layouts not in EVAL_LAYOUTS:
-        _fail("eval.layouts", layouts, f"must be one of {EVAL_LAYOUTS}")
+    """eval.layouts against env.layout, and with env.layout=random held-out layouts whose seeds the training never
+    uses."""
+    layouts = cfg.eval.layouts
     if cfg.env.layout != "random":
         if layouts != "drawn":
             _fail("eval.layouts", layouts, "must be 'drawn' unless env.layout=random: a run on one layout is "
                   "evaluated on it")
         return
-    if cfg.eval.layout_seed + cfg.eval.episodes - 1 > MAX_SEED:
-        _fail("eval.layout_seed", cfg.eval.layout_seed, f"must be <= {MAX_SEED} - (eval.episodes - 1)")
     shared = sorted(set(held_out_seeds(cfg)) & set(training_seeds(cfg)))
     if shared:
         train = training_seeds(cfg)
@@ -143,10 +140,9 @@ def seed_everything(seed: int) -> None:
 
 def env_seed(cfg: DictConfig) -> int:
     """The seed of a run's env (its layout and tasks, the random decoding order): ``env_seed``, or ``seed``
-    when that is null (or absent, in configs written before it existed). A second training seed of the same
-    layouts keeps ``env_seed`` and changes ``seed``, which seeds the agent's weights and exploration."""
-    value = cfg.get("env_seed")
-    return cfg.seed if value is None else value
+    when that is null. A second training seed of the same layouts keeps ``env_seed`` and changes ``seed``, which
+    seeds the agent's weights and exploration."""
+    return cfg.seed if cfg.env_seed is None else cfg.env_seed
 
 
 def scenario(cfg: DictConfig) -> ScenarioConfig:
@@ -172,7 +168,7 @@ def make_eval_env(cfg: DictConfig, population: int = 1) -> RsmaMecEnv:
     if cfg.env.layout != "random":
         return make_env(cfg, cfg.eval.episodes, env_seed(cfg), population)
     env = make_env(cfg, cfg.eval.episodes * population, cfg.eval.layout_seed)
-    if cfg.eval.get("layouts", "drawn") == "fixed":
+    if cfg.eval.layouts == "fixed":
         one = fixed_layouts(env.config, held_out_seeds(cfg), env.device)
         env.pin_terminals(GroundTerminals(*(x.repeat(population, *([1] * (x.dim() - 1))) for x in one)))
     else:
@@ -183,8 +179,9 @@ def make_eval_env(cfg: DictConfig, population: int = 1) -> RsmaMecEnv:
 
 def make_agent(cfg: DictConfig, env: RsmaMecEnv, population: int = 1) -> Agent:
     """GDRS (loss=sac, actor=diffusion|mlp), DQNRS (loss=dqn) or PPORS (loss=ppo) on this env, as
-    ``population`` independent agents; member i starts from the weights of a single run seeded
-    ``cfg.seed + i`` (and the global RNGs are left seeded with ``cfg.seed``)."""
+    ``population`` independent agents, evaluated as the eval section says (its weight average starting from the
+    initial weights); member i starts from the weights of a single run seeded ``cfg.seed + i`` (and the global
+    RNGs are left seeded with ``cfg.seed``)."""
     agent = _build_agent(cfg, env, population)
     if population > 1:
         member_env = RsmaMecEnv(env.config, batch_size=1, device=env.device)
@@ -193,14 +190,15 @@ def make_agent(cfg: DictConfig, env: RsmaMecEnv, population: int = 1) -> Agent:
             single = _build_agent(cfg, member_env, 1).loss.state_dict()
             agent.loss.load_state_dict(with_member_state(agent.loss.state_dict(), single, member, population))
         seed_everything(cfg.seed)
-    return agent
+    evaluation = eval_config(cfg)
+    return dataclasses.replace(agent, evaluation=agent.evaluation.configured(evaluation.mode_draws,
+                                                                              evaluation.ema_decay))
 
 
 def _build_agent(cfg: DictConfig, env: RsmaMecEnv, population: int) -> Agent:
     actor, loss, optim = agent_configs(cfg)
     if loss.name == "sac":
-        agent = make_gdrs(env, actor, loss, optim, mish=cfg.mish, population=population)
-        return with_mode_over_draws(agent, env, cfg.eval.get("mode_draws", 1))
+        return make_gdrs(env, actor, loss, optim, mish=cfg.mish, population=population)
     if loss.name == "dqn":
         return make_dqn(env, loss, optim, mish=cfg.mish, population=population)
     return make_ppo(env, actor, loss, optim, mish=cfg.mish, population=population)

@@ -24,19 +24,22 @@ from torchrl.collectors import Collector
 from torchrl.data import ReplayBuffer
 
 from rsma_torchrl._torchrl_compat import collector_carrier, collector_trajectory_pool, set_collector_carrier
-from rsma_torchrl.objectives.configs import ACTOR_CONFIGS, LOSS_CONFIGS
+from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.objectives.configs import ACTOR_CONFIGS, LOSS_CONFIGS, SECTION_CONFIGS
 from rsma_torchrl.sealed_file import CorruptFileError, read_sealed, write_sealed
 
-CHECKPOINT_FORMAT = 3
+CHECKPOINT_FORMAT = 4
 REQUIRED_KEYS = ("format", "agent", "agent_state", "counters", "config", "rng")
-# Config fields a resumed run may change: how long it trains and how it evaluates, logs and checkpoints.
+# Config fields a resumed run may change: how long it trains and how it evaluates, logs and checkpoints, except
+# FIXED_ON_RESUME: the weight average is part of the training state.
 RESUMABLE_FIELDS = ("episodes", "eval", "logger", "checkpoint", "resume", "exp_name")
-# Config fields added after checkpoints of this format were first written, each with the value that does
-# what runs did before it existed: a checkpoint without the field resumes as if it held that value.
-ADDED_FIELDS = {"actor.learn_logit_scale": True, "actor.eps_tanh": True, "actor.loss_noise": "fixed",
-                "actor.saturation_penalty": 0.0, "actor.ema_decay": 0.0, "env_seed": None,
-                "loss.critic_pairs": "none", "loss.critic_combine": "min", "env.observe_tasks": False,
-                "eval.layouts": "drawn"}
+FIXED_ON_RESUME = ("eval.ema_decay",)
+# A recorded config without a field of a typed section reads as if it held the field's default, which for a new
+# field is what runs did before it existed. The exceptions, fields whose default is not what runs did before them,
+# are ADDED_FIELDS, each with the value that does.
+ADDED_FIELDS = {"actor.loss_noise": "fixed", "env_seed": None}
+# Config fields that moved (format 4: the weight average is the evaluation's), old key -> new key.
+MOVED_FIELDS = {"actor.ema_decay": "eval.ema_decay"}
 
 
 KIND = "checkpoint"  # the sealed file's header: "rsma-torchrl checkpoint sha256=<hex>"
@@ -84,12 +87,30 @@ def read_checkpoint(path: str | Path) -> dict[str, Any]:
     if not isinstance(state, dict) or any(key not in state for key in REQUIRED_KEYS):
         raise CheckpointError(f"checkpoint {str(path)!r} is not an rsma-torchrl checkpoint: it lacks "
                               f"{[k for k in REQUIRED_KEYS if not isinstance(state, dict) or k not in state]}")
-    if state["format"] != CHECKPOINT_FORMAT:
+    if state["format"] not in UPGRADES and state["format"] != CHECKPOINT_FORMAT:
         raise CheckpointError(f"checkpoint {str(path)!r} has format {state['format']!r}; this version reads "
-                              f"format {CHECKPOINT_FORMAT}")
+                              f"formats {sorted(UPGRADES)} to {CHECKPOINT_FORMAT}")
     check_structure(state, path)
+    while state["format"] != CHECKPOINT_FORMAT:
+        state = UPGRADES[state["format"]](state)
     state["config"] = upgrade_config(state["config"])
     return state
+
+
+def _from_format_3(state: dict[str, Any]) -> dict[str, Any]:
+    """Format 3 -> 4: the actor's weight average leaves the loss's state dict for its own entry (the
+    evaluation's); its config field moves with it (MOVED_FIELDS, ``upgrade_config``)."""
+    loss = state["agent_state"]["loss"]
+    prefix = "policy_average."
+    average = {key[len(prefix):]: value for key, value in loss.items() if key.startswith(prefix)}
+    agent_state = {**state["agent_state"], "loss": {k: v for k, v in loss.items() if not k.startswith(prefix)}}
+    if average:
+        agent_state["policy_average"] = average
+    return {**state, "format": 4, "agent_state": agent_state}
+
+
+# format -> the function that upgrades a checkpoint of that format by one step
+UPGRADES = {3: _from_format_3}
 
 
 def check_structure(state: dict[str, Any], path: str | Path) -> None:
@@ -113,23 +134,34 @@ def check_structure(state: dict[str, Any], path: str | Path) -> None:
 
 def upgrade_config(config: dict[str, Any]) -> dict[str, Any]:
     """A recorded config (a checkpoint's, a committed run's) in today's layout, the one place that knows old
-    ones: each field of ADDED_FIELDS that it lacks, where its section has the field (for the actor and the loss,
-    the typed config of their kind), set to what the run did before the field existed."""
+    ones: each field of MOVED_FIELDS at its new key, then each field of a typed section that it lacks set to what
+    the run did before the field existed: ADDED_FIELDS' value, else the field's default."""
     config = copy.deepcopy(config)
-    kinds = {"actor": ACTOR_CONFIGS, "loss": LOSS_CONFIGS}
+    for old, new in MOVED_FIELDS.items():
+        (old_section, old_leaf), (new_section, new_leaf) = old.split("."), new.split(".")
+        source, target = config.get(old_section), config.get(new_section)
+        if isinstance(source, dict) and old_leaf in source and isinstance(target, dict):
+            target.setdefault(new_leaf, source.pop(old_leaf))
     for key, value in ADDED_FIELDS.items():
         *parents, leaf = key.split(".")
-        node = config
-        for parent in parents:
-            node = node.get(parent) if isinstance(node, dict) else None
-        if not isinstance(node, dict) or leaf in node:
-            continue
-        if parents and parents[0] in kinds:
-            kind = kinds[parents[0]].get(node.get("name"))
-            if kind is None or leaf not in {f.name for f in dataclasses.fields(kind)}:
-                continue
-        node[leaf] = value
+        node = config.get(parents[0]) if parents else config
+        if isinstance(node, dict) and leaf not in node and (not parents or leaf in _typed_fields(parents[0], node)):
+            node[leaf] = value
+    for section, node in config.items():
+        if isinstance(node, dict):
+            for name, default in _typed_fields(section, node).items():
+                node.setdefault(name, list(default) if isinstance(default, tuple) else default)
     return config
+
+
+def _typed_fields(section: str, node: dict[str, Any]) -> dict[str, Any]:
+    """The fields and defaults of the typed config of a recorded section (the actor's and the loss's by their
+    ``name``), or none for a section without one."""
+    kinds = {"actor": ACTOR_CONFIGS.get(node.get("name")), "loss": LOSS_CONFIGS.get(node.get("name")),
+             "env": ScenarioConfig, **SECTION_CONFIGS}
+    kind = kinds.get(section)
+    return {} if kind is None else {f.name: f.default for f in dataclasses.fields(kind)
+                                    if f.default is not dataclasses.MISSING}
 
 
 def _flatten(tree: Any, prefix: str = "") -> dict[str, Any]:
@@ -145,17 +177,19 @@ def check_resume_config(saved: dict[str, Any], current: dict[str, Any], saved_ep
     """Refuse a resume whose scenario or agent differs from the checkpoint's (every differing field named with
     both values), or whose episode budget is below the checkpoint's; a budget equal to it only finishes the run
     (writes its results, as for a process stopped between its last checkpoint and eval.json). Only
-    RESUMABLE_FIELDS may change; a field of ADDED_FIELDS that the checkpoint lacks counts as its value there."""
+    RESUMABLE_FIELDS (but FIXED_ON_RESUME) may change; the checkpoint's config is read through ``upgrade_config``."""
     old, new = _flatten(upgrade_config(saved)), _flatten(current)
     changed = sorted(
         key for key in set(old) | set(new)
-        if key.split(".")[0] not in RESUMABLE_FIELDS and old.get(key, "<absent>") != new.get(key, "<absent>")
+        if (key.split(".")[0] not in RESUMABLE_FIELDS or key in FIXED_ON_RESUME)
+        and old.get(key, "<absent>") != new.get(key, "<absent>")
     )
     if changed:
         details = "; ".join(f"{key}: checkpoint {old.get(key, '<absent>')!r}, this run {new.get(key, '<absent>')!r}"
                             for key in changed)
         raise CheckpointError(f"resume={current.get('resume')!r} is invalid: the run differs from the checkpoint in "
-                              f"{details}. Only {list(RESUMABLE_FIELDS)} may change on resume")
+                              f"{details}. Only {list(RESUMABLE_FIELDS)} may change on resume, not "
+                              f"{list(FIXED_ON_RESUME)}")
     if current["episodes"] < saved_episodes:
         raise CheckpointError(f"episodes={current['episodes']} is invalid with resume: the checkpoint has already "
                               f"trained {saved_episodes} episodes; give episodes >= {saved_episodes} (equal "

@@ -347,19 +347,19 @@ def diagnose_member(member: MemberRun, replay_states: int = 4096, mode_draws: in
     sources = {"dp_path": optimal_path(env, ref), "replay": evenly_spaced(member.replay, replay_states)}
     sources = {name: rows for name, rows in sources.items() if rows is not None}
     optimum = float(sources["dp_path"]["next", "reward"].sum())
-    weights = [(int(path.stem.split("_")[1]), read_checkpoint(path)["agent_state"]["loss"])
+    weights = [(int(path.stem.split("_")[1]), read_checkpoint(path)["agent_state"])
                for path in sorted((member.directory / "snapshots").glob("episode_*.pt"))]
     final_episodes = member.checkpoint["counters"]["episodes"]
     if not weights or weights[-1][0] != final_episodes:
-        weights.append((final_episodes, member.checkpoint["agent_state"]["loss"]))
+        weights.append((final_episodes, member.checkpoint["agent_state"]))
     over_training = []
     for episodes, state in weights:
-        agent.loss.load_state_dict(state)
+        agent.load_weights(state)
         over_training.append({"episodes": episodes, **{name: transition_diagnosis(agent, env, ref, rows)
                                                        for name, rows in sources.items()}})
     lost = return_lost_per_branch(agent, make_eval_env(cfg), ref)
     agent_return = lost.pop("agent")
     return {"agent": agent.name, "seed": cfg.seed, "env_seed": env_seed(cfg), "episodes": final_episodes,
-            "gamma": ref.gamma, "mode_draws": cfg.eval.get("mode_draws", 1), "optimum": optimum, "return": agent_return,
+            "gamma": ref.gamma, "mode_draws": cfg.eval.mode_draws, "optimum": optimum, "return": agent_return,
             "optimality": agent_return / optimum, "return_lost": lost, "final": over_training[-1],
             "over_training": over_training}

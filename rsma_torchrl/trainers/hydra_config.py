@@ -1,5 +1,6 @@
 """The env config group's ``default`` node, generated from ScenarioConfig and registered in Hydra's ConfigStore,
-beside the agent configs' nodes (``objectives.configs``: groups actor, loss and optim).
+beside the nodes of the run's other typed configs (``objectives.configs``: groups actor and loss, and a
+``default`` node for each of SECTION_CONFIGS' sections, ``section_group``).
 
 ScenarioConfig is the one source of truth: every field, type and default reaches the recipes' ``env`` group
 from the dataclass itself, so a new field is overridable (``env.<field>=...``) the moment it exists, and
@@ -22,7 +23,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import OmegaConf
 
 from rsma_torchrl.envs.config import ScenarioConfig
-from rsma_torchrl.objectives.configs import ACTOR_CONFIGS, LOSS_CONFIGS, OptimConfig
+from rsma_torchrl.objectives.configs import ACTOR_CONFIGS, LOSS_CONFIGS, SECTION_CONFIGS
 
 ENV_GROUP, ENV_NODE = "env", "default"
 _UNTYPED = {"gt_positions": list[Any] | None}
@@ -44,15 +45,22 @@ def checked_node(config_class: type) -> type:
     ])
 
 
+def section_group(section: str) -> str:
+    """The group of a section's node: ``optim`` itself, the others ``section/<name>`` (composed at package
+    ``<name>``), so that a recipe's own key of that name (evaluate.py's ``checkpoint=PATH``) is no group choice."""
+    return section if section == "optim" else f"section/{section}"
+
+
 def register_configs() -> None:
-    """Store the env group's ``default`` node and the agent configs' nodes (groups actor, loss, optim; idempotent)."""
+    """Store the env group's ``default`` node and the other typed configs' nodes (idempotent)."""
     store = ConfigStore.instance()
     store.store(group=ENV_GROUP, name=ENV_NODE, node=scenario_node())
     for name, config_class in ACTOR_CONFIGS.items():
         store.store(group="actor", name=name, node=checked_node(config_class))
     for name, config_class in LOSS_CONFIGS.items():
         store.store(group="loss", name=name, node=checked_node(config_class))
-    store.store(group="optim", name="default", node=checked_node(OptimConfig))
+    for section, config_class in SECTION_CONFIGS.items():
+        store.store(group=section_group(section), name="default", node=checked_node(config_class))
 
 
 def dotted_keys(tree: dict, prefix: str = "") -> list[str]:

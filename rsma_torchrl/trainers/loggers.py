@@ -7,9 +7,8 @@ from pathlib import Path
 
 from torchrl.record.loggers import WandbLogger
 
+from rsma_torchrl.objectives.configs import LOGGER_MODES
 from rsma_torchrl.trainers.curves import CurvesFile
-
-LOGGER_MODES = ("offline", "online", "disabled")
 
 
 class RunLogger:

@@ -17,9 +17,9 @@ from tqdm import tqdm
 
 from rsma_torchrl._torchrl_compat import multistep_window, set_multistep_window
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
-from rsma_torchrl.modules.diffusion import ReverseDiffusion
 from rsma_torchrl.modules.population import member_state_dict
 from rsma_torchrl.objectives.agent import Agent
+from rsma_torchrl.objectives.policies import diffusion_chain
 from rsma_torchrl.trainers.builders import held_out_seeds, make_agent, make_eval_env
 from rsma_torchrl.trainers.checkpoint import (
     CheckpointError,
@@ -95,7 +95,7 @@ class TrainingRun:
         if self.population > 1:
             with torch.random.fork_rng():  # the template's initial weights must not draw from the run's RNG
                 self.member_template = make_agent(OmegaConf.create(self.member_configs[0]),
-                                                  RsmaMecEnv(env.config, device=env.device)).loss.state_dict()
+                                                  RsmaMecEnv(env.config, device=env.device)).weights()
         self.lock = RunDirectoryLock(run_dir)  # before the first write into the run directory
         self.lock.acquire()
         try:
@@ -120,7 +120,7 @@ class TrainingRun:
         if self.population == 1:
             return self.config
         seeds = {"seed": self.cfg.seed + member}
-        if self.cfg.get("env_seed") is not None:
+        if self.cfg.env_seed is not None:
             seeds["env_seed"] = self.cfg.env_seed + member
         return {**self.config, **seeds, "population": 1, "resume": None}
 
@@ -166,7 +166,7 @@ class TrainingRun:
         if self.saved is None:
             return
         self.env.load_runtime_state(self.saved["env"])
-        same_eval_envs = all(self.saved["config"]["eval"].get(key, "drawn") == self.config["eval"].get(key, "drawn")
+        same_eval_envs = all(self.saved["config"]["eval"][key] == self.config["eval"][key]
                              for key in ("episodes", "layout_seed", "layouts"))
         if same_eval_envs:  # else the run asked for other evaluation envs: they start fresh
             self.eval_env.load_runtime_state(self.saved["eval_env"])
@@ -225,21 +225,16 @@ class TrainingRun:
 
     def _evaluate_noise_seeds(self) -> None:
         """With ``eval.noise_seeds`` = n > 0 and a diffusion actor, evaluate n more times with the chain's noise
-        from ``actor.eval_seed + 1 .. + n`` and report the mean and spread over all n + 1 noise seeds
+        seeded ``actor.eval_seed + 1 .. + n`` and report the mean and spread over all n + 1 noise seeds
         (``return_noise_mean``, ``return_noise_std``, ``optimality_noise_mean``): the policy, not one draw."""
-        chains = [m for m in self.agent.eval_policy.modules() if isinstance(m, ReverseDiffusion)]
-        if not self.cfg.eval.noise_seeds or not chains:
+        evaluation = self.agent.evaluation
+        if not self.cfg.eval.noise_seeds or diffusion_chain(evaluation.policy) is None:
             return
-        base = chains[0].eval_seed
         per_seed = [self.metrics]
-        try:
-            for offset in range(1, self.cfg.eval.noise_seeds + 1):
-                chains[0].eval_seed = base + offset
-                results = evaluate_members(self.agent.eval_policy, self.eval_env, self.population,
-                                           optima=self.eval_optima)
-                per_seed.append([metrics for metrics, _, _ in results])
-        finally:
-            chains[0].eval_seed = base
+        for offset in range(1, self.cfg.eval.noise_seeds + 1):
+            policy = evaluation.with_noise_seed(evaluation.noise_seed + offset)
+            results = evaluate_members(policy, self.eval_env, self.population, optima=self.eval_optima)
+            per_seed.append([metrics for metrics, _, _ in results])
         for member, metrics in enumerate(self.metrics):
             returns = torch.tensor([seed[member]["return"] for seed in per_seed], dtype=torch.float64)
             metrics["return_noise_mean"], metrics["return_noise_std"] = float(returns.mean()), float(returns.std())
@@ -247,7 +242,7 @@ class TrainingRun:
                 metrics["optimality_noise_mean"] = sum(seed[member]["optimality"] for seed in per_seed) / len(per_seed)
 
     def _evaluate_online_weights(self) -> None:
-        """With an averaged actor (``actor.ema_decay``), the evaluation measures the average; evaluate the
+        """With an averaged actor (``eval.ema_decay``), the evaluation measures the average; evaluate the
         trained weights too, as ``online_return`` / ``online_optimality``, so a run shows what averaging gives."""
         if self.agent.online_eval_policy is None:
             return
@@ -283,7 +278,7 @@ class TrainingRun:
             "eval_env": self.eval_env.runtime_state(),
             "collector": collector_state(self.collector),
         })
-        snapshots = self.cfg.checkpoint.get("snapshots", False)
+        snapshots = self.cfg.checkpoint.snapshots
         if self.population == 1 and not snapshots:
             return
         weights = self._member_weights()
@@ -304,20 +299,21 @@ class TrainingRun:
         return {"rows": window.to_dict(), "batch_shape": list(window.batch_size)}
 
     def _member_weights(self) -> list[dict[str, Any]]:
-        """Each member's loss weights in the layout of a single run's loss."""
-        state = self.agent.loss.state_dict()
+        """Each member's weights (``Agent.weights``) in the layout of a single run's."""
+        weights = self.agent.weights()
         if self.population == 1:
-            return [state]
-        return [member_state_dict(state, self.member_template, member, self.population)
-                for member in range(self.population)]
+            return [weights]
+        return [{part: member_state_dict(state, self.member_template[part], member, self.population)
+                 for part, state in weights.items()} for member in range(self.population)]
 
     def _save_member_weights(self, weights: list[dict[str, Any]], relative: str, **extra: Any) -> None:
         """Each member's ``weights`` (``_member_weights``) with its config at ``<member dir>/<relative>``."""
-        for member, (directory, config, loss_state) in enumerate(zip(self.member_dirs, self.member_configs, weights)):
+        for member, (directory, config, member_weights) in enumerate(zip(self.member_dirs, self.member_configs,
+                                                                            weights)):
             path = directory / relative
             path.parent.mkdir(parents=True, exist_ok=True)
             save_checkpoint(path, {
-                "agent": self.agent.name, "agent_state": {"loss": loss_state}, "counters": dict(self.counters),
+                "agent": self.agent.name, "agent_state": member_weights, "counters": dict(self.counters),
                 "config": config, "rng": rng_state(), "member": member, **extra,
             })
 
@@ -357,7 +353,7 @@ class TrainingRun:
             if self.population > 1:
                 result["population"] = self.population
             if self.per_episode:
-                result["held_out"] = {"layouts": self.cfg.eval.get("layouts", "drawn"),
+                result["held_out"] = {"layouts": self.cfg.eval.layouts,
                                       "seeds": held_out_seeds(self.cfg), **self.per_episode[member]}
             (directory / "eval.json").write_text(json.dumps(result, indent=2))
             (directory / "trajectory.json").write_text(json.dumps(flight))

@@ -15,9 +15,9 @@ actor:
   denoising_steps: 5
   loss_noise: fresh
   saturation_penalty: 1.0
-  ema_decay: 0.999
 loss:
   num_critics: 2
   critic_combine: mean
 eval:
+  ema_decay: 0.999
   mode_draws: 16

@@ -1,15 +1,14 @@
 # @package _global_
-# Study row gdrs-tuned-lr1e-4: agent=gdrs_tuned actor.ema_decay=0 loss.num_critics=2 loss.critic_combine=min eval.mode_draws=1 optim.lr_actor=1e-4 (gdrs.py).
+# Study row gdrs-tuned-lr1e-4: agent=gdrs_tuned eval.ema_decay=0 loss.num_critics=2 loss.critic_combine=min eval.mode_draws=1 optim.lr_actor=1e-4 (gdrs.py).
 # A row's name never changes meaning: tests/test_committed_runs.py resolves it against its committed runs.
 defaults:
 - override /agent: gdrs_tuned
 - _self_
-actor:
-  ema_decay: 0
 loss:
   num_critics: 2
   critic_combine: min
 eval:
+  ema_decay: 0
   mode_draws: 1
 optim:
   lr_actor: 0.0001
