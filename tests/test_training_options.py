@@ -66,6 +66,7 @@ def same_parameters(a, b) -> bool:
         (["actor.denoising_steps=5000"], "actor.denoising_steps=5000"),
         (["actor.eval_seed=x"], "actor.eval_seed='x'"),
         (["actor.beta_min=0"], "actor.beta_min=0"),
+        (["actor.hidden_width=0"], "actor.hidden_width=0 is invalid: must be an integer >= 1"),
         (["actor.beta_max=0.05"], "actor.beta_max=0.05"),
         (["device=tpu"], "device='tpu'"),
         (["mish=relu"], "mish='relu'"),
@@ -455,3 +456,15 @@ def test_the_main_job_samples_the_chain_in_the_loss_as_collection_does(recipe_co
     torch.manual_seed(7)
     torch.testing.assert_close(loss_logits(), collected, rtol=0, atol=0)
     assert not torch.equal(loss_logits(), loss_logits())  # and a new draw at every evaluation
+
+
+def test_the_hidden_width_option_sets_the_denoisers_width_and_a_narrow_chain_trains(tmp_path, recipe_config):
+    """actor.hidden_width = H: the denoiser's two hidden layers have H units (the paper's 256 by default)."""
+    cfg = recipe_config(*TINY, "actor.hidden_width=32")
+    chain = next(m for m in make_agent(cfg, make_env(cfg, 2, 0)).collect_policy.modules()
+                 if isinstance(m, ReverseDiffusion))
+    assert chain.denoiser.inp.weight.shape[0] == 32 and chain.denoiser.out[1].weight.shape == (32, 32)
+    default = recipe_config(*TINY)
+    assert next(m for m in make_agent(default, make_env(default, 2, 0)).collect_policy.modules()
+                if isinstance(m, ReverseDiffusion)).denoiser.inp.weight.shape[0] == 256
+    assert train(cfg, tmp_path)["updates"] > 0

@@ -172,7 +172,8 @@ class ReverseDiffusion(nn.Module):
     def __init__(self, obs_dim: int, z_dim: int, steps: int = DENOISING_STEPS, beta_min: float = BETA_MIN,
                  beta_max: float = BETA_MAX, mish: str = "torch", population: int = 1,
                  x0_bound: float | None = None, logit_scale: float | None = None,
-                 learn_logit_scale: bool = True, eps_tanh: bool = True, saturation_penalty: float = 0.0) -> None:
+                 learn_logit_scale: bool = True, eps_tanh: bool = True, saturation_penalty: float = 0.0,
+                 hidden: int = 256) -> None:
         super().__init__()
         if x0_bound is not None and not x0_bound > 0:
             raise ValueError(f"x0_bound={x0_bound} is invalid: must be null or a number > 0")
@@ -189,7 +190,7 @@ class ReverseDiffusion(nn.Module):
             self.log_logit_scale = nn.Parameter(initial)
         else:
             self.register_buffer("log_logit_scale", initial)
-        self.denoiser = Denoiser(obs_dim, z_dim, mish=mish, population=population)
+        self.denoiser = Denoiser(obs_dim, z_dim, hidden, mish=mish, population=population)
         schedule = vp_schedule(steps, beta_min, beta_max, torch.float64)
         for name, value in schedule.items():
             self.register_buffer(name, value.float())

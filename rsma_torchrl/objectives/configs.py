@@ -87,9 +87,11 @@ class DiffusionActorConfig(Checked):
     eps_tanh: bool = True  # false: the chain's noise estimate without the paper's tanh
     saturation_penalty: float = 0.0  # lambda > 0: the actor loss adds lambda * mean relu(|x| - 2.65)^2 (eps_tanh)
     logit_bound: float | None = None  # c > 0: a bounded x0 estimate at every step, logits in (-c, c); None: the paper's
+    hidden_width: int = 256  # the denoiser's two hidden layers' width (the paper's 256)
 
     def __post_init__(self) -> None:
         self._choice("name", ("diffusion",))
+        self._integer("hidden_width", 1, 65536)
         self._integer("denoising_steps", 1, MAX_DENOISING_STEPS)
         self._integer("eval_seed", 0, MAX_SEED)
         self._number("beta_min", 0.0, 1e3, low_open=True)

@@ -26,7 +26,8 @@ def make_policy(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), re
         chain = ReverseDiffusion(obs_dim, sum(nvec), actor.denoising_steps, actor.beta_min, actor.beta_max,
                                  mish=mish, population=population, x0_bound=actor.logit_bound,
                                  logit_scale=actor.logit_scale, learn_logit_scale=actor.learn_logit_scale,
-                                 eps_tanh=actor.eps_tanh, saturation_penalty=actor.saturation_penalty)
+                                 eps_tanh=actor.eps_tanh, saturation_penalty=actor.saturation_penalty,
+                                 hidden=actor.hidden_width)
         logits = DiffusionActor(chain, ChainNoise())
     else:
         logits = mlp_logits(obs_dim, nvec, mish=mish, population=population, logit_bound=actor.logit_bound)
