@@ -104,7 +104,7 @@ def train_off_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     check_replay_memory(cfg, env)
     buffer = ReplayBuffer(storage=LazyTensorStorage(cfg.replay.size, device=cfg.device),
                           sampler=RandomSampler(), batch_size=cfg.replay.batch_size)
-    n_steps = cfg.optim.get("n_steps", 1)
+    n_steps = cfg.optim.n_steps
     n_step = EpisodeEndMultiStep(n_steps, cfg.optim.gamma) if n_steps > 1 else None
     run = TrainingRun(cfg, run_dir, agent, env, buffer, n_step)
     frames_per_batch = cfg.collector.steps_per_batch * cfg.num_envs * population
