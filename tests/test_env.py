@@ -6,6 +6,7 @@ from torchrl.data import MultiCategorical, MultiOneHot
 from torchrl.envs.utils import check_env_specs
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
+from rsma_torchrl.envs import action_space
 from rsma_torchrl.envs.action_space import ActionBranches
 
 EXPLICIT = dict(layout="explicit", gt_positions=((0.0, 0.0), (1000.0, 1000.0), (500.0, 0.0)),
@@ -262,7 +263,7 @@ def test_observation_stays_in_bounds_under_rounding():
 
 
 def test_decoding_scales_linearly_with_num_gts():
-    """100 GTs: a handful of reshapes per step, not a K^2 decoder matrix."""
+    """100 GTs: a handful of reshapes per step (the runs of equal branches), not the K^2 decoder matrix."""
     env = RsmaMecEnv(ScenarioConfig(num_gts=100, num_slots=3), batch_size=32)
     assert len(env.action_branches.branch_groups) == 5
     td = env.rollout(3)
@@ -280,6 +281,27 @@ def test_large_batch_steps():
     env = RsmaMecEnv(batch_size=16384)
     td = env.rand_step(env.reset())
     assert td["next", "reward"].shape == (16384, 1)
+
+
+@pytest.mark.parametrize("num_gts", [1, 3, 6])
+def test_the_matrix_decoder_and_the_decoder_by_runs_give_the_same_indices_and_refusals(monkeypatch, num_gts):
+    """Decoding by one matrix product (few GTs) and by runs of equal branches (many) agree on valid actions of
+    either dtype, and both refuse a branch with no option or two options set, naming it."""
+    branches = ActionBranches.from_config(ScenarioConfig(num_gts=num_gts))
+    assert branches.onehot_size * branches.num_branches <= action_space.DECODER_MATRIX_LIMIT
+    index = torch.stack([torch.randint(n, (64, 3)) for n in branches.nvec], dim=-1)
+    onehot = branches.encode(index)
+    bad = onehot.clone()
+    bad[5, 1, branches.onehot_size - 1] = ~bad[5, 1, branches.onehot_size - 1]  # the last power branch
+    results = []
+    for limit in (action_space.DECODER_MATRIX_LIMIT, 0):
+        monkeypatch.setattr(action_space, "DECODER_MATRIX_LIMIT", limit)
+        results.append([branches.decode(onehot), branches.decode(onehot.float())])
+        with pytest.raises(ValueError, match=f"branch 'power_{num_gts - 1}' has [02] options set at batch index "
+                                             r"\(5, 1\)"):
+            branches.decode(bad)
+    for got in (*results[0], *results[1]):
+        assert got.dtype == torch.int64 and torch.equal(got, index)
 
 
 def test_encode_and_decode_agree_with_torchrls_multi_specs():

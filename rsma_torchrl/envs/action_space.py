@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from itertools import product
 
 import numpy as np
@@ -17,6 +18,8 @@ CLIMB_DELTA = (1, -1, 0)
 MOVE = {name: option for option, name in enumerate(MOVES)}      # MOVE["I"]: the option that stays
 CLIMB = {name: option for option, name in enumerate(CLIMBS)}
 MOVE_BRANCH, ALTITUDE_BRANCH, DURATION_BRANCH = 0, 1, 2
+# decode by one matrix product while sum(nvec) x branches is at most this (K <= 6 GTs), else by runs of branches
+DECODER_MATRIX_LIMIT = 2048
 
 
 def offload_branches(num_gts: int) -> slice:
@@ -110,19 +113,35 @@ class ActionBranches:
                     f"action must be one-hot with entries exactly 0 or 1 (bool or numbers) in every branch; "
                     f"found {onehot[tuple(bad)].item()!r} at index {tuple(bad)} (branch '{self._branch_of(bad[-1])}')"
                 )
+        flat = onehot.reshape(-1, self.onehot_size)
+        if self.onehot_size * self.num_branches <= DECODER_MATRIX_LIMIT:
+            bits = flat.view(torch.uint8) if flat.dtype == torch.bool else flat  # uint8 -> float is the fast cast
+            coded = bits.to(torch.float32) @ _decoder(self.nvec, flat.device)
+            base = max(self.nvec)
+            counts = torch.div(coded, base, rounding_mode="floor")
+            index = coded - counts * base
+        else:
+            index, counts = self._decode_by_groups(flat)
+        ones = counts == 1
+        if not bool(ones.all()):
+            row, branch = (int(i) for i in (~ones).nonzero()[0])
+            start = sum(self.nvec[:branch])
+            options = int(flat[row, start:start + self.nvec[branch]].sum())
+            raise ValueError(
+                f"action must be one-hot in every branch: branch '{self.names[branch]}' has {options} options set "
+                f"at batch index {tuple(int(i) for i in torch.unravel_index(torch.tensor(row), onehot.shape[:-1]))}"
+            )
+        return index.to(torch.int64).reshape(*onehot.shape[:-1], self.num_branches)
+
+    def _decode_by_groups(self, flat: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Each branch's option index and number of options set [N, branches] by one reshape per run of
+        equal-size branches: O(sum(nvec)) per row, for many GTs where the decoder matrix grows as K^2."""
         index, counts = [], []
         for column, n, count in self.branch_groups:
-            block = onehot[..., column:column + n * count].unflatten(-1, (count, n))
+            block = flat[:, column:column + n * count].unflatten(-1, (count, n))
             counts.append(block.sum(-1, dtype=torch.int64))
             index.append(block.to(torch.uint8).argmax(-1))
-        counts = torch.cat(counts, dim=-1)
-        if not bool((counts == 1).all()):
-            bad = (counts != 1).nonzero()[0]
-            raise ValueError(
-                f"action must be one-hot in every branch: branch '{self.names[int(bad[-1])]}' "
-                f"has {int(counts[tuple(bad)])} options set at batch index {tuple(bad[:-1].tolist())}"
-            )
-        return torch.cat(index, dim=-1)
+        return torch.cat(index, dim=-1), torch.cat(counts, dim=-1)
 
     def _branch_of(self, column: int) -> str:
         edges = torch.tensor(self.nvec).cumsum(0)
@@ -155,3 +174,16 @@ class ActionBranches:
         if not bool(((index >= 0) & (index < high)).all()):
             raise ValueError(f"index action out of range: each branch b must be in [0, nvec[b]) "
                              f"with nvec={list(self.nvec)}")
+
+
+@lru_cache(maxsize=64)
+def _decoder(nvec: tuple[int, ...], device: torch.device) -> torch.Tensor:
+    """[sum(nvec), branches]: one-hots times it give, per branch, count * max(nvec) + the sum of the set options'
+    indices (exact in float32: sums of a few small integers), so a branch is valid iff that lies in [max(nvec),
+    2 max(nvec)) and its option is the remainder: decoding is one matrix product."""
+    matrix = torch.zeros(sum(nvec), len(nvec))
+    column = 0
+    for b, n in enumerate(nvec):
+        matrix[column:column + n, b] = torch.arange(n, dtype=torch.float32) + max(nvec)
+        column += n
+    return matrix.to(device)
