@@ -22,6 +22,7 @@ from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.experiments.stats import mean_ci, paired_difference
 from rsma_torchrl.plotting import plot_optimality_curves
 from rsma_torchrl.solvers import reference_policy
+from rsma_torchrl.trainers.checkpoint import upgrade_config
 from rsma_torchrl.trainers.curves import curve
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate
 
@@ -73,10 +74,10 @@ def row_names(part_dir: Path) -> list[str]:
 
 
 def row_config(row_dir: Path) -> dict:
-    """The configuration a row ran with: its config.yaml, else its first member's."""
+    """The configuration a row ran with (its config.yaml, else its first member's), in today's layout."""
     for path in (row_dir / "config.yaml", *(d / "config.yaml" for d in layout_dirs(row_dir))):
         if path.is_file():
-            return yaml.safe_load(path.read_text())["config"]
+            return upgrade_config(yaml.safe_load(path.read_text())["config"])
     return {}
 
 
