@@ -13,10 +13,13 @@ import math
 from dataclasses import dataclass, fields
 from typing import Any
 
+from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
 from rsma_torchrl.modules.diffusion import BETA_MAX, BETA_MIN, DENOISING_STEPS
 from rsma_torchrl.modules.pairwise import CRITIC_PAIRS
+from rsma_torchrl.path_names import check_path_name
 
 MAX_SEED = 2**63 - 1
+MAX_POPULATION = 4096
 MAX_DENOISING_STEPS = 1000
 MAX_MODE_DRAWS = 4096
 EVAL_LAYOUTS = ("drawn", "fixed")  # env.layout=random's held-out layouts (trainers.builders.make_eval_env)
@@ -31,7 +34,8 @@ class Checked:
     SECTION = ""
 
     def _fail(self, name: str, allowed: str) -> None:
-        raise ValueError(f"{self.SECTION}.{name}={getattr(self, name)!r} is invalid: {allowed}")
+        field = f"{self.SECTION}.{name}" if self.SECTION else name
+        raise ValueError(f"{field}={getattr(self, name)!r} is invalid: {allowed}")
 
     def _integer(self, name: str, low: int, high: int | None = None) -> None:
         value = getattr(self, name)
@@ -300,6 +304,45 @@ class LoggerConfig(Checked):
         if not isinstance(self.project, str) or not self.project:
             self._fail("project", "must be a non-empty string")
         self._integer("log_interval", 1)
+
+
+@dataclass(frozen=True)
+class RunConfig(Checked):
+    """A training run's own fields (the recipe config's top level, where each is documented with its default:
+    recipes/conf/gdrs.yaml); checked here with the ranges, the other sections by their own configs."""
+
+    seed: int
+    env_seed: int | None
+    population: int
+    device: str
+    flush_denormals: bool
+    mish: str
+    episodes: int
+    num_envs: int
+    resume: str | None
+    exp_name: str | None
+
+    def __post_init__(self) -> None:
+        self._integer("population", 1, MAX_POPULATION)
+        self._integer("seed", 0, MAX_SEED - (self.population - 1))
+        if self.env_seed is not None:
+            self._integer("env_seed", 0, MAX_SEED - (self.population - 1))
+        if not (self.device in ("cpu", "cuda") or (isinstance(self.device, str) and self.device.startswith("cuda:"))):
+            self._fail("device", "must be 'cpu', 'cuda' or 'cuda:N'")
+        self._boolean("flush_denormals")
+        self._choice("mish", MISH_IMPLEMENTATIONS)
+        self._integer("episodes", 1)
+        self._integer("num_envs", 1)
+        for name in ("resume", "exp_name"):
+            if getattr(self, name) is not None and not isinstance(getattr(self, name), str):
+                self._fail(name, "must be null or a string")
+        if self.exp_name is not None:
+            check_path_name("exp_name", self.exp_name)
+
+    @classmethod
+    def from_config(cls, values: dict[str, Any]) -> RunConfig:
+        """The run's own fields of a whole recipe config (its sections and Hydra's keys left aside)."""
+        return cls(**{f.name: values.get(f.name) for f in fields(cls)})
 
 
 # the run's sections with one typed config each (Hydra groups with a ``default`` node), beside actor and loss

@@ -14,39 +14,22 @@ from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.envs.terminals import fixed_layouts, seeded_terminals
-from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
 from rsma_torchrl.modules.population import with_member_state
 from rsma_torchrl.objectives import Agent, make_dqn, make_gdrs, make_ppo
 from rsma_torchrl.objectives.configs import (
-    MAX_SEED,
     SECTION_CONFIGS,
     ActorConfig,
     EvalConfig,
     LossConfig,
     OptimConfig,
+    RunConfig,
     actor_config,
     loss_config,
 )
-from rsma_torchrl.path_names import check_path_name
-
-MAX_POPULATION = 4096
 
 
 def _fail(field: str, value: Any, allowed: str) -> None:
     raise ValueError(f"{field}={value!r} is invalid: {allowed}")
-
-
-def _integer(cfg: DictConfig, field: str, low: int, high: int | None = None) -> None:
-    value = OmegaConf.select(cfg, field)
-    ok = isinstance(value, int) and not isinstance(value, bool) and value >= low and (high is None or value <= high)
-    if not ok:
-        _fail(field, value, f"must be an integer >= {low}" + ("" if high is None else f" and <= {high}"))
-
-
-def _optional_string(cfg: DictConfig, field: str) -> None:
-    value = OmegaConf.select(cfg, field)
-    if value is not None and not isinstance(value, str):
-        _fail(field, value, "must be null or a string")
 
 
 def _plain(node: DictConfig) -> dict:
@@ -64,15 +47,14 @@ def eval_config(cfg: DictConfig) -> EvalConfig:
 
 
 def validate_training_config(cfg: DictConfig) -> None:
-    """Raise ValueError naming the first bad training field and its allowed range: each section's typed config
-    checks its own fields (the env's ScenarioConfig, ``objectives.configs``), this the run's own fields and the
-    fields of different sections that constrain one another."""
+    """Raise ValueError naming the first bad training field and its allowed range: each part's typed config
+    checks its own fields (the env's ScenarioConfig, ``objectives.configs``: the run's own fields and every
+    section), this the fields of different sections that constrain one another."""
+    RunConfig.from_config(_plain(cfg))
     actor, loss, optim = agent_configs(cfg)
     evaluation = eval_config(cfg)
     for section in ("replay", "collector", "checkpoint", "logger"):
         SECTION_CONFIGS[section].from_dict(_plain(cfg[section]))
-    if cfg.mish not in MISH_IMPLEMENTATIONS:
-        _fail("mish", cfg.mish, f"must be one of {MISH_IMPLEMENTATIONS}")
     if evaluation.ema_decay and loss.name != "sac":
         _fail("eval.ema_decay", evaluation.ema_decay, "must be 0 unless loss=sac (the SAC actor's weights are "
               "averaged for evaluation)")
@@ -81,23 +63,7 @@ def validate_training_config(cfg: DictConfig) -> None:
               "the other policies is exact and needs no draws")
     if loss.name == "ppo" and optim.n_steps != 1:
         _fail("optim.n_steps", optim.n_steps, "must be 1 with loss=ppo: PPORS's returns are GAE's (loss.gae_lambda)")
-    _integer(cfg, "seed", 0, MAX_SEED)
-    _integer(cfg, "population", 1, MAX_POPULATION)
-    if cfg.seed + cfg.population - 1 > MAX_SEED:
-        _fail("seed", cfg.seed, f"must be <= {MAX_SEED} - (population - 1): member i trains with seed + i")
-    if cfg.env_seed is not None:
-        _integer(cfg, "env_seed", 0, MAX_SEED - (cfg.population - 1))
-    if not isinstance(cfg.flush_denormals, bool):
-        _fail("flush_denormals", cfg.flush_denormals, "must be true or false")
-    _integer(cfg, "episodes", 1)
-    _integer(cfg, "num_envs", 1)
     _validate_held_out(cfg)
-    _optional_string(cfg, "resume")
-    _optional_string(cfg, "exp_name")
-    if cfg.exp_name is not None:
-        check_path_name("exp_name", cfg.exp_name)
-    if cfg.device not in ("cpu", "cuda") and not str(cfg.device).startswith("cuda:"):
-        _fail("device", cfg.device, "must be 'cpu', 'cuda' or 'cuda:N'")
     if str(cfg.device).startswith("cuda") and not torch.cuda.is_available():
         _fail("device", cfg.device, "CUDA is not available on this machine; use device=cpu")
 
