@@ -335,5 +335,5 @@ def test_the_committed_claims_at_the_optimum_are_those_of_its_committed_tables()
     claims = check_claims(ROOT / "results" / "optimum")
     assert [(c["claim"], c["figure"], c["holds"]) for c in claims] == [
         (c["claim"], c["figure"], c["holds"]) for c in committed]
-    assert len(claims) == 41 and all(c["figure"] in {"fig6_power", "fig7_subslots", "fig8_task", "fig9_fu_b"}
+    assert len(claims) == 47 and all(c["figure"] in {"fig6_power", "fig7_subslots", "fig8_task", "fig9_fu_b"}
                                      for c in claims)

@@ -99,7 +99,7 @@ def initial_state(cfg: ScenarioConfig, batch_shape: torch.Size, device: torch.de
 def lookup(table: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
     """``table[index]`` for a table's rows [..., *table.shape[1:]], as one index_select (2-4x the advanced
     indexing it equals at large batches)."""
-    return table.index_select(0, index.reshape(-1)).reshape(*index.shape, *table.shape[1:])
+    return table.index_select(0, index.reshape(-1)).reshape(index.shape + table.shape[1:])
 
 
 def uav_position(cfg: ScenarioConfig, tables: SlotTables, cell: torch.Tensor, altitude: torch.Tensor) -> torch.Tensor:
