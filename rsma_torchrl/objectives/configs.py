@@ -84,10 +84,11 @@ class DiffusionActorConfig(Checked):
     denoising_steps: int = DENOISING_STEPS  # T, the reverse chain's steps
     beta_min: float = BETA_MIN  # the VP noise schedule's first beta
     beta_max: float = BETA_MAX  # its last beta
-    eval_seed: int = 0  # the chain's noise in deterministic exploration (evaluation)
+    eval_seed: int = 0  # the seed of the chain's noise in evaluation (re-seeded at every call: reproducible actions)
     logit_scale: float | None = None  # s0 > 0: logits = a per-logit gain (starting at s0) times z_0; None: the paper's
     learn_logit_scale: bool = True  # false: the gain stays s0 (a fixed softmax temperature 1 / s0)
-    loss_noise: str = "fresh"  # fresh: new chain noise in every loss evaluation, as collection samples (the paper)
+    loss_noise: str = "fresh"  # fresh: new chain noise in every loss evaluation, as collection samples (the paper);
+    #   fixed: the evaluation's seeded noise
     eps_tanh: bool = True  # false: the chain's noise estimate without the paper's tanh
     saturation_penalty: float = 0.0  # lambda > 0: the actor loss adds lambda * mean relu(|x| - 2.65)^2 (eps_tanh)
     logit_bound: float | None = None  # c > 0: a bounded x0 estimate at every step, logits in (-c, c); None: the paper's
