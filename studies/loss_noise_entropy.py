@@ -21,8 +21,9 @@ from tensordict import TensorDictBase
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.diffusion import ChainNoise
 from rsma_torchrl.objectives.agent import Agent
+from rsma_torchrl.objectives.gdrs import loss_chain_noise
 from rsma_torchrl.objectives.policies import with_chain_noise
-from rsma_torchrl.trainers.builders import make_agent, make_env
+from rsma_torchrl.trainers.builders import agent_configs, make_agent, make_env
 from rsma_torchrl.trainers.diagnosis import evenly_spaced, member_runs
 
 
@@ -55,7 +56,7 @@ def main() -> None:
     size = cfg.replay.batch_size
     print(f"{args.run}: {member.checkpoint['counters']['updates']} updates, batch size {size}, "
           f"actor.loss_noise={cfg.actor.loss_noise}")
-    loss_noise = ChainNoise(None if cfg.actor.loss_noise == "fresh" else cfg.actor.eval_seed)
+    loss_noise = loss_chain_noise(agent_configs(cfg)[0])
     print("| batch size | entropy, the loss's noise | entropy, fresh noise |")
     print("|---|---|---|")
     for n in sorted({size, size // 2, 2 * size, 4 * size, 100}):

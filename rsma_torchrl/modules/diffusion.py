@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import torch
 from tensordict import TensorDictBase
@@ -140,21 +141,20 @@ class Denoiser(nn.Module):
         return self.out(torch.addmm(condition, z, w.t()))
 
 
+@dataclass(frozen=True)
 class ChainNoise:
     """Where a chain run's N(0, I) draws come from, chosen by whoever runs the chain: ``seed`` None, torch's
     global RNG (collection and the loss: new noise at every call); an integer, a generator seeded with it at
     every call (evaluation: the logits a reproducible function of the observation)."""
 
-    def __init__(self, seed: int | None = None) -> None:
-        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
-            raise ValueError(f"chain noise seed={seed!r} is invalid: must be null or an integer >= 0")
-        self.seed = seed
+    seed: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.seed is not None and (isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0):
+            raise ValueError(f"chain noise seed={self.seed!r} is invalid: must be null or an integer >= 0")
 
     def generator(self, device: torch.device) -> torch.Generator | None:
         return None if self.seed is None else torch.Generator(device=device).manual_seed(self.seed)
-
-    def __repr__(self) -> str:
-        return f"ChainNoise(seed={self.seed})"
 
 
 class ReverseDiffusion(nn.Module):

@@ -134,6 +134,12 @@ class GdrsSACLoss(DiscreteSACHooks):
         return self.reduce(loss, tensordict, weights), {"log_prob": (log_prob * probs).sum(-1).detach()}
 
 
+def loss_chain_noise(actor: ActorConfig) -> ChainNoise:
+    """The noise the SAC loss runs the diffusion chain on: fresh, or with ``loss_noise`` 'fixed' the evaluation's."""
+    fixed = isinstance(actor, DiffusionActorConfig) and actor.loss_noise == "fixed"
+    return ChainNoise(actor.eval_seed if fixed else None)
+
+
 def make_gdrs(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), loss: SacLossConfig = SacLossConfig(),
               optim: OptimConfig = OptimConfig(), mish: str = "torch", population: int = 1) -> Agent:
     """Discrete SAC on the factorised action (docs/system_model.md section 6): ``GdrsSACLoss`` with the
@@ -144,8 +150,8 @@ def make_gdrs(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), loss
     ``actor.eval_seed``; the three share the chain's parameters."""
     policy = make_policy(env, actor, mish=mish, population=population)
     diffusion = isinstance(actor, DiffusionActorConfig)
-    loss_noise = ChainNoise(None if not diffusion or actor.loss_noise == "fresh" else actor.eval_seed)
-    loss_actor = with_chain_noise(env, policy, loss_noise, saturation=diffusion and actor.saturation_penalty > 0)
+    loss_actor = with_chain_noise(env, policy, loss_chain_noise(actor),
+                                  saturation=diffusion and actor.saturation_penalty > 0)
     nvec = env.action_branches.nvec
     critic = option_values(env.observation_spec["observation"].shape[-1], nvec, mish=mish, population=population,
                            pairs=loss.critic_pairs).to(env.device)
