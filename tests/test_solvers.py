@@ -13,6 +13,8 @@ from torchrl.collectors import RandomPolicy
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.envs.physics.channel import channel_gain
+from rsma_torchrl.envs.physics.computing import processed_data
+from rsma_torchrl.envs.physics.multiple_access import all_orders, uplink_rates
 from rsma_torchrl.objectives import make_gdrs
 from rsma_torchrl.objectives.configs import DiffusionActorConfig
 from rsma_torchrl.solvers import (
@@ -28,7 +30,8 @@ from rsma_torchrl.solvers import (
     solve,
     start_state,
 )
-from rsma_torchrl.solvers.allocation import choice_rates, position_grid, reducible
+from rsma_torchrl.solvers.allocation import choice_rates, orders_searched, position_grid, reducible
+from rsma_torchrl.solvers.optimum import dp_optimum, solvable
 from rsma_torchrl.trainers.evaluation import evaluate
 
 TINY = ScenarioConfig(num_gts=1, num_slots=2, area_x=20.0, area_y=20.0, h_max=110.0, start_h=110.0, t_max=2.0,
@@ -173,3 +176,51 @@ def test_reference_factory_refuses_unknown_names_and_solving_random_layouts():
         reference_policy("oracle", env)
     with pytest.raises(ValueError, match="env.layout must be 'fixed' or 'explicit'"):
         reference_policy("dp", RsmaMecEnv(ScenarioConfig(num_slots=2, layout="random"), batch_size=1))
+
+
+OPTIMAL_K2 = ScenarioConfig(area_x=60.0, area_y=60.0, num_slots=15, num_gts=2, decoding="optimal")
+
+
+@pytest.mark.parametrize("access", ["rsma", "noma"])
+def test_optimal_decoding_scores_each_choice_at_the_order_the_env_picks(access):
+    """Under decoding='optimal' the table's A is at least the priority order's at every position, above it
+    somewhere, and its best choices reach that A in the env's own slot rates (every order searched there)."""
+    cfg = OPTIMAL_K2.replace(access=access)
+    gts = RsmaMecEnv(cfg, batch_size=1).terminals
+    args = gts.gt_position[0], gts.task_cycles[0], gts.task_data[0]
+    best, priority = allocation_table(cfg, *args), allocation_table(cfg.replace(decoding="priority"), *args)
+    assert best.exact and reducible(cfg) == (access == "noma")
+    assert bool((best.rate_all >= priority.rate_all * (1 - 1e-6)).all())
+    assert bool((best.rate_all > priority.rate_all * (1 + 1e-4)).any())
+    k = cfg.num_gts
+    choice = best.choice_all.reshape(-1, 2 * k)
+    offload = choice[:, :k] == 1
+    fractions = torch.tensor(RsmaMecEnv(cfg).action_branches.power_fractions)[choice[:, k:]]
+    gain = channel_gain(position_grid(cfg).reshape(-1, 3), args[0], cfg)
+    t = torch.ones(len(choice), 1)
+    rate = uplink_rates(gain, offload, fractions, cfg, permutations=all_orders(cfg.num_messages),
+                        optimal_inputs=(offload, args[1].expand_as(gain), args[2].expand_as(gain), t))
+    processed = processed_data(offload, rate / cfg.rate_unit, args[1], args[2], t, cfg.f_uav, cfg.f_gt)
+    torch.testing.assert_close(cfg.reward_scale * processed.sum(-1), best.rate_all.flatten(), rtol=1e-5, atol=0)
+
+
+def test_the_dp_under_the_optimal_order_is_what_its_replay_earns():
+    env, table, solution = solved(OPTIMAL_K2)
+    metrics, _ = evaluate(TablePolicy(OPTIMAL_K2, table, solution.model, solution.policy), env)
+    assert table.exact
+    assert metrics["return"] == pytest.approx(float(solution.values[0, start_state(OPTIMAL_K2)]), rel=1e-5)
+
+
+def test_rsma_under_the_optimal_order_beyond_two_gts_is_labelled_approximate():
+    cfg = ScenarioConfig(area_x=20.0, area_y=20.0, num_slots=3, decoding="optimal")  # 4,096 choices x 720 orders
+    assert orders_searched(cfg) == 720 and orders_searched(cfg.replace(access="noma")) == 6
+    gts = RsmaMecEnv(cfg, batch_size=1).terminals
+    table = allocation_table(cfg, gts.gt_position[0], gts.task_cycles[0], gts.task_data[0])
+    assert not table.exact and torch.isfinite(table.rate_all).all()
+
+
+def test_the_optimum_is_refused_where_the_optimal_order_search_is_not_exact():
+    assert solvable(OPTIMAL_K2) and solvable(OPTIMAL_K2.replace(num_gts=4, access="noma"))
+    assert not solvable(OPTIMAL_K2.replace(num_gts=3)) and not solvable(OPTIMAL_K2.replace(decoding="random"))
+    with pytest.raises(ValueError, match="num_gts <= 2 for rsma"):
+        dp_optimum(OPTIMAL_K2.replace(num_gts=3), RsmaMecEnv(OPTIMAL_K2.replace(num_gts=3)).terminals)

@@ -12,10 +12,15 @@ options collapse to computing locally or offloading at each distinct total power
 dominated by computing locally): 5^K joint choices instead of 16^K at the defaults. Elsewhere (unequal split
 ratios under the priority order) every joint choice is enumerated while there are at most EXHAUSTIVE_LIMIT, and
 coordinate ascent (``exact=False``) takes over beyond. Both sort the decoding order once per position.
+
+Under ``decoding='optimal'`` the env decodes each slot in the SIC order that maximises its processed data, so
+every (position, choice) is scored at its own best order, searched over all M! orders as the env does; the
+enumeration counts choices times orders against EXHAUSTIVE_LIMIT.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from itertools import product
 
@@ -27,9 +32,12 @@ from rsma_torchrl.envs.grid import grid_position
 from rsma_torchrl.envs.physics.channel import channel_gain
 from rsma_torchrl.envs.physics.computing import processed_data
 from rsma_torchrl.envs.physics.multiple_access import (
+    all_orders,
     decoding_order,
     fdma_rates,
     gain_order,
+    message_powers,
+    optimal_order,
     priority_order,
     priority_weights,
     sic_rates,
@@ -54,9 +62,21 @@ class AllocationTable:
 
 
 def _check(cfg: ScenarioConfig) -> None:
-    if cfg.decoding not in ("priority", "gain"):
+    if cfg.decoding not in ("priority", "gain", "optimal"):
         raise ValueError(f"ScenarioConfig.decoding={cfg.decoding!r} is invalid for the reference solvers: "
-                         "they need a deterministic order, 'priority' or 'gain'")
+                         "they need a deterministic order, 'priority', 'gain' or 'optimal'")
+
+
+def best_orders(cfg: ScenarioConfig, snr: torch.Tensor, offload: torch.Tensor, cycles: torch.Tensor,
+                data: torch.Tensor, repeats: int) -> torch.Tensor:
+    """The env's ``decoding='optimal'`` order [P, C, M] of every choice's messages (snr [P, C, M], each GT's
+    ``repeats`` messages adjacent in the flat index), searched over every order as ``optimal_order`` does in a
+    slot; processed data is proportional to the duration, so the order found at 1 s is the slot's."""
+    lead = snr.shape[:-1]
+    message_gt = torch.arange(cfg.num_gts).repeat_interleave(repeats)
+    return optimal_order(snr, all_orders(snr.shape[-1]), message_gt, offload.expand(*lead, -1),
+                         cycles.expand(*lead, -1), data.expand(*lead, -1), torch.ones(*lead, 1, dtype=snr.dtype),
+                         cfg)
 
 
 def choice_rates(cfg: ScenarioConfig, gain: torch.Tensor, choices: torch.Tensor, cycles: torch.Tensor,
@@ -73,10 +93,13 @@ def choice_rates(cfg: ScenarioConfig, gain: torch.Tensor, choices: torch.Tensor,
     fractions = fractions_table[choices[..., k:]]
     weights = priority_weights(cfg)
     repeats = cfg.num_submessages if cfg.access == "rsma" else 1
-    order = None
-    if cfg.access != "fdma":
-        order = decoding_order(gain, gain.repeat_interleave(repeats, dim=-1), cfg, weights=weights)[:, None, :]
     g = gain[:, None, :].expand(-1, choices.shape[1], -1)
+    order = None
+    if cfg.access != "fdma" and cfg.decoding == "optimal":
+        snr = g.repeat_interleave(repeats, dim=-1) * message_powers(fractions, offload, cfg.p_max_w, cfg.access)
+        order = best_orders(cfg, snr / cfg.noise_power_w, offload, cycles, data, repeats)
+    elif cfg.access != "fdma":
+        order = decoding_order(gain, gain.repeat_interleave(repeats, dim=-1), cfg, weights=weights)[:, None, :]
     rate = uplink_rates(g, offload, fractions, cfg, weights=weights, order=order)
     return _score(cfg, offload, rate, cycles, data)
 
@@ -90,8 +113,28 @@ def _score(cfg: ScenarioConfig, offload: torch.Tensor, rate: torch.Tensor, cycle
 
 
 def reducible(cfg: ScenarioConfig) -> bool:
-    """Whether each GT's rate depends only on its total power: its sub-messages are decoded back to back."""
-    return cfg.access != "rsma" or cfg.decoding == "gain" or len(set(cfg.split_ratios)) == 1
+    """Whether each GT's rate depends only on its total power: its sub-messages are decoded back to back (the
+    optimal order may interleave them under RSMA)."""
+    if cfg.access != "rsma":
+        return True
+    return cfg.decoding == "gain" or (cfg.decoding == "priority" and len(set(cfg.split_ratios)) == 1)
+
+
+def orders_searched(cfg: ScenarioConfig) -> int:
+    """How many SIC orders each choice is scored at: M! under decoding='optimal' (NOMA: K!, FDMA: none), else 1."""
+    if cfg.decoding != "optimal" or cfg.access == "fdma":
+        return 1
+    return math.factorial(cfg.num_gts if reducible(cfg) else cfg.num_messages)
+
+
+def exact_search(cfg: ScenarioConfig, reduce: bool = True) -> bool:
+    """Whether ``allocation_table`` enumerates (exact) rather than ascends by coordinates: the reduced choices
+    always, except under decoding='optimal', where choices times orders must stay within EXHAUSTIVE_LIMIT."""
+    reduced = reduce and reducible(cfg)
+    if reduced and cfg.decoding != "optimal":
+        return True
+    options = len(total_power_options(cfg)[0]) if reduced else 1 + len(ActionBranches.from_config(cfg).power_fractions)
+    return options ** cfg.num_gts * orders_searched(cfg) <= EXHAUSTIVE_LIMIT
 
 
 def gt_order(cfg: ScenarioConfig, gain: torch.Tensor) -> torch.Tensor:
@@ -122,7 +165,11 @@ def reduced_choice_rates(cfg: ScenarioConfig, gain: torch.Tensor, offload: torch
         rate = fdma_rates(g, power_w, cfg)
     else:
         snr = g * power_w / cfg.noise_power_w
-        rate = sic_rates(snr, gt_order(cfg, gain)[:, None, :].expand_as(snr), cfg.bandwidth_hz)
+        if cfg.decoding == "optimal":
+            order = best_orders(cfg, snr, offload.expand_as(snr), cycles, data, 1)
+        else:
+            order = gt_order(cfg, gain)[:, None, :].expand_as(snr)
+        rate = sic_rates(snr, order, cfg.bandwidth_hz)
     return _score(cfg, offload, rate, cycles, data)
 
 
@@ -182,8 +229,7 @@ def allocation_table(cfg: ScenarioConfig, gt_position: torch.Tensor, cycles: tor
     """The best choices at every grid position for one layout (gt_position [K, 2], cycles and data [K]).
 
     Exact over the reduced choices where ``reducible`` (and ``reduce``), else over all (1 + n_power)^K distinct
-    choices while that is <= EXHAUSTIVE_LIMIT, in chunks of positions; otherwise coordinate ascent
-    (``exact=False``).
+    choices, in chunks of positions, where ``exact_search``; otherwise coordinate ascent (``exact=False``).
     """
     _check(cfg)
     grid = position_grid(cfg)
@@ -191,15 +237,13 @@ def allocation_table(cfg: ScenarioConfig, gt_position: torch.Tensor, cycles: tor
     gain = channel_gain(flat, gt_position.float(), cfg)
     k = cfg.num_gts
     reduced = reduce and reducible(cfg)
+    exact = exact_search(cfg, reduce)
     if reduced:
         options, totals = total_power_options(cfg)
         picks = torch.cartesian_prod(*[torch.arange(len(options))] * k).reshape(-1, k)
         choices = torch.cat([options[picks, 0], options[picks, 1]], dim=-1)
         offload, power_w = choices[:, :k] == 1, totals[picks].to(gain.dtype) * cfg.p_max_w
-        exact = True
     else:
-        n_choices = (1 + len(ActionBranches.from_config(cfg).power_fractions)) ** k
-        exact = n_choices <= EXHAUSTIVE_LIMIT
         choices = all_choices(cfg) if exact else None
 
     def score(part: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:

@@ -29,14 +29,14 @@ from rsma_torchrl.envs.metrics import episode_metrics, summarize
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.sealed_file import CorruptFileError, read_sealed, write_sealed
-from rsma_torchrl.solvers.allocation import AllocationTable, allocation_table
+from rsma_torchrl.solvers.allocation import EXHAUSTIVE_LIMIT, AllocationTable, allocation_table, exact_search
 from rsma_torchrl.solvers.dynamic_programming import DPSolution, solve, start_state
 from rsma_torchrl.solvers.policies import TablePolicy
 
 OPTIMUM_VERSION = 2  # 2: sealed cache files
 CACHE_KIND = "dp-cache"
 CACHE_ENV = "RSMA_TORCHRL_CACHE"
-SOLVABLE_DECODINGS = ("priority", "gain")
+SOLVABLE_DECODINGS = ("priority", "gain", "optimal")
 
 
 def cache_dir() -> Path:
@@ -60,8 +60,9 @@ def optimum_key(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float
 
 
 def solvable(cfg: ScenarioConfig) -> bool:
-    """Whether the DP has an optimum for this scenario: a deterministic decoding order."""
-    return cfg.decoding in SOLVABLE_DECODINGS
+    """Whether the DP has an optimum for this scenario: a deterministic decoding order, and under 'optimal' an
+    exact search (beyond it the table's coordinate ascent would make optimality a ratio to a guess)."""
+    return cfg.decoding in SOLVABLE_DECODINGS and (cfg.decoding != "optimal" or exact_search(cfg))
 
 
 def cached_allocation_table(cfg: ScenarioConfig, terminals: GroundTerminals,
@@ -124,8 +125,9 @@ def dp_optimum(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float 
                directory: Path | None = None) -> dict:
     """The cached optimum of this (scenario, terminals, discount), solved and stored on a miss."""
     if not solvable(cfg):
-        raise ValueError(f"ScenarioConfig.decoding={cfg.decoding!r} has no DP optimum: the solver needs a "
-                         f"deterministic order, one of {SOLVABLE_DECODINGS}")
+        raise ValueError(f"ScenarioConfig.decoding={cfg.decoding!r} has no DP optimum here: the solver needs a "
+                         f"deterministic order, one of {SOLVABLE_DECODINGS}, and under 'optimal' at most "
+                         f"{EXHAUSTIVE_LIMIT:,} choices x SIC orders per position (num_gts <= 2 for rsma)")
     inputs = _inputs(cfg, terminals, discount)
     path = (directory or cache_dir()) / "dp" / f"{optimum_key(cfg, terminals, discount)}.json"
     stored = _read_cache(path)

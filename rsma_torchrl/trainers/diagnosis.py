@@ -320,7 +320,7 @@ def _check_diagnosable(cfg: DictConfig) -> None:
                          "layout; diagnose a run trained with env.layout=fixed or explicit")
     if not solvable(scenario(cfg)):
         raise ValueError(f"env.decoding={cfg.env.decoding!r} is invalid for the diagnosis: the DP needs a "
-                         "deterministic decoding order, 'priority' or 'gain'")
+                         "deterministic decoding order, 'priority', 'gain' or 'optimal' (exact only for few GTs)")
 
 
 def evenly_spaced(rows: TensorDictBase | None, count: int) -> TensorDictBase | None:
