@@ -7,13 +7,14 @@ The same loop as recipes/gdrs.py, on conf/dqn.yaml (= gdrs.yaml with loss=dqn).
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
+from rsma_torchrl.trainers.hydra_config import refuse_moved_keys, refuse_unknown_keys
 from rsma_torchrl.trainers.loops import train_off_policy
 
 
@@ -24,4 +25,5 @@ def main(cfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
+    refuse_moved_keys(sys.argv[1:])
     main()

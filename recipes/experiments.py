@@ -14,6 +14,7 @@ callback writes results/<profile>/<figure>.{csv,png} (recipes/aggregate.py redoe
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import hydra
@@ -21,7 +22,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from rsma_torchrl.experiments import run_experiment
-from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
+from rsma_torchrl.trainers.hydra_config import refuse_moved_keys, refuse_unknown_keys
 
 
 @hydra.main(config_path="conf", config_name="experiments", version_base=None)
@@ -31,4 +32,5 @@ def main(cfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
+    refuse_moved_keys(sys.argv[1:])
     main()

@@ -9,13 +9,14 @@ Writes the same config.yaml, curves.csv, wandb run, checkpoint.pt and eval.json 
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
+from rsma_torchrl.trainers.hydra_config import refuse_moved_keys, refuse_unknown_keys
 from rsma_torchrl.trainers.loops import train_on_policy
 
 
@@ -26,4 +27,5 @@ def main(cfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
+    refuse_moved_keys(sys.argv[1:])
     main()

@@ -28,7 +28,7 @@ from rsma_torchrl.experiments import resolvers  # noqa: F401  (the path_name res
 from rsma_torchrl.sealed_file import read_sealed
 from rsma_torchrl.solvers.optimum import CACHE_KIND, dp_optimum
 from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint, save_checkpoint
-from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
+from rsma_torchrl.trainers.hydra_config import refuse_moved_keys, refuse_unknown_keys
 from rsma_torchrl.trainers.loops import train
 from rsma_torchrl.trainers.run_lock import LOCK_FILE, RunDirectoryBusyError, RunDirectoryLock
 
@@ -241,3 +241,12 @@ def test_a_fresh_run_refuses_a_used_directory_and_a_resume_there_removes_a_kille
     with pytest.warns(UserWarning, match=r"removing \['checkpoint.pt.99999.tmp'\]"):
         train(recipe_config(*TINY, "episodes=4", f"resume={tmp_path / 'checkpoint.pt'}"), tmp_path)
     assert not leftover.exists() and read_checkpoint(tmp_path / "checkpoint.pt")["counters"]["episodes"] == 4
+
+
+@pytest.mark.parametrize("argument", ["actor.ema_decay=0.9", "+actor.ema_decay=0.9", "++actor.ema_decay=0.9"])
+def test_an_override_of_a_moved_key_names_its_new_key(argument):
+    with pytest.raises(SystemExit, match=re.escape("moved to 'eval.ema_decay'; write eval.ema_decay=0.9")):
+        refuse_moved_keys(["-m", "episodes=2", argument])
+    refuse_moved_keys(["-m", "eval.ema_decay=0.9", "hydra.run.dir=x"])
+    for name in ("gdrs", "dqn", "ppo", "experiments"):
+        assert "    refuse_moved_keys(sys.argv[1:])\n    main()" in (ROOT / "recipes" / f"{name}.py").read_text(), name

@@ -24,6 +24,7 @@ from omegaconf import OmegaConf
 
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.objectives.configs import ACTOR_CONFIGS, LOSS_CONFIGS, SECTION_CONFIGS
+from rsma_torchrl.trainers.checkpoint import MOVED_FIELDS
 
 ENV_GROUP, ENV_NODE = "env", "default"
 _UNTYPED = {"gt_positions": list[Any] | None}
@@ -71,6 +72,17 @@ def dotted_keys(tree: dict, prefix: str = "") -> list[str]:
         if isinstance(value, dict):
             keys += dotted_keys(value, f"{prefix}{key}.")
     return keys
+
+
+def refuse_moved_keys(arguments: list[str]) -> None:
+    """Refuse a command-line override of a key that moved (``checkpoint.MOVED_FIELDS``), naming its new key; call it
+    before the Hydra app, whose struct check would otherwise say only that the key is absent."""
+    lines = [a for a in arguments if "=" in a and not a.startswith("-")]
+    for override in OverridesParser.create().parse_overrides(lines):
+        new = MOVED_FIELDS.get(override.key_or_group.lstrip("+~"))
+        if new is not None:
+            raise SystemExit(f"error: {override.input_line!r}: the option {override.key_or_group!r} moved to {new!r}; "
+                             f"write {new}={override.value()}")
 
 
 def refuse_unknown_keys() -> None:
