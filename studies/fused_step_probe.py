@@ -1,6 +1,7 @@
 """How far torch.compile takes one env step on this CPU: the env's own step (decode, ``step_slot``, observation)
 eager and compiled, against a probe of the same slot with K unrolled (every quantity a [B] tensor, the decoding
-order by pairwise comparison, lookups as one-hot dot products), compiled. Issue 36's item 3 asks for 5x.
+order by pairwise comparison, lookups as one-hot dot products), compiled, on the env's batch-first inputs and on
+batch-last float32 copies of them (with the cost of making that copy of the action). Issue 36's item 3 asks 5x.
 
     OMP_NUM_THREADS=1 python studies/fused_step_probe.py [--batch 16384] [--rounds 3]
 
@@ -34,8 +35,10 @@ def env_slot(env: RsmaMecEnv):
     return slot
 
 
-def unrolled_slot(env: RsmaMecEnv):
-    """The same slot written over [B] tensors: reward, energy, GT rates [B, K] and new cell [B, 2]."""
+def unrolled_slot(env: RsmaMecEnv, batch_last: bool = False):
+    """The same slot written over [B] tensors: reward, energy, GT rates [B, K] and new cell [B, 2]. With
+    ``batch_last`` every input is stored batch-last ([sum(nvec), B] float one-hots, [K, 2, B] positions, ...), so
+    that each [B] column is a contiguous load."""
     cfg, branches = env.config, env.action_branches
     k, subs = cfg.num_gts, cfg.num_submessages
     starts = [sum(branches.nvec[:b]) for b in range(branches.num_branches)]
@@ -44,12 +47,15 @@ def unrolled_slot(env: RsmaMecEnv):
     a1 = cfg.zeta_los_db - cfg.zeta_nlos_db
     a2 = 20 * math.log10(4 * math.pi * cfg.carrier_hz / cfg.light_speed) + cfg.zeta_nlos_db
 
+    def col(x, *index):  # x[:, index] of a batch-first input, x[index] of a batch-last one
+        return x[index] if batch_last else x[(slice(None), *index)]
+
     def dot(onehot, branch, values):  # sum_j onehot[:, start + j] * values[j]: a table lookup of a one-hot
-        return sum(onehot[:, starts[branch] + j] * v for j, v in enumerate(values) if v != 0)
+        return sum(col(onehot, starts[branch] + j) * v for j, v in enumerate(values) if v != 0)
 
     def slot(onehot, gt_position, task_cycles, task_data, cell, altitude):
         oh = onehot.to(torch.float32)
-        cx, cy = cell[:, 0], cell[:, 1]
+        cx, cy = col(cell, 0), col(cell, 1)
         tx = cx + dot(oh, 0, [d[0] for d in MOVE_DELTA]).to(torch.int64)
         ty = cy + dot(oh, 0, [d[1] for d in MOVE_DELTA]).to(torch.int64)
         inside = (tx >= 0) & (tx < cfg.n_cells[0]) & (ty >= 0) & (ty < cfg.n_cells[1])
@@ -68,8 +74,8 @@ def unrolled_slot(env: RsmaMecEnv):
         energy = duration * power
         offload, snr, keys = [], [], []
         for gt in range(k):
-            offload.append(oh[:, starts[3 + gt] + 1] == 1)
-            horizontal = torch.sqrt((gt_position[:, gt, 0] - x1) ** 2 + (gt_position[:, gt, 1] - y1) ** 2)
+            offload.append(col(oh, starts[3 + gt] + 1) == 1)
+            horizontal = torch.sqrt((col(gt_position, gt, 0) - x1) ** 2 + (col(gt_position, gt, 1) - y1) ** 2)
             p_los = torch.sigmoid(cfg.los_beta * (torch.rad2deg(torch.atan2(h1, horizontal)) - cfg.los_alpha)
                                   - math.log(cfg.los_alpha))
             gain = torch.pow(10.0, -(10 * torch.log10(h1 * h1 + horizontal * horizontal) + a1 * p_los + a2) / 10)
@@ -86,14 +92,15 @@ def unrolled_slot(env: RsmaMecEnv):
         processed = 0
         for gt in range(k):
             r = gt_rate[gt] / cfg.rate_unit
-            served = cfg.f_uav * task_data[:, gt]
-            processed = processed + torch.where(offload[gt], served / (r * task_cycles[:, gt] + served) * duration * r,
-                                                duration * cfg.f_gt)
+            served = cfg.f_uav * col(task_data, gt)
+            kappa = served / (r * col(task_cycles, gt) + served)
+            processed = processed + torch.where(offload[gt], kappa * duration * r, duration * cfg.f_gt)
         violation = (v_h > cfg.v_h_max + 1e-6) | (v_v > cfg.v_v_max + 1e-6)
         for gt in range(k):
             violation = violation | (offload[gt] & (gt_rate[gt] / cfg.bandwidth_hz < cfg.r_min))
         reward = cfg.reward_scale * processed / energy - cfg.penalty_scale * cfg.penalty * violation
-        return reward, energy, torch.stack(gt_rate, -1), torch.stack([nx, ny], -1)
+        dim = 0 if batch_last else -1
+        return reward, energy, torch.stack(gt_rate, dim), torch.stack([nx, ny], dim)
 
     return slot
 
@@ -120,12 +127,19 @@ def main() -> None:
     probe = torch.compile(unrolled_slot(env), dynamic=False)
     probe_args = (onehot, terminals.gt_position, terminals.task_cycles, terminals.task_data, state.cell,
                   state.altitude)
+    probe_last = torch.compile(unrolled_slot(env, batch_last=True), dynamic=False)
+    to_batch_last = torch.compile(lambda x: x.t().to(torch.float32).contiguous(), dynamic=False)
+    last_args = (to_batch_last(onehot), terminals.gt_position.permute(1, 2, 0).contiguous(),
+                 terminals.task_cycles.t().contiguous(), terminals.task_data.t().contiguous(),
+                 state.cell.t().contiguous(), state.altitude)
     reference_state, reference, _ = eager(onehot, terminals, state)
-    reward, energy, rate, cell = probe(*probe_args)
-    assert torch.equal(cell, reference_state.cell)
-    for name, got, want in (("reward", reward, reference.reward), ("energy", energy, reference.energy),
-                            ("rate", rate, reference.rate)):
-        torch.testing.assert_close(got, want, rtol=1e-5, atol=0, msg=lambda m, n=name: f"{n}: {m}")
+    for fn, fn_args, last in ((probe, probe_args, False), (probe_last, last_args, True)):
+        reward, energy, rate, cell = fn(*fn_args)
+        rate, cell = (rate.t(), cell.t()) if last else (rate, cell)
+        assert torch.equal(cell, reference_state.cell)
+        for name, got, want in (("reward", reward, reference.reward), ("energy", energy, reference.energy),
+                                ("rate", rate, reference.rate)):
+            torch.testing.assert_close(got, want, rtol=1e-5, atol=0, msg=lambda m, n=name: f"{n}: {m}")
     compiled(onehot, terminals, state)
 
     def full_step():
@@ -134,13 +148,19 @@ def main() -> None:
         _, td = env.step_and_maybe_reset(td)
 
     figures = {"env.step_and_maybe_reset": [], "decode + step_slot + observation, eager": [],
-               "the same, torch.compile": [], "K-unrolled probe, torch.compile": []}
+               "the same, torch.compile": [], "K-unrolled probe, torch.compile": [],
+               "K-unrolled probe, batch-last float32 inputs, torch.compile": [],
+               "the bool action to batch-last float32 (what the last one needs first)": []}
     for _ in range(args.rounds):
         figures["env.step_and_maybe_reset"].append(timed(full_step, (), args.repeats))
         figures["decode + step_slot + observation, eager"].append(timed(eager, (onehot, terminals, state),
                                                                         args.repeats))
         figures["the same, torch.compile"].append(timed(compiled, (onehot, terminals, state), args.repeats))
         figures["K-unrolled probe, torch.compile"].append(timed(probe, probe_args, args.repeats))
+        figures["K-unrolled probe, batch-last float32 inputs, torch.compile"].append(
+            timed(probe_last, last_args, args.repeats))
+        figures["the bool action to batch-last float32 (what the last one needs first)"].append(
+            timed(to_batch_last, (onehot,), args.repeats))
     base = statistics.median(figures["decode + step_slot + observation, eager"])
     print(f"torch {torch.__version__}, {torch.backends.cpu.get_cpu_capability()}, {torch.get_num_threads()} "
           f"thread(s), B = {args.batch}, median of {args.rounds} rounds of {args.repeats} calls")
