@@ -79,7 +79,7 @@ def refuse_moved_keys(arguments: list[str]) -> None:
     before the Hydra app, whose struct check would otherwise say only that the key is absent."""
     lines = [a for a in arguments if "=" in a and not a.startswith("-")]
     for override in OverridesParser.create().parse_overrides(lines):
-        new = MOVED_FIELDS.get(override.key_or_group.lstrip("+~"))
+        new = MOVED_FIELDS.get(override.key_or_group)
         if new is not None:
             raise SystemExit(f"error: {override.input_line!r}: the option {override.key_or_group!r} moved to {new!r}; "
                              f"write {new}={override.value()}")
