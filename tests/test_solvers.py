@@ -222,5 +222,6 @@ def test_rsma_under_the_optimal_order_beyond_two_gts_is_labelled_approximate():
 def test_the_optimum_is_refused_where_the_optimal_order_search_is_not_exact():
     assert solvable(OPTIMAL_K2) and solvable(OPTIMAL_K2.replace(num_gts=4, access="noma"))
     assert not solvable(OPTIMAL_K2.replace(num_gts=3)) and not solvable(OPTIMAL_K2.replace(decoding="random"))
+    assert solvable(OPTIMAL_K2.replace(num_gts=8, access="fdma"))  # FDMA has no order to search
     with pytest.raises(ValueError, match="num_gts <= 2 for rsma"):
         dp_optimum(OPTIMAL_K2.replace(num_gts=3), RsmaMecEnv(OPTIMAL_K2.replace(num_gts=3)).terminals)

@@ -129,9 +129,10 @@ def orders_searched(cfg: ScenarioConfig) -> int:
 
 def exact_search(cfg: ScenarioConfig, reduce: bool = True) -> bool:
     """Whether ``allocation_table`` enumerates (exact) rather than ascends by coordinates: the reduced choices
-    always, except under decoding='optimal', where choices times orders must stay within EXHAUSTIVE_LIMIT."""
+    always, except where every choice is scored at several orders (decoding='optimal'), where choices times orders
+    must stay within EXHAUSTIVE_LIMIT."""
     reduced = reduce and reducible(cfg)
-    if reduced and cfg.decoding != "optimal":
+    if reduced and orders_searched(cfg) == 1:
         return True
     options = len(total_power_options(cfg)[0]) if reduced else 1 + len(ActionBranches.from_config(cfg).power_fractions)
     return options ** cfg.num_gts * orders_searched(cfg) <= EXHAUSTIVE_LIMIT
