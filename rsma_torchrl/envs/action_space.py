@@ -116,7 +116,7 @@ class ActionBranches:
         flat = onehot.reshape(-1, self.onehot_size)
         if self.onehot_size * self.num_branches <= DECODER_MATRIX_LIMIT:
             bits = flat.view(torch.uint8) if flat.dtype == torch.bool else flat  # uint8 -> float is the fast cast
-            coded = bits.to(torch.float32) @ _decoder(self.nvec, flat.device)
+            coded = (bits.to(torch.float32) @ _decoder(self.nvec, flat.device))[:, :self.num_branches].contiguous()
             base = max(self.nvec)
             counts = torch.div(coded, base, rounding_mode="floor")
             index = coded - counts * base
@@ -176,12 +176,16 @@ class ActionBranches:
                              f"with nvec={list(self.nvec)}")
 
 
+DECODER_COLUMNS = 16  # the decoder matrix's columns are padded to a multiple of this: sgemm runs 3x faster at 16
+# output columns than at 9 (K = 3) at large batches (docs/benchmarks.md)
+
+
 @lru_cache(maxsize=64)
 def _decoder(nvec: tuple[int, ...], device: torch.device) -> torch.Tensor:
-    """[sum(nvec), branches]: one-hots times it give, per branch, count * max(nvec) + the sum of the set options'
-    indices (exact in float32: sums of a few small integers), so a branch is valid iff that lies in [max(nvec),
-    2 max(nvec)) and its option is the remainder: decoding is one matrix product."""
-    matrix = torch.zeros(sum(nvec), len(nvec))
+    """[sum(nvec), branches padded with zero columns]: one-hots times it give, per branch, count * max(nvec) + the
+    sum of the set options' indices (exact in float32: sums of a few small integers), so a branch is valid iff that
+    lies in [max(nvec), 2 max(nvec)) and its option is the remainder: decoding is one matrix product."""
+    matrix = torch.zeros(sum(nvec), -(-len(nvec) // DECODER_COLUMNS) * DECODER_COLUMNS)
     column = 0
     for b, n in enumerate(nvec):
         matrix[column:column + n, b] = torch.arange(n, dtype=torch.float32) + max(nvec)
