@@ -167,7 +167,7 @@ def reduced_choice_rates(cfg: ScenarioConfig, gain: torch.Tensor, offload: torch
     else:
         snr = g * power_w / cfg.noise_power_w
         if cfg.decoding == "optimal":
-            order = best_orders(cfg, snr, offload.expand_as(snr), cycles, data, 1)
+            order = best_orders(cfg, snr, offload, cycles, data, 1)
         else:
             order = gt_order(cfg, gain)[:, None, :].expand_as(snr)
         rate = sic_rates(snr, order, cfg.bandwidth_hz)
