@@ -19,6 +19,7 @@ from omegaconf import OmegaConf
 from rsma_torchrl.experiments import aggregate, collect_runs, mean_ci, paired_difference, run_experiment, summarize
 from rsma_torchrl.experiments.aggregate import read_csv
 from rsma_torchrl.experiments.claims import best_value_claim, check_claims, gain_claim, optimum_claims, rising_claim
+from rsma_torchrl.experiments.plots import paired_by_seed, plot_sweep
 from rsma_torchrl.trainers.curves import CurvesFile
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -55,6 +56,19 @@ def test_summarize_and_paired_difference():
     assert gain["mean"] == pytest.approx(1.0) and gain["std"] == pytest.approx(0.0)
     with pytest.raises(ValueError, match="no"):
         paired_difference(rows, "eta", {"method": "a"}, {"method": "c"})
+
+
+def test_a_sweep_of_one_x_value_is_drawn_paired_by_seed(tmp_path):
+    figure = {"series": ["env.access"], "metric": "eta", "x": "env.p_max_mw", "x_label": "P_max (mW)",
+              "y_label": "eta", "title": "one x"}
+    rows = [{"env.access": a, "seed": s, "eta": v, "env.p_max_mw": 5.0}
+            for a, values in (("rsma", (3.0, 4.0)), ("noma", (2.0, 5.0)), ("fdma", (1.0,)))
+            for s, v in enumerate(values)]
+    keys, by_seed = paired_by_seed(figure, rows)
+    assert keys == [("rsma",), ("noma",), ("fdma",)]
+    assert by_seed[0] == [3.0, 2.0, 1.0] and by_seed[1][:2] == [4.0, 5.0] and math.isnan(by_seed[1][2])
+    plot_sweep(figure, rows, tmp_path / "one_x.png")
+    assert (tmp_path / "one_x.png").stat().st_size > 0
 
 
 def write_fake_run(run_dir: Path, method: str, seed: int, params: dict, ret: float, kind: str = "train") -> None:

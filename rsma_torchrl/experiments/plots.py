@@ -57,14 +57,47 @@ def _half_widths(stats: list[dict]) -> np.ndarray:
     return np.array([0.0 if math.isnan(s["ci_high"]) else s["ci_high"] - s["mean"] for s in stats])
 
 
+def paired_by_seed(figure: dict, rows: list[dict]) -> tuple[list[tuple], dict[object, list[float]]]:
+    """The series keys in first-seen order and, per seed (one layout), its ``figure.metric`` in each series
+    (NaN where that seed has no run of the series): what a grid of one x value compares."""
+    groups = group_rows(rows, figure["series"])
+    by_seed: dict[object, list[float]] = {}
+    for i, series in enumerate(groups.values()):
+        for row in series:
+            by_seed.setdefault(row["seed"], [math.nan] * len(groups))[i] = row[figure["metric"]]
+    return list(groups), by_seed
+
+
+def _plot_paired(ax, figure: dict, rows: list[dict]) -> None:
+    """One column per series: each seed's value as a grey line across the series (pairs by layout), and the
+    series' mean with its 95 % CI over seeds."""
+    keys, by_seed = paired_by_seed(figure, rows)
+    columns = np.arange(len(keys))
+    for values in by_seed.values():
+        ax.plot(columns, values, color="0.6", lw=0.8, marker=".", zorder=1)
+    stats = [mean_ci([v for v in column if not math.isnan(v)]) for column in zip(*by_seed.values())]
+    ax.errorbar(columns, [s["mean"] for s in stats], yerr=_half_widths(stats), fmt="o", color="C0", capsize=4,
+                zorder=2, label="mean, 95 % CI over seeds; grey: one seed (layout) each")
+    ax.set_xticks(columns, [series_label(figure, key) for key in keys], rotation=20, ha="right", fontsize=8)
+    ax.set_xlabel(f"{figure['x_label']} = {rows[0][figure['x']]:.7g}")
+
+
 def plot_sweep(figure: dict, runs: list[dict], path: Path) -> None:
     """Metric vs ``figure.x``: one line per series, mean over seeds with 95 % CI error bars (series shifted
-    sideways by 1.2 % of the x range each, so that their bars do not hide one another)."""
+    sideways by 1.2 % of the x range each, so that their bars do not hide one another). A panel with one x
+    value shows the series side by side instead, each seed's values joined across them (``_plot_paired``)."""
     panels = _panels(figure, runs)
     fig, axes = _axes(len(panels))
     for ax, (panel, rows) in zip(axes, panels.items()):
-        groups = group_rows(rows, figure["series"])
         values = [r[figure["x"]] for r in rows]
+        if len(set(values)) == 1:
+            _plot_paired(ax, figure, rows)
+            ax.set_ylabel(figure["y_label"])
+            ax.set_title(_panel_title(figure, panel), fontsize=10)
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=8)
+            continue
+        groups = group_rows(rows, figure["series"])
         dodge = 0.012 * (max(values) - min(values))
         for i, (key, series) in enumerate(groups.items()):
             by_x = group_rows(series, [figure["x"]])
