@@ -27,7 +27,8 @@ ENV = ScenarioConfig(num_gts=2, num_slots=4)
 def instances():
     env = RsmaMecEnv(ENV, batch_size=2, seed=0)
     agent = make_gdrs(env, MlpActorConfig())
-    collector = Collector(env, agent.collect_policy, frames_per_batch=2, total_frames=4, track_traj_ids=True)
+    collector = Collector(env, agent.collect_policy, frames_per_batch=2, total_frames=4, track_traj_ids=True,
+                          auto_register_policy_transforms=False)
     next(iter(collector))
     return {"Collector": collector, "MultiStepTransform": EpisodeEndMultiStep(2, 0.9),
             "DiscreteSACLoss": agent.loss}
