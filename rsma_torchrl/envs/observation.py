@@ -24,22 +24,24 @@ def task_progress(state: UavState, terminals: GroundTerminals) -> torch.Tensor:
     return (state.processed_total / terminals.task_data).clamp(max=1.0)
 
 
-def observation(cfg: ScenarioConfig, tables: SlotTables, terminals: GroundTerminals, state: UavState) -> torch.Tensor:
+def observation(cfg: ScenarioConfig, tables: SlotTables, terminals: GroundTerminals, state: UavState,
+                uav: torch.Tensor | None = None, progress: torch.Tensor | None = None) -> torch.Tensor:
     """GT positions / area, UAV x/area_x, y/area_y, (h - h_min)/(h_max - h_min), last duration / t_max,
     n / N and each GT's task progress, all in [0, 1]: [..., 3K + 5] float32; with ``observe_tasks`` also
     each GT's C_k and D_k scaled by task_cycles_range and task_data_range: [..., 5K + 5].
 
     The clamp only removes float32 rounding (e.g. 3 * (0.1 / 3) / 0.1 = 1.0000001), so the
-    observation never leaves the spec's [0, 1] bounds."""
+    observation never leaves the spec's [0, 1] bounds. ``uav`` and ``progress``: the state's ``uav_position`` and
+    ``task_progress`` where the caller has them already."""
     area = tables.grid_spacing * (tables.grid_points - 1)
-    uav = uav_position(cfg, tables, state.cell, state.altitude)
+    uav = uav_position(cfg, tables, state.cell, state.altitude) if uav is None else uav
     uav_norm = torch.cat([uav[..., :2] / area, (uav[..., 2:] - cfg.h_min) / (cfg.h_max - cfg.h_min)], dim=-1)
     parts = [
         (terminals.gt_position / area).flatten(-2),
         uav_norm,
         (state.last_duration / cfg.t_max)[..., None],
         (state.slot.to(torch.float32) / cfg.num_slots)[..., None],
-        task_progress(state, terminals),
+        task_progress(state, terminals) if progress is None else progress,
     ]
     if cfg.observe_tasks:
         parts += [scaled(terminals.task_cycles, *cfg.task_cycles_range),

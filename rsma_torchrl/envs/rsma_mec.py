@@ -145,14 +145,15 @@ class RsmaMecEnv(EnvBase):
 
     def _observe(self, outcome: SlotOutcome | None) -> dict[str, torch.Tensor]:
         cfg, state, terminals = self.config, self._state, self._terminals
+        uav, progress = uav_position(cfg, self._tables, state.cell, state.altitude), task_progress(state, terminals)
         out = {
-            "observation": observation(cfg, self._tables, terminals, state),
+            "observation": observation(cfg, self._tables, terminals, state, uav, progress),
             "gt_position": terminals.gt_position,
             "task_cycles": terminals.task_cycles,
             "task_data": terminals.task_data,
-            "uav_position": uav_position(cfg, self._tables, state.cell, state.altitude),
+            "uav_position": uav,
             "slot": state.slot[:, None],
-            "task_progress": task_progress(state, terminals),
+            "task_progress": progress,
         }
         if outcome is None:
             zeros1 = torch.zeros(*self.batch_size, 1, device=self.device)

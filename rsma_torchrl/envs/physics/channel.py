@@ -10,8 +10,9 @@ from rsma_torchrl.envs.config import ScenarioConfig
 
 
 def elevation_deg(height: torch.Tensor, horizontal: torch.Tensor) -> torch.Tensor:
-    """theta_k = arctan(h / l_k) in degrees; atan2 gives 90 degrees at l_k = 0 without a division."""
-    return torch.rad2deg(torch.atan2(height, horizontal))
+    """theta_k = arctan(h / l_k) in degrees, for h > 0 (h >= h_min >= 1 m): at l_k = 0, h / 0 = inf gives exactly
+    90 degrees; atan of the ratio is several times cheaper than atan2 on CPU (docs/benchmarks.md)."""
+    return torch.rad2deg(torch.atan(height / horizontal))
 
 
 def los_probability(theta_deg: torch.Tensor, alpha: float, beta: float) -> torch.Tensor:
@@ -33,6 +34,7 @@ def path_loss_db(height: torch.Tensor, horizontal: torch.Tensor, cfg: ScenarioCo
 
 def channel_gain(uav_xyz: torch.Tensor, gt_xy: torch.Tensor, cfg: ScenarioConfig) -> torch.Tensor:
     """Power gain g_k = 10^(-PL_k / 10) from UAV [..., 3] to every GT [..., K, 2]; returns [..., K]."""
-    horizontal = torch.linalg.vector_norm(gt_xy - uav_xyz[..., None, :2], dim=-1)
+    dx, dy = gt_xy[..., 0] - uav_xyz[..., 0:1], gt_xy[..., 1] - uav_xyz[..., 1:2]
+    horizontal = torch.sqrt(dx.square() + dy.square())  # 3x vector_norm over a trailing dim of 2
     height = uav_xyz[..., 2:3].expand_as(horizontal)
     return torch.pow(10.0, -path_loss_db(height, horizontal, cfg) / 10)

@@ -136,9 +136,10 @@ def constraint_violation(
     return speed_violation(v_h, v_v, cfg) | rate_violation(offload, rate, cfg) | c2
 
 
-def slot_reward(processed: torch.Tensor, energy: torch.Tensor, violation: torch.Tensor, cfg: ScenarioConfig):
-    """r = lambda1 sum_k processed_k / E - lambda2 PV, PV = c0 if any constraint flag is set."""
-    return cfg.reward_scale * processed.sum(-1) / energy - cfg.penalty_scale * cfg.penalty * violation
+def slot_reward(efficiency: torch.Tensor, violation: torch.Tensor, cfg: ScenarioConfig):
+    """r = lambda1 sum_k processed_k / E - lambda2 PV, PV = c0 if any constraint flag is set; ``efficiency`` is
+    sum_k processed_k / E."""
+    return cfg.reward_scale * efficiency - cfg.penalty_scale * cfg.penalty * violation
 
 
 def step_slot(
@@ -184,7 +185,8 @@ def step_slot(
     processed_total = state.processed_total + processed
     terminated = slot >= cfg.num_slots
     violation = constraint_violation(v_h, v_v, rate, offload, processed_total, terminals.task_data, terminated, cfg)
-    reward = slot_reward(processed, energy, violation, cfg)
+    efficiency = processed.sum(-1) / energy
+    reward = slot_reward(efficiency, violation, cfg)
     new_state = UavState(cell, altitude, duration, slot, processed_total)
     outcome = SlotOutcome(
         reward=reward,
@@ -192,7 +194,7 @@ def step_slot(
         duration=duration,
         rate=rate,
         processed=processed,
-        efficiency=processed.sum(-1) / energy,
+        efficiency=efficiency,
         violation=violation,
         boundary=boundary,
         terminated=terminated,
