@@ -37,6 +37,7 @@ from rsma_torchrl.envs.physics.multiple_access import (
     fdma_rates,
     gain_order,
     message_powers,
+    message_snr,
     optimal_order,
     priority_order,
     priority_weights,
@@ -84,20 +85,20 @@ def choice_rates(cfg: ScenarioConfig, gain: torch.Tensor, choices: torch.Tensor,
     """A (kbit/s) and the C10 flag of every choice at every position's gains [P, K]: [P, C] each.
 
     ``choices`` (offload_k, power_k) is [C, 2K], shared by all positions, or [P, C, 2K]. The SIC order is
-    the scenario's, computed once per position.
+    the scenario's, computed once per position. Shared choices are looked up once and broadcast against the
+    positions, never expanded.
     """
     k = cfg.num_gts
-    choices = choices.expand(gain.shape[0], *choices.shape[-2:])
     fractions_table = torch.tensor(ActionBranches.from_config(cfg).power_fractions, dtype=gain.dtype)
     offload = choices[..., :k] == 1
     fractions = fractions_table[choices[..., k:]]
     weights = priority_weights(cfg)
     repeats = cfg.num_submessages if cfg.access == "rsma" else 1
-    g = gain[:, None, :].expand(-1, choices.shape[1], -1)
+    g = gain[:, None, :]
     order = None
     if cfg.access != "fdma" and cfg.decoding == "optimal":
-        snr = g.repeat_interleave(repeats, dim=-1) * message_powers(fractions, offload, cfg.p_max_w, cfg.access)
-        order = best_orders(cfg, snr / cfg.noise_power_w, offload, cycles, data, repeats)
+        snr = message_snr(g, message_powers(fractions, offload, cfg.p_max_w, cfg.access), repeats, cfg)
+        order = best_orders(cfg, snr, offload, cycles, data, repeats)
     elif cfg.access != "fdma":
         order = decoding_order(gain, gain.repeat_interleave(repeats, dim=-1), cfg, weights=weights)[:, None, :]
     rate = uplink_rates(g, offload, fractions, cfg, weights=weights, order=order)
@@ -165,7 +166,7 @@ def reduced_choice_rates(cfg: ScenarioConfig, gain: torch.Tensor, offload: torch
     if cfg.access == "fdma":
         rate = fdma_rates(g, power_w, cfg)
     else:
-        snr = g * power_w / cfg.noise_power_w
+        snr = message_snr(g, power_w, 1, cfg)
         if cfg.decoding == "optimal":
             order = best_orders(cfg, snr, offload, cycles, data, 1)
         else:
@@ -226,11 +227,13 @@ def position_grid(cfg: ScenarioConfig) -> torch.Tensor:
 
 
 def allocation_table(cfg: ScenarioConfig, gt_position: torch.Tensor, cycles: torch.Tensor, data: torch.Tensor,
-                     chunk_rows: int = 1 << 21, reduce: bool = True) -> AllocationTable:
+                     chunk_rows: int = 1 << 17, reduce: bool = True) -> AllocationTable:
     """The best choices at every grid position for one layout (gt_position [K, 2], cycles and data [K]).
 
     Exact over the reduced choices where ``reducible`` (and ``reduce``), else over all (1 + n_power)^K distinct
     choices, in chunks of positions, where ``exact_search``; otherwise coordinate ascent (``exact=False``).
+    ``chunk_rows`` (positions x choices a chunk) keeps a chunk's tensors small enough that the allocator reuses
+    them instead of mapping fresh pages for each (docs/benchmarks.md).
     """
     _check(cfg)
     grid = position_grid(cfg)
