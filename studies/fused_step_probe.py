@@ -124,7 +124,8 @@ def main() -> None:
     terminals, state = env.terminals, env._state
     eager = env_slot(env)
     compiled = torch.compile(eager, dynamic=False)
-    probe = torch.compile(unrolled_slot(env), dynamic=False)
+    unrolled = unrolled_slot(env)
+    probe = torch.compile(unrolled, dynamic=False)
     probe_args = (onehot, terminals.gt_position, terminals.task_cycles, terminals.task_data, state.cell,
                   state.altitude)
     probe_last = torch.compile(unrolled_slot(env, batch_last=True), dynamic=False)
@@ -148,7 +149,7 @@ def main() -> None:
         _, td = env.step_and_maybe_reset(td)
 
     figures = {"env.step_and_maybe_reset": [], "decode + step_slot + observation, eager": [],
-               "the same, torch.compile": [], "K-unrolled probe, torch.compile": [],
+               "the same, torch.compile": [], "K-unrolled probe, eager": [], "K-unrolled probe, torch.compile": [],
                "K-unrolled probe, batch-last float32 inputs, torch.compile": [],
                "the bool action to batch-last float32 (what the last one needs first)": []}
     for _ in range(args.rounds):
@@ -156,6 +157,7 @@ def main() -> None:
         figures["decode + step_slot + observation, eager"].append(timed(eager, (onehot, terminals, state),
                                                                         args.repeats))
         figures["the same, torch.compile"].append(timed(compiled, (onehot, terminals, state), args.repeats))
+        figures["K-unrolled probe, eager"].append(timed(unrolled, probe_args, args.repeats))
         figures["K-unrolled probe, torch.compile"].append(timed(probe, probe_args, args.repeats))
         figures["K-unrolled probe, batch-last float32 inputs, torch.compile"].append(
             timed(probe_last, last_args, args.repeats))
