@@ -12,7 +12,14 @@ from conftest import TINY, run_recipe
 from omegaconf import OmegaConf
 
 from rsma_torchrl.trainers.builders import validate_training_config
-from rsma_torchrl.trainers.checkpoint import CheckpointError, check_resume_config, read_checkpoint, upgrade_config
+from rsma_torchrl.trainers.checkpoint import (
+    ALLOW_UNVERIFIED_ENV,
+    CheckpointError,
+    check_resume_config,
+    read_checkpoint,
+    save_checkpoint,
+    upgrade_config,
+)
 from rsma_torchrl.trainers.curves import curve, read_curves
 from rsma_torchrl.trainers.loops import train
 from rsma_torchrl.trainers.provenance import read_run_config
@@ -178,7 +185,7 @@ def test_a_checkpoint_from_before_an_added_field_resumes_as_its_old_behaviour(tm
     assert state["config"]["loss"].pop("critic_combine") == "min"
     validate_training_config(OmegaConf.create(upgrade_config(state["config"])))  # as read_checkpoint gives it
     older = tmp_path / "older.pt"
-    torch.save(state, older)
+    save_checkpoint(older, state)
     assert train(recipe_config(*TINY, "episodes=5", f"resume={older}"), tmp_path / "run")["episodes"] == 5
     current = {**state["config"], "actor": {**state["config"]["actor"], "learn_logit_scale": False}}
     with pytest.raises(CheckpointError, match="actor.learn_logit_scale: checkpoint True, this run False"):
@@ -209,7 +216,7 @@ def test_the_replay_rows_leave_out_the_policys_outputs_and_older_rows_with_them_
     assert not left_out & set(rows) and first["updates"] > 0
     for key in left_out:  # as a checkpoint written before the rows left them out
         rows[key] = torch.full((*state["buffer"]["batch_shape"], 64), float("nan"))
-    torch.save(state, tmp_path / "older.pt")
+    save_checkpoint(tmp_path / "older.pt", state)
     starts = {"from_new": tmp_path / "first" / "checkpoint.pt", "from_old": tmp_path / "older.pt"}
     resumed = [train(recipe_config(*TINY, *agent, "episodes=8", f"resume={path}"), tmp_path / name)
                for name, path in starts.items()]
@@ -229,14 +236,16 @@ def as_format_3(state: dict) -> dict:
 
 
 def test_a_format_3_checkpoint_of_an_averaged_run_upgrades_in_one_step_and_resumes_as_the_original(tmp_path,
-                                                                                                   recipe_config):
+                                                                                                   recipe_config,
+                                                                                                   monkeypatch):
     """Format 3 kept the actor's weight average in the loss's state dict and its decay as actor.ema_decay; the
     format 3 -> 4 step moves both to the evaluation's, and the resumed run equals the one from format 4."""
     options = [*TINY, "eval.ema_decay=0.9", "eval.mode_draws=2", "actor.loss_noise=fixed"]
     train(recipe_config(*options, "episodes=4"), tmp_path / "first")
     state = read_checkpoint(tmp_path / "first" / "checkpoint.pt")
     assert state["format"] == 4 and set(state["agent_state"]["policy_average"]) >= {"n_averaged"}
-    torch.save(as_format_3(state), tmp_path / "format3.pt")
+    torch.save(as_format_3(state), tmp_path / "format3.pt")  # format 3 had no digest: loaded only with the opt-in
+    monkeypatch.setenv(ALLOW_UNVERIFIED_ENV, "1")
     with pytest.warns(UserWarning, match="no digest"):
         upgraded = read_checkpoint(tmp_path / "format3.pt")
     assert upgraded["format"] == 4 and "ema_decay" not in upgraded["config"]["actor"]
@@ -277,9 +286,13 @@ class RunsAShellCommand:
 
 
 @pytest.mark.long(26)
-def test_a_crafted_checkpoint_does_not_execute(tmp_path):
+def test_a_crafted_checkpoint_does_not_execute(tmp_path, monkeypatch):
+    """Refused for its missing digest already; opted in to unverified files, the unpickler still refuses it."""
     marker, path = tmp_path / "pwned", tmp_path / "evil.pt"
     torch.save({"format": 2, "agent": RunsAShellCommand(marker)}, path)
+    with pytest.raises(CheckpointError, match="has no digest header"):
+        read_checkpoint(path)
+    monkeypatch.setenv(ALLOW_UNVERIFIED_ENV, "1")
     with pytest.raises(CheckpointError, match="evil.pt"):
         read_checkpoint(path)
     for recipe, option in (("gdrs.py", "resume"), ("evaluate.py", "checkpoint")):
@@ -293,10 +306,14 @@ def test_garbage_truncated_and_foreign_files_name_the_path(tmp_path, checkpoint)
     garbage.write_bytes(os.urandom(4096))
     truncated.write_bytes(checkpoint.read_bytes()[: checkpoint.stat().st_size // 2])
     torch.save({"weights": torch.zeros(3)}, foreign)
-    for path, message in ((garbage, "not a readable"), (truncated, "is corrupt"), (foreign, "lacks"),
+    for path, message in ((garbage, "has no digest header"), (truncated, "is corrupt"), (foreign, "no digest header"),
                           (tmp_path / "missing.pt", "no checkpoint file")):
         with pytest.raises(CheckpointError, match=message) as err:
             read_checkpoint(path)
+        assert str(path) in str(err.value)
+    for path, message in ((garbage, "not a readable"), (foreign, "lacks")):  # unverified, as opted in
+        with pytest.warns(UserWarning, match="no digest"), pytest.raises(CheckpointError, match=message) as err:
+            read_checkpoint(path, allow_unverified=True)
         assert str(path) in str(err.value)
 
 

@@ -15,8 +15,8 @@ from rsma_torchrl.trainers.checkpoint import upgrade_config
 
 RESULTS = ROOT / "results" / "learning"
 # what a run sets for itself beside its row (budget, schedule, seeds, speed options), not part of a row's meaning
-RUN_FIELDS = ("episodes", "population", "seed", "env_seed", "mish", "resume", "exp_name", "logger", "checkpoint",
-              ("eval", "every_episodes"), ("eval", "optimality"))
+RUN_FIELDS = ("episodes", "population", "seed", "env_seed", "mish", "threads", "resume", "exp_name", "logger",
+              "checkpoint", ("eval", "every_episodes"), ("eval", "optimality"))
 # what the experiments pipeline adds beside the training config
 PIPELINE_FIELDS = ("method", "figure", "profile", "results_dir", "threads", "chunk_episodes")
 

@@ -6,7 +6,6 @@ import os
 import re
 import subprocess
 import sys
-import warnings
 
 import numpy as np
 import pytest
@@ -27,7 +26,7 @@ from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.experiments import resolvers  # noqa: F401  (the path_name resolver of experiments.yaml)
 from rsma_torchrl.sealed_file import read_sealed
 from rsma_torchrl.solvers.optimum import CACHE_KIND, dp_optimum
-from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint, save_checkpoint
+from rsma_torchrl.trainers.checkpoint import ALLOW_UNVERIFIED_ENV, CheckpointError, read_checkpoint, save_checkpoint
 from rsma_torchrl.trainers.hydra_config import refuse_moved_keys, refuse_unknown_keys
 from rsma_torchrl.trainers.loops import train
 from rsma_torchrl.trainers.run_lock import LOCK_FILE, RunDirectoryBusyError, RunDirectoryLock
@@ -52,11 +51,10 @@ def test_every_flipped_byte_is_refused_naming_the_file(tmp_path, saved, position
     data[int(position * len(data))] ^= flip
     path = tmp_path / "flipped.pt"
     path.write_bytes(bytes(data))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # a flip inside the header's magic reads as a file without a digest
-        with pytest.raises(CheckpointError, match="flipped.pt") as err:
-            read_checkpoint(path)
-    assert "corrupt" in str(err.value)
+    with pytest.raises(CheckpointError, match="flipped.pt") as err:
+        read_checkpoint(path)
+    # a flip inside the header's magic reads as a file without a digest: refused as unverifiable
+    assert "corrupt" in str(err.value) or "has no digest header" in str(err.value)
 
 
 @pytest.mark.parametrize("change, entry", [
@@ -78,10 +76,26 @@ def read_checkpoint_copy(tmp_path, saved):
     return read_checkpoint(tmp_path / "copy.pt")
 
 
-def test_a_checkpoint_without_a_digest_loads_with_a_warning(tmp_path, saved):
+def test_a_checkpoint_without_a_digest_is_refused_unless_opted_in(tmp_path, saved, monkeypatch):
+    """A file without the header cannot be verified: refused naming the opt-in, loaded (with a warning) only with
+    it, by argument or by the environment variable; a header cut off a checkpoint with flipped bytes is refused."""
     torch.save(read_checkpoint_copy(tmp_path, saved), tmp_path / "older.pt")
+    with pytest.raises(CheckpointError, match=f"older.pt.*has no digest header.*{ALLOW_UNVERIFIED_ENV}=1"):
+        read_checkpoint(tmp_path / "older.pt")
+    with pytest.warns(UserWarning, match="no digest"):
+        assert read_checkpoint(tmp_path / "older.pt", allow_unverified=True)["counters"] == saved[1]["counters"]
+    monkeypatch.setenv(ALLOW_UNVERIFIED_ENV, "1")
     with pytest.warns(UserWarning, match="no digest"):
         assert read_checkpoint(tmp_path / "older.pt")["counters"] == saved[1]["counters"]
+    monkeypatch.setenv(ALLOW_UNVERIFIED_ENV, "yes")
+    with pytest.raises(CheckpointError, match=f"{ALLOW_UNVERIFIED_ENV}='yes' is invalid"):
+        read_checkpoint(tmp_path / "older.pt")
+    monkeypatch.delenv(ALLOW_UNVERIFIED_ENV)
+    payload = bytearray(saved[0][saved[0].index(b"\n") + 1:])
+    payload[len(payload) // 2] ^= 0xFF
+    (tmp_path / "stripped.pt").write_bytes(bytes(payload))
+    with pytest.raises(CheckpointError, match="has no digest header"):
+        read_checkpoint(tmp_path / "stripped.pt")
 
 
 def holder(directory):

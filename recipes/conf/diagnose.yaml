@@ -7,5 +7,8 @@ hydra:
   run:
     dir: ${run}
   output_subdir: null
+  callbacks:
+    output_dir:  # refuses a hydra.run.dir / hydra.sweep.dir that is a file or cannot be written, naming it
+      _target_: rsma_torchrl.trainers.output_dir.OutputDirCheck
   job:
     chdir: false

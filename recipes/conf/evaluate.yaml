@@ -20,5 +20,8 @@ device: cpu
 hydra:
   run:
     dir: runs/evaluate/${now:%Y-%m-%d_%H-%M-%S}
+  callbacks:
+    output_dir:  # refuses a hydra.run.dir / hydra.sweep.dir that is a file or cannot be written, naming it
+      _target_: rsma_torchrl.trainers.output_dir.OutputDirCheck
   job:
     chdir: false

@@ -25,6 +25,8 @@ hydra:
     dir: ${abspath:runs}/experiments/${path_name:figure.name,${figure.name}}/${path_name:profile.name,${profile.name}}/${now:%Y-%m-%d_%H-%M-%S}
     subdir: ${hydra:job.num}
   callbacks:
+    output_dir:  # refuses a hydra.sweep.dir that is a file or cannot be written, naming it
+      _target_: rsma_torchrl.trainers.output_dir.OutputDirCheck
     aggregate:
       _target_: rsma_torchrl.experiments.callbacks.AggregateFigure
       out_dir: ${results_dir}

@@ -23,6 +23,8 @@ seed: 0                # the agent's weights, exploration and replay sampling; a
 env_seed: null         # the env's seed (its layout and tasks); null: seed. Keep it and change seed for another training seed
 population: 1          # independent agents trained at once, member i with seed + i and env_seed + i (outputs in member_<i>/)
 device: cpu
+threads: 1             # torch's intra-op CPU threads; null: torch's default (one per core). 1 is fastest for these small
+                       # networks, alone and on a shared machine (README); 2+ pays only for large batched env rollouts
 flush_denormals: true  # flush denormal floats to zero during training (about 20 % of a trained GDRS update)
 mish: torch            # torch: nn.Mish | fast: the same function in closed form with its own backward (modules/activations.py)
 episodes: 500          # training episodes in total (over all num_envs copies)
@@ -35,5 +37,8 @@ hydra:
   sweep:
     dir: multirun/${now:%Y-%m-%d_%H-%M-%S}
     subdir: ${hydra:job.num}
+  callbacks:
+    output_dir:  # refuses a hydra.run.dir / hydra.sweep.dir that is a file or cannot be written, naming it
+      _target_: rsma_torchrl.trainers.output_dir.OutputDirCheck
   job:
     chdir: false

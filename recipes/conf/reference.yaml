@@ -16,5 +16,8 @@ out_dir: null
 hydra:
   run:
     dir: runs/reference/${now:%Y-%m-%d_%H-%M-%S}
+  callbacks:
+    output_dir:  # refuses a hydra.run.dir / hydra.sweep.dir that is a file or cannot be written, naming it
+      _target_: rsma_torchrl.trainers.output_dir.OutputDirCheck
   job:
     chdir: false

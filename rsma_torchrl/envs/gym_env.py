@@ -12,8 +12,23 @@ from rsma_torchrl.envs.action_space import ActionBranches
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.observation import observation, observation_size
 from rsma_torchrl.envs.physics.slot import build_tables, initial_state, step_slot, uav_position
-from rsma_torchrl.envs.rsma_mec import check_seed
+from rsma_torchrl.envs.rsma_mec import check_seed, scenario_config
 from rsma_torchrl.envs.terminals import draw_terminals
+
+RESET_OPTIONS: tuple[str, ...] = ()  # reset(options=...) keys this env reads: none
+
+
+def check_options(options, allowed: tuple[str, ...]) -> None:
+    """``reset(options=...)``: None or a dict of the keys ``allowed``; an unknown key is a ValueError naming it, not
+    an option silently ignored."""
+    if options is None:
+        return
+    if not isinstance(options, dict):
+        raise ValueError(f"options={options!r} is invalid: must be None or a dict with keys from {list(allowed)}")
+    unknown = sorted(str(key) for key in options if key not in allowed)
+    if unknown:
+        raise ValueError(f"options has unknown key(s) {unknown}: this env's reset reads "
+                         f"{list(allowed) if allowed else 'no options'}")
 
 
 class RsmaMecGymEnv(gym.Env):
@@ -26,7 +41,7 @@ class RsmaMecGymEnv(gym.Env):
     metadata = {"render_modes": []}
 
     def __init__(self, config: ScenarioConfig | None = None, seed: int = 0, **overrides: Any) -> None:
-        base = config if config is not None else ScenarioConfig()
+        base = scenario_config(config)
         self.config = base.replace(**overrides) if overrides else base
         self.action_branches = ActionBranches.from_config(self.config)
         self.action_space = gym.spaces.MultiDiscrete(np.array(self.action_branches.nvec, dtype=np.int64))
@@ -34,7 +49,7 @@ class RsmaMecGymEnv(gym.Env):
         self._tables = build_tables(self.config)
         self._generator = torch.Generator()
         self._state = None
-        self._seed(seed)
+        self._seed(check_seed(seed))
 
     def _seed(self, seed: int) -> None:
         self._generator.manual_seed(seed)
@@ -45,7 +60,8 @@ class RsmaMecGymEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         if seed is not None:
-            check_seed(seed)
+            seed = check_seed(seed)
+        check_options(options, RESET_OPTIONS)
         super().reset(seed=seed)
         if seed is not None:
             self._seed(seed)

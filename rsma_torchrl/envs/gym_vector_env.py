@@ -17,12 +17,14 @@ from gymnasium.vector.utils import batch_space
 
 from rsma_torchrl.envs.action_space import ActionBranches
 from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.gym_env import check_options
 from rsma_torchrl.envs.observation import observation, observation_size
 from rsma_torchrl.envs.physics.slot import UavState, build_tables, initial_state, step_slot, uav_position
-from rsma_torchrl.envs.rsma_mec import check_seed
+from rsma_torchrl.envs.rsma_mec import check_seed, scenario_config
 from rsma_torchrl.envs.terminals import draw_terminals, restart_episodes
 
 INFO_KEYS = ("energy", "duration", "rate", "processed", "efficiency", "violation", "boundary")
+RESET_OPTIONS = ("reset_mask",)  # reset(options=...) keys this env reads
 
 
 
@@ -54,7 +56,7 @@ class RsmaMecVectorEnv(gym.vector.VectorEnv):
                  **overrides: Any) -> None:
         if not (isinstance(num_envs, int) and not isinstance(num_envs, bool) and num_envs >= 1):
             raise ValueError(f"num_envs={num_envs!r} is invalid: must be an integer >= 1")
-        base = config if config is not None else ScenarioConfig()
+        base = scenario_config(config)
         self.config = base.replace(**overrides) if overrides else base
         self.num_envs = num_envs
         self.action_branches = ActionBranches.from_config(self.config)
@@ -68,7 +70,7 @@ class RsmaMecVectorEnv(gym.vector.VectorEnv):
         self._generator = torch.Generator()
         self._state: UavState | None = None
         self._autoreset = torch.zeros(num_envs, dtype=torch.bool)
-        self._seed(seed)
+        self._seed(check_seed(seed))
 
     def _seed(self, seed: int) -> None:
         self._generator.manual_seed(seed)
@@ -83,7 +85,8 @@ class RsmaMecVectorEnv(gym.vector.VectorEnv):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         if seed is not None:
-            check_seed(seed)
+            seed = check_seed(seed)
+        check_options(options, RESET_OPTIONS)
         super().reset(seed=seed)
         mask = None if options is None else options.get("reset_mask")
         if seed is not None:

@@ -28,10 +28,40 @@ METRIC_KEYS = ("energy", "duration", "rate", "processed", "efficiency", "violati
 SEED_MAX = 2**63 - 1
 
 
-def check_seed(seed) -> None:
-    """A seed of an env: an integer (bool excluded) in [0, 2**63 - 1], else ValueError naming it."""
+def check_seed(seed) -> int:
+    """A seed of an env: an integer (bool excluded, numpy's included) in [0, 2**63 - 1], returned as a Python int;
+    else ValueError naming it."""
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= int(seed) <= SEED_MAX:
         raise ValueError(f"seed={seed!r} is invalid: must be an integer in [0, 2**63 - 1]")
+    return int(seed)
+
+
+def scenario_config(config) -> ScenarioConfig:
+    """An env's ``config`` argument: a ScenarioConfig, or None for the default; anything else is a TypeError naming
+    it (a dict of fields is ``ScenarioConfig(**fields)``)."""
+    if config is None:
+        return ScenarioConfig()
+    if not isinstance(config, ScenarioConfig):
+        hint = f": write ScenarioConfig(**{config!r})" if isinstance(config, dict) else ""
+        raise TypeError(f"config={type(config).__name__} is invalid: must be a ScenarioConfig or None{hint}")
+    return config
+
+
+def check_device(device) -> torch.device:
+    """An env's ``device``: one torch can parse and this machine has, else ValueError naming it."""
+    try:
+        parsed = torch.device(device)
+    except (RuntimeError, TypeError) as err:
+        raise ValueError(f"device={device!r} is invalid: {err}") from None
+    if parsed.type == "cuda":
+        count = torch.cuda.device_count() if torch.cuda.is_available() else 0
+        if count == 0:
+            raise ValueError(f"device={device!r} is invalid: CUDA is not available on this machine; use 'cpu'")
+        if parsed.index is not None and parsed.index >= count:
+            raise ValueError(f"device={device!r} is invalid: this machine has CUDA devices 0..{count - 1}")
+    elif parsed.type != "cpu":
+        raise ValueError(f"device={device!r} is invalid: must be 'cpu', 'cuda' or 'cuda:N'")
+    return parsed
 
 
 class RsmaMecEnv(EnvBase):
@@ -56,8 +86,9 @@ class RsmaMecEnv(EnvBase):
         batch = torch.Size([batch_size] if isinstance(batch_size, int) else batch_size)
         if len(batch) != 1 or batch[0] < 1:
             raise ValueError(f"batch_size={tuple(batch)} is invalid: must be a single int >= 1")
-        super().__init__(device=device, batch_size=batch)
-        self.config = config if config is not None else ScenarioConfig()
+        config = scenario_config(config)
+        super().__init__(device=check_device(device), batch_size=batch)
+        self.config = config
         self.action_branches = ActionBranches.from_config(self.config)
         self._tables = build_tables(self.config, self.device)
         self._generator = torch.Generator(device=self.device)
@@ -136,8 +167,7 @@ class RsmaMecEnv(EnvBase):
     def _set_seed(self, seed: int | None) -> None:
         if seed is None:
             seed = int(torch.empty((), dtype=torch.int64).random_().item()) & SEED_MAX
-        check_seed(seed)
-        self._generator.manual_seed(seed)
+        self._generator.manual_seed(check_seed(seed))
         self._started = False  # new layouts and a new start: reset() before the next step
         self._terminals_pinned = False
         self._terminals = draw_terminals(self.config, self.batch_size, self._generator, self.device)

@@ -20,6 +20,7 @@ from rsma_torchrl.path_names import check_path_name
 
 MAX_SEED = 2**63 - 1
 MAX_POPULATION = 4096
+MAX_THREADS = 1024
 MAX_DENOISING_STEPS = 1000
 MAX_MODE_DRAWS = 4096
 EVAL_LAYOUTS = ("drawn", "fixed")  # env.layout=random's held-out layouts (trainers.builders.make_eval_env)
@@ -316,6 +317,7 @@ class RunConfig(Checked):
     env_seed: int | None
     population: int
     device: str
+    threads: int | None
     flush_denormals: bool
     mish: str
     episodes: int
@@ -330,6 +332,8 @@ class RunConfig(Checked):
             self._integer("env_seed", 0, MAX_SEED - (self.population - 1))
         if not (self.device in ("cpu", "cuda") or (isinstance(self.device, str) and self.device.startswith("cuda:"))):
             self._fail("device", "must be 'cpu', 'cuda' or 'cuda:N'")
+        if self.threads is not None:
+            self._integer("threads", 1, MAX_THREADS)
         self._boolean("flush_denormals")
         self._choice("mish", MISH_IMPLEMENTATIONS)
         self._integer("episodes", 1)

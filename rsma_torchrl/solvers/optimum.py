@@ -19,6 +19,7 @@ import json
 import os
 import time
 import warnings
+from collections.abc import Callable
 from pathlib import Path
 
 import torch
@@ -40,10 +41,18 @@ SOLVABLE_DECODINGS = ("priority", "gain", "optimal")
 
 
 def cache_dir() -> Path:
-    """``$RSMA_TORCHRL_CACHE``, else ``$XDG_CACHE_HOME/rsma-torchrl``, else ``~/.cache/rsma-torchrl``."""
+    """``$RSMA_TORCHRL_CACHE``, else ``$XDG_CACHE_HOME/rsma-torchrl``, else ``~/.cache/rsma-torchrl``; one that
+    exists but is not a directory is a NotADirectoryError naming the variable it came from."""
     if os.environ.get(CACHE_ENV):
-        return Path(os.environ[CACHE_ENV])
-    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "rsma-torchrl"
+        directory, source = Path(os.environ[CACHE_ENV]), CACHE_ENV
+    else:
+        directory = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "rsma-torchrl"
+        source = "XDG_CACHE_HOME" if os.environ.get("XDG_CACHE_HOME") else "HOME"
+    blocked = next((p for p in (directory, *directory.parents) if p.exists() and not p.is_dir()), None)
+    if blocked is not None:
+        raise NotADirectoryError(f"the DP cache directory {str(directory)!r} (from ${source}) is invalid: "
+                                 f"{str(blocked)!r} is a file; point {CACHE_ENV} at a directory")
+    return directory
 
 
 def _inputs(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float) -> dict:
@@ -72,11 +81,9 @@ def cached_allocation_table(cfg: ScenarioConfig, terminals: GroundTerminals,
     inputs = {k: v for k, v in _inputs(cfg, terminals, 0.0).items() if k != "discount"} | {"kind": "allocation_table"}
     key = hashlib.sha256(json.dumps(inputs, sort_keys=True).encode()).hexdigest()
     path = (directory or cache_dir()) / "table" / f"{key}.pt"
-    stored = _read_cache(path)
-    if stored is not None:
-        stored = torch.load(io.BytesIO(stored), weights_only=True)
-        if json.loads(stored["inputs"]) == inputs:
-            return AllocationTable(**stored["table"])
+    stored = _read_cache(path, _load_table)
+    if stored is not None and stored["inputs"] == inputs:
+        return AllocationTable(**stored["table"])
     table = allocation_table(cfg, *terminals)
     payload = io.BytesIO()
     torch.save({"inputs": json.dumps(inputs), "table": dataclasses.asdict(table)}, payload)
@@ -84,15 +91,31 @@ def cached_allocation_table(cfg: ScenarioConfig, terminals: GroundTerminals,
     return table
 
 
-def _read_cache(path: Path) -> bytes | None:
-    """A cache file's payload; None when it is absent, unsealed or corrupt (the last with a warning)."""
+def _load_table(payload: bytes) -> dict:
+    stored = torch.load(io.BytesIO(payload), weights_only=True)
+    return {"inputs": json.loads(stored["inputs"]), "table": stored["table"]}
+
+
+def _load_optimum(payload: bytes) -> dict:
+    stored = json.loads(payload)
+    return {"inputs": stored["inputs"], "optimum": dict(stored["optimum"])}
+
+
+def _read_cache(path: Path, load: Callable[[bytes], dict]) -> dict | None:
+    """A cache file's content as ``load`` reads its payload; None when it is absent, unsealed, corrupt, or holds
+    what ``load`` cannot read (a sealed file of the other cache, say): each of the last two with a warning naming
+    the file, and the optimum is solved again."""
     if not path.is_file():
         return None
     try:
-        return read_sealed(path, CACHE_KIND)
+        payload = read_sealed(path, CACHE_KIND)
+        return None if payload is None else load(payload)
     except CorruptFileError as err:
         warnings.warn(f"{err}: solving again", stacklevel=3)
-        return None
+    except Exception as err:  # json's and torch's unpicklers raise many kinds on a payload of the other format
+        warnings.warn(f"{CACHE_KIND} {str(path)!r} is unreadable as this cache's file ({type(err).__name__}: "
+                      f"{str(err).splitlines()[0] if str(err) else ''}): solving again", stacklevel=3)
+    return None
 
 
 def _write_cache(path: Path, payload: bytes) -> None:
@@ -130,11 +153,9 @@ def dp_optimum(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float 
                          f"{EXHAUSTIVE_LIMIT:,} choices x SIC orders per position (num_gts <= 2 for rsma)")
     inputs = _inputs(cfg, terminals, discount)
     path = (directory or cache_dir()) / "dp" / f"{optimum_key(cfg, terminals, discount)}.json"
-    stored = _read_cache(path)
-    if stored is not None:
-        stored = json.loads(stored)
-        if stored.get("inputs") == inputs:
-            return stored["optimum"]
+    stored = _read_cache(path, _load_optimum)
+    if stored is not None and stored["inputs"] == inputs:
+        return stored["optimum"]
     optimum = solve_optimum(cfg, terminals, discount)
     _write_cache(path, json.dumps({"inputs": inputs, "optimum": optimum}).encode())
     return optimum

@@ -64,6 +64,7 @@ def validate_training_config(cfg: DictConfig) -> None:
     if loss.name == "ppo" and optim.n_steps != 1:
         _fail("optim.n_steps", optim.n_steps, "must be 1 with loss=ppo: PPORS's returns are GAE's (loss.gae_lambda)")
     _validate_held_out(cfg)
+    _validate_budget(cfg)
     if str(cfg.device).startswith("cuda") and not torch.cuda.is_available():
         _fail("device", cfg.device, "CUDA is not available on this machine; use device=cpu")
 
@@ -95,6 +96,16 @@ def _validate_held_out(cfg: DictConfig) -> None:
         _fail("env_seed", env_seed(cfg), f"draws training layouts from seeds {train[0]}..{train[-1]}, which the "
               f"held-out layouts (eval.layout_seed={cfg.eval.layout_seed}, eval.layouts={layouts}) use too "
               f"({shared[:5]}): give an env_seed whose seeds env_seed .. env_seed + population - 1 are not theirs")
+
+
+def _validate_budget(cfg: DictConfig) -> None:
+    """``episodes`` a multiple of ``num_envs``: the copies finish their episodes together (every episode has
+    env.num_slots steps), so another budget would end the run short of it."""
+    if cfg.episodes % cfg.num_envs:
+        below, above = cfg.episodes // cfg.num_envs * cfg.num_envs, (cfg.episodes // cfg.num_envs + 1) * cfg.num_envs
+        _fail("episodes", cfg.episodes, f"must be a multiple of num_envs={cfg.num_envs} (the copies finish their "
+              f"episodes together, so the run would stop at {below}); use episodes={above}"
+              + (f" or {below}" if below else ""))
 
 
 def seed_everything(seed: int) -> None:

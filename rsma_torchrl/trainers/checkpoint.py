@@ -12,6 +12,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import io
+import os
 import random
 import warnings
 from pathlib import Path
@@ -32,16 +33,17 @@ CHECKPOINT_FORMAT = 4
 REQUIRED_KEYS = ("format", "agent", "agent_state", "counters", "config", "rng")
 # Config fields a resumed run may change: how long it trains and how it evaluates, logs and checkpoints, except
 # FIXED_ON_RESUME: the weight average is part of the training state.
-RESUMABLE_FIELDS = ("episodes", "eval", "logger", "checkpoint", "resume", "exp_name")
+RESUMABLE_FIELDS = ("episodes", "eval", "logger", "checkpoint", "resume", "exp_name", "threads")
 FIXED_ON_RESUME = ("eval.ema_decay",)
 # A recorded config without a field of a typed section reads as if it held the field's default, which for a new
 # field is what runs did before it existed. The exceptions, fields whose default is not what runs did before them,
 # are ADDED_FIELDS, each with the value that does.
-ADDED_FIELDS = {"actor.loss_noise": "fixed", "env_seed": None}
+ADDED_FIELDS = {"actor.loss_noise": "fixed", "env_seed": None, "threads": None}
 # Config fields that moved (format 4: the weight average is the evaluation's), old key -> new key.
 MOVED_FIELDS = {"actor.ema_decay": "eval.ema_decay"}
 
 
+ALLOW_UNVERIFIED_ENV = "RSMA_TORCHRL_ALLOW_UNVERIFIED"  # "1": load checkpoints without a digest (read_checkpoint)
 KIND = "checkpoint"  # the sealed file's header: "rsma-torchrl checkpoint sha256=<hex>"
 # the structure every checkpoint has (entry -> type), and the entries of a full one, which a run resumes from
 # (the weights-only checkpoint of a member or a snapshot, marked "member", has only the first)
@@ -62,10 +64,22 @@ def save_checkpoint(path: str | Path, state: dict[str, Any]) -> None:
     write_sealed(path, payload.getvalue(), KIND)
 
 
-def read_checkpoint(path: str | Path) -> dict[str, Any]:
+def unverified_allowed(allow_unverified: bool | None) -> bool:
+    """``read_checkpoint``'s opt-in: the argument, else ``$RSMA_TORCHRL_ALLOW_UNVERIFIED=1`` (for the recipes)."""
+    if allow_unverified is not None:
+        return allow_unverified
+    value = os.environ.get(ALLOW_UNVERIFIED_ENV, "")
+    if value not in ("", "0", "1"):
+        raise CheckpointError(f"{ALLOW_UNVERIFIED_ENV}={value!r} is invalid: must be 1 (load checkpoints without a "
+                              "digest), 0 or unset")
+    return value == "1"
+
+
+def read_checkpoint(path: str | Path, allow_unverified: bool | None = None) -> dict[str, Any]:
     """Load a checkpoint with ``weights_only=True`` after verifying its digest; a missing, corrupt, garbage,
     truncated or foreign file, or one whose structure is not a checkpoint's, raises CheckpointError naming the
-    path. A file without the header (written before checkpoints carried a digest) loads with a warning."""
+    path. A file without the header (written before checkpoints carried a digest, or with it cut off) is refused
+    unless ``allow_unverified`` (``unverified_allowed``), then loaded with a warning."""
     path = Path(path)
     if not path.is_file():
         raise CheckpointError(f"checkpoint {str(path)!r} is invalid: no checkpoint file there")
@@ -74,6 +88,11 @@ def read_checkpoint(path: str | Path) -> dict[str, Any]:
     except CorruptFileError as err:
         raise CheckpointError(f"{err}; use an earlier checkpoint or train again") from None
     if payload is None:
+        if not unverified_allowed(allow_unverified):
+            raise CheckpointError(f"checkpoint {str(path)!r} has no digest header, so its content cannot be verified "
+                                  "(a checkpoint written before checkpoints carried one, or one whose header was "
+                                  f"removed); to load it unverified, only if you trust the file, set "
+                                  f"{ALLOW_UNVERIFIED_ENV}=1 (read_checkpoint(..., allow_unverified=True))")
         payload = path.read_bytes()
         warnings.warn(f"checkpoint {str(path)!r} has no digest (written before checkpoints carried one): it is "
                       "loaded unverified", stacklevel=2)

@@ -28,14 +28,18 @@ from rsma_torchrl.trainers.run import TrainingRun
 def _run_guarded(loop: Callable[[], None], run: TrainingRun, collector: Collector) -> dict[str, float]:
     """Run the loop, then the run's final evaluation and checkpoint (which reads the collector's carrier, so
     the collector shuts down only after it); a policy whose logits became NaN / inf stops the loop with
-    TrainingDivergedError. A run resumed at its budget skips the loop: it only writes its results."""
+    TrainingDivergedError. A run resumed at its budget skips the loop: it only writes its results. A stop signal
+    (``stop_signals``) ends the loop after its batch: the run checkpoints there and raises TrainingInterrupted."""
     try:
-        try:
-            if run.counters["episodes"] < run.cfg.episodes:
-                loop()
-        except NonFiniteLogitsError as err:
-            raise TrainingDivergedError(f"training diverged after update {run.counters['updates']}: {err}; lower "
-                                        "the learning rates (optim.lr_actor, optim.lr_critic)") from None
+        with run.stop_signals:
+            try:
+                if run.counters["episodes"] < run.cfg.episodes:
+                    loop()
+            except NonFiniteLogitsError as err:
+                raise TrainingDivergedError(f"training diverged after update {run.counters['updates']}: {err}; "
+                                            "lower the learning rates (optim.lr_actor, optim.lr_critic)") from None
+            if run.stop_signals.received is not None and run.counters["episodes"] < run.cfg.episodes:
+                run.interrupt()
         return run.finish()
     except BaseException:
         run.close()
@@ -57,6 +61,8 @@ def member_batch(rows: TensorDictBase) -> TensorDictBase:
 
 def _setup(cfg: DictConfig) -> tuple[RsmaMecEnv, Agent]:
     validate_training_config(cfg)
+    if cfg.threads is not None:  # process-wide, as torch has it
+        torch.set_num_threads(cfg.threads)
     seed_everything(cfg.seed)
     env = make_env(cfg, cfg.num_envs, env_seed(cfg), cfg.population)
     return env, make_agent(cfg, env, cfg.population)

@@ -38,6 +38,7 @@ from rsma_torchrl.trainers.evaluation import eval_optima, evaluate_members, per_
 from rsma_torchrl.trainers.loggers import RunLogger
 from rsma_torchrl.trainers.provenance import write_run_config
 from rsma_torchrl.trainers.run_lock import RunDirectoryLock, check_unused, remove_leftover_temporaries
+from rsma_torchrl.trainers.stop_signals import StopSignals
 
 
 def member_dirs(run_dir: Path, population: int) -> list[Path]:
@@ -112,6 +113,7 @@ class TrainingRun:
         except BaseException:
             self.lock.release()
             raise
+        self.stop_signals = StopSignals()  # installed by the loop (trainers.loops); after_batch ends it on a signal
         self.progress = tqdm(total=cfg.episodes, initial=self.counters["episodes"], desc=self.name, unit="ep")
         self.start, self.start_counts = time.perf_counter(), dict(self.counters)
 
@@ -251,7 +253,9 @@ class TrainingRun:
         for metrics, (online, _, _) in zip(self.metrics, results):
             metrics.update({f"online_{key}": online[key] for key in ("return", "optimality") if key in online})
 
-    def checkpoint(self) -> None:
+    def checkpoint(self, snapshot: bool = True) -> None:
+        """Write checkpoint.pt (what the run resumes from), each member's weights for a population, and with
+        ``checkpoint.snapshots`` (and ``snapshot``) the weights in snapshots/."""
         self.last_checkpoint = self.counters["episodes"]
         for logger in self.loggers:
             logger.flush()
@@ -278,7 +282,7 @@ class TrainingRun:
             "eval_env": self.eval_env.runtime_state(),
             "collector": collector_state(self.collector),
         })
-        snapshots = self.cfg.checkpoint.snapshots
+        snapshots = self.cfg.checkpoint.snapshots and snapshot
         if self.population == 1 and not snapshots:
             return
         weights = self._member_weights()
@@ -318,12 +322,19 @@ class TrainingRun:
             })
 
     def after_batch(self) -> bool:
-        """Evaluate / checkpoint when due; True once the episode budget is spent."""
+        """Evaluate / checkpoint when due; True once the episode budget is spent or a stop signal came."""
         if self._crossed(self.last_eval, self.cfg.eval.every_episodes):
             self.evaluate()
         if self._crossed(self.last_checkpoint, self.cfg.checkpoint.every_episodes):
             self.checkpoint()
-        return self.counters["episodes"] >= self.cfg.episodes
+        return self.counters["episodes"] >= self.cfg.episodes or self.stop_signals.received is not None
+
+    def interrupt(self) -> None:
+        """Stopped by a signal between two batches: checkpoint here (no snapshot: those follow the schedule), then
+        ``StopSignals.stop`` (the signal's earlier handler, TrainingInterrupted); the caller closes the run."""
+        self.progress.close()
+        self.checkpoint(snapshot=False)
+        self.stop_signals.stop(str(self.run_dir / "checkpoint.pt"), self.counters["episodes"])
 
     def _crossed(self, last: int, every: int) -> bool:
         """Whether the episode count has passed a multiple of ``every`` since ``last``: the schedule is
