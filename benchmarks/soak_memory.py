@@ -45,21 +45,22 @@ def main() -> None:
     parser.add_argument("overrides", nargs="*")
     args = parser.parse_args()
     episodes = args.updates // SLOTS
-    with tempfile.TemporaryDirectory() as run_dir:
+    with tempfile.TemporaryDirectory() as run_dir, open(Path(run_dir) / "stderr.log", "w+") as log:
         cmd = [sys.executable, str(ROOT / "recipes" / "gdrs.py"), *SCENARIO, f"episodes={episodes}",
                f"hydra.run.dir={run_dir}/run", *args.overrides]
         env = {**os.environ, "WANDB_SILENT": "true", "OMP_NUM_THREADS": "1"}
         start = time.perf_counter()
-        proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        # stderr to a file, not a pipe: the progress bar would fill a pipe nobody reads and block the run
+        proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=log, text=True)
         samples = []
         while proc.poll() is None:
             rss = rss_mib(proc.pid)
             if rss is not None:
                 samples.append((time.perf_counter() - start, rss))
             time.sleep(args.interval)
-        stderr = proc.stderr.read()
         if proc.returncode != 0:
-            raise SystemExit(f"the run failed ({proc.returncode}):\n{stderr[-3000:]}")
+            log.seek(0)
+            raise SystemExit(f"the run failed ({proc.returncode}):\n{log.read()[-3000:]}")
     if len(samples) < 10:
         raise SystemExit(f"only {len(samples)} samples: give more --updates or a shorter --interval")
     warm = samples[len(samples) // 5][1]

@@ -10,6 +10,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from rsma_torchrl.experiments.aggregate import aggregate
 from rsma_torchrl.experiments.generalisation import write_generalisation
+from rsma_torchrl.experiments.regime_map import write_regime_map
 from rsma_torchrl.experiments.study import write_part
 
 
@@ -31,6 +32,8 @@ class AggregateFigure(Callback):
         elif figure["kind"] == "generalisation":  # held-out layouts: the part's methods beside their per-layout runs
             paths = write_generalisation(Path(config.hydra.sweep.dir), Path(config.learning_dir), figure["per_layout"],
                                          figure["title"])
+        elif figure["kind"] == "regime":  # the regime map: every axis's multirun beside this one, in one table
+            paths = write_regime_map(Path(config.hydra.sweep.dir).parent, self.out_dir, figure["params"])
         else:
             paths = aggregate(str(config.hydra.sweep.dir), self.out_dir, figure)
         print(f"[{figure['name']}] " + ", ".join(f"{k}: {v}" for k, v in paths.items()))

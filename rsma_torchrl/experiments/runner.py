@@ -24,6 +24,7 @@ from rsma_torchrl.trainers.builders import held_out_seeds, make_eval_env, scenar
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, per_episode, trajectory
 from rsma_torchrl.trainers.loops import train
+from rsma_torchrl.trainers.provenance import git_state
 from rsma_torchrl.trainers.run import member_dirs
 
 METHOD_KINDS = ("train", "heuristic", "reference")
@@ -119,7 +120,8 @@ def run_experiment(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     for member, directory in enumerate(members):
         directory.mkdir(parents=True, exist_ok=True)
         record = {"figure": cfg.figure.name, "profile": cfg.profile.name, "method": cfg.method.name,
-                  "kind": cfg.method.kind, "seed": cfg.seed + member, "params": params, "node": node_name()}
+                  "kind": cfg.method.kind, "seed": cfg.seed + member, "params": params, "node": node_name(),
+                  **git_state()}
         (directory / "experiment.json").write_text(json.dumps(record, indent=2))
     if cfg.method.kind == "train":
         return train_in_chunks(cfg, run_dir)

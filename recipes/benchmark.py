@@ -1,0 +1,87 @@
+"""The named benchmark suite (rsma_torchrl.benchmark): solve a family's answer key, or write the suite's table.
+
+    python recipes/benchmark.py --solve default scarce      # -> rsma_torchrl/benchmark_keys/<family>.json
+    python recipes/benchmark.py --table                     # -> results/benchmark/suite.csv, suite_summary.csv
+
+``--solve`` solves the exact DP optimum of each held-out layout of the family (cached on disk, about 3 s a layout
+for K = 3 and 40 s for K = 5 at one thread) and scores the training-free heuristics (centroid, hover, one-step
+greedy) against it; the key records the family's fingerprint and the commit. ``--table`` reads every key into
+one row per (family, method, layout) with ``optimality``, and its summary (mean, 95 % t interval, worst layout).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import torch
+
+from rsma_torchrl.benchmark import FAMILIES, KEYS, answer_key, score, solve_answer_key
+from rsma_torchrl.experiments.aggregate import write_csv
+from rsma_torchrl.experiments.stats import group_rows, mean_ci
+from rsma_torchrl.solvers import reference_policy
+from rsma_torchrl.trainers.provenance import git_state
+
+HEURISTICS = ("centroid", "hover", "greedy")
+RESULTS = Path(__file__).resolve().parents[1] / "results" / "benchmark"
+
+
+def solve(name: str) -> Path:
+    """Write family ``name``'s answer key: the optima first, then the heuristics' scores against them."""
+    state = git_state()
+    if state["dirty"]:
+        raise SystemExit("error: the checkout has uncommitted changes: commit before solving an answer key, so "
+                         "that its commit says what solved it")
+    KEYS.mkdir(exist_ok=True)
+    path = KEYS / f"{name}.json"
+    key = solve_answer_key(name, state["commit"])
+    path.write_text(json.dumps(key, indent=1))
+    key["heuristics"] = {method: [row["return"] for row in score(lambda env, m=method: reference_policy(m, env), name)]
+                         for method in HEURISTICS}
+    path.write_text(json.dumps(key, indent=1))
+    return path
+
+
+def table() -> dict[str, Path]:
+    """The suite's tidy table and summary from the committed answer keys."""
+    rows = []
+    for name in FAMILIES:
+        if not (KEYS / f"{name}.json").is_file():
+            continue
+        key = answer_key(name)
+        for method, returns in {"dp": [layout["return"] for layout in key["layouts"]], **key["heuristics"]}.items():
+            for layout, value in zip(key["layouts"], returns):
+                rows.append({"family": name, "method": method, "layout": layout["seed"], "return": value,
+                             "optimum": layout["return"], "optimality": value / layout["return"],
+                             "dp_solve_s": layout["solve_s"], "commit": key["commit"]})
+    summary = []
+    for (name, method), group in group_rows(rows, ["family", "method"]).items():
+        stats = mean_ci([r["optimality"] for r in group])
+        summary.append({"family": name, "method": method, "layouts": stats["n"], "optimality_mean": stats["mean"],
+                        "ci_low": stats["ci_low"], "ci_high": stats["ci_high"],
+                        "optimality_min": min(r["optimality"] for r in group),
+                        "dp_solve_s_max": max(r["dp_solve_s"] for r in group)})
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    paths = {"runs": RESULTS / "suite.csv", "summary": RESULTS / "suite_summary.csv"}
+    write_csv(rows, paths["runs"])
+    write_csv(summary, paths["summary"])
+    return paths
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--solve", nargs="+", choices=sorted(FAMILIES), default=[])
+    parser.add_argument("--table", action="store_true")
+    args = parser.parse_args()
+    if not args.solve and not args.table:
+        parser.error("give --solve FAMILY ... and/or --table")
+    torch.set_num_threads(1)
+    for name in args.solve:
+        print(f"{name}: {solve(name)}")
+    if args.table:
+        print(table())
+
+
+if __name__ == "__main__":
+    main()
