@@ -5,4 +5,4 @@ hydra:
   sweeper:
     params:
       method: dp,centroid,hover,greedy
-      env.split_ratios: [0.5,0.5],[0.25,0.75]
+      env.split_ratios: "[0.5,0.5],[0.25,0.75]"

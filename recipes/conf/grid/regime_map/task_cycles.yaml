@@ -5,4 +5,4 @@ hydra:
   sweeper:
     params:
       method: dp,centroid,hover,greedy
-      env.task_cycles_range: [500.0,1000.0],[500.0,2500.0],[2000.0,4000.0]
+      env.task_cycles_range: "[500.0,1000.0],[500.0,2500.0],[2000.0,4000.0]"

@@ -5,4 +5,4 @@ hydra:
   sweeper:
     params:
       method: dp,centroid,hover,greedy
-      env.task_data_range: [500.0,1000.0],[1000.0,1500.0],[2000.0,2500.0]
+      env.task_data_range: "[500.0,1000.0],[1000.0,1500.0],[2000.0,2500.0]"
