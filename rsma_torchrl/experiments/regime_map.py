@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import warnings
 from pathlib import Path
 
 import matplotlib
@@ -49,10 +50,22 @@ def _commit(run: Path) -> str | None:
     return json.loads((run / "experiment.json").read_text()).get("commit")
 
 
+def _finished_runs(root: Path) -> list[dict]:
+    """The runs of every axis directory under ``root`` whose jobs have all finished; an axis still running (or
+    stopped) is left out with a warning naming it, so that axes can run side by side."""
+    runs = []
+    for axis_dir in sorted(p for p in root.iterdir() if p.is_dir()):
+        try:
+            runs += collect_runs(axis_dir)
+        except FileNotFoundError as err:
+            warnings.warn(f"regime map: axis {axis_dir.name!r} left out: {err}", stacklevel=2)
+    return runs
+
+
 def map_rows(root: str | Path, params: list[str]) -> list[dict]:
     """The tidy map: one row per (axis, value, method, layout) with optimality, return, eta and wall time."""
     rows = []
-    for run in collect_runs(root):
+    for run in _finished_runs(Path(root)):
         axis = run["axis"]
         value = point_label(run, params) if axis == CORNERS else run[axis]
         rows.append({"axis": axis, "value": value, "point": point_label(run, params), "method": run["method"],
