@@ -1,0 +1,74 @@
+"""The named benchmark suite: answer keys that match their families' definitions, a scorer that reproduces them, and
+held-out layouts no committed run trained on."""
+
+import dataclasses
+import math
+from pathlib import Path
+
+import pytest
+import yaml
+from conftest import ROOT
+from test_committed_runs import recorded_runs
+
+from rsma_torchrl import benchmark
+from rsma_torchrl.benchmark import FAMILIES, HELD_OUT_SEEDS, KEYS, answer_key, family, score
+from rsma_torchrl.envs.physics.slot import GroundTerminals
+from rsma_torchrl.solvers import reference_policy
+from rsma_torchrl.solvers.optimum import dp_optimum
+
+SOLVED = [name for name in FAMILIES if (KEYS / f"{name}.json").is_file()]
+
+
+def test_every_family_has_an_answer_key_solved_for_its_definition():
+    assert SOLVED == list(FAMILIES)
+    for name in SOLVED:
+        key = answer_key(name)
+        assert key["layout_seeds"] == list(family(name).layout_seeds) and len(key["layouts"]) == len(HELD_OUT_SEEDS)
+        assert all(layout["exact"] for layout in key["layouts"]) and key["commit"]
+
+
+def test_a_changed_family_definition_is_caught(monkeypatch):
+    changed = dataclasses.replace(FAMILIES["default"], scenario=FAMILIES["default"].scenario.replace(r_min=0.3))
+    monkeypatch.setitem(benchmark.FAMILIES, "default", changed)
+    with pytest.raises(ValueError, match="another definition of family 'default'.*give a changed one a new name"):
+        answer_key("default")
+    other = dataclasses.replace(changed, scenario=FAMILIES["scarce"].scenario, layout_seeds=HELD_OUT_SEEDS[:3])
+    monkeypatch.setitem(benchmark.FAMILIES, "default", other)
+    with pytest.raises(ValueError, match="another definition"):
+        answer_key("default")
+
+
+@pytest.mark.parametrize("name", ["default", "scarce"])
+def test_scoring_the_centroid_reproduces_the_committed_key(name):
+    rows = score(lambda env: reference_policy("centroid", env), name)
+    key = answer_key(name)
+    for row, committed, layout in zip(rows, key["heuristics"]["centroid"], key["layouts"]):
+        assert math.isclose(row["return"], committed, rel_tol=1e-5)
+        assert math.isclose(row["optimality"], committed / layout["return"], rel_tol=1e-5)
+
+
+def test_a_layouts_optimum_solved_again_equals_the_key():
+    fam, key = family("default"), answer_key("default")
+    terminals = GroundTerminals(*(value[0] for value in fam.env(fam.layout_seeds[0]).terminals))
+    assert math.isclose(dp_optimum(fam.scenario, terminals)["return"], key["layouts"][0]["return"], rel_tol=1e-5)
+
+
+def test_a_seed_outside_the_family_is_refused():
+    with pytest.raises(ValueError, match="seed=0 is invalid for family 'default'"):
+        family("default").env(0)
+    with pytest.raises(ValueError, match="family='nope' is invalid"):
+        family("nope")
+
+
+def test_the_held_out_layouts_are_disjoint_from_every_committed_runs_layouts():
+    used = set()
+    generalisation = sorted((ROOT / "results").glob("generalisation/**/config.yaml"))
+    records = [record for _, record in recorded_runs()] + generalisation
+    for record in map(Path, records):
+        config = yaml.safe_load(record.read_text())["config"]
+        first = config.get("env_seed") if config.get("env_seed") is not None else config["seed"]
+        used |= set(range(first, first + config.get("population", 1)))
+        if config["env"].get("layout") == "random":
+            first = config["eval"]["layout_seed"]
+            used |= set(range(first, first + config["eval"]["episodes"]))
+    assert used and not used & set(HELD_OUT_SEEDS)
