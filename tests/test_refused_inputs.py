@@ -3,12 +3,13 @@ names the field, file or variable."""
 
 import glob
 import os
+import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
-from conftest import run_recipe
+from conftest import TINY_CHAIN, run_recipe
 
 from rsma_torchrl.envs import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.envs.gym_env import RsmaMecGymEnv
@@ -16,6 +17,7 @@ from rsma_torchrl.envs.gym_vector_env import RsmaMecVectorEnv
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.solvers.optimum import CACHE_ENV, cache_dir, dp_optimum
 from rsma_torchrl.trainers.builders import validate_training_config
+from rsma_torchrl.trainers.loops import train
 
 SMALL = ScenarioConfig(num_slots=10, num_gts=2, area_x=200, area_y=200)
 FRONTS = {"gym": lambda seed: RsmaMecGymEnv(seed=seed), "vector": lambda seed: RsmaMecVectorEnv(2, seed=seed)}
@@ -114,13 +116,21 @@ def test_a_cache_variable_pointing_at_a_file_is_refused_naming_the_variable(tmp_
             cache_dir()
 
 
-@pytest.mark.parametrize(("overrides", "message"), [
-    (["episodes=10", "num_envs=3"], r"episodes=10 is invalid: must be a multiple of num_envs=3 \(.*stop at 9\); use "
-                                    "episodes=12 or 9"),
-    (["episodes=1", "num_envs=2", "population=2"], "episodes=1 is invalid: must be a multiple of num_envs=2.*use "
-                                                   "episodes=2$"),
+@pytest.mark.parametrize(("overrides", "trained"), [
+    (["episodes=10", "num_envs=3"], 9),
+    (["episodes=7", "loss=ppo", "actor=mlp", "loss.steps_per_batch=20", "env.num_slots=10"], 8),
 ])
-def test_a_budget_the_copies_cannot_end_on_is_refused_naming_episodes(recipe_config, overrides, message):
-    with pytest.raises(ValueError, match=message):
+def test_a_budget_of_other_whole_episodes_is_said_naming_episodes(recipe_config, tmp_path, overrides, trained):
+    """A budget the copies cannot end on trains another number of episodes: said in a warning naming episodes with
+    the number (a warning: the committed 8-env cross-layout runs were made so), and the count is what a run does."""
+    with pytest.warns(UserWarning, match=f"episodes={overrides[0][9:]} with num_envs=.*this run trains {trained} "
+                                         "whole episodes"):
         validate_training_config(recipe_config(*overrides))
-    validate_training_config(recipe_config("episodes=12", *overrides[1:]))
+    tiny = ["env.num_slots=10", "eval.episodes=1", "eval.optimality=false", "logger.mode=disabled", TINY_CHAIN]
+    with pytest.warns(UserWarning, match=f"trains {trained} whole episodes"):
+        result = train(recipe_config(*tiny, *overrides), tmp_path)
+    assert result["episodes"] == trained
+    whole = [o for o in overrides if not o.startswith("episodes=")]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UserWarning)
+        validate_training_config(recipe_config(f"episodes={trained}", *whole))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import random
+import warnings
 from typing import Any
 
 import numpy as np
@@ -64,7 +65,7 @@ def validate_training_config(cfg: DictConfig) -> None:
     if loss.name == "ppo" and optim.n_steps != 1:
         _fail("optim.n_steps", optim.n_steps, "must be 1 with loss=ppo: PPORS's returns are GAE's (loss.gae_lambda)")
     _validate_held_out(cfg)
-    _validate_budget(cfg)
+    _warn_budget(cfg, loss.steps_per_batch if loss.name == "ppo" else cfg.collector.steps_per_batch)
     if str(cfg.device).startswith("cuda") and not torch.cuda.is_available():
         _fail("device", cfg.device, "CUDA is not available on this machine; use device=cpu")
 
@@ -98,14 +99,25 @@ def _validate_held_out(cfg: DictConfig) -> None:
               f"({shared[:5]}): give an env_seed whose seeds env_seed .. env_seed + population - 1 are not theirs")
 
 
-def _validate_budget(cfg: DictConfig) -> None:
-    """``episodes`` a multiple of ``num_envs``: the copies finish their episodes together (every episode has
-    env.num_slots steps), so another budget would end the run short of it."""
-    if cfg.episodes % cfg.num_envs:
-        below, above = cfg.episodes // cfg.num_envs * cfg.num_envs, (cfg.episodes // cfg.num_envs + 1) * cfg.num_envs
-        _fail("episodes", cfg.episodes, f"must be a multiple of num_envs={cfg.num_envs} (the copies finish their "
-              f"episodes together, so the run would stop at {below}); use episodes={above}"
-              + (f" or {below}" if below else ""))
+def trained_episodes(episodes: int, num_envs: int, num_slots: int, steps_per_batch: int) -> int:
+    """The whole episodes a run of ``episodes`` trains: the collector takes whole batches of steps_per_batch steps
+    of each of the num_envs copies, which finish their episodes together, until ``episodes`` are done or its
+    ``episodes x num_slots`` frames are spent (rounded up to whole batches)."""
+    per_copy = -(-episodes * num_slots // (num_envs * steps_per_batch)) * steps_per_batch
+    return num_envs * (per_copy // num_slots)  # no earlier batch reaches the budget: it would have fewer frames
+
+
+def _warn_budget(cfg: DictConfig, steps_per_batch: int) -> None:
+    """Say, naming ``episodes``, when the run will train another number of whole episodes than it asks for (a
+    budget that is no multiple of num_envs, or collector batches that end mid-episode). A warning, not an error:
+    the committed cross-layout runs (num_envs=8, episodes=500) were made so, at their budget of env steps."""
+    trained = trained_episodes(cfg.episodes, cfg.num_envs, cfg.env.num_slots, steps_per_batch)
+    if trained != cfg.episodes:
+        warnings.warn(f"episodes={cfg.episodes} with num_envs={cfg.num_envs}, steps_per_batch={steps_per_batch} and "
+                      f"env.num_slots={cfg.env.num_slots}: this run trains {trained} whole episodes "
+                      f"({cfg.episodes * cfg.env.num_slots} env steps per member, whole collector batches of copies "
+                      f"that finish their episodes together); for exactly {cfg.episodes}, give episodes a multiple "
+                      f"of num_envs (and of steps_per_batch / num_slots episodes per copy)", stacklevel=3)
 
 
 def seed_everything(seed: int) -> None:
