@@ -60,6 +60,8 @@ FAMILIES = {f.name: f for f in (
     Family("crowded", "five ground terminals (K = 5) in the default scenario", ScenarioConfig(num_gts=5)),
     Family("scarce_crowded", "B = 0.1 MHz, f_u = 100 kcycles/s and K = 5 together",
            ScenarioConfig(num_gts=5, **_SCARCE)),
+    Family("strict_rate", "a strict minimum rate r_min = 1.0 (constraint C2) in the default scenario",
+           ScenarioConfig(r_min=1.0)),
 )}
 
 
