@@ -45,9 +45,11 @@ def point_label(row: dict, params: list[str]) -> str:
     return "; ".join(changed) or "default"
 
 
-def _commit(run: Path) -> str | None:
-    """The commit the job ran at (experiment.json's ``commit``), None for a job recorded before it was."""
-    return json.loads((run / "experiment.json").read_text()).get("commit")
+def _provenance(run: Path) -> dict:
+    """The commit the job ran at and whether tracked files differed from it (experiment.json's ``commit`` and
+    ``dirty``), None for a job recorded before they were."""
+    record = json.loads((run / "experiment.json").read_text())
+    return {"commit": record.get("commit"), "dirty": record.get("dirty")}
 
 
 def _finished_runs(root: Path) -> list[dict]:
@@ -70,8 +72,7 @@ def map_rows(root: str | Path, params: list[str]) -> list[dict]:
         value = point_label(run, params) if axis == CORNERS else run[axis]
         rows.append({"axis": axis, "value": value, "point": point_label(run, params), "method": run["method"],
                      "layout": run["seed"], "optimality": run.get("optimality", math.nan), "return": run["return"],
-                     "eta": run["eta"], "wall_s": run["wall_s"], "commit": _commit(Path(run["run"])),
-                     "run": run["run"]})
+                     "eta": run["eta"], "wall_s": run["wall_s"], **_provenance(Path(run["run"])), "run": run["run"]})
     return rows
 
 
