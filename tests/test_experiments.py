@@ -25,8 +25,9 @@ from rsma_torchrl.trainers.curves import CurvesFile
 ROOT = Path(__file__).resolve().parents[1]
 CONF = ROOT / "recipes" / "conf"
 # the paper's figures; figure=study (the learning study) has the study's parts as its profiles
-# the paper's figures (the learning study and the generalisation study have profiles of their own)
-FIGURES = sorted(p.stem for p in (CONF / "figure").glob("*.yaml") if p.stem not in ("study", "generalisation"))
+# the paper's figures (the learning study, the generalisation study and the regime map have profiles of their own)
+FIGURES = sorted(p.stem for p in (CONF / "figure").glob("*.yaml")
+                 if p.stem not in ("study", "generalisation", "regime_map"))
 STUDY_PARTS = ("final", "explore", "ablation", "screen")
 T_975_2 = 4.302652729911275      # Student t quantile 0.975 with 2 degrees of freedom (tables)
 RUN_COLUMNS = {"figure", "profile", "method", "kind", "seed", "return", "eta", "energy", "processed",
