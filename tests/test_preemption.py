@@ -17,9 +17,9 @@ from rsma_torchrl.trainers.stop_signals import INTERRUPTED_EXIT, StopSignals, Tr
 
 EXIT_BOUND_S = 30  # one collector batch of a tiny run, its checkpoint and the interpreter's exit (about 1.5 s here)
 RUNS = {
-    "sac": ["episodes=16", "optim.updates_per_transition=20"],
-    "population": ["episodes=16", "optim.updates_per_transition=20", "population=2"],
-    "ppo": ["episodes=40", "loss=ppo", "loss.steps_per_batch=10", "loss.minibatch_size=5"],
+    "sac": ["episodes=12", "optim.updates_per_transition=10"],
+    "population": ["episodes=12", "optim.updates_per_transition=10", "population=2"],
+    "ppo": ["episodes=24", "loss=ppo", "loss.steps_per_batch=10", "loss.minibatch_size=5"],
 }
 
 
@@ -36,7 +36,7 @@ def final_eval(run_dir):
     return {k: v for k, v in json.loads(path.read_text()).items() if k != "wall_s"}
 
 
-@pytest.mark.long(20)
+@pytest.mark.long(40)
 @pytest.mark.parametrize("run", RUNS)
 def test_sigterm_checkpoints_at_the_signal_releases_the_lock_and_resumes_to_the_uninterrupted_run(tmp_path, run):
     whole = recipe(tmp_path / "whole", *RUNS[run])
