@@ -65,14 +65,15 @@ def _finished_runs(root: Path) -> list[dict]:
 
 
 def map_rows(root: str | Path, params: list[str]) -> list[dict]:
-    """The tidy map: one row per (axis, value, method, layout) with optimality, return, eta and wall time."""
+    """The tidy map: one row per (axis, value, method, layout) with optimality, return, eta, wall time and the
+    job's commit (its run directory, outside the repository, is not kept)."""
     rows = []
     for run in _finished_runs(Path(root)):
         axis = run["axis"]
         value = point_label(run, params) if axis == CORNERS else run[axis]
         rows.append({"axis": axis, "value": value, "point": point_label(run, params), "method": run["method"],
                      "layout": run["seed"], "optimality": run.get("optimality", math.nan), "return": run["return"],
-                     "eta": run["eta"], "wall_s": run["wall_s"], **_provenance(Path(run["run"])), "run": run["run"]})
+                     "eta": run["eta"], "wall_s": run["wall_s"], **_provenance(Path(run["run"]))})
     return rows
 
 

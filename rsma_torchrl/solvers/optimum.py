@@ -29,6 +29,7 @@ from rsma_torchrl.envs.config import OBSERVATION_FIELDS, ScenarioConfig
 from rsma_torchrl.envs.metrics import episode_metrics, summarize
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.paths import blocking_file
 from rsma_torchrl.sealed_file import CorruptFileError, read_sealed, write_sealed
 from rsma_torchrl.solvers.allocation import EXHAUSTIVE_LIMIT, AllocationTable, allocation_table, exact_search
 from rsma_torchrl.solvers.dynamic_programming import DPSolution, solve, start_state
@@ -48,7 +49,7 @@ def cache_dir() -> Path:
     else:
         directory = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "rsma-torchrl"
         source = "XDG_CACHE_HOME" if os.environ.get("XDG_CACHE_HOME") else "HOME"
-    blocked = next((p for p in (directory, *directory.parents) if p.exists() and not p.is_dir()), None)
+    blocked = blocking_file(directory)
     if blocked is not None:
         raise NotADirectoryError(f"the DP cache directory {str(directory)!r} (from ${source}) is invalid: "
                                  f"{str(blocked)!r} is a file; point {CACHE_ENV} at a directory")

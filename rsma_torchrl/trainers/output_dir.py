@@ -11,11 +11,13 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
+from rsma_torchrl.paths import blocking_file
+
 
 def check_output_dir(path: str, key: str) -> None:
     """Create ``path`` (as Hydra would) and write a probe file in it; any failure is a SystemExit naming ``key``."""
     directory = Path(path)
-    blocked = next((p for p in (directory, *directory.parents) if p.exists() and not p.is_dir()), None)
+    blocked = blocking_file(directory)
     if blocked is not None:
         raise SystemExit(f"error: {key}={path!r} is invalid: {str(blocked)!r} is a file, not a directory; choose "
                          f"another {key}")
