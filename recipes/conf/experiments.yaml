@@ -4,6 +4,7 @@
 #   profile (conf/profile/): the scale (episodes, updates, seeds)
 #   grid    (conf/grid/<figure>_<profile>.yaml): the sweep, methods x parameters x seeds
 #   row     (conf/row/):     a configuration of the learning study (figure=study), as a method of its own
+#   family  (conf/family/):  a benchmark family's scenario and held-out layouts (figure=study: per-layout runs on it)
 defaults:
   - gdrs
   - _self_
@@ -12,6 +13,7 @@ defaults:
   - profile: quick
   - grid: ${figure}_${profile}
   - row: null
+  - family: null
   - override hydra/launcher: basic
 
 results_dir: results/${path_name:profile.name,${profile.name}}

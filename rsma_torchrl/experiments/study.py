@@ -1,7 +1,8 @@
 """The learning study's tables: each row's members in % of the DP optimum, paired comparisons, the curves.
 
-A part of the study (``results/learning/<part>/``) holds one directory per row (``recipes/conf/row/``), with
-``member_<i>/`` the run on the layout of seed i (or the run itself for one layout). ``write_part`` writes
+A part of the study (``results/learning/<part>/``, or a benchmark family's ``results/benchmark/learning/<family>/``)
+holds one directory per row (``recipes/conf/row/``), with ``member_<i>/`` the run on the layout of env seed first + i
+(first: the row's env_seed; 0 in the study, 5000 for a family), or the run itself for one layout. ``write_part`` writes
 the part's ``runs.csv`` (a row per member: final evaluation, the mean and range of its last three),
 ``summary.csv`` (per row: mean and worst layout, and paired differences) and ``curves.png``;
 ``write_headline`` writes RESULTS.md's first table from the final and explore parts.
@@ -63,9 +64,14 @@ def layout_dirs(row_dir: Path) -> list[Path]:
     return members or ([row_dir] if (row_dir / "eval.json").is_file() else [])
 
 
-def layout_of(member_dir: Path) -> int:
-    """The layout (seed) a run trained on: i for member_<i>/, 0 for a single run's own directory."""
-    return int(member_dir.name.split("_")[1]) if member_dir.name.startswith("member_") else 0
+def layout_of(member_dir: Path, first: int = 0) -> int:
+    """The layout (env seed) a run trained on: first + i for member_<i>/, first for a single run's own directory."""
+    return first + (int(member_dir.name.split("_")[1]) if member_dir.name.startswith("member_") else 0)
+
+
+def first_layout(config: dict) -> int:
+    """The env seed of a row's first member (its ``env_seed``, else its ``seed``; 0 before it ran)."""
+    return config["env_seed"] if config.get("env_seed") is not None else config.get("seed", 0)
 
 
 def row_names(part_dir: Path) -> list[str]:
@@ -96,8 +102,9 @@ def member_rows(part_dir: Path, names: Sequence[str]) -> list[dict]:
     run that evaluates a moving average of its actor also gets the row ``<name>-online``: its trained weights."""
     rows = []
     for name in names:
+        first = first_layout(row_config(part_dir / name))
         for member_dir in layout_dirs(part_dir / name):
-            seed = layout_of(member_dir)
+            seed = layout_of(member_dir, first)
             if not (member_dir / "eval.json").is_file():
                 continue
             result = json.loads((member_dir / "eval.json").read_text())
@@ -118,8 +125,9 @@ def rows_at_episode(part_dir: Path, names: Sequence[str], episode: int) -> list[
     would have had, trained to ``episode`` only (resume is exact)."""
     rows = []
     for name in names:
+        first = first_layout(row_config(part_dir / name))
         for member_dir in layout_dirs(part_dir / name):
-            seed = layout_of(member_dir)
+            seed = layout_of(member_dir, first)
             points = [p for p in curve(member_dir, "eval", "optimality") if p[0] <= episode]
             if not points or points[-1][0] != episode:
                 continue
@@ -181,10 +189,21 @@ def part_scenario(part_dir: Path) -> ScenarioConfig:
     return ScenarioConfig.from_dict(json.loads(scenarios.pop())) if scenarios else ScenarioConfig()
 
 
-def centroid_rows(layouts: int, cfg: ScenarioConfig) -> list[dict]:
-    """The centroid heuristic's deterministic episode on each layout, as a fraction of that layout's optimum."""
+def part_layouts(part_dir: Path, layouts: int) -> list[int]:
+    """The env seeds of the part's ``layouts`` layouts: from the rows' first member on (0 .. for the study's parts,
+    5000 .. for a benchmark family's); the rows must agree."""
+    firsts = {first_layout(row_config(part_dir / name)) for name in row_names(part_dir)} or {0}
+    if len(firsts) > 1:
+        raise ValueError(f"{part_dir} is invalid: its rows start at the layouts of env seeds {sorted(firsts)}, one "
+                         "allowed")
+    first = firsts.pop()
+    return list(range(first, first + layouts))
+
+
+def centroid_rows(seeds: Sequence[int], cfg: ScenarioConfig) -> list[dict]:
+    """The centroid heuristic's deterministic episode on the layout of each env seed, as a fraction of its optimum."""
     rows = []
-    for seed in range(layouts):
+    for seed in seeds:
         env = RsmaMecEnv(cfg, batch_size=1, seed=seed)
         metrics, _ = evaluate(reference_policy("centroid", env), env, optima=eval_optima(env))
         rows.append({"method": "centroid", "layout_seed": seed, "return": metrics["return"],
@@ -212,7 +231,8 @@ def write_part(part_dir: Path, episodes: int, layouts: int, pairs: Sequence[Sequ
     papers |= {f"{name}-online": papers[name] for name in names}
     final = part_dir.parent / "final"
     reference_rows = rows_at_episode(final, references, episodes) if references else []
-    rows = member_rows(part_dir, names) + reference_rows + centroid_rows(layouts, part_scenario(part_dir))
+    rows = member_rows(part_dir, names) + reference_rows + centroid_rows(part_layouts(part_dir, layouts),
+                                                                          part_scenario(part_dir))
     methods = {row["method"] for row in rows}
     pairs = [*pairs, *((name, f"{ref}@{episodes}") for name in names for ref in references),
              *((name, f"{name}-online") for name in names if f"{name}-online" in methods)]
@@ -244,7 +264,7 @@ def headline_rows(results: Path) -> list[dict]:
     and the centroid heuristic's episodes on layouts 0-4."""
     rows = [r for name, part, _ in HEADLINE for r in member_rows(results / part, (name,))
             if not r["method"].endswith("-online")]
-    return rows + centroid_rows(5, ScenarioConfig())
+    return rows + centroid_rows(range(5), ScenarioConfig())
 
 
 def headline(rows: list[dict]) -> list[dict]:

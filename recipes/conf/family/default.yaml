@@ -1,0 +1,9 @@
+# @package _global_
+# Benchmark family default: the paper's default scenario (K = 3, B = 1 MHz, f_u = 300 kcycles/s).
+# With figure=study, each row trains per layout on the family's first held-out layouts (member i: env seed
+# 5000 + i) and writes to results/benchmark/learning/<family>/<row>/. The scenario must equal
+# rsma_torchrl.benchmark.FAMILIES[name]'s (tests/test_benchmark.py); a family never changes meaning.
+family:
+  name: default
+env_seed: 5000         # the family's held-out layouts (rsma_torchrl.benchmark.HELD_OUT_SEEDS) from the first
+results_dir: results/benchmark/learning/${family.name}
