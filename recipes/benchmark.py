@@ -2,29 +2,35 @@
 
     python recipes/benchmark.py --solve default scarce      # -> rsma_torchrl/benchmark_keys/<family>.json
     python recipes/benchmark.py --table                     # -> results/benchmark/suite.csv, suite_summary.csv
+    python recipes/benchmark.py --learners scarce           # -> results/benchmark/learning_scarce{,_summary}.csv
 
 ``--solve`` solves the exact DP optimum of each held-out layout of the family (cached on disk, about 3 s a layout
 for K = 3 and 40 s for K = 5 at one thread) and scores the training-free heuristics (centroid, hover, one-step
 greedy) against it; the key records the family's fingerprint and the commit. ``--table`` reads every key into
 one row per (family, method, layout) with ``optimality``, and its summary (mean, 95 % t interval, worst layout).
+``--learners`` puts the per-layout agents trained on a family (``figure=study profile=final family=<name>``, in
+``results/benchmark/learning/<name>/``) beside the heuristics and the optimum on the same layouts, paired by layout.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 from pathlib import Path
 
 import torch
 
 from rsma_torchrl.benchmark import FAMILIES, KEYS, answer_key, score, solve_answer_key
-from rsma_torchrl.experiments.aggregate import write_csv
-from rsma_torchrl.experiments.stats import group_rows, mean_ci
+from rsma_torchrl.experiments.aggregate import read_csv, write_csv
+from rsma_torchrl.experiments.stats import group_rows, mean_ci, paired_difference
+from rsma_torchrl.experiments.study import member_rows, row_names
 from rsma_torchrl.solvers import reference_policy
 from rsma_torchrl.trainers.provenance import git_state
 
 HEURISTICS = ("centroid", "hover", "greedy")
 RESULTS = Path(__file__).resolve().parents[1] / "results" / "benchmark"
+HEADLINE = RESULTS.parent / "learning" / "headline.csv"  # the same rows at the default scenario, layouts 0-4
 
 
 def solve(name: str) -> Path:
@@ -69,18 +75,63 @@ def table() -> dict[str, Path]:
     return paths
 
 
+def learners(name: str) -> dict[str, Path]:
+    """Family ``name``'s per-layout agents (final evaluations) beside the answer key's optimum and heuristics on the
+    layouts they trained on: a tidy table and per method the mean, 95 % t interval, worst layout and the paired
+    differences (points) against the centroid and the greedy policy; ``default_minus_centroid`` is the same row's
+    margin over the centroid at the default scenario (layouts 0-4, RESULTS.md's first table)."""
+    key = answer_key(name)
+    layouts = {layout["seed"]: layout for layout in key["layouts"]}
+    part = RESULTS / "learning" / name
+    rows = []
+    for run in member_rows(part, row_names(part)):
+        optimum = layouts[run["layout_seed"]]["return"]
+        if abs(run["optimum"] - optimum) > 1e-5 * abs(optimum):
+            raise ValueError(f"{part / run['method']}: layout {run['layout_seed']}'s optimum {run['optimum']} is not "
+                             f"the answer key's {optimum}")
+        rows.append({"family": name, "method": run["method"], "layout": run["layout_seed"], "return": run["return"],
+                     "optimum": optimum, "optimality": run["return"] / optimum, "episodes": run["episodes"],
+                     "wall_s": run["wall_s"]})
+    trained = sorted({row["layout"] for row in rows})
+    for method, returns in {"dp": [layout["return"] for layout in key["layouts"]], **key["heuristics"]}.items():
+        rows += [{"family": name, "method": method, "layout": layout["seed"], "return": value,
+                  "optimum": layout["return"], "optimality": value / layout["return"]}
+                 for layout, value in zip(key["layouts"], returns) if layout["seed"] in trained]
+    default = {row["method"]: row["minus_centroid"] for row in read_csv(HEADLINE)}
+    summary = []
+    for (method,), group in group_rows(rows, ["method"]).items():
+        stats = mean_ci([100 * r["optimality"] for r in group])
+        entry = {"family": name, "method": method, "layouts": stats["n"], "optimality_mean": stats["mean"],
+                 "ci_low": stats["ci_low"], "ci_high": stats["ci_high"],
+                 "optimality_min": min(100 * r["optimality"] for r in group),
+                 "episodes": max((r.get("episodes", 0) for r in group), default=0),
+                 "wall_min": max(r.get("wall_s", 0.0) for r in group) / 60}
+        for other in ("centroid", "greedy"):
+            diff = paired_difference(rows, "optimality", {"method": method}, {"method": other}, pair_on=("layout",))
+            entry |= {f"minus_{other}": 100 * diff["mean"], f"minus_{other}_low": 100 * diff["ci_low"],
+                      f"minus_{other}_high": 100 * diff["ci_high"]}
+        summary.append(entry | {"default_minus_centroid": default.get(method, math.nan)})
+    paths = {"runs": RESULTS / f"learning_{name}.csv", "summary": RESULTS / f"learning_{name}_summary.csv"}
+    write_csv(rows, paths["runs"])
+    write_csv(summary, paths["summary"])
+    return paths
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--solve", nargs="+", choices=sorted(FAMILIES), default=[])
     parser.add_argument("--table", action="store_true")
+    parser.add_argument("--learners", nargs="+", choices=sorted(FAMILIES), default=[])
     args = parser.parse_args()
-    if not args.solve and not args.table:
-        parser.error("give --solve FAMILY ... and/or --table")
+    if not args.solve and not args.table and not args.learners:
+        parser.error("give --solve FAMILY ..., --table and/or --learners FAMILY ...")
     torch.set_num_threads(1)
     for name in args.solve:
         print(f"{name}: {solve(name)}")
     if args.table:
         print(table())
+    for name in args.learners:
+        print(f"{name}: {learners(name)}")
 
 
 if __name__ == "__main__":

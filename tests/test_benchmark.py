@@ -8,13 +8,16 @@ from pathlib import Path
 import pytest
 import yaml
 from conftest import ROOT
-from test_committed_runs import recorded_runs
+from test_committed_runs import FAMILY_RESULTS, recorded_runs
 
 from rsma_torchrl import benchmark
 from rsma_torchrl.benchmark import FAMILIES, HELD_OUT_SEEDS, KEYS, answer_key, family, score
+from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.solvers import reference_policy
 from rsma_torchrl.solvers.optimum import dp_optimum
+from rsma_torchrl.trainers.builders import scenario
+from rsma_torchrl.trainers.checkpoint import upgrade_config
 
 SOLVED = [name for name in FAMILIES if (KEYS / f"{name}.json").is_file()]
 
@@ -72,3 +75,24 @@ def test_the_held_out_layouts_are_disjoint_from_every_committed_runs_layouts():
             first = config["eval"]["layout_seed"]
             used |= set(range(first, first + config["eval"]["episodes"]))
     assert used and not used & set(HELD_OUT_SEEDS)
+
+
+@pytest.mark.parametrize("name", sorted(FAMILIES))
+def test_each_familys_config_group_is_its_definition(name, recipe_config):
+    """``family=<name>`` (recipes/conf/family/) trains on the family's scenario and its held-out layouts from the
+    first, so the per-layout runs of results/benchmark/learning/ are scored on what the answer key solved."""
+    cfg = recipe_config("figure=study", "profile=final", "row=sac-mlp-paper", f"family={name}", name="experiments")
+    assert scenario(cfg) == FAMILIES[name].scenario
+    assert list(range(cfg.env_seed, cfg.env_seed + cfg.population)) == list(HELD_OUT_SEEDS[:cfg.population])
+    assert cfg.family.name == name and cfg.results_dir == f"results/benchmark/learning/{name}"
+
+
+def test_the_familys_per_layout_runs_train_on_its_layouts():
+    """The one use of the held-out layouts in training: a family's per-layout rows (trained and scored on each layout,
+    as the study's are on layouts 0-4); none of them draws random layouts."""
+    for member, record in recorded_runs(FAMILY_RESULTS):
+        config = yaml.safe_load(record.read_text())["config"]
+        layout = config["env_seed"] + (int(member.name.split("_")[1]) if member.name.startswith("member_") else 0)
+        assert config["env"].get("layout", "fixed") == "fixed" and layout in HELD_OUT_SEEDS, member
+        name = member.relative_to(FAMILY_RESULTS).parts[0]
+        assert ScenarioConfig.from_dict(upgrade_config(config)["env"]) == FAMILIES[name].scenario, member

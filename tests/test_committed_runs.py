@@ -11,14 +11,16 @@ from conftest import ROOT
 from omegaconf import OmegaConf
 
 import rsma_torchrl.experiments  # noqa: F401  (the env group and the ${abspath:} resolver that figure=study uses)
+from rsma_torchrl.benchmark import HELD_OUT_SEEDS
 from rsma_torchrl.trainers.checkpoint import upgrade_config
 
 RESULTS = ROOT / "results" / "learning"
+FAMILY_RESULTS = ROOT / "results" / "benchmark" / "learning"  # <family>/<row>/: per-layout rows on a family's layouts
 # what a run sets for itself beside its row (budget, schedule, seeds, speed options), not part of a row's meaning
 RUN_FIELDS = ("episodes", "population", "seed", "env_seed", "mish", "threads", "resume", "exp_name", "logger",
               "checkpoint", ("eval", "every_episodes"), ("eval", "optimality"))
 # what the experiments pipeline adds beside the training config
-PIPELINE_FIELDS = ("method", "figure", "profile", "results_dir", "threads", "chunk_episodes")
+PIPELINE_FIELDS = ("method", "figure", "profile", "results_dir", "threads", "chunk_episodes", "family")
 
 
 def without_run_fields(config: dict) -> dict:
@@ -31,18 +33,23 @@ def without_run_fields(config: dict) -> dict:
     return config
 
 
-def recorded_runs() -> list[tuple[Path, Path]]:
-    """(member directory with an eval.json, the config.yaml that records it: its own, else its row's)."""
+def recorded_runs(results: Path = RESULTS) -> list[tuple[Path, Path]]:
+    """(member directory with an eval.json, the config.yaml that records it: its own, else its row's), of the study's
+    parts (``results/learning/<part>/``) or the benchmark families' (``FAMILY_RESULTS``)."""
     runs = []
-    for result in sorted(RESULTS.glob("*/*/**/eval.json")):
+    for result in sorted(results.glob("*/*/**/eval.json")):
         member = result.parent
-        row = member if member.parent.parent == RESULTS else member.parent
+        row = member if member.parent.parent == results else member.parent
         runs.append((member, member / "config.yaml" if (member / "config.yaml").is_file() else row / "config.yaml"))
     return runs
 
 
+def row_of(record: Path) -> str:
+    return (record.parent.parent if record.parent.name.startswith("member_") else record.parent).name
+
+
 def test_every_committed_run_records_a_config_and_a_commit():
-    runs = recorded_runs()
+    runs = recorded_runs() + recorded_runs(FAMILY_RESULTS)
     assert len(runs) > 250
     for member, record in runs:
         assert record.is_file(), f"{member} has no config.yaml (nor its row)"
@@ -54,15 +61,20 @@ def test_every_committed_run_records_a_config_and_a_commit():
 def test_every_committed_row_resolves_to_the_configuration_it_ran_with(recipe_config):
     """``figure=study row=<row>`` composes each committed row's training config as its run recorded it (seeds
     included, where a row names other training seeds); only the budget and schedule fields are the run's own."""
-    for record in sorted({record for _, record in recorded_runs()}):
-        row = (record.parent.parent if record.parent.name.startswith("member_") else record.parent).name
+    studies = [(record, ()) for record in sorted({record for _, record in recorded_runs()})]
+    families = [(record, (f"family={record.relative_to(FAMILY_RESULTS).parts[0]}",))
+                for record in sorted({record for _, record in recorded_runs(FAMILY_RESULTS)})]
+    for record, family in studies + families:
+        row = row_of(record)
         assert (ROOT / "recipes" / "conf" / "row" / f"{row}.yaml").is_file(), f"{record}: row {row!r} has no config"
         recorded = yaml.safe_load(record.read_text())["config"]
-        composed = OmegaConf.to_container(recipe_config("figure=study", "profile=final", f"row={row}",
+        composed = OmegaConf.to_container(recipe_config("figure=study", "profile=final", f"row={row}", *family,
                                                         name="experiments"), resolve=True)
         composed = {k: v for k, v in composed.items() if k not in PIPELINE_FIELDS}
         recorded = upgrade_config(recorded)
         assert without_run_fields(composed) == without_run_fields(recorded), row
+        if family:  # a family's rows train on its held-out layouts, from the first
+            assert composed["env_seed"] == recorded["env_seed"] == HELD_OUT_SEEDS[0], record
         named_seed = re.search(r"-seed(\d+)$", row)
         if named_seed:
             assert composed["seed"] == int(named_seed.group(1)) == recorded["seed"], row

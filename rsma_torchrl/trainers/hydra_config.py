@@ -1,6 +1,6 @@
 """The env config group's ``default`` node, generated from ScenarioConfig and registered in Hydra's ConfigStore,
 beside the nodes of the run's other typed configs (``objectives.configs``: groups actor and loss, and a
-``default`` node for each of SECTION_CONFIGS' sections, ``section_group``).
+``default`` node for each of SECTION_CONFIGS' sections, ``section_group``; the imitation recipe's ``imitation``).
 
 ScenarioConfig is the one source of truth: every field, type and default reaches the recipes' ``env`` group
 from the dataclass itself, so a new field is overridable (``env.<field>=...``) the moment it exists, and
@@ -23,6 +23,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import OmegaConf
 
 from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.imitation.config import ImitationConfig
 from rsma_torchrl.objectives.configs import ACTOR_CONFIGS, LOSS_CONFIGS, SECTION_CONFIGS
 from rsma_torchrl.trainers.checkpoint import MOVED_FIELDS
 
@@ -62,6 +63,7 @@ def register_configs() -> None:
         store.store(group="loss", name=name, node=checked_node(config_class))
     for section, config_class in SECTION_CONFIGS.items():
         store.store(group=section_group(section), name="default", node=checked_node(config_class))
+    store.store(group="imitation", name="default", node=checked_node(ImitationConfig))
 
 
 def dotted_keys(tree: dict, prefix: str = "") -> list[str]:

@@ -1,0 +1,62 @@
+"""Learn one policy for every layout from the exact optimum: clone the DP's optimal episodes, then DAgger.
+
+    python recipes/imitate.py                                   # MLP actor, 300 demonstration layouts, K = 3
+    python recipes/imitate.py actor=diffusion                   # the diffusion actor (GDRS's), cloned the same way
+    python recipes/imitate.py env.num_gts=5 imitation.layouts=30
+
+The demonstrations are the DP's optimal episodes on the fixed layouts of env seeds imitation.first_seed ..; each
+DAgger round runs the policy there and labels every state it visits with the DP's optimal action. Writes to the
+run directory: policy.pt (the weights and the configs that rebuild them; ``init=`` of recipes/gdrs.py starts RL
+from it), eval.json (the held-out layouts, each in % of its optimum, and the costs), curve.csv (the held-out
+evaluation after cloning and after each round) and config.yaml (the config and the commit).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import hydra
+import torch
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+from rsma_torchrl.imitation.cloning import imitate
+from rsma_torchrl.imitation.config import ImitationConfig
+from rsma_torchrl.imitation.policy_file import save_policy
+from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
+from rsma_torchrl.objectives.configs import actor_config
+from rsma_torchrl.trainers.builders import scenario
+from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
+from rsma_torchrl.trainers.provenance import git_state, write_run_config
+
+
+@hydra.main(config_path="conf", config_name="imitate", version_base=None)
+def main(cfg: DictConfig) -> None:
+    refuse_unknown_keys()
+    run_dir = Path(HydraConfig.get().runtime.output_dir)
+    config = ImitationConfig.from_dict(OmegaConf.to_container(cfg.imitation, resolve=True))
+    actor, env = actor_config(OmegaConf.to_container(cfg.actor, resolve=True)), scenario(cfg)
+    if cfg.mish not in MISH_IMPLEMENTATIONS:
+        raise ValueError(f"mish={cfg.mish!r} is invalid: must be one of {MISH_IMPLEMENTATIONS}")
+    if cfg.threads is not None:
+        torch.set_num_threads(cfg.threads)
+    write_run_config(run_dir, OmegaConf.to_container(cfg, resolve=True), 0)
+    result = imitate(env, actor, config, cfg.seed, cfg.mish)
+    save_policy(run_dir / "policy.pt", result["policy"], actor, env, {**git_state(), "seed": cfg.seed})
+    with (run_dir / "curve.csv").open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(result["curve"][0]))
+        writer.writeheader()
+        writer.writerows(result["curve"])
+    final = result["curve"][-1]
+    summary = {"agent": f"imitation-{actor.name}", "optimality": final["optimality"],
+               "optimality_worst": final["optimality_worst"], "held_out_seeds": list(config.held_out_seeds),
+               "held_out": result["held_out"], "dp_solves": result["dp_solves"], "dp_solve_s": result["solve_s"],
+               "gradient_steps": result["gradient_steps"], "samples": final["samples"], "wall_s": result["wall_s"]}
+    (run_dir / "eval.json").write_text(json.dumps(summary, indent=2))
+    print(f"held-out optimality {final['optimality']:.4f} (worst {final['optimality_worst']:.4f}); {run_dir}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,86 @@
+"""Behaviour cloning and DAgger with the exact DP as the expert: one policy for every layout of a scenario.
+
+The demonstrations are the DP's optimal episodes on the demonstration layouts; each DAgger round runs the policy on
+the same layouts and adds every state it visits with the DP's optimal action there (the DP has the optimal action
+of every (slot, position) of a layout, not only of its own path). The policy is judged after cloning and after
+every round on the held-out layouts, each against its own optimum.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import torch
+from tensordict import TensorDict, TensorDictBase
+from torchrl.data import LazyTensorStorage, ReplayBuffer
+
+from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.imitation.config import ImitationConfig
+from rsma_torchrl.imitation.demonstrations import episodes, expert_labels, layout_policies, layouts_env
+from rsma_torchrl.objectives.configs import ActorConfig, DiffusionActorConfig
+from rsma_torchrl.objectives.evaluation_policy import EvaluationPolicy
+from rsma_torchrl.objectives.imitation import FactorizedBCLoss
+from rsma_torchrl.objectives.policies import make_policy
+from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, per_episode
+
+KEYS = ("observation", "action")  # what a demonstration row holds for cloning
+
+
+def imitate(scenario: ScenarioConfig, actor: ActorConfig, config: ImitationConfig, seed: int, mish: str = "fast",
+            log: Callable[[dict], None] = print) -> dict:
+    """Clone the DP's episodes, then run DAgger's rounds; returns the policy, its evaluation policy, the curve
+    (one row per stage: cloning, then each round) and the final held-out evaluation per layout."""
+    torch.manual_seed(seed)
+    start = time.perf_counter()
+    env = layouts_env(scenario, config.demonstration_seeds)
+    expert = layout_policies("dp", scenario, config.demonstration_seeds)
+    solve_s = time.perf_counter() - start
+    demonstrations = episodes(env, expert)
+    held_out = layouts_env(scenario, config.held_out_seeds)
+    optima = eval_optima(held_out)
+    policy = make_policy(env, actor, mish=mish)
+    acting = EvaluationPolicy(env, policy, noise_seed=actor.eval_seed if isinstance(actor, DiffusionActorConfig)
+                              else 0).policy
+    loss = FactorizedBCLoss(policy)
+    optimizer = torch.optim.Adam(loss.parameters(), lr=config.lr)
+    rows = demonstrations.numel() * (config.dagger_rounds + 1)
+    buffer = ReplayBuffer(storage=LazyTensorStorage(rows), batch_size=config.batch_size,
+                          generator=torch.Generator().manual_seed(seed))
+    buffer.extend(demonstrations.reshape(-1).select(*KEYS))
+    curve, steps = [], 0
+
+    def train(count: int) -> float:
+        nonlocal steps
+        value = float("nan")
+        for _ in range(count):
+            bc = loss(buffer.sample())["loss_bc"]
+            optimizer.zero_grad(set_to_none=True)
+            bc.backward()
+            optimizer.step()
+            steps += 1
+            value = float(bc.detach())
+        return value
+
+    def judge(stage: str, round_index: int, bc: float) -> dict:
+        metrics, rollout = evaluate(acting, held_out, optima=optima)
+        row = {"stage": stage, "round": round_index, "steps": steps, "samples": len(buffer), "loss_bc": bc,
+               "optimality": metrics["optimality"], "optimality_worst": metrics["optimality_worst"],
+               "wall_s": time.perf_counter() - start}
+        curve.append(row)
+        log(row)
+        return per_episode(rollout, optima)
+
+    held = judge("clone", 0, train(config.bc_steps))
+    for round_index in range(config.dagger_rounds):
+        visited = episodes(env, acting if config.deterministic_round(round_index) else policy,
+                           deterministic=config.deterministic_round(round_index))
+        buffer.extend(_labelled(visited, expert_labels(expert, visited)))
+        held = judge("dagger", round_index + 1, train(config.dagger_steps))
+    return {"policy": policy, "acting": acting, "curve": curve, "held_out": held, "solve_s": solve_s,
+            "dp_solves": config.layouts, "gradient_steps": steps, "wall_s": time.perf_counter() - start}
+
+
+def _labelled(rollout: TensorDictBase, labels: torch.Tensor) -> TensorDictBase:
+    """The states a rollout visited with the expert's actions there, as demonstration rows."""
+    return TensorDict({"observation": rollout["observation"], "action": labels}, rollout.shape).reshape(-1)

@@ -1,0 +1,60 @@
+"""The typed config of an imitation run (recipes/conf/imitate.yaml's ``imitation`` section)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from rsma_torchrl.objectives.configs import MAX_SEED, Checked
+
+# Demonstration layouts start here: above every seed a study, benchmark or held-out set uses (0-19, 1000.., 5000..)
+FIRST_DEMONSTRATION_SEED = 100_000
+DAGGER_ROLLOUTS = ("alternate", "deterministic", "sampled")
+
+
+@dataclass(frozen=True)
+class ImitationConfig(Checked):
+    """Behaviour cloning of the DP's optimal episodes on ``layouts`` layouts, then DAgger with the DP as the expert,
+    judged on held-out layouts against each one's optimum."""
+
+    SECTION = "imitation"
+    layouts: int = 300  # demonstration layouts: the fixed layouts of env seeds first_seed .. first_seed + layouts - 1
+    first_seed: int = FIRST_DEMONSTRATION_SEED
+    bc_steps: int = 3000  # gradient steps on the optimal episodes alone
+    dagger_rounds: int = 4  # rounds of: run the policy on every demonstration layout, label each state it visits
+    #                         with the DP's optimal action there, add those states, train dagger_steps more
+    dagger_steps: int = 3000  # gradient steps after each round
+    dagger_rollout: str = "alternate"  # the policy's episodes in a round: its deterministic action, a sample of its
+    #                                    distribution, or alternate (deterministic in rounds 1, 3, ...)
+    batch_size: int = 256  # demonstrations per gradient step
+    lr: float = 1e-3  # Adam's learning rate
+    held_out_seed: int = 0  # the held-out layouts: the fixed layouts of env seeds held_out_seed .. + held_out - 1
+    held_out: int = 20
+
+    def __post_init__(self) -> None:
+        self._integer("layouts", 1, 100_000)
+        self._integer("first_seed", 0, MAX_SEED - self.layouts)
+        self._integer("bc_steps", 0)
+        self._integer("dagger_rounds", 0, 1000)
+        self._integer("dagger_steps", 0)
+        self._choice("dagger_rollout", DAGGER_ROLLOUTS)
+        self._integer("batch_size", 1)
+        self._number("lr", 0.0, 1.0, low_open=True)
+        self._integer("held_out", 1, 10_000)
+        self._integer("held_out_seed", 0, MAX_SEED - self.held_out)
+        shared = sorted(set(self.demonstration_seeds) & set(self.held_out_seeds))
+        if shared:
+            self._fail("first_seed", f"its layouts {self.first_seed}..{self.first_seed + self.layouts - 1} share "
+                       f"seeds {shared[:5]} with the held-out layouts (held_out_seed={self.held_out_seed}, "
+                       f"held_out={self.held_out}): they must be disjoint")
+
+    @property
+    def demonstration_seeds(self) -> range:
+        return range(self.first_seed, self.first_seed + self.layouts)
+
+    @property
+    def held_out_seeds(self) -> range:
+        return range(self.held_out_seed, self.held_out_seed + self.held_out)
+
+    def deterministic_round(self, round_index: int) -> bool:
+        """Whether DAgger round ``round_index`` (0-based) runs the policy's deterministic action."""
+        return self.dagger_rollout == "deterministic" or (self.dagger_rollout == "alternate" and round_index % 2 == 0)

@@ -1,0 +1,69 @@
+"""Episodes of the DP expert (and of any reference policy) on many fixed layouts at once, and the expert's labels
+of the states another policy visits (DAgger).
+
+Layout i is the layout='fixed' layout of env seed ``seeds[i]`` (``envs.terminals.fixed_layouts``): the layout a
+per-layout run with that env seed trains on, so demonstration and held-out layouts are named by their seeds.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.envs.terminals import fixed_layouts
+from rsma_torchrl.solvers.references import reference_policy
+
+
+def layouts_env(cfg: ScenarioConfig, seeds: Sequence[int]) -> RsmaMecEnv:
+    """One env copy per seed, pinned to that seed's fixed layout for every episode."""
+    env = RsmaMecEnv(cfg.replace(layout="random", gt_positions=None, task_cycles=None, task_data=None),
+                     batch_size=len(seeds))
+    env.pin_terminals(fixed_layouts(cfg, list(seeds), env.device))
+    return env
+
+
+class PerLayout(TensorDictModuleBase):
+    """Copy i of a batch acted on by policy i: a reference policy per layout (the DP expert's tables are one
+    layout's each) as one module over the [L, ...] batch of ``layouts_env``."""
+
+    in_keys = ["uav_position", "gt_position", "slot"]
+    out_keys = ["action"]
+
+    def __init__(self, policies: Sequence[TensorDictModuleBase]) -> None:
+        super().__init__()
+        self.policies = list(policies)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        if tensordict.shape[0] != len(self.policies):
+            raise ValueError(f"a batch of {tensordict.shape[0]} copies is invalid for {len(self.policies)} layouts' "
+                             "policies: its first dimension must be the layouts")
+        actions = [policy(tensordict[i].select(*policy.in_keys).clone())["action"]
+                   for i, policy in enumerate(self.policies)]
+        return tensordict.set("action", torch.stack(actions))
+
+
+def layout_policies(name: str, cfg: ScenarioConfig, seeds: Sequence[int]) -> PerLayout:
+    """The reference policy ``name`` ('dp', 'greedy', 'centroid', 'random', ...) of the fixed layout of each seed,
+    the DP's solved for each layout (its allocation table cached on disk), as one module over ``layouts_env``."""
+    fixed = cfg.replace(layout="fixed", gt_positions=None, task_cycles=None, task_data=None)
+    return PerLayout([reference_policy(name, RsmaMecEnv(fixed, batch_size=1, seed=seed)) for seed in seeds])
+
+
+def episodes(env: RsmaMecEnv, policy: TensorDictModuleBase, deterministic: bool = True) -> TensorDictBase:
+    """One episode in every copy: the [L, N] rollout (observation, action, the next reward, done, ...)."""
+    mode = ExplorationType.DETERMINISTIC if deterministic else ExplorationType.RANDOM
+    with torch.no_grad(), set_exploration_type(mode):
+        return env.rollout(env.config.num_slots, policy, break_when_any_done=False)
+
+
+def expert_labels(expert: PerLayout, rollout: TensorDictBase) -> torch.Tensor:
+    """The expert's action at every state of an [L, N] rollout of the same layouts: DAgger's labels [L, N, A]."""
+    states = rollout.select(*expert.in_keys).clone()
+    with torch.no_grad():
+        return torch.stack([expert(states[:, n].clone())["action"] for n in range(rollout.shape[1])], dim=1)
