@@ -52,7 +52,8 @@ def main(cfg: DictConfig) -> None:
     final = result["curve"][-1]
     summary = {"agent": f"imitation-{actor.name}", "optimality": final["optimality"],
                "optimality_worst": final["optimality_worst"], "held_out_seeds": list(config.held_out_seeds),
-               "held_out": result["held_out"], "dp_solves": result["dp_solves"], "dp_solve_s": result["solve_s"],
+               "held_out": result["held_out"], "stages": result["stages"], "dp_solves": result["dp_solves"],
+               "dp_solve_s": result["solve_s"],
                "gradient_steps": result["gradient_steps"], "samples": final["samples"], "wall_s": result["wall_s"]}
     (run_dir / "eval.json").write_text(json.dumps(summary, indent=2))
     print(f"held-out optimality {final['optimality']:.4f} (worst {final['optimality_worst']:.4f}); {run_dir}")

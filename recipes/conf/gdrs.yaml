@@ -30,6 +30,8 @@ mish: torch            # torch: nn.Mish | fast: the same function in closed form
 episodes: 500          # training episodes in total (over all num_envs copies)
 num_envs: 1            # copies of the scenario stepped together by the collector
 resume: null           # path of a checkpoint.pt to continue from
+init: null             # path of an imitation policy.pt (recipes/imitate.py): the actor (of every member) starts from its
+                       # weights, the critics from scratch; its actor config must be this run's
 
 hydra:
   run:

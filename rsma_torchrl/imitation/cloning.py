@@ -29,8 +29,8 @@ KEYS = ("observation", "action")  # what a demonstration row holds for cloning
 
 def imitate(scenario: ScenarioConfig, actor: ActorConfig, config: ImitationConfig, seed: int, mish: str = "fast",
             log: Callable[[dict], None] = print) -> dict:
-    """Clone the DP's episodes, then run DAgger's rounds; returns the policy, its evaluation policy, the curve
-    (one row per stage: cloning, then each round) and the final held-out evaluation per layout."""
+    """Clone the DP's episodes, then run DAgger's rounds; returns the policy, its evaluation policy, the curve (one
+    row per stage: cloning, then each round), each stage's held-out evaluation per layout, and the costs."""
     torch.manual_seed(seed)
     start = time.perf_counter()
     env = layouts_env(scenario, config.demonstration_seeds)
@@ -48,7 +48,7 @@ def imitate(scenario: ScenarioConfig, actor: ActorConfig, config: ImitationConfi
     buffer = ReplayBuffer(storage=LazyTensorStorage(rows), batch_size=config.batch_size,
                           generator=torch.Generator().manual_seed(seed))
     buffer.extend(demonstrations.reshape(-1).select(*KEYS))
-    curve, steps = [], 0
+    steps = 0
 
     def train(count: int) -> float:
         nonlocal steps
@@ -62,23 +62,25 @@ def imitate(scenario: ScenarioConfig, actor: ActorConfig, config: ImitationConfi
             value = float(bc.detach())
         return value
 
-    def judge(stage: str, round_index: int, bc: float) -> dict:
+    def judge(stage: str, round_index: int, bc: float) -> None:
         metrics, rollout = evaluate(acting, held_out, optima=optima)
         row = {"stage": stage, "round": round_index, "steps": steps, "samples": len(buffer), "loss_bc": bc,
                "optimality": metrics["optimality"], "optimality_worst": metrics["optimality_worst"],
                "wall_s": time.perf_counter() - start}
         curve.append(row)
+        stages.append({"stage": stage, "round": round_index, "steps": steps, **per_episode(rollout, optima)})
         log(row)
-        return per_episode(rollout, optima)
 
-    held = judge("clone", 0, train(config.bc_steps))
+    curve, stages = [], []
+    judge("clone", 0, train(config.bc_steps))
     for round_index in range(config.dagger_rounds):
         visited = episodes(env, acting if config.deterministic_round(round_index) else policy,
                            deterministic=config.deterministic_round(round_index))
         buffer.extend(_labelled(visited, expert_labels(expert, visited)))
-        held = judge("dagger", round_index + 1, train(config.dagger_steps))
-    return {"policy": policy, "acting": acting, "curve": curve, "held_out": held, "solve_s": solve_s,
-            "dp_solves": config.layouts, "gradient_steps": steps, "wall_s": time.perf_counter() - start}
+        judge("dagger", round_index + 1, train(config.dagger_steps))
+    return {"policy": policy, "acting": acting, "curve": curve, "stages": stages, "held_out": stages[-1],
+            "solve_s": solve_s, "dp_solves": config.layouts, "gradient_steps": steps,
+            "wall_s": time.perf_counter() - start}
 
 
 def _labelled(rollout: TensorDictBase, labels: torch.Tensor) -> TensorDictBase:

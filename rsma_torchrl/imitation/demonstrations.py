@@ -12,6 +12,7 @@ from collections.abc import Sequence
 import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
+from torchrl.collectors import RandomPolicy
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from rsma_torchrl.envs.config import ScenarioConfig
@@ -48,9 +49,11 @@ class PerLayout(TensorDictModuleBase):
         return tensordict.set("action", torch.stack(actions))
 
 
-def layout_policies(name: str, cfg: ScenarioConfig, seeds: Sequence[int]) -> PerLayout:
+def layout_policies(name: str, cfg: ScenarioConfig, seeds: Sequence[int]) -> TensorDictModuleBase:
     """The reference policy ``name`` ('dp', 'greedy', 'centroid', 'random', ...) of the fixed layout of each seed,
     the DP's solved for each layout (its allocation table cached on disk), as one module over ``layouts_env``."""
+    if name == "random":  # one policy for every layout: uniform over the batched env's whole action space
+        return RandomPolicy(layouts_env(cfg, seeds).action_spec)
     fixed = cfg.replace(layout="fixed", gt_positions=None, task_cycles=None, task_data=None)
     return PerLayout([reference_policy(name, RsmaMecEnv(fixed, batch_size=1, seed=seed)) for seed in seeds])
 

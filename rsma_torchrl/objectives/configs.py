@@ -324,6 +324,7 @@ class RunConfig(Checked):
     num_envs: int
     resume: str | None
     exp_name: str | None
+    init: str | None
 
     def __post_init__(self) -> None:
         self._integer("population", 1, MAX_POPULATION)
@@ -338,7 +339,7 @@ class RunConfig(Checked):
         self._choice("mish", MISH_IMPLEMENTATIONS)
         self._integer("episodes", 1)
         self._integer("num_envs", 1)
-        for name in ("resume", "exp_name"):
+        for name in ("resume", "exp_name", "init"):
             if getattr(self, name) is not None and not isinstance(getattr(self, name), str):
                 self._fail(name, "must be null or a string")
         if self.exp_name is not None:

@@ -10,11 +10,13 @@ from typing import Any
 import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
+from torchrl.objectives import LossModule
 
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.envs.terminals import fixed_layouts, seeded_terminals
+from rsma_torchrl.imitation.policy_file import read_policy
 from rsma_torchrl.modules.population import with_member_state
 from rsma_torchrl.objectives import Agent, make_dqn, make_gdrs, make_ppo
 from rsma_torchrl.objectives.configs import (
@@ -172,16 +174,48 @@ def make_agent(cfg: DictConfig, env: RsmaMecEnv, population: int = 1) -> Agent:
     initial weights); member i starts from the weights of a single run seeded ``cfg.seed + i`` (and the global
     RNGs are left seeded with ``cfg.seed``)."""
     agent = _build_agent(cfg, env, population)
+    init = initial_actor(cfg)
     if population > 1:
         member_env = RsmaMecEnv(env.config, batch_size=1, device=env.device)
         for member in range(population):
             seed_everything(cfg.seed + member)
-            single = _build_agent(cfg, member_env, 1).loss.state_dict()
-            agent.loss.load_state_dict(with_member_state(agent.loss.state_dict(), single, member, population))
+            single = _build_agent(cfg, member_env, 1).loss
+            if init is not None:
+                load_actor(single, init, cfg.init)
+            agent.loss.load_state_dict(with_member_state(agent.loss.state_dict(), single.state_dict(), member,
+                                                         population))
         seed_everything(cfg.seed)
+    elif init is not None:
+        load_actor(agent.loss, init, cfg.init)
     evaluation = eval_config(cfg)
     return dataclasses.replace(agent, evaluation=agent.evaluation.configured(evaluation.mode_draws,
                                                                               evaluation.ema_decay))
+
+
+def initial_actor(cfg: DictConfig) -> dict | None:
+    """The imitation policy file ``init`` names (its weights checked against this run's actor config), or None."""
+    if cfg.get("init") is None:
+        return None
+    stored = read_policy(cfg.init)
+    actor, loss, _ = agent_configs(cfg)
+    if loss.name == "dqn":
+        _fail("init", cfg.init, "starts an actor, and loss=dqn has none: use loss=sac or loss=ppo")
+    if stored["actor"] != actor:
+        _fail("init", cfg.init, f"holds a policy of actor config {stored['actor']}, this run's is {actor}: give the "
+              "run the actor it was cloned with")
+    return stored["weights"]
+
+
+def load_actor(loss: LossModule, weights: dict, source: str) -> None:
+    """Load a single agent's actor parameters (``actor_network_params`` of torchrl's SAC and PPO losses) from an
+    imitation policy's state dict, every parameter and no other, or fail naming ``init``."""
+    params = loss.actor_network_params
+    names = {".".join(key) for key in params.keys(True, True)}
+    if names != set(weights) or any(params.get(tuple(k.split("."))).shape != v.shape for k, v in weights.items()):
+        _fail("init", source, "holds a policy whose parameters do not fit this run's actor (another scenario's "
+              "observation or action size?)")
+    for key, value in weights.items():
+        params.get(tuple(key.split("."))).data.copy_(value)
 
 
 def _build_agent(cfg: DictConfig, env: RsmaMecEnv, population: int) -> Agent:

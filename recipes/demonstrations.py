@@ -1,0 +1,66 @@
+"""Write the DP's optimal episodes on many layouts (and the centroid's and a random policy's) as a Minari dataset.
+
+    python recipes/demonstrations.py                                  # 100 layouts of the default scenario
+    python recipes/demonstrations.py layouts=20 dataset_id=rsma-torchrl/k5-optimal-v0 env.num_gts=5
+
+Every layout is solved by the exact DP (its allocation table cached on disk) and each policy's episode there stored
+with the layout's seed and optimum in the dataset's metadata (rsma_torchrl.imitation.minari_dataset). Writes
+timing.json (the solve and write times) to the run directory.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import hydra
+import torch
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+from rsma_torchrl.imitation.demonstrations import episodes, layout_policies, layouts_env
+from rsma_torchrl.imitation.minari_dataset import write_dataset
+from rsma_torchrl.objectives.configs import MAX_SEED
+from rsma_torchrl.trainers.builders import scenario
+from rsma_torchrl.trainers.evaluation import eval_optima
+from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
+from rsma_torchrl.trainers.provenance import git_state, write_run_config
+
+POLICIES = ("dp", "greedy", "centroid", "hover", "random")
+
+
+@hydra.main(config_path="conf", config_name="demonstrations", version_base=None)
+def main(cfg: DictConfig) -> None:
+    refuse_unknown_keys()
+    run_dir = Path(HydraConfig.get().runtime.output_dir)
+    env_cfg = scenario(cfg)
+    if not (isinstance(cfg.layouts, int) and 1 <= cfg.layouts <= 100_000):
+        raise ValueError(f"layouts={cfg.layouts!r} is invalid: must be an integer in [1, 100000]")
+    if not (isinstance(cfg.first_seed, int) and 0 <= cfg.first_seed <= MAX_SEED - cfg.layouts):
+        raise ValueError(f"first_seed={cfg.first_seed!r} is invalid: must be an integer in [0, {MAX_SEED} - layouts]")
+    unknown = [p for p in cfg.policies if p not in POLICIES]
+    if unknown or not cfg.policies:
+        raise ValueError(f"policies={list(cfg.policies)} is invalid: must be a non-empty list of {POLICIES}")
+    if cfg.threads is not None:
+        torch.set_num_threads(cfg.threads)
+    write_run_config(run_dir, OmegaConf.to_container(cfg, resolve=True), 0)
+    torch.manual_seed(cfg.seed)
+    seeds = list(range(cfg.first_seed, cfg.first_seed + cfg.layouts))
+    start = time.perf_counter()
+    env = layouts_env(env_cfg, seeds)
+    optima = eval_optima(env)
+    solved = time.perf_counter()
+    rollouts = {name: episodes(env, layout_policies(name, env_cfg, seeds)) for name in cfg.policies}
+    dataset = write_dataset(cfg.dataset_id, env_cfg, rollouts, seeds, optima.tolist(),
+                            {**git_state(), "command": "python recipes/demonstrations.py", "seed": cfg.seed})
+    timing = {"layouts": cfg.layouts, "dp_solve_s": solved - start,
+              "policies_episodes_write_s": time.perf_counter() - solved, "total_s": time.perf_counter() - start,
+              "episodes": dataset.total_episodes, "steps": dataset.total_steps}
+    (run_dir / "timing.json").write_text(json.dumps(timing, indent=2))
+    print(f"{cfg.dataset_id}: {dataset.total_episodes} episodes, {dataset.total_steps} steps in "
+          f"{timing['total_s']:.0f} s ({timing['dp_solve_s']:.0f} s of DP solves)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,208 @@
+"""Learning from the exact optimum: the BC loss by hand, the DP expert's demonstrations and labels, the seeds kept
+apart, a short cloning run that learns, and the policy file."""
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+import torch
+from tensordict import TensorDict
+from torch.nn import functional
+
+from rsma_torchrl.benchmark import HELD_OUT_SEEDS
+from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.imitation.cloning import imitate
+from rsma_torchrl.imitation.config import FIRST_DEMONSTRATION_SEED, ImitationConfig
+from rsma_torchrl.imitation.demonstrations import episodes, expert_labels, layout_policies, layouts_env
+from rsma_torchrl.imitation.policy_file import PolicyFileError, read_policy, save_policy
+from rsma_torchrl.objectives.configs import MlpActorConfig
+from rsma_torchrl.objectives.imitation import FactorizedBCLoss
+from rsma_torchrl.objectives.policies import make_policy
+from rsma_torchrl.solvers.optimum import episode_optima
+from rsma_torchrl.trainers.checkpoint import save_checkpoint
+from rsma_torchrl.trainers.evaluation import eval_optima, evaluate
+
+SMALL = ScenarioConfig(num_slots=8, observe_tasks=True)
+
+
+def test_the_bc_loss_is_the_sum_of_the_branches_cross_entropies():
+    env = layouts_env(SMALL, [0])
+    policy = make_policy(env, MlpActorConfig())
+    nvec = env.action_branches.nvec
+    observation = torch.rand(6, env.observation_spec["observation"].shape[-1])
+    targets = [torch.randint(n, (6,)) for n in nvec]
+    action = torch.cat([functional.one_hot(t, n) for t, n in zip(targets, nvec)], dim=-1).bool()
+    loss = FactorizedBCLoss(policy, reduction="none")(TensorDict({"observation": observation, "action": action}, [6]))
+    logits = policy.module[0](TensorDict({"observation": observation}, [6]))["logits"]
+    by_hand = sum(functional.cross_entropy(part, t, reduction="none")
+                  for part, t in zip(logits.split(list(nvec), dim=-1), targets))
+    torch.testing.assert_close(loss["loss_bc"], by_hand)
+    with pytest.raises(ValueError, match="reduction='max' is invalid"):
+        FactorizedBCLoss(policy, reduction="max")
+
+
+def test_the_dp_experts_episodes_are_each_layouts_optimum():
+    seeds = [3, 11]
+    env = layouts_env(SMALL, seeds)
+    rollout = episodes(env, layout_policies("dp", SMALL, seeds))
+    returns = rollout["next", "reward"].sum((-2, -1)).double()
+    torch.testing.assert_close(returns, episode_optima(SMALL, env.terminals), rtol=1e-5, atol=0.0)
+    # the layouts are the fixed layouts of the seeds, as per-layout runs and held-out evaluations use them
+    for i, seed in enumerate(seeds):
+        single = layouts_env(SMALL.replace(layout="fixed"), [seed])
+        assert torch.equal(env.terminals.gt_position[i], single.terminals.gt_position[0])
+
+
+def test_the_experts_labels_of_its_own_episode_are_its_actions_and_differ_elsewhere():
+    seeds = [4]
+    env = layouts_env(SMALL, seeds)
+    expert = layout_policies("dp", SMALL, seeds)
+    own = episodes(env, expert)
+    assert torch.equal(expert_labels(expert, own), own["action"])
+    other = episodes(env, layout_policies("hover", SMALL, seeds))
+    labels = expert_labels(expert, other)
+    assert labels.shape == other["action"].shape and not torch.equal(labels, other["action"])
+
+
+def test_demonstration_layouts_are_disjoint_from_every_held_out_and_study_layout():
+    config = ImitationConfig()
+    demonstrations = set(config.demonstration_seeds)
+    assert min(demonstrations) == FIRST_DEMONSTRATION_SEED
+    assert not demonstrations & set(config.held_out_seeds)            # the generalisation study's layouts 0-19
+    assert not demonstrations & set(HELD_OUT_SEEDS)                   # the benchmark families' 5000-5009
+    assert not demonstrations & set(range(1000, 1000 + 100))          # the cross-layout RL runs' generators
+    with pytest.raises(ValueError, match="imitation.first_seed=10 is invalid: its layouts 10..109 share seeds"):
+        ImitationConfig(first_seed=10, layouts=100)
+    with pytest.raises(ValueError, match="imitation.dagger_rollout='both' is invalid"):
+        ImitationConfig(dagger_rollout="both")
+
+
+@pytest.mark.long(20)
+def test_cloning_the_optimum_learns_and_dagger_adds_the_visited_states():
+    config = ImitationConfig(layouts=4, bc_steps=150, dagger_rounds=1, dagger_steps=50, held_out=2, batch_size=64)
+    log = []
+    result = imitate(SMALL, MlpActorConfig(), config, seed=0, log=log.append)
+    held_out = layouts_env(SMALL, config.held_out_seeds)
+    untrained = make_policy(held_out, MlpActorConfig())
+    before, _ = evaluate(untrained, held_out, optima=eval_optima(held_out))
+    assert [row["stage"] for row in log] == ["clone", "dagger"]
+    assert log[0]["samples"] == 4 * SMALL.num_slots and log[1]["samples"] == 2 * 4 * SMALL.num_slots
+    assert log[-1]["optimality"] > before["optimality"] + 0.1
+    assert result["gradient_steps"] == 200 and len(result["held_out"]["optimality"]) == 2
+
+
+def test_a_policy_file_round_trips_and_anything_else_is_refused(tmp_path):
+    env = layouts_env(SMALL, [0])
+    policy = make_policy(env, MlpActorConfig())
+    path = tmp_path / "policy.pt"
+    save_policy(path, policy, MlpActorConfig(), SMALL, {"commit": None})
+    stored = read_policy(path)
+    assert stored["actor"] == MlpActorConfig() and stored["scenario"] == SMALL
+    assert all(torch.equal(stored["weights"][k], v) for k, v in policy.state_dict().items())
+    data = bytearray(path.read_bytes())
+    data[-10] ^= 0xFF
+    (tmp_path / "flipped.pt").write_bytes(bytes(data))
+    with pytest.raises(PolicyFileError, match="run the imitation again"):
+        read_policy(tmp_path / "flipped.pt")
+    save_checkpoint(tmp_path / "checkpoint.pt", {"agent": "x"})
+    with pytest.raises(PolicyFileError, match="continues with resume=, not init="):
+        read_policy(tmp_path / "checkpoint.pt")
+    with pytest.raises(PolicyFileError, match="no file there"):
+        read_policy(tmp_path / "absent.pt")
+    assert dataclasses.asdict(stored["scenario"])["observe_tasks"] is True
+
+
+@pytest.fixture
+def minari_home(tmp_path, monkeypatch):
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
+    return tmp_path / "minari"
+
+
+@pytest.mark.long(15)
+def test_the_dataset_loads_in_minari_and_torchrl_and_replays_to_its_rewards(minari_home, tmp_path):
+    from torchrl.data.datasets import MinariExperienceReplay
+
+    from rsma_torchrl.envs.action_space import ActionBranches
+    from rsma_torchrl.imitation.minari_dataset import episode_actions, read_dataset, write_dataset
+
+    seeds = [FIRST_DEMONSTRATION_SEED, FIRST_DEMONSTRATION_SEED + 1]
+    env = layouts_env(SMALL, seeds)
+    rollouts = {name: episodes(env, layout_policies(name, SMALL, seeds)) for name in ("dp", "centroid", "random")}
+    optima = episode_optima(SMALL, env.terminals).tolist()
+    write_dataset("rsma-torchrl/test-optimal-v0", SMALL, rollouts, seeds, optima, {"commit": None})
+    dataset, metadata = read_dataset("rsma-torchrl/test-optimal-v0")
+    assert dataset.total_episodes == 6 and dataset.total_steps == 6 * SMALL.num_slots
+    assert [e["policy"] for e in metadata["episodes"]] == ["dp"] * 2 + ["centroid"] * 2 + ["random"] * 2
+    assert metadata["episodes"][0]["return"] == pytest.approx(optima[0], rel=1e-5)
+    branches = ActionBranches.from_config(SMALL)
+    for episode, meta in zip(dataset.iterate_episodes(), metadata["episodes"]):
+        replay = layouts_env(SMALL, [meta["layout_seed"]])
+        td = replay.reset()
+        rewards = []
+        for action in episode_actions(episode, branches):
+            td["action"] = action[None]
+            td = replay.step(td)
+            rewards.append(float(td["next", "reward"]))
+            td = td["next"]
+        assert rewards == pytest.approx(list(episode.rewards), rel=1e-6, abs=1e-9)
+    buffer = MinariExperienceReplay("rsma-torchrl/test-optimal-v0", batch_size=5, load_from_local_minari=True,
+                                    download=False, root=str(tmp_path / "torchrl"))
+    sample = buffer.sample()
+    assert sample["observation"].shape == (5, env.observation_spec["observation"].shape[-1])
+    assert set(sample["action"].keys()) == set(branches.names)
+
+
+def test_a_foreign_or_corrupt_dataset_is_refused(minari_home):
+    import gymnasium as gym
+    import minari
+    from minari.data_collector import EpisodeBuffer
+
+    from rsma_torchrl.imitation.minari_dataset import DatasetError, read_dataset, write_dataset
+
+    space = gym.spaces.Box(0.0, 1.0, shape=(2,))
+    buffer = EpisodeBuffer(observations=list(np.zeros((3, 2), dtype=np.float32)),
+                           actions=list(np.full((2, 2), 0.5, dtype=np.float32)), rewards=[1.0, 0.0],
+                           terminations=[False, False], truncations=[False, True])
+    minari.create_dataset_from_buffers("someone/else-v0", [buffer], observation_space=space, action_space=space,
+                                       data_format="hdf5")
+    with pytest.raises(DatasetError, match="is not an rsma-torchrl demonstrations dataset"):
+        read_dataset("someone/else-v0")
+    with pytest.raises(DatasetError, match="'rsma-torchrl/absent-v0' cannot be loaded"):
+        read_dataset("rsma-torchrl/absent-v0")
+    seeds = [FIRST_DEMONSTRATION_SEED]
+    rollouts = {"dp": episodes(layouts_env(SMALL, seeds), layout_policies("dp", SMALL, seeds))}
+    for name in ("tampered", "damaged"):
+        write_dataset(f"rsma-torchrl/{name}-v0", SMALL, rollouts, seeds, [1.0], {"commit": None})
+    metadata = next((minari_home / "rsma-torchrl" / "tampered-v0").rglob("metadata.json"))
+    record = json.loads(metadata.read_text())
+    description = json.loads(record["description"])
+    description["episodes"][0]["return"] += 1.0
+    metadata.write_text(json.dumps({**record, "description": json.dumps(description)}))
+    with pytest.raises(DatasetError, match="episode 0's rewards sum to .*, its metadata says"):
+        read_dataset("rsma-torchrl/tampered-v0")
+    data = next((minari_home / "rsma-torchrl" / "damaged-v0").rglob("*.hdf5"))
+    data.write_bytes(data.read_bytes()[:200])
+    with pytest.raises(DatasetError, match="'rsma-torchrl/damaged-v0' is corrupt|cannot be loaded"):
+        read_dataset("rsma-torchrl/damaged-v0")
+
+
+def test_init_starts_every_members_actor_from_the_cloned_weights(tmp_path, recipe_config):
+    from rsma_torchrl.trainers.builders import make_agent, make_env
+
+    env = layouts_env(SMALL, [0])
+    cloned = make_policy(env, MlpActorConfig())
+    save_policy(tmp_path / "policy.pt", cloned, MlpActorConfig(), SMALL, {"commit": None})
+    observation = TensorDict({"observation": torch.rand(7, env.observation_spec["observation"].shape[-1])}, [7])
+    expected = cloned.module[0](observation.clone())["logits"]
+    for loss in ("sac", "ppo"):
+        cfg = recipe_config(f"loss={loss}", "actor=mlp", "env.num_slots=8", "env.observe_tasks=true", "population=2",
+                            f"init={tmp_path / 'policy.pt'}")
+        agent = make_agent(cfg, make_env(cfg, 1, 0, 2), 2)
+        batch = TensorDict({"observation": observation["observation"].repeat(2, 1)}, [14])
+        logits = agent.eval_policy.module[0](batch)["logits"]
+        torch.testing.assert_close(logits, expected.repeat(2, 1), rtol=1e-5, atol=1e-6)
+    for bad, match in ((["loss=dqn"], "loss=dqn has none"), ([], "holds a policy of actor config")):
+        cfg = recipe_config(*bad, "env.num_slots=8", "env.observe_tasks=true", f"init={tmp_path / 'policy.pt'}")
+        with pytest.raises(ValueError, match=match):
+            make_agent(cfg, make_env(cfg, 1, 0))
