@@ -7,6 +7,7 @@ this by itself when its jobs end), rebuild a part of the learning study, and che
     python recipes/aggregate.py --study final               # -> results/learning/final/{runs,summary}.csv, curves.png
     python recipes/aggregate.py --headline                  # -> results/learning/headline.{csv,md} (RESULTS.md)
     python recipes/aggregate.py --generalisation generalise # -> results/generalisation/generalise/*.csv, held_out.png
+    python recipes/aggregate.py --demonstrations            # -> results/demonstrations/*.csv, held_out.png
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from rsma_torchrl.experiments.aggregate import write_csv
 from rsma_torchrl.experiments.claims import check_claims, claims_markdown
 from rsma_torchrl.experiments.generalisation import write_generalisation
 from rsma_torchrl.experiments.study import write_headline, write_part
+from rsma_torchrl.imitation.comparison import write_comparison
 
 CONF = Path(__file__).resolve().parent / "conf"
 RESULTS = Path(__file__).resolve().parents[1] / "results"
@@ -45,6 +47,17 @@ def generalisation_part(profile: str) -> dict[str, Path]:
     return write_generalisation(RESULTS / "generalisation" / profile, LEARNING, figure["per_layout"], figure["title"])
 
 
+def demonstrations() -> dict[str, Path]:
+    """Rebuild ``results/demonstrations/``: the imitation runs (``imitation-<actor>/seed_<i>/``) beside the
+    generalisation part's cross-layout RL policies and the centroid, on the same 20 held-out layouts."""
+    out = RESULTS / "demonstrations"
+    imitation = {d.name: sorted(d.glob("seed_*"), key=lambda s: int(s.name.split("_")[1]))
+                 for d in sorted(out.glob("imitation-*")) if d.is_dir()}
+    return write_comparison(out, imitation, RESULTS / "generalisation" / "generalise",
+                            ("centroid", "sac_mlp_envs8", "sac_mlp", "gdrs_tuned"),
+                            "one policy for every layout, 20 held-out layouts: % of each layout's DP optimum")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("sweep_dir", nargs="?", help="a sweep directory of recipes/experiments.py")
@@ -53,9 +66,12 @@ def main() -> None:
     parser.add_argument("--study", metavar="PART", help="rebuild a part of the learning study (final, explore, ...)")
     parser.add_argument("--headline", action="store_true", help="write RESULTS.md's first table")
     parser.add_argument("--generalisation", metavar="PROFILE", help="rebuild a generalisation part's tables")
+    parser.add_argument("--demonstrations", action="store_true", help="rebuild results/demonstrations/'s tables")
     args = parser.parse_args()
-    if not (args.sweep_dir or args.claims or args.study or args.headline or args.generalisation):
-        parser.error("give a sweep directory, --claims RESULTS_DIR, --study PART, --headline or --generalisation")
+    if not (args.sweep_dir or args.claims or args.study or args.headline or args.generalisation
+            or args.demonstrations):
+        parser.error("give a sweep directory, --claims RESULTS_DIR, --study PART, --headline, --generalisation or "
+                     "--demonstrations")
     torch.set_num_threads(1)
     if args.sweep_dir:
         multirun = Path(args.sweep_dir) / "multirun.yaml"
@@ -75,6 +91,8 @@ def main() -> None:
         print(write_headline(LEARNING))
     if args.generalisation:
         print("\n".join(f"{k}: {v}" for k, v in generalisation_part(args.generalisation).items()))
+    if args.demonstrations:
+        print("\n".join(f"{k}: {v}" for k, v in demonstrations().items()))
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """Learn one policy for every layout from the exact optimum: clone the DP's optimal episodes, then DAgger.
 
-    python recipes/imitate.py                                   # MLP actor, 300 demonstration layouts, K = 3
+    python recipes/imitate.py                                   # MLP actor, 200 demonstration layouts, K = 3
     python recipes/imitate.py actor=diffusion                   # the diffusion actor (GDRS's), cloned the same way
     python recipes/imitate.py env.num_gts=5 imitation.layouts=30
 

@@ -92,7 +92,9 @@ def test_the_familys_per_layout_runs_train_on_its_layouts():
     as the study's are on layouts 0-4); none of them draws random layouts."""
     for member, record in recorded_runs(FAMILY_RESULTS):
         config = yaml.safe_load(record.read_text())["config"]
-        layout = config["env_seed"] + (int(member.name.split("_")[1]) if member.name.startswith("member_") else 0)
+        index = int(member.name.split("_")[1]) if member.name.startswith("member_") else 0
+        layout = config["env_seed"] + (0 if record.parent == member else index)  # a member's own config: its seed
+        assert layout == HELD_OUT_SEEDS[index], member
         assert config["env"].get("layout", "fixed") == "fixed" and layout in HELD_OUT_SEEDS, member
         name = member.relative_to(FAMILY_RESULTS).parts[0]
         assert ScenarioConfig.from_dict(upgrade_config(config)["env"]) == FAMILIES[name].scenario, member

@@ -71,10 +71,11 @@ def test_every_committed_row_resolves_to_the_configuration_it_ran_with(recipe_co
         composed = OmegaConf.to_container(recipe_config("figure=study", "profile=final", f"row={row}", *family,
                                                         name="experiments"), resolve=True)
         composed = {k: v for k, v in composed.items() if k not in PIPELINE_FIELDS}
-        recorded = upgrade_config(recorded)
+        recorded = {k: v for k, v in upgrade_config(recorded).items() if k not in PIPELINE_FIELDS}
         assert without_run_fields(composed) == without_run_fields(recorded), row
-        if family:  # a family's rows train on its held-out layouts, from the first
-            assert composed["env_seed"] == recorded["env_seed"] == HELD_OUT_SEEDS[0], record
+        if family:  # a family's rows train on its held-out layouts, from the first (a member's config: its own)
+            member = int(record.parent.name.split("_")[1]) if record.parent.name.startswith("member_") else 0
+            assert composed["env_seed"] + member == recorded["env_seed"] == HELD_OUT_SEEDS[member], record
         named_seed = re.search(r"-seed(\d+)$", row)
         if named_seed:
             assert composed["seed"] == int(named_seed.group(1)) == recorded["seed"], row

@@ -12,6 +12,7 @@ from torch.nn import functional
 
 from rsma_torchrl.benchmark import HELD_OUT_SEEDS
 from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.imitation.cloning import imitate
 from rsma_torchrl.imitation.config import FIRST_DEMONSTRATION_SEED, ImitationConfig
 from rsma_torchrl.imitation.demonstrations import episodes, expert_labels, layout_policies, layouts_env
@@ -206,3 +207,19 @@ def test_init_starts_every_members_actor_from_the_cloned_weights(tmp_path, recip
         cfg = recipe_config(*bad, "env.num_slots=8", "env.observe_tasks=true", f"init={tmp_path / 'policy.pt'}")
         with pytest.raises(ValueError, match=match):
             make_agent(cfg, make_env(cfg, 1, 0))
+
+
+def test_the_compact_expert_acts_as_the_full_table_policy_everywhere():
+    from rsma_torchrl.imitation.demonstrations import compact
+    from rsma_torchrl.solvers.references import reference_policy
+
+    env = layouts_env(SMALL.replace(layout="fixed"), [7])
+    full = reference_policy("dp", RsmaMecEnv(SMALL, batch_size=1, seed=7))
+    small = compact(full)
+    generator = torch.Generator().manual_seed(0)
+    scale = torch.tensor([SMALL.area_x, SMALL.area_y, SMALL.h_max])
+    states = TensorDict({"uav_position": torch.rand(500, 3, generator=generator) * scale,
+                         "slot": torch.randint(SMALL.num_slots, (500, 1), generator=generator),
+                         "gt_position": env.terminals.gt_position.expand(500, -1, -1)}, [500])
+    assert torch.equal(small(states.clone())["action"], full(states.clone())["action"])
+    assert small.motions.dtype == torch.int16 and small.model.next_state.dtype == torch.int32

@@ -17,7 +17,7 @@ class ImitationConfig(Checked):
     judged on held-out layouts against each one's optimum."""
 
     SECTION = "imitation"
-    layouts: int = 300  # demonstration layouts: the fixed layouts of env seeds first_seed .. first_seed + layouts - 1
+    layouts: int = 200  # demonstration layouts: the fixed layouts of env seeds first_seed .. first_seed + layouts - 1
     first_seed: int = FIRST_DEMONSTRATION_SEED
     bc_steps: int = 3000  # gradient steps on the optimal episodes alone
     dagger_rounds: int = 4  # rounds of: run the policy on every demonstration layout, label each state it visits

@@ -18,6 +18,9 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.envs.terminals import fixed_layouts
+from rsma_torchrl.solvers.allocation import AllocationTable
+from rsma_torchrl.solvers.dynamic_programming import MotionModel
+from rsma_torchrl.solvers.policies import TablePolicy
 from rsma_torchrl.solvers.references import reference_policy
 
 
@@ -55,7 +58,21 @@ def layout_policies(name: str, cfg: ScenarioConfig, seeds: Sequence[int]) -> Ten
     if name == "random":  # one policy for every layout: uniform over the batched env's whole action space
         return RandomPolicy(layouts_env(cfg, seeds).action_spec)
     fixed = cfg.replace(layout="fixed", gt_positions=None, task_cycles=None, task_data=None)
-    return PerLayout([reference_policy(name, RsmaMecEnv(fixed, batch_size=1, seed=seed)) for seed in seeds])
+    return PerLayout([compact(reference_policy(name, RsmaMecEnv(fixed, batch_size=1, seed=seed))) for seed in seeds])
+
+
+def compact(policy: TensorDictModuleBase) -> TensorDictModuleBase:
+    """A table policy holding only what it acts with, in the smallest exact dtypes: its motion per (slot, state)
+    as int16, the next states as int32 and the choices as int8, without the motions' rewards (about 40 MB a layout
+    of the default scenario instead of 160, so hundreds of layouts' experts fit in memory). Other policies as
+    they are."""
+    if not isinstance(policy, TablePolicy):
+        return policy
+    table, model = policy.table, policy.model
+    small = AllocationTable(table.rate_ok, table.rate_all, table.choice_ok.to(torch.int8),
+                            table.choice_all.to(torch.int8), table.exact)
+    motion = MotionModel(model.next_state.to(torch.int32), torch.empty(0), model.use_compliant, model.shape)
+    return TablePolicy(policy.cfg, small, motion, policy.motions.to(torch.int16))
 
 
 def episodes(env: RsmaMecEnv, policy: TensorDictModuleBase, deterministic: bool = True) -> TensorDictBase:

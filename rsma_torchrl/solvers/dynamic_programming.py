@@ -116,7 +116,7 @@ def index_action(cfg: ScenarioConfig, table: AllocationTable, model: MotionModel
     choice = torch.where(compliant[..., None], table.choice_ok.reshape(-1, table.choice_ok.shape[-1])[nxt],
                          table.choice_all.reshape(-1, table.choice_all.shape[-1])[nxt])
     head = torch.stack([move_climb // 3, move_climb % 3, duration], dim=-1)
-    return torch.cat([head, choice], dim=-1)
+    return torch.cat([head, choice.long()], dim=-1)
 
 
 def follow(cfg: ScenarioConfig, table: AllocationTable, solution: DPSolution) -> dict[str, torch.Tensor]:

@@ -30,16 +30,16 @@ class TablePolicy(TensorDictModuleBase):
 
     def __init__(self, cfg: ScenarioConfig, table: AllocationTable, model: MotionModel, motions: torch.Tensor):
         super().__init__()
-        self.cfg, self.table, self.model, self.motions = cfg, table, model, motions.long()
+        self.cfg, self.table, self.model, self.motions = cfg, table, model, motions
         self.branches = ActionBranches.from_config(cfg)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         state = flat_state(self.cfg, tensordict["uav_position"].cpu())
         if self.motions.dim() == 2:
             slot = tensordict["slot"].squeeze(-1).cpu().clamp(max=self.cfg.num_slots - 1)
-            motion = self.motions[slot, state]
+            motion = self.motions[slot, state].long()
         else:
-            motion = self.motions[state]
+            motion = self.motions[state].long()
         action = index_action(self.cfg, self.table, self.model, state, motion)
         return tensordict.set("action", self.branches.encode(action).to(tensordict.device))
 

@@ -1,0 +1,77 @@
+"""A learned policy's time per decision against one exact DP solve of a new layout, measured in the same run.
+
+    python benchmarks/imitation_inference.py results/demonstrations/imitation-mlp/seed_0/policy.pt [--layouts 3]
+
+The policy (an imitation run's policy.pt) acts on one env copy at a time (B = 1, the deployed case) and on a batch
+of 20 held-out layouts; the DP solves the allocation table and the backward induction of layouts it has not seen
+(an empty cache directory), each as ``dp_optimum`` would on a miss. One thread.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import tempfile
+import time
+
+import torch
+from tensordict import TensorDict
+
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.imitation.demonstrations import layouts_env
+from rsma_torchrl.imitation.policy_file import read_policy
+from rsma_torchrl.objectives.configs import DiffusionActorConfig
+from rsma_torchrl.objectives.evaluation_policy import EvaluationPolicy
+from rsma_torchrl.objectives.policies import make_policy
+
+
+def per_call(function, repeats: int) -> float:
+    """The median seconds of one call over ``repeats`` calls (after 10 warm-up calls)."""
+    for _ in range(10):
+        function()
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("policy")
+    parser.add_argument("--layouts", type=int, default=3, help="new layouts the DP solves (seeds 900000 ..)")
+    parser.add_argument("--repeats", type=int, default=300)
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    stored = read_policy(args.policy)
+    cfg, actor = stored["scenario"], stored["actor"]
+    env = layouts_env(cfg, range(20))
+    policy = make_policy(env, actor, mish="fast")
+    policy.load_state_dict(stored["weights"])
+    acting = EvaluationPolicy(env, policy, actor.eval_seed if isinstance(actor, DiffusionActorConfig) else 0).policy
+    observation = env.reset()["observation"]
+    with torch.no_grad():
+        one = per_call(lambda: acting(TensorDict({"observation": observation[:1]}, [1])), args.repeats)
+        batch = per_call(lambda: acting(TensorDict({"observation": observation}, [20])), args.repeats)
+    os.environ["RSMA_TORCHRL_CACHE"] = tempfile.mkdtemp(prefix="rsma-torchrl-benchmark-cache-")
+    from rsma_torchrl.solvers.references import reference_policy  # noqa: E402 (after the cache is pointed away)
+
+    solves = []
+    for seed in range(900_000, 900_000 + args.layouts):
+        layout = RsmaMecEnv(cfg.replace(layout="fixed"), batch_size=1, seed=seed)
+        start = time.perf_counter()
+        reference_policy("dp", layout)
+        solves.append(time.perf_counter() - start)
+    solve = statistics.median(solves)
+    print(f"policy ({actor.name} actor), one decision at B = 1: {1e3 * one:.3f} ms; a batch of 20 layouts: "
+          f"{1e3 * batch:.3f} ms ({1e3 * batch / 20:.3f} ms a decision)")
+    print(f"DP solve of a new layout (allocation table + induction), median of {args.layouts}: {solve:.2f} s "
+          f"({', '.join(f'{s:.2f}' for s in solves)})")
+    print(f"a whole episode of {cfg.num_slots} decisions at B = 1: {1e3 * cfg.num_slots * one:.1f} ms, "
+          f"{solve / (cfg.num_slots * one):.0f}x faster than one DP solve")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,54 @@
+"""One policy learned from the optimum against the cross-layout RL policies and the centroid heuristic, on the same
+held-out layouts, paired by layout: ``results/demonstrations/``'s tables and figure.
+
+An imitation run's directory (``recipes/imitate.py``) has ``eval.json`` with ``stages``: the held-out evaluation per
+layout after cloning (``<name>-bc``) and after every DAgger round (the last: ``<name>-dagger``). The other methods'
+rows are read from the generalisation part's ``layouts.csv`` (``results/generalisation/<part>/``), whose held-out
+layouts are the same fixed layouts of seeds 0-19. The tables are those of ``experiments.generalisation``.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+from rsma_torchrl.experiments.aggregate import read_csv, write_csv
+from rsma_torchrl.experiments.generalisation import comparisons, plot_held_out, summary, summary_markdown
+
+
+def imitation_rows(name: str, seed_dirs: Sequence[Path]) -> list[dict]:
+    """One row per (stage, training seed, held-out layout) of an imitation method's runs (one per training seed)."""
+    rows = []
+    for seed, run in enumerate(seed_dirs):
+        result = json.loads((run / "eval.json").read_text())
+        stages = {"bc": result["stages"][0], "dagger": result["stages"][-1]}
+        for stage, held in stages.items():
+            for i, layout in enumerate(result["held_out_seeds"]):
+                rows.append({"method": f"{name}-{stage}", "seed": seed, "layout_seed": layout,
+                             "return": held["return"][i], "eta": held["eta"][i], "optimum": held["optimum"][i],
+                             "optimality": held["optimality"][i], "episodes": 0, "gradient_steps": held["steps"],
+                             "dp_solves": result["dp_solves"], "wall_s": result["wall_s"]})
+    return rows
+
+
+def write_comparison(out_dir: Path, imitation: Mapping[str, Sequence[Path]], generalisation: Path,
+                     methods: Sequence[str], title: str) -> dict[str, Path]:
+    """``out_dir``'s layouts.csv, summary.csv, comparisons.csv, summary.md and held_out.png: the imitation methods
+    (name -> its runs, one per training seed) beside ``methods`` of the generalisation part ``generalisation``."""
+    rows = [row for name, runs in imitation.items() for row in imitation_rows(name, runs)]
+    rows += [row for row in read_csv(generalisation / "layouts.csv") if row["method"] in methods]
+    shared = {row["layout_seed"] for row in rows if row["method"] == "centroid"}
+    if any(row["layout_seed"] not in shared for row in rows):
+        raise ValueError(f"the held-out layouts of {sorted(imitation)} are not those of {generalisation}'s centroid")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = {name: out_dir / f"{name}.csv" for name in ("layouts", "summary", "comparisons")}
+    write_csv(rows, paths["layouts"])
+    table, pairs = summary(rows), comparisons(rows)
+    write_csv(table, paths["summary"])
+    write_csv(pairs, paths["comparisons"])
+    paths["markdown"] = out_dir / "summary.md"
+    paths["markdown"].write_text(summary_markdown(table, pairs))
+    paths["figure"] = out_dir / "held_out.png"
+    plot_held_out(rows, paths["figure"], title)
+    return paths
