@@ -223,3 +223,21 @@ def test_the_compact_expert_acts_as_the_full_table_policy_everywhere():
                          "gt_position": env.terminals.gt_position.expand(500, -1, -1)}, [500])
     assert torch.equal(small(states.clone())["action"], full(states.clone())["action"])
     assert small.motions.dtype == torch.int16 and small.model.next_state.dtype == torch.int32
+
+
+def test_actor_delay_holds_the_actor_while_the_critics_learn(recipe_config):
+    from rsma_torchrl.trainers.builders import make_agent, make_env
+
+    cfg = recipe_config("actor=mlp", "env.num_slots=8", "optim.actor_delay=2")
+    env = make_env(cfg, 1, 0)
+    agent = make_agent(cfg, env)
+    with torch.no_grad():
+        batch = env.rollout(8, agent.collect_policy).reshape(-1)
+    actor = agent.loss.actor_network_params.clone()
+    critic = agent.loss.qvalue_network_params.clone()
+    for update in (1, 2):
+        agent.step_optimizers(agent.loss(batch.clone()), update=update)
+    assert (agent.loss.actor_network_params == actor).all()
+    assert not (agent.loss.qvalue_network_params == critic).all()
+    agent.step_optimizers(agent.loss(batch.clone()), update=3)
+    assert not (agent.loss.actor_network_params == actor).all()

@@ -38,6 +38,7 @@ class Agent:
     exploration: TensorDictModuleBase | None = None
     extras: dict = field(default_factory=dict)
     population: int = 1
+    actor_delay: int = 0  # gradient steps in which the "actor" optimiser does not step (optim.actor_delay)
 
     @property
     def eval_policy(self) -> TensorDictModuleBase:
@@ -83,7 +84,8 @@ class Agent:
     def step_optimizers(self, loss_td, max_grad_norm: float | None = None, update: int | None = None
                         ) -> list[dict[str, float]]:
         """Backward the members' losses, clip each member's gradient norm if asked, step every optimiser and
-        the target updater, then the evaluation's weight average; returns each member's scalars, for logging.
+        the target updater, then the evaluation's weight average; returns each member's scalars, for logging. In
+        the first ``actor_delay`` updates the actor's optimiser does not step (its gradient is dropped).
 
         The loss terms (``loss``/``loss_*``) are per sample, [P, B]: member i's loss is the mean of its row,
         and the backward runs on the sum over members, so each member's gradient is exactly that of its
@@ -112,8 +114,9 @@ class Agent:
                 torch.nn.utils.clip_grad_norm_(list(self.loss.parameters()), max_grad_norm)
             else:
                 clip_grad_norm_per_member(self.loss.parameters(), max_grad_norm, population)
-        for opt in self.optimizers.values():
-            opt.step()
+        for name, opt in self.optimizers.items():
+            if name != "actor" or update is None or update > self.actor_delay:
+                opt.step()
         if self.target_updater is not None:
             self.target_updater.step()
         self.evaluation.update()

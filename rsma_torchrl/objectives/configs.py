@@ -211,6 +211,8 @@ class OptimConfig(Checked):
     gamma: float = 0.95
     updates_per_transition: float = 1.0
     n_steps: int = 1  # n-step TD targets from the replay buffer (MultiStepTransform); 1: the paper's one-step target
+    actor_delay: int = 0  # SAC: gradient steps before the actor's first, so the critics first learn the values of
+    #                       the policy the run starts from (a warm start, init=); 0: the paper's
 
     def __post_init__(self) -> None:
         self._number("lr_actor", 0.0, low_open=True)
@@ -218,6 +220,7 @@ class OptimConfig(Checked):
         self._number("gamma", 0.0, 1.0)
         self._number("updates_per_transition", 0.0, 1e4)
         self._integer("n_steps", 1, 1000)
+        self._integer("actor_delay", 0)
 
 
 @dataclass(frozen=True)

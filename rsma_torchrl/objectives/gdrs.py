@@ -183,4 +183,4 @@ def make_gdrs(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), loss
         optimizers["alpha"] = torch.optim.Adam([sac.log_alpha], lr=loss.lr_alpha)
     evaluation = EvaluationPolicy(env, policy, noise_seed=actor.eval_seed if diffusion else 0)
     return Agent(f"gdrs-{actor.name}", sac, policy, evaluation, optimizers, SoftUpdate(sac, tau=loss.tau),
-                 population=population)
+                 population=population, actor_delay=optim.actor_delay)

@@ -38,7 +38,8 @@ FIXED_ON_RESUME = ("eval.ema_decay",)
 # A recorded config without a field of a typed section reads as if it held the field's default, which for a new
 # field is what runs did before it existed. The exceptions, fields whose default is not what runs did before them,
 # are ADDED_FIELDS, each with the value that does.
-ADDED_FIELDS = {"actor.loss_noise": "fixed", "env_seed": None, "threads": None, "init": None}
+ADDED_FIELDS = {"actor.loss_noise": "fixed", "env_seed": None, "threads": None, "init": None,
+                "optim.actor_delay": 0}
 # Config fields that moved (format 4: the weight average is the evaluation's), old key -> new key.
 MOVED_FIELDS = {"actor.ema_decay": "eval.ema_decay"}
 
