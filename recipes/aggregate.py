@@ -24,11 +24,14 @@ from rsma_torchrl.experiments.aggregate import write_csv
 from rsma_torchrl.experiments.claims import check_claims, claims_markdown
 from rsma_torchrl.experiments.generalisation import write_generalisation
 from rsma_torchrl.experiments.study import write_headline, write_part
-from rsma_torchrl.imitation.comparison import write_comparison
+from rsma_torchrl.imitation.comparison import warm_start_rows, warm_start_summary, write_comparison
 
 CONF = Path(__file__).resolve().parent / "conf"
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 LEARNING = RESULTS / "learning"
+# the warm-started per-layout rows of results/learning/final and the same agents from scratch, layouts 0-4
+WARM_STARTS = ("sac-mlp-init-imitation", "sac-mlp-init-imitation-delay2500", "sac-mlp-paper", "ppors-init-imitation",
+               "ppors-paper")
 
 
 def study_part(part: str) -> dict[str, Path]:
@@ -53,9 +56,14 @@ def demonstrations() -> dict[str, Path]:
     out = RESULTS / "demonstrations"
     imitation = {d.name: sorted(d.glob("seed_*"), key=lambda s: int(s.name.split("_")[1]))
                  for d in sorted(out.glob("imitation-*")) if d.is_dir()}
-    return write_comparison(out, imitation, RESULTS / "generalisation" / "generalise",
-                            ("centroid", "sac_mlp_envs8", "sac_mlp", "gdrs_tuned"),
-                            "one policy for every layout, 20 held-out layouts: % of each layout's DP optimum")
+    paths = write_comparison(out, imitation, RESULTS / "generalisation" / "generalise",
+                             ("centroid", "sac_mlp_envs8", "sac_mlp", "gdrs_tuned"),
+                             "one policy for every layout, 20 held-out layouts: % of each layout's DP optimum")
+    rows = warm_start_rows(LEARNING / "final", WARM_STARTS)
+    paths |= {"warm_start": out / "warm_start.csv", "warm_start_summary": out / "warm_start_summary.csv"}
+    write_csv(rows, paths["warm_start"])
+    write_csv(warm_start_summary(rows), paths["warm_start_summary"])
+    return paths
 
 
 def main() -> None:

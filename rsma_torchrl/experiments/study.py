@@ -18,7 +18,7 @@ from pathlib import Path
 
 import yaml
 
-from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.config import OBSERVATION_FIELDS, ScenarioConfig
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.experiments.stats import mean_ci, paired_difference
 from rsma_torchrl.plotting import plot_optimality_curves
@@ -180,8 +180,10 @@ def seed_rows(rows: list[dict]) -> list[dict]:
 
 
 def part_scenario(part_dir: Path) -> ScenarioConfig:
-    """The scenario every row of the part trained on (from their config.yaml; the default before any ran)."""
-    scenarios = {json.dumps(row_config(part_dir / name).get("env", {}), sort_keys=True) for name in row_names(part_dir)}
+    """The scenario every row of the part trained on (from their config.yaml; the default before any ran), up to what
+    the agent observes (``OBSERVATION_FIELDS``: a row may observe the tasks), which no layout's optimum depends on."""
+    scenarios = {json.dumps({k: v for k, v in row_config(part_dir / name).get("env", {}).items()
+                             if k not in OBSERVATION_FIELDS}, sort_keys=True) for name in row_names(part_dir)}
     scenarios.discard("{}")
     if len(scenarios) > 1:
         raise ValueError(f"{part_dir} is invalid: its rows trained on {len(scenarios)} different scenarios, "

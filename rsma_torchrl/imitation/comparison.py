@@ -15,6 +15,11 @@ from pathlib import Path
 
 from rsma_torchrl.experiments.aggregate import read_csv, write_csv
 from rsma_torchrl.experiments.generalisation import comparisons, plot_held_out, summary, summary_markdown
+from rsma_torchrl.experiments.stats import mean_ci
+from rsma_torchrl.experiments.study import layout_dirs, layout_of
+from rsma_torchrl.trainers.curves import curve
+
+BUDGETS = (25, 50, 100, 500)  # episodes at which a warm start is compared with the same agent from scratch
 
 
 def imitation_rows(name: str, seed_dirs: Sequence[Path]) -> list[dict]:
@@ -52,3 +57,31 @@ def write_comparison(out_dir: Path, imitation: Mapping[str, Sequence[Path]], gen
     paths["figure"] = out_dir / "held_out.png"
     plot_held_out(rows, paths["figure"], title)
     return paths
+
+
+def warm_start_rows(part: Path, rows: Sequence[str], budgets: Sequence[int] = BUDGETS) -> list[dict]:
+    """Per study row of ``part`` (results/learning/final), layout and budget: the row's first deterministic
+    evaluation at or after that many episodes (PPO evaluates after whole batches of 10 episodes: at 30 for 25),
+    in % of the layout's optimum; budgets a run has not reached are left out."""
+    out = []
+    for name in rows:
+        for member in layout_dirs(part / name):
+            points = curve(member, "eval", "optimality")
+            for budget in budgets:
+                reached = [(episode, value) for episode, value in points if episode >= budget]
+                if reached and reached[0][0] < budget + 10:
+                    out.append({"method": name, "layout_seed": layout_of(member), "budget": budget,
+                                "episode": reached[0][0], "optimality": reached[0][1]})
+    return out
+
+
+def warm_start_summary(rows: list[dict]) -> list[dict]:
+    """Per (method, budget): the mean over the layouts with its 95 % t interval, the worst layout, the layouts."""
+    out = []
+    keys = dict.fromkeys((r["method"], r["budget"]) for r in rows)
+    for method, budget in keys:
+        values = [r["optimality"] for r in rows if r["method"] == method and r["budget"] == budget]
+        stats = mean_ci(values)
+        out.append({"method": method, "budget": budget, "layouts": stats["n"], "mean": stats["mean"],
+                    "ci_low": stats["ci_low"], "ci_high": stats["ci_high"], "worst": min(values)})
+    return out
