@@ -168,14 +168,18 @@ def plot_held_out(rows: list[dict], path: Path, title: str) -> None:
 def write_generalisation(part_dir: Path, learning: Path, per_layout: Mapping[str, str],
                          title: str = "held-out layouts") -> dict[str, Path]:
     """The part's layouts.csv, summary.csv, comparisons.csv and held_out.png (module docstring)."""
-    rows = held_out_rows(part_dir) + per_layout_rows(learning, per_layout)
-    paths = {name: part_dir / f"{name}.csv" for name in ("layouts", "summary", "comparisons")}
+    return write_held_out_tables(held_out_rows(part_dir) + per_layout_rows(learning, per_layout), part_dir, title)
+
+
+def write_held_out_tables(rows: list[dict], out_dir: Path, title: str) -> dict[str, Path]:
+    """``out_dir``'s layouts.csv, summary.csv, comparisons.csv, summary.md and held_out.png of held-out rows."""
+    paths = {name: out_dir / f"{name}.csv" for name in ("layouts", "summary", "comparisons")}
     write_csv(rows, paths["layouts"])
     table, pairs = summary(rows), comparisons(rows)
     write_csv(table, paths["summary"])
     write_csv(pairs, paths["comparisons"])
-    paths["markdown"] = part_dir / "summary.md"
+    paths["markdown"] = out_dir / "summary.md"
     paths["markdown"].write_text(summary_markdown(table, pairs))
-    paths["figure"] = part_dir / "held_out.png"
+    paths["figure"] = out_dir / "held_out.png"
     plot_held_out(rows, paths["figure"], title)
     return paths

@@ -13,8 +13,8 @@ import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from rsma_torchrl.experiments.aggregate import read_csv, write_csv
-from rsma_torchrl.experiments.generalisation import comparisons, plot_held_out, summary, summary_markdown
+from rsma_torchrl.experiments.aggregate import read_csv
+from rsma_torchrl.experiments.generalisation import write_held_out_tables
 from rsma_torchrl.experiments.stats import mean_ci
 from rsma_torchrl.experiments.study import layout_dirs, layout_of
 from rsma_torchrl.trainers.curves import curve
@@ -47,16 +47,7 @@ def write_comparison(out_dir: Path, imitation: Mapping[str, Sequence[Path]], gen
     if any(row["layout_seed"] not in shared for row in rows):
         raise ValueError(f"the held-out layouts of {sorted(imitation)} are not those of {generalisation}'s centroid")
     out_dir.mkdir(parents=True, exist_ok=True)
-    paths = {name: out_dir / f"{name}.csv" for name in ("layouts", "summary", "comparisons")}
-    write_csv(rows, paths["layouts"])
-    table, pairs = summary(rows), comparisons(rows)
-    write_csv(table, paths["summary"])
-    write_csv(pairs, paths["comparisons"])
-    paths["markdown"] = out_dir / "summary.md"
-    paths["markdown"].write_text(summary_markdown(table, pairs))
-    paths["figure"] = out_dir / "held_out.png"
-    plot_held_out(rows, paths["figure"], title)
-    return paths
+    return write_held_out_tables(rows, out_dir, title)
 
 
 def warm_start_rows(part: Path, rows: Sequence[str], budgets: Sequence[int] = BUDGETS) -> list[dict]:
