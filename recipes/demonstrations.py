@@ -23,7 +23,6 @@ from rsma_torchrl.imitation.demonstrations import episodes, layout_policies, lay
 from rsma_torchrl.imitation.minari_dataset import write_dataset
 from rsma_torchrl.objectives.configs import MAX_SEED
 from rsma_torchrl.trainers.builders import scenario
-from rsma_torchrl.trainers.evaluation import eval_optima
 from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
 from rsma_torchrl.trainers.provenance import git_state, write_run_config
 
@@ -49,9 +48,11 @@ def main(cfg: DictConfig) -> None:
     seeds = list(range(cfg.first_seed, cfg.first_seed + cfg.layouts))
     start = time.perf_counter()
     env = layouts_env(env_cfg, seeds)
-    optima = eval_optima(env)
+    optimal = episodes(env, layout_policies("dp", env_cfg, seeds))  # each layout's optimum is the DP's episode
+    optima = optimal["next", "reward"].sum((-2, -1)).double()
     solved = time.perf_counter()
-    rollouts = {name: episodes(env, layout_policies(name, env_cfg, seeds)) for name in cfg.policies}
+    rollouts = {name: optimal if name == "dp" else episodes(env, layout_policies(name, env_cfg, seeds))
+                for name in cfg.policies}
     dataset = write_dataset(cfg.dataset_id, env_cfg, rollouts, seeds, optima.tolist(),
                             {**git_state(), "command": "python recipes/demonstrations.py", "seed": cfg.seed})
     timing = {"layouts": cfg.layouts, "dp_solve_s": solved - start,

@@ -241,3 +241,22 @@ def test_actor_delay_holds_the_actor_while_the_critics_learn(recipe_config):
     assert not (agent.loss.qvalue_network_params == critic).all()
     agent.step_optimizers(agent.loss(batch.clone()), update=3)
     assert not (agent.loss.actor_network_params == actor).all()
+
+
+def test_the_demonstrations_recipe_writes_a_dataset_that_reads_back(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+
+    env = {**os.environ, "MINARI_DATASETS_PATH": str(tmp_path / "minari"), "OMP_NUM_THREADS": "1"}
+    cmd = [sys.executable, str(ROOT / "recipes" / "demonstrations.py"), f"hydra.run.dir={tmp_path / 'run'}",
+           "layouts=2", "env.num_slots=5", "dataset_id=rsma-torchrl/recipe-test-v0"]
+    done = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    check = ("from rsma_torchrl.imitation.minari_dataset import read_dataset; "
+             "d, m = read_dataset('rsma-torchrl/recipe-test-v0'); print(d.total_episodes, d.total_steps)")
+    read = subprocess.run([sys.executable, "-c", check], env=env, capture_output=True, text=True, timeout=300)
+    assert read.stdout.split()[-2:] == ["6", "30"], read.stderr[-2000:]
+    assert json.loads((tmp_path / "run" / "timing.json").read_text())["episodes"] == 6
