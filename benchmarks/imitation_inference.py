@@ -20,10 +20,10 @@ from tensordict import TensorDict
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.imitation.demonstrations import layouts_env
-from rsma_torchrl.imitation.policy_file import read_policy
 from rsma_torchrl.objectives.configs import DiffusionActorConfig
 from rsma_torchrl.objectives.evaluation_policy import EvaluationPolicy
 from rsma_torchrl.objectives.policies import make_policy
+from rsma_torchrl.objectives.policy_file import read_policy
 
 
 def per_call(function, repeats: int) -> float:

@@ -19,11 +19,10 @@ import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
+from rsma_torchrl.checked import MAX_SEED
 from rsma_torchrl.imitation.demonstrations import episodes, layout_policies, layouts_env
 from rsma_torchrl.imitation.minari_dataset import write_dataset
-from rsma_torchrl.objectives.configs import MAX_SEED
-from rsma_torchrl.trainers.builders import scenario
-from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
+from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys, scenario
 from rsma_torchrl.trainers.provenance import git_state, write_run_config
 
 POLICIES = ("dp", "greedy", "centroid", "hover", "random")

@@ -17,38 +17,41 @@ fixed layout of each seed layout_seed .. layout_seed + episodes - 1 (layouts=fix
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
+from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.metrics import episode_metrics
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.envs.terminals import fixed_layouts
-from rsma_torchrl.objectives.configs import MAX_MODE_DRAWS
 from rsma_torchrl.plotting import plot_trajectory
 from rsma_torchrl.solvers import REFERENCE_POLICIES, reference_policy
-from rsma_torchrl.trainers.builders import env_seed, make_agent, make_env, seed_everything
+from rsma_torchrl.trainers.builders import make_agent, seed_everything
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, trajectory
-from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
+from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys, scenario
+from rsma_torchrl.trainers.sections import MAX_MODE_DRAWS
+from rsma_torchrl.trainers.training_config import TrainingConfig
 
 POLICIES = ("checkpoint", *REFERENCE_POLICIES)
 LAYOUTS = ("drawn", "fixed")
 
 
-def held_out_env(cfg: DictConfig, train_cfg: DictConfig) -> RsmaMecEnv:
-    """The env of ``cfg.episodes`` copies: the training layout for a scenario with one layout; for
-    layout=random the held-out layouts of ``cfg.layout_seed`` (``cfg.layouts``), pinned."""
+def held_out_env(cfg: DictConfig, scenario: ScenarioConfig, seed: int) -> RsmaMecEnv:
+    """The env of ``cfg.episodes`` copies of ``scenario``: the layout of ``seed`` for a scenario with one layout;
+    for layout=random the held-out layouts of ``cfg.layout_seed`` (``cfg.layouts``), pinned."""
     if cfg.layouts not in LAYOUTS:
         raise ValueError(f"layouts={cfg.layouts!r} is invalid: must be one of {LAYOUTS}")
-    if train_cfg.env.layout != "random":
+    if scenario.layout != "random":
         if cfg.layouts != "drawn":
             raise ValueError("layouts='fixed' is invalid unless the scenario has env.layout=random")
-        return make_env(train_cfg, cfg.episodes, cfg.seed if train_cfg is cfg else env_seed(train_cfg))
-    env = make_env(train_cfg, cfg.episodes, cfg.layout_seed)
+        return RsmaMecEnv(scenario, batch_size=cfg.episodes, device=cfg.device, seed=seed)
+    env = RsmaMecEnv(scenario, batch_size=cfg.episodes, device=cfg.device, seed=cfg.layout_seed)
     if cfg.layouts == "fixed":
         env.pin_terminals(fixed_layouts(env.config, list(range(cfg.layout_seed, cfg.layout_seed + cfg.episodes)),
                                         env.device))
@@ -62,20 +65,19 @@ def build(cfg: DictConfig):
     if cfg.policy not in POLICIES:
         raise ValueError(f"policy={cfg.policy!r} is invalid: must be one of {POLICIES}")
     if cfg.policy != "checkpoint":
-        env = held_out_env(cfg, cfg)
+        env = held_out_env(cfg, scenario(cfg), cfg.seed)
         return env, reference_policy(cfg.policy, env), cfg.policy
     if cfg.checkpoint is None:
         raise ValueError("checkpoint=None is invalid with policy=checkpoint: give checkpoint=PATH")
     state = read_checkpoint(cfg.checkpoint)
-    train_cfg = OmegaConf.create(state["config"])
-    train_cfg.device = cfg.device
+    trained = TrainingConfig.of(state["config"]).replace(device=cfg.device)
     draws = cfg.mode_draws
     if draws is not None:
         if isinstance(draws, bool) or not isinstance(draws, int) or not 1 <= draws <= MAX_MODE_DRAWS:
             raise ValueError(f"mode_draws={draws!r} is invalid: must be null or an integer in [1, {MAX_MODE_DRAWS}]")
-        train_cfg.eval.mode_draws = draws
-    env = held_out_env(cfg, train_cfg)
-    agent = make_agent(train_cfg, env)
+        trained = trained.replace(eval=dataclasses.replace(trained.eval, mode_draws=draws))
+    env = held_out_env(cfg, trained.env, trained.effective_env_seed)
+    agent = make_agent(trained, env)
     agent.load_weights(state["agent_state"])
     return env, agent.eval_policy, agent.name
 

@@ -24,11 +24,10 @@ from omegaconf import DictConfig, OmegaConf
 
 from rsma_torchrl.imitation.cloning import imitate
 from rsma_torchrl.imitation.config import ImitationConfig
-from rsma_torchrl.imitation.policy_file import save_policy
 from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
 from rsma_torchrl.objectives.configs import actor_config
-from rsma_torchrl.trainers.builders import scenario
-from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
+from rsma_torchrl.objectives.policy_file import save_policy
+from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys, scenario
 from rsma_torchrl.trainers.provenance import git_state, write_run_config
 
 

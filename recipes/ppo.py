@@ -18,12 +18,13 @@ from omegaconf import DictConfig
 
 from rsma_torchrl.trainers.hydra_config import refuse_moved_keys, refuse_unknown_keys
 from rsma_torchrl.trainers.loops import train_on_policy
+from rsma_torchrl.trainers.training_config import TrainingConfig
 
 
 @hydra.main(config_path="conf", config_name="ppo", version_base=None)
 def main(cfg: DictConfig) -> None:
     refuse_unknown_keys()
-    train_on_policy(cfg, Path(HydraConfig.get().runtime.output_dir))
+    train_on_policy(TrainingConfig.of(cfg), Path(HydraConfig.get().runtime.output_dir))
 
 
 if __name__ == "__main__":

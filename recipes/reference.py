@@ -32,9 +32,8 @@ from rsma_torchrl.solvers import (
     solve,
     start_state,
 )
-from rsma_torchrl.trainers.builders import scenario
 from rsma_torchrl.trainers.evaluation import evaluate, trajectory
-from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
+from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys, scenario
 
 
 def plot_study(rows: list[dict], path: Path) -> None:

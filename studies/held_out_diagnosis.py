@@ -14,15 +14,15 @@ from __future__ import annotations
 import argparse
 
 import torch
-from omegaconf import OmegaConf
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from rsma_torchrl.envs.action_space import offload_branches
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.envs.terminals import fixed_layouts
 from rsma_torchrl.solvers import reference_policy
-from rsma_torchrl.trainers.builders import make_agent, scenario
+from rsma_torchrl.trainers.builders import make_agent
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
+from rsma_torchrl.trainers.training_config import TrainingConfig
 
 COLUMNS = ("layout", "policy", "return", "energy", "processed", "duration", "altitude", "offloading", "progress_min",
            "violations")
@@ -46,15 +46,15 @@ def main() -> None:
     parser.add_argument("--layouts", type=int, nargs="+", required=True, help="held-out layout seeds")
     args = parser.parse_args()
     state = read_checkpoint(args.checkpoint)
-    cfg = OmegaConf.create(state["config"])
-    config = scenario(cfg)
+    trained = TrainingConfig.of(state["config"])
+    config = trained.env
     print("| " + " | ".join(COLUMNS) + " |")
     print("|" + "---|" * len(COLUMNS))
     for seed in args.layouts:
         terminals = fixed_layouts(config, [seed], "cpu")
         env = RsmaMecEnv(config, batch_size=1, seed=seed)
         env.pin_terminals(terminals)
-        agent = make_agent(cfg, env)
+        agent = make_agent(trained, env)
         agent.load_weights(state["agent_state"])
         optimum_env = RsmaMecEnv(config.replace(layout="fixed"), batch_size=1, seed=seed)  # the same layout
         rows = {"policy": episode(env, agent.eval_policy), "optimum": episode(optimum_env, reference_policy(

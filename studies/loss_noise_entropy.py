@@ -15,7 +15,6 @@ import argparse
 from pathlib import Path
 
 import torch
-from omegaconf import OmegaConf
 from tensordict import TensorDictBase
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
@@ -23,8 +22,9 @@ from rsma_torchrl.modules.diffusion import ChainNoise
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.objectives.gdrs import loss_chain_noise
 from rsma_torchrl.objectives.policies import with_chain_noise
-from rsma_torchrl.trainers.builders import agent_configs, make_agent, make_env
+from rsma_torchrl.trainers.builders import make_agent, make_env
 from rsma_torchrl.trainers.diagnosis import evenly_spaced, member_runs
+from rsma_torchrl.trainers.training_config import TrainingConfig
 
 
 def batch_entropies(env: RsmaMecEnv, agent: Agent, states: TensorDictBase, size: int,
@@ -48,15 +48,15 @@ def main() -> None:
     args = parser.parse_args()
     torch.set_num_threads(1)
     member = member_runs(args.run)[0]
-    cfg = OmegaConf.create(member.checkpoint["config"])
-    env = make_env(cfg, 1, cfg.seed)
-    agent = make_agent(cfg, env)
+    config = TrainingConfig.of(member.checkpoint["config"])
+    env = make_env(config, 1, config.seed)
+    agent = make_agent(config, env)
     agent.load_weights(member.checkpoint["agent_state"])
     rows = evenly_spaced(member.replay, args.states)
-    size = cfg.replay.batch_size
+    size = config.replay.batch_size
     print(f"{args.run}: {member.checkpoint['counters']['updates']} updates, batch size {size}, "
-          f"actor.loss_noise={cfg.actor.loss_noise}")
-    loss_noise = loss_chain_noise(agent_configs(cfg)[0])
+          f"actor.loss_noise={config.actor.loss_noise}")
+    loss_noise = loss_chain_noise(config.actor)
     print("| batch size | entropy, the loss's noise | entropy, fresh noise |")
     print("|---|---|---|")
     for n in sorted({size, size // 2, 2 * size, 4 * size, 100}):

@@ -22,34 +22,36 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 from pathlib import Path
 
 import torch
-from omegaconf import OmegaConf
 
 from rsma_torchrl.experiments.stats import paired_difference
-from rsma_torchrl.trainers.builders import env_seed, make_agent, make_env, make_eval_env
+from rsma_torchrl.trainers.builders import make_agent, make_env, make_eval_env
 from rsma_torchrl.trainers.diagnosis import member_runs
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate
+from rsma_torchrl.trainers.training_config import TrainingConfig
 
 FIELDS = ("method", "layout_seed", "episodes", "draws", "noise_seed", "return", "optimality")
 
 
 def member_rows(method: str, checkpoint: dict, draws: list[int], noise_seeds: int) -> list[dict]:
     """One member's evaluations at every number of draws and noise seed, on the run's own eval envs."""
-    cfg = OmegaConf.create(checkpoint["config"])
-    env = make_eval_env(cfg)
+    config = TrainingConfig.of(checkpoint["config"])
+    env = make_eval_env(config)
     optima = eval_optima(env)
     rows = []
     for n in draws:
-        cfg.eval.mode_draws = n
-        agent = make_agent(cfg, make_env(cfg, 1, env_seed(cfg)))
+        config = config.replace(eval=dataclasses.replace(config.eval, mode_draws=n))
+        agent = make_agent(config, make_env(config, 1, config.effective_env_seed))
         agent.load_weights(checkpoint["agent_state"])
         base = agent.evaluation.noise_seed
         for offset in range(noise_seeds):
             metrics = evaluate(agent.evaluation.with_noise_seed(base + offset), env, optima=optima)[0]
-            rows.append({"method": method, "layout_seed": env_seed(cfg), "episodes": checkpoint["counters"]["episodes"],
-                         "draws": n, "noise_seed": base + offset, "return": metrics["return"],
+            rows.append({"method": method, "layout_seed": config.effective_env_seed,
+                         "episodes": checkpoint["counters"]["episodes"], "draws": n, "noise_seed": base + offset,
+                         "return": metrics["return"],
                          "optimality": metrics["optimality"]})
     return rows
 

@@ -16,8 +16,8 @@ from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.solvers import reference_policy
 from rsma_torchrl.solvers.optimum import dp_optimum
-from rsma_torchrl.trainers.builders import scenario
 from rsma_torchrl.trainers.checkpoint import upgrade_config
+from rsma_torchrl.trainers.hydra_config import scenario
 
 SOLVED = [name for name in FAMILIES if (KEYS / f"{name}.json").is_file()]
 

@@ -17,13 +17,8 @@ from rsma_torchrl.envs.terminals import fixed_layouts
 from rsma_torchrl.experiments.aggregate import read_csv
 from rsma_torchrl.experiments.generalisation import comparisons, summary
 from rsma_torchrl.solvers.optimum import optimum_key
-from rsma_torchrl.trainers.builders import (
-    held_out_seeds,
-    make_env,
-    make_eval_env,
-    training_seeds,
-    validate_training_config,
-)
+from rsma_torchrl.trainers.builders import make_env, make_eval_env, validate_training_config
+from rsma_torchrl.trainers.training_config import TrainingConfig
 
 CROSS = ["env.layout=random", "env_seed=1000", "eval.layouts=fixed", "eval.layout_seed=0", "eval.episodes=6"]
 
@@ -59,7 +54,7 @@ def test_fixed_held_out_layouts_are_the_per_layout_runs_layouts(recipe_config):
     cfg = recipe_config(*CROSS, "population=2")
     env = make_eval_env(cfg, population=2)
     assert env.terminals_pinned and env.batch_size == (12,)
-    for copy, seed in enumerate(held_out_seeds(cfg) * 2):
+    for copy, seed in enumerate(TrainingConfig.of(cfg).held_out_seeds * 2):
         own = RsmaMecEnv(ScenarioConfig(), seed=seed).terminals  # what a run with env_seed=seed trains on
         assert torch.equal(env.terminals.gt_position[copy], own.gt_position[0])
         assert torch.equal(env.terminals.task_data[copy], own.task_data[0])
@@ -69,7 +64,7 @@ def test_fixed_held_out_layouts_are_the_per_layout_runs_layouts(recipe_config):
 
 def test_held_out_seeds_that_the_training_uses_are_refused(recipe_config):
     cfg = recipe_config(*CROSS, "population=3")
-    assert set(held_out_seeds(cfg)).isdisjoint(training_seeds(cfg))
+    assert set(TrainingConfig.of(cfg).held_out_seeds).isdisjoint(TrainingConfig.of(cfg).training_seeds)
     validate_training_config(cfg)
     for overrides in (["env_seed=4"], ["env_seed=null", "seed=5"], ["eval.layout_seed=999"]):
         with pytest.raises(ValueError, match="env_seed=.*held-out layouts"):
@@ -149,8 +144,8 @@ def test_the_generalisation_grid_composes_every_method_with_held_out_layouts_the
         for method in methods:
             cfg = compose("experiments", overrides=["figure=generalisation", "profile=generalise", f"method={method}"])
             assert cfg.env.layout == "random" and cfg.env.observe_tasks and cfg.eval.layouts == "fixed"
-            assert held_out_seeds(cfg) == list(range(20)) and cfg.episodes == 500
+            assert TrainingConfig.of(cfg).held_out_seeds == list(range(20)) and cfg.episodes == 500
             if cfg.method.kind == "train":
                 validate_training_config(cfg)  # the held-out seeds are disjoint from the training ones
-                assert set(held_out_seeds(cfg)).isdisjoint(training_seeds(cfg))
+                assert set(TrainingConfig.of(cfg).held_out_seeds).isdisjoint(TrainingConfig.of(cfg).training_seeds)
             assert set(cfg.figure.per_layout) <= set(methods)

@@ -11,8 +11,8 @@ from omegaconf import OmegaConf
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.modules.diffusion import vp_schedule
-from rsma_torchrl.trainers.builders import make_agent, scenario
-from rsma_torchrl.trainers.hydra_config import scenario_node
+from rsma_torchrl.trainers.builders import make_agent
+from rsma_torchrl.trainers.hydra_config import scenario, scenario_node
 
 
 def test_the_env_group_is_scenario_config_with_its_defaults(recipe_config):

@@ -16,12 +16,13 @@ from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.imitation.cloning import imitate
 from rsma_torchrl.imitation.config import FIRST_DEMONSTRATION_SEED, ImitationConfig
 from rsma_torchrl.imitation.demonstrations import episodes, expert_labels, layout_policies, layouts_env
-from rsma_torchrl.imitation.policy_file import PolicyFileError, read_policy, save_policy
 from rsma_torchrl.objectives.configs import MlpActorConfig
 from rsma_torchrl.objectives.imitation import FactorizedBCLoss
 from rsma_torchrl.objectives.policies import make_policy
+from rsma_torchrl.objectives.policy_file import PolicyFileError, read_policy, save_policy
+from rsma_torchrl.sealed_file import write_sealed
 from rsma_torchrl.solvers.optimum import episode_optima
-from rsma_torchrl.trainers.checkpoint import save_checkpoint
+from rsma_torchrl.trainers.checkpoint import KIND as CHECKPOINT_KIND
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate
 
 SMALL = ScenarioConfig(num_slots=8, observe_tasks=True)
@@ -106,7 +107,7 @@ def test_a_policy_file_round_trips_and_anything_else_is_refused(tmp_path):
     (tmp_path / "flipped.pt").write_bytes(bytes(data))
     with pytest.raises(PolicyFileError, match="run the imitation again"):
         read_policy(tmp_path / "flipped.pt")
-    save_checkpoint(tmp_path / "checkpoint.pt", {"agent": "x"})
+    write_sealed(tmp_path / "checkpoint.pt", b"a training checkpoint's payload", CHECKPOINT_KIND)
     with pytest.raises(PolicyFileError, match="continues with resume=, not init="):
         read_policy(tmp_path / "checkpoint.pt")
     with pytest.raises(PolicyFileError, match="no file there"):

@@ -2,6 +2,7 @@
 digest, checkpoints a checked structure, one run directory has one writer, and unknown keys and path names are
 refused."""
 
+import io
 import os
 import re
 import subprocess
@@ -24,9 +25,10 @@ from rsma_torchrl.envs.gym_env import RsmaMecGymEnv
 from rsma_torchrl.envs.gym_vector_env import RsmaMecVectorEnv
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.experiments import resolvers  # noqa: F401  (the path_name resolver of experiments.yaml)
-from rsma_torchrl.sealed_file import read_sealed
+from rsma_torchrl.sealed_file import read_sealed, write_sealed
 from rsma_torchrl.solvers.optimum import CACHE_KIND, dp_optimum
 from rsma_torchrl.trainers.checkpoint import ALLOW_UNVERIFIED_ENV, CheckpointError, read_checkpoint, save_checkpoint
+from rsma_torchrl.trainers.checkpoint import KIND as CHECKPOINT_KIND
 from rsma_torchrl.trainers.hydra_config import refuse_moved_keys, refuse_unknown_keys
 from rsma_torchrl.trainers.loops import train
 from rsma_torchrl.trainers.run_lock import LOCK_FILE, RunDirectoryBusyError, RunDirectoryLock
@@ -66,8 +68,12 @@ def test_every_flipped_byte_is_refused_naming_the_file(tmp_path, saved, position
 def test_a_well_formed_file_with_a_wrong_structure_is_refused_naming_the_entry(tmp_path, saved, change, entry):
     state = read_checkpoint_copy(tmp_path, saved)
     change(state)
-    save_checkpoint(tmp_path / "wrong.pt", state)
-    with pytest.raises(CheckpointError, match=entry):
+    with pytest.raises(CheckpointError, match=entry):  # the writer checks the schema
+        save_checkpoint(tmp_path / "wrong.pt", state)
+    payload = io.BytesIO()
+    torch.save(state, payload)
+    write_sealed(tmp_path / "wrong.pt", payload.getvalue(), CHECKPOINT_KIND)  # as another writer could
+    with pytest.raises(CheckpointError, match=entry):  # and so does the reader
         read_checkpoint(tmp_path / "wrong.pt")
 
 

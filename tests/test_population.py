@@ -16,10 +16,11 @@ from rsma_torchrl.modules.population import (
     population_dim,
     with_member_state,
 )
-from rsma_torchrl.trainers.builders import env_seed, make_agent, make_env, make_eval_env
+from rsma_torchrl.trainers.builders import make_agent, make_env, make_eval_env
 from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint
 from rsma_torchrl.trainers.curves import curve
 from rsma_torchrl.trainers.loops import member_batch, member_rows, train
+from rsma_torchrl.trainers.training_config import TrainingConfig
 
 P = 3
 AGENTS = {
@@ -111,8 +112,9 @@ def test_env_seed_sets_the_layouts_and_leaves_the_agent_to_seed(recipe_config):
     """Another training seed of the same layouts: env_seed picks each member's env, seed its agent's weights."""
     cfg = recipe_config(*TINY, "seed=0", "env_seed=3")
     same_layouts, same_agent = recipe_config(*TINY, "seed=3"), recipe_config(*TINY, "seed=0")
-    assert (env_seed(cfg), env_seed(same_layouts), env_seed(same_agent)) == (3, 3, 0)
-    env = make_env(cfg, 2, env_seed(cfg), P)
+    seeds = [TrainingConfig.of(c).effective_env_seed for c in (cfg, same_layouts, same_agent)]
+    assert seeds == [3, 3, 0]
+    env = make_env(cfg, 2, seeds[0], P)
     torch.testing.assert_close(env.terminals.gt_position, make_env(same_layouts, 2, 3, P).terminals.gt_position)
     torch.testing.assert_close(make_eval_env(cfg, P).terminals.task_cycles,
                                make_eval_env(same_layouts, P).terminals.task_cycles)

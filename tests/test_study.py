@@ -65,14 +65,16 @@ def write_curves(run_dir, eval_points):
     curves.flush()
 
 
-def test_a_single_layout_run_is_tabulated_and_results_without_a_checkpoint_are_not_overwritten(tmp_path):
+def test_a_single_layout_run_is_tabulated_and_results_without_a_checkpoint_are_not_overwritten(tmp_path,
+                                                                                              recipe_config):
     run_dir = tmp_path / "dqnrs-paper"  # what population=1 writes: the run directory itself
     write_curves(run_dir, {"optimality": ((2, 0.5), (4, 0.75))})
     (run_dir / "eval.json").write_text(json.dumps({"return": 3.0, "optimality": 0.75, "optimum": 4.0,
                                                    "episodes": 4, "updates": 8, "wall_s": 1.0}))
     (row,) = study.member_rows(tmp_path, ("dqnrs-paper",))
     assert (row["layout_seed"], row["optimality"], row["optimality_last3_mean"]) == (0, 0.75, 0.625)
-    cfg = OmegaConf.create({"population": 1, "episodes": 8, "chunk_episodes": None, "method": {"name": "dqnrs-paper"}})
+    job = {"chunk_episodes": None, "method": {"name": "dqnrs-paper"}}
+    cfg = OmegaConf.create({**OmegaConf.to_container(recipe_config("episodes=8", name="dqn")), **job})
     with pytest.raises(FileExistsError, match="no checkpoint to continue them from"):
         train_in_chunks(cfg, run_dir)
 

@@ -5,8 +5,10 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Iterable
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from typing import Any
+
+from rsma_torchrl.checked import Checked
 
 ACCESS_SCHEMES = ("rsma", "noma", "fdma")
 DECODING_POLICIES = ("priority", "random", "gain", "optimal")
@@ -117,7 +119,7 @@ def _ranges_doc() -> str:
 
 
 @dataclass(frozen=True)
-class ScenarioConfig:
+class ScenarioConfig(Checked):
     """Every parameter of the RSMA UAV-MEC scenario (docs/system_model.md section 1), checked on construction.
 
     Units: metres, seconds, watts, Hz; data in kbit, CPU work in kcycles, CPU rates in
@@ -182,16 +184,11 @@ class ScenarioConfig:
     task_data: tuple[float, ...] | None = None
     observe_tasks: bool = False  # observation: also C_k and D_k, scaled by their ranges (cross-layout policies)
 
+    SECTION = "ScenarioConfig"
+
     def __post_init__(self) -> None:
         self._check_types()
         self._validate()
-
-    def _fail(self, name: str, allowed: str) -> None:
-        raise ValueError(f"ScenarioConfig.{name}={getattr(self, name)!r} is invalid: {allowed}")
-
-    def _require(self, ok: bool, name: str, allowed: str) -> None:
-        if not ok:
-            self._fail(name, allowed)
 
     def _set(self, name: str, value: Any) -> None:
         object.__setattr__(self, name, value)
@@ -330,15 +327,6 @@ class ScenarioConfig:
     def replace(self, **changes: Any) -> ScenarioConfig:
         """A copy with some fields changed (validated again)."""
         return ScenarioConfig(**{**asdict(self), **changes})
-
-    @classmethod
-    def from_dict(cls, values: dict[str, Any]) -> ScenarioConfig:
-        """Build from a plain mapping (e.g. a Hydra node), rejecting unknown keys by name."""
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(values) - known)
-        if unknown:
-            raise ValueError(f"ScenarioConfig has no field(s) {unknown}; known fields: {sorted(known)}")
-        return cls(**values)
 
 
 ScenarioConfig.__doc__ = f"{ScenarioConfig.__doc__}{_ranges_doc()}\n"

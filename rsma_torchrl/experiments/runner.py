@@ -13,45 +13,49 @@ import socket
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import torch
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 from tensordict.nn import TensorDictModuleBase
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.solvers import reference_policy
-from rsma_torchrl.trainers.builders import held_out_seeds, make_eval_env, scenario, seed_everything
+from rsma_torchrl.trainers.builders import make_eval_env, seed_everything
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, per_episode, trajectory
 from rsma_torchrl.trainers.loops import train
+from rsma_torchrl.trainers.member_outputs import member_dirs
 from rsma_torchrl.trainers.provenance import git_state
-from rsma_torchrl.trainers.run import member_dirs
+from rsma_torchrl.trainers.training_config import TrainingConfig
 
 METHOD_KINDS = ("train", "heuristic", "reference")
 HEURISTICS = ("hover", "centroid")
 REFERENCES = ("dp", "greedy")
 
 
-def method_policy(cfg: DictConfig, env: RsmaMecEnv) -> TensorDictModuleBase:
+def method_policy(config: TrainingConfig, env: RsmaMecEnv) -> TensorDictModuleBase:
     """The policy of a ``heuristic`` (hover, centroid) or ``reference`` (the exact DP optimum) method."""
-    name = cfg.method.name
-    allowed = HEURISTICS if cfg.method.kind == "heuristic" else REFERENCES
+    method = config.extra["method"]
+    name = method["name"]
+    allowed = HEURISTICS if method["kind"] == "heuristic" else REFERENCES
     if name not in allowed:
-        raise ValueError(f"method.name={name!r} is invalid for method.kind={cfg.method.kind!r}: must be one of "
+        raise ValueError(f"method.name={name!r} is invalid for method.kind={method['kind']!r}: must be one of "
                          f"{allowed}")
-    return reference_policy(name, env, cfg.method.get("discount", 1.0))
+    return reference_policy(name, env, method.get("discount", 1.0))
 
 
-def evaluate_reference(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
+def evaluate_reference(config: TrainingConfig, run_dir: Path) -> dict[str, float]:
     """Evaluate a reference policy on the env of the run's seed; writes eval.json and trajectory.json."""
-    seed_everything(cfg.seed)
+    seed_everything(config.seed)
     start = time.perf_counter()
-    env = make_eval_env(cfg)
-    optima = eval_optima(env) if cfg.eval.optimality else None
-    metrics, rollout = evaluate(method_policy(cfg, env), env, optima=optima)
-    result = {"agent": cfg.method.name, "wall_s": time.perf_counter() - start, **metrics}
-    if cfg.env.layout == "random":  # each copy is a held-out layout: report each, as a training run does
-        result["held_out"] = {"layouts": cfg.eval.layouts, "seeds": held_out_seeds(cfg), **per_episode(rollout, optima)}
+    env = make_eval_env(config)
+    optima = eval_optima(env) if config.eval.optimality else None
+    metrics, rollout = evaluate(method_policy(config, env), env, optima=optima)
+    result = {"agent": config.extra["method"]["name"], "wall_s": time.perf_counter() - start, **metrics}
+    if config.env.layout == "random":  # each copy is a held-out layout: report each, as a training run does
+        result["held_out"] = {"layouts": config.eval.layouts, "seeds": config.held_out_seeds,
+                              **per_episode(rollout, optima)}
     (run_dir / "eval.json").write_text(json.dumps(result, indent=2))
     (run_dir / "trajectory.json").write_text(json.dumps(trajectory(rollout, env)))
     return result
@@ -65,66 +69,73 @@ def node_name() -> str:
     return socket.gethostname()
 
 
-def train_in_chunks(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
+def train_in_chunks(cfg: TrainingConfig | DictConfig, run_dir: Path) -> dict[str, float]:
     """Train to ``episodes`` in processes of ``chunk_episodes`` (all at once for null), each resuming the last
     one's checkpoint, so a long job can be stopped and continued (resume is exact: the result is the
     uninterrupted run's). A job whose directory already holds a checkpoint of this configuration continues it;
     one whose eval.json is at the budget is done and returns it; results without a checkpoint are refused."""
-    result = (run_dir if cfg.population == 1 else run_dir / "member_0") / "eval.json"
-    if result.is_file() and json.loads(result.read_text())["episodes"] >= cfg.episodes:
+    config = TrainingConfig.of(cfg)
+    result = (run_dir if config.population == 1 else run_dir / "member_0") / "eval.json"
+    if result.is_file() and json.loads(result.read_text())["episodes"] >= config.episodes:
         return json.loads(result.read_text())
     checkpoint = run_dir / "checkpoint.pt"
     if checkpoint.is_file():
         done = read_checkpoint(checkpoint)["counters"]["episodes"]
     elif result.is_file():
         raise FileExistsError(f"{run_dir} holds results but no checkpoint to continue them from: delete it to "
-                              f"train {cfg.method.name} from the start")
+                              f"train {config.extra['method']['name']} from the start")
     else:
         done = 0
-    chunk = cfg.get("chunk_episodes") or cfg.episodes
+    chunk = config.extra.get("chunk_episodes") or config.episodes
     if not (isinstance(chunk, int) and chunk >= 1):
         raise ValueError(f"chunk_episodes={chunk!r} is invalid: must be null or an integer >= 1")
     while True:
-        target = min(done + chunk, cfg.episodes)
-        resume = str(checkpoint) if done else cfg.resume
-        metrics = train(OmegaConf.merge(cfg, {"episodes": target, "resume": resume}), run_dir)
+        target = min(done + chunk, config.episodes)
+        resume = str(checkpoint) if done else config.resume
+        metrics = train(config.replace(episodes=target, resume=resume), run_dir)
         done = target
-        if done >= cfg.episodes:
+        if done >= config.episodes:
             return metrics
 
 
+def _select(record: dict[str, Any], key: str) -> Any:
+    """The value at a dotted key of a recorded config, or None where it has none."""
+    for part in key.split("."):
+        if not isinstance(record, dict) or part not in record:
+            return None
+        record = record[part]
+    return record
+
+
 def run_experiment(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
-    """Run the job ``cfg.method`` names in ``run_dir`` and write its experiment.json.
+    """Run the job ``method`` names in ``run_dir`` and write its experiment.json.
 
     With ``population`` = P > 1 the job is the P seeds ``seed``, ..., ``seed + P - 1`` of its grid point:
     one population training (``trainers.loops``), or P evaluations of a reference policy, each member
     writing a single run's files (experiment.json with its own seed) to ``member_<i>/``.
     """
-    if cfg.method.kind not in METHOD_KINDS:
-        raise ValueError(f"method.kind={cfg.method.kind!r} is invalid: must be one of {METHOD_KINDS}")
-    population = cfg.population
-    if not (isinstance(population, int) and not isinstance(population, bool) and population >= 1):
-        raise ValueError(f"population={population!r} is invalid: must be an integer >= 1")
-    scenario(cfg)
-    if cfg.threads is not None:
-        if not (isinstance(cfg.threads, int) and cfg.threads >= 1):
-            raise ValueError(f"threads={cfg.threads!r} is invalid: must be null or an integer >= 1")
-        torch.set_num_threads(cfg.threads)
+    config = TrainingConfig.of(cfg)
+    method, figure = config.extra["method"], config.extra["figure"]
+    if method["kind"] not in METHOD_KINDS:
+        raise ValueError(f"method.kind={method['kind']!r} is invalid: must be one of {METHOD_KINDS}")
+    if config.threads is not None:
+        torch.set_num_threads(config.threads)
+    record = config.to_dict()
     params = {}
-    for key in cfg.figure.params:
-        value = OmegaConf.select(cfg, key, throw_on_missing=True)
+    for key in figure["params"]:
+        value = _select(record, key)
         if value is None:
             raise ValueError(f"figure.params names {key!r}, which is not a field of the config")
-        params[key] = OmegaConf.to_container(value) if OmegaConf.is_config(value) else value
-    members = member_dirs(run_dir, population)
+        params[key] = value
+    members = member_dirs(run_dir, config.population)
     for member, directory in enumerate(members):
         directory.mkdir(parents=True, exist_ok=True)
-        record = {"figure": cfg.figure.name, "profile": cfg.profile.name, "method": cfg.method.name,
-                  "kind": cfg.method.kind, "seed": cfg.seed + member, "params": params, "node": node_name(),
-                  **git_state()}
-        (directory / "experiment.json").write_text(json.dumps(record, indent=2))
-    if cfg.method.kind == "train":
-        return train_in_chunks(cfg, run_dir)
-    results = [evaluate_reference(OmegaConf.merge(cfg, {"seed": cfg.seed + member, "population": 1}), directory)
+        job = {"figure": figure["name"], "profile": config.extra["profile"]["name"], "method": method["name"],
+               "kind": method["kind"], "seed": config.seed + member, "params": params, "node": node_name(),
+               **git_state()}
+        (directory / "experiment.json").write_text(json.dumps(job, indent=2))
+    if method["kind"] == "train":
+        return train_in_chunks(config, run_dir)
+    results = [evaluate_reference(config.replace(seed=config.seed + member, population=1), directory)
                for member, directory in enumerate(members)]
     return results[0]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from rsma_torchrl.objectives.configs import MAX_SEED, Checked
+from rsma_torchrl.checked import MAX_SEED, Checked
 
 # Demonstration layouts start here: above every seed a study, benchmark or held-out set uses (0-19, 1000.., 5000..)
 FIRST_DEMONSTRATION_SEED = 100_000

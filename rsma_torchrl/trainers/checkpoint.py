@@ -9,8 +9,6 @@ then the payload (``torch.save``); ``read_checkpoint`` verifies the digest, load
 
 from __future__ import annotations
 
-import copy
-import dataclasses
 import io
 import os
 import random
@@ -25,32 +23,29 @@ from torchrl.collectors import Collector
 from torchrl.data import ReplayBuffer
 
 from rsma_torchrl._torchrl_compat import collector_carrier, collector_trajectory_pool, set_collector_carrier
-from rsma_torchrl.envs.config import ScenarioConfig
-from rsma_torchrl.objectives.configs import ACTOR_CONFIGS, LOSS_CONFIGS, SECTION_CONFIGS
 from rsma_torchrl.sealed_file import CorruptFileError, read_sealed, write_sealed
+from rsma_torchrl.trainers.migration import CHECKPOINT_FORMAT, UPGRADES, upgrade_config
+from rsma_torchrl.trainers.training_config import TrainingConfig
 
-CHECKPOINT_FORMAT = 4
 REQUIRED_KEYS = ("format", "agent", "agent_state", "counters", "config", "rng")
 # Config fields a resumed run may change: how long it trains and how it evaluates, logs and checkpoints, except
 # FIXED_ON_RESUME: the weight average is part of the training state.
 RESUMABLE_FIELDS = ("episodes", "eval", "logger", "checkpoint", "resume", "exp_name", "threads")
 FIXED_ON_RESUME = ("eval.ema_decay",)
-# A recorded config without a field of a typed section reads as if it held the field's default, which for a new
-# field is what runs did before it existed. The exceptions, fields whose default is not what runs did before them,
-# are ADDED_FIELDS, each with the value that does.
-ADDED_FIELDS = {"actor.loss_noise": "fixed", "env_seed": None, "threads": None, "init": None,
-                "optim.actor_delay": 0}
-# Config fields that moved (format 4: the weight average is the evaluation's), old key -> new key.
-MOVED_FIELDS = {"actor.ema_decay": "eval.ema_decay"}
 
 
 ALLOW_UNVERIFIED_ENV = "RSMA_TORCHRL_ALLOW_UNVERIFIED"  # "1": load checkpoints without a digest (read_checkpoint)
 KIND = "checkpoint"  # the sealed file's header: "rsma-torchrl checkpoint sha256=<hex>"
-# the structure every checkpoint has (entry -> type), and the entries of a full one, which a run resumes from
-# (the weights-only checkpoint of a member or a snapshot, marked "member", has only the first)
+# The checkpoint's schema, its one definition, checked when a checkpoint is written and when it is read: the
+# entries every checkpoint has (entry -> type), and those of a full one, which a run resumes from (the weights-only
+# checkpoint of a member or a snapshot, marked "member", has only the first): the run's state (run_state.RunState),
+# the evaluation's (evaluator.Evaluator), the env's and the collector's runtime state. A full checkpoint also has
+# the entries of WRITTEN_SCHEMA, which those written before them lack.
 SCHEMA = {"agent": str, "agent_state": dict, "counters": dict, "config": dict, "rng": dict}
 RESUME_SCHEMA = {"member_episodes": list, "loop": dict, "tracker": dict, "update_sums": list, "update_count": int,
                  "last_eval": int, "last_checkpoint": int, "env": dict, "eval_env": dict, "collector": dict}
+WRITTEN_SCHEMA = {"buffer": (dict, type(None)), "n_step_window": (dict, type(None)), "wall_s": float,
+                  "last_evaluation": dict}
 COUNTERS = ("frames", "updates", "episodes")
 
 
@@ -59,9 +54,12 @@ class CheckpointError(ValueError):
 
 
 def save_checkpoint(path: str | Path, state: dict[str, Any]) -> None:
-    """Write ``state`` to ``path`` atomically behind the header with its digest (``sealed_file``)."""
+    """Write ``state`` to ``path`` atomically behind the header with its digest (``sealed_file``), once its
+    structure is the schema's (``check_structure``)."""
+    state = {"format": CHECKPOINT_FORMAT, **state}
+    check_structure(state, path, written=True)
     payload = io.BytesIO()
-    torch.save({"format": CHECKPOINT_FORMAT, **state}, payload)
+    torch.save(state, payload)
     write_sealed(path, payload.getvalue(), KIND)
 
 
@@ -117,30 +115,17 @@ def read_checkpoint(path: str | Path, allow_unverified: bool | None = None) -> d
     return state
 
 
-def _from_format_3(state: dict[str, Any]) -> dict[str, Any]:
-    """Format 3 -> 4: the actor's weight average leaves the loss's state dict for its own entry (the
-    evaluation's); its config field moves with it (MOVED_FIELDS, ``upgrade_config``)."""
-    loss = state["agent_state"]["loss"]
-    prefix = "policy_average."
-    average = {key[len(prefix):]: value for key, value in loss.items() if key.startswith(prefix)}
-    agent_state = {**state["agent_state"], "loss": {k: v for k, v in loss.items() if not k.startswith(prefix)}}
-    if average:
-        agent_state["policy_average"] = average
-    return {**state, "format": 4, "agent_state": agent_state}
-
-
-# format -> the function that upgrades a checkpoint of that format by one step
-UPGRADES = {3: _from_format_3}
-
-
-def check_structure(state: dict[str, Any], path: str | Path) -> None:
-    """Refuse a checkpoint whose entries are not of SCHEMA's (and, for a full one, RESUME_SCHEMA's) types, whose
-    counters are not integers >= 0 or whose agent state has no loss weights, naming the entry."""
-    schema = SCHEMA if "member" in state else {**SCHEMA, **RESUME_SCHEMA}
+def check_structure(state: dict[str, Any], path: str | Path, written: bool = False) -> None:
+    """Refuse a checkpoint whose entries are not of SCHEMA's (and, for a full one, RESUME_SCHEMA's; ``written``
+    by this version, WRITTEN_SCHEMA's too) types, whose counters are not integers >= 0 or whose agent state has no
+    loss weights, naming the entry."""
+    schema = SCHEMA if "member" in state else {**SCHEMA, **RESUME_SCHEMA, **(WRITTEN_SCHEMA if written else {})}
     for key, kind in schema.items():
         value = state.get(key, "<absent>")
-        if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
-            raise CheckpointError(f"checkpoint {str(path)!r} is invalid: entry {key!r} must be a {kind.__name__}, "
+        kinds = kind if isinstance(kind, tuple) else (kind,)
+        if not isinstance(value, kinds) or (int in kinds and isinstance(value, bool)):
+            raise CheckpointError(f"checkpoint {str(path)!r} is invalid: entry {key!r} must be a "
+                                  f"{' or '.join(k.__name__ for k in kinds)}, "
                                   f"found {type(value).__name__ if key in state else 'no such entry'}")
     for key in COUNTERS:
         value = state["counters"].get(key)
@@ -150,38 +135,6 @@ def check_structure(state: dict[str, Any], path: str | Path) -> None:
     if not isinstance(state["agent_state"].get("loss"), dict):
         raise CheckpointError(f"checkpoint {str(path)!r} is invalid: entry 'agent_state.loss' (the loss's weights) "
                               "is missing")
-
-
-def upgrade_config(config: dict[str, Any]) -> dict[str, Any]:
-    """A recorded config (a checkpoint's, a committed run's) in today's layout, the one place that knows old
-    ones: each field of MOVED_FIELDS at its new key, then each field of a typed section that it lacks set to what
-    the run did before the field existed: ADDED_FIELDS' value, else the field's default."""
-    config = copy.deepcopy(config)
-    for old, new in MOVED_FIELDS.items():
-        (old_section, old_leaf), (new_section, new_leaf) = old.split("."), new.split(".")
-        source, target = config.get(old_section), config.get(new_section)
-        if isinstance(source, dict) and old_leaf in source and isinstance(target, dict):
-            target.setdefault(new_leaf, source.pop(old_leaf))
-    for key, value in ADDED_FIELDS.items():
-        *parents, leaf = key.split(".")
-        node = config.get(parents[0]) if parents else config
-        if isinstance(node, dict) and leaf not in node and (not parents or leaf in _typed_fields(parents[0], node)):
-            node[leaf] = value
-    for section, node in config.items():
-        if isinstance(node, dict):
-            for name, default in _typed_fields(section, node).items():
-                node.setdefault(name, list(default) if isinstance(default, tuple) else default)
-    return config
-
-
-def _typed_fields(section: str, node: dict[str, Any]) -> dict[str, Any]:
-    """The fields and defaults of the typed config of a recorded section (the actor's and the loss's by their
-    ``name``), or none for a section without one."""
-    kinds = {"actor": ACTOR_CONFIGS.get(node.get("name")), "loss": LOSS_CONFIGS.get(node.get("name")),
-             "env": ScenarioConfig, **SECTION_CONFIGS}
-    kind = kinds.get(section)
-    return {} if kind is None else {f.name: f.default for f in dataclasses.fields(kind)
-                                    if f.default is not dataclasses.MISSING}
 
 
 def _flatten(tree: Any, prefix: str = "") -> dict[str, Any]:
@@ -214,6 +167,19 @@ def check_resume_config(saved: dict[str, Any], current: dict[str, Any], saved_ep
         raise CheckpointError(f"episodes={current['episodes']} is invalid with resume: the checkpoint has already "
                               f"trained {saved_episodes} episodes; give episodes >= {saved_episodes} (equal "
                               "only writes the run's results)")
+
+
+def check_resumable(saved: dict[str, Any], config: TrainingConfig, agent_name: str) -> None:
+    """Refuse to resume ``config``'s run from a member's weights-only checkpoint, from another agent's, or from
+    one whose config differs where a resume may not change it (``check_resume_config``)."""
+    if "member_of" in saved:
+        raise CheckpointError(f"resume={config.resume!r} is invalid: it holds the weights of member "
+                              f"{saved['member']} of a population, for evaluation; resume the population "
+                              f"from its checkpoint {saved['member_of']!r}")
+    if saved["agent"] != agent_name:
+        raise CheckpointError(f"resume={config.resume!r} is invalid: the checkpoint holds agent "
+                              f"{saved['agent']!r}, this run builds {agent_name!r}")
+    check_resume_config(saved["config"], config.to_dict(), saved["counters"]["episodes"])
 
 
 def rng_state() -> dict[str, Any]:

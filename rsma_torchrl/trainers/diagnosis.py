@@ -15,11 +15,11 @@ value, which adds the discounted entropy bonus alpha H to Q*: a positive bias of
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
 import torch
-from omegaconf import DictConfig, OmegaConf
 from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torchrl.envs.utils import ExplorationType, set_exploration_type
@@ -43,17 +43,11 @@ from rsma_torchrl.solvers.allocation import AllocationTable
 from rsma_torchrl.solvers.dynamic_programming import DPSolution, index_action, solve
 from rsma_torchrl.solvers.optimum import cached_allocation_table, solvable
 from rsma_torchrl.solvers.policies import TablePolicy, flat_state
-from rsma_torchrl.trainers.builders import (
-    env_seed,
-    make_agent,
-    make_env,
-    make_eval_env,
-    scenario,
-    validate_training_config,
-)
+from rsma_torchrl.trainers.builders import make_agent, make_env, make_eval_env
 from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint
 from rsma_torchrl.trainers.evaluation import evaluate
-from rsma_torchrl.trainers.run import member_dirs
+from rsma_torchrl.trainers.member_outputs import member_dirs
+from rsma_torchrl.trainers.training_config import TrainingConfig
 
 
 @dataclass
@@ -314,12 +308,12 @@ def member_runs(run_dir: Path) -> list[MemberRun]:
             for i, directory in enumerate(member_dirs(run_dir, population))]
 
 
-def _check_diagnosable(cfg: DictConfig) -> None:
-    if cfg.env.layout == "random":
+def _check_diagnosable(config: TrainingConfig) -> None:
+    if config.env.layout == "random":
         raise ValueError("env.layout='random' is invalid for the diagnosis: it compares with the DP of one fixed "
                          "layout; diagnose a run trained with env.layout=fixed or explicit")
-    if not solvable(scenario(cfg)):
-        raise ValueError(f"env.decoding={cfg.env.decoding!r} is invalid for the diagnosis: the DP needs a "
+    if not solvable(config.env):
+        raise ValueError(f"env.decoding={config.env.decoding!r} is invalid for the diagnosis: the DP needs a "
                          "deterministic decoding order, 'priority', 'gain' or 'optimal' (exact only for few GTs)")
 
 
@@ -336,14 +330,13 @@ def diagnose_member(member: MemberRun, replay_states: int = 4096, mode_draws: in
     (``eval.episodes`` copies, the chain noise of its evaluations: the agent's return is its eval.json's).
     ``mode_draws`` replaces the run's ``eval.mode_draws`` (a diffusion actor's deterministic action as its mode
     over that many chain runs), for (b) and (d)."""
-    cfg = OmegaConf.create(member.checkpoint["config"])
-    _check_diagnosable(cfg)
+    config = TrainingConfig.of(member.checkpoint["config"])
+    _check_diagnosable(config)
     if mode_draws is not None:
-        cfg.eval.mode_draws = mode_draws
-        validate_training_config(cfg)
-    env = make_env(cfg, 1, env_seed(cfg))
-    agent = make_agent(cfg, env)
-    ref = dp_reference(env.config, GroundTerminals(*(value[0] for value in env.terminals)), cfg.optim.gamma)
+        config = config.replace(eval=dataclasses.replace(config.eval, mode_draws=mode_draws))
+    env = make_env(config, 1, config.effective_env_seed)
+    agent = make_agent(config, env)
+    ref = dp_reference(env.config, GroundTerminals(*(value[0] for value in env.terminals)), config.optim.gamma)
     sources = {"dp_path": optimal_path(env, ref), "replay": evenly_spaced(member.replay, replay_states)}
     sources = {name: rows for name, rows in sources.items() if rows is not None}
     optimum = float(sources["dp_path"]["next", "reward"].sum())
@@ -357,9 +350,9 @@ def diagnose_member(member: MemberRun, replay_states: int = 4096, mode_draws: in
         agent.load_weights(state)
         over_training.append({"episodes": episodes, **{name: transition_diagnosis(agent, env, ref, rows)
                                                        for name, rows in sources.items()}})
-    lost = return_lost_per_branch(agent, make_eval_env(cfg), ref)
+    lost = return_lost_per_branch(agent, make_eval_env(config), ref)
     agent_return = lost.pop("agent")
-    return {"agent": agent.name, "seed": cfg.seed, "env_seed": env_seed(cfg), "episodes": final_episodes,
-            "gamma": ref.gamma, "mode_draws": cfg.eval.mode_draws, "optimum": optimum, "return": agent_return,
-            "optimality": agent_return / optimum, "return_lost": lost, "final": over_training[-1],
-            "over_training": over_training}
+    return {"agent": agent.name, "seed": config.seed, "env_seed": config.effective_env_seed,
+            "episodes": final_episodes, "gamma": ref.gamma, "mode_draws": config.eval.mode_draws, "optimum": optimum,
+            "return": agent_return, "optimality": agent_return / optimum, "return_lost": lost,
+            "final": over_training[-1], "over_training": over_training}

@@ -1,6 +1,7 @@
 """The env config group's ``default`` node, generated from ScenarioConfig and registered in Hydra's ConfigStore,
-beside the nodes of the run's other typed configs (``objectives.configs``: groups actor and loss, and a
-``default`` node for each of SECTION_CONFIGS' sections, ``section_group``; the imitation recipe's ``imitation``).
+beside the nodes of the run's other typed configs (``objectives.configs``: groups actor and loss;
+``trainers.sections``: a ``default`` node for each of SECTION_CONFIGS' sections, ``section_group``; the imitation
+recipe's ``imitation``).
 
 ScenarioConfig is the one source of truth: every field, type and default reaches the recipes' ``env`` group
 from the dataclass itself, so a new field is overridable (``env.<field>=...``) the moment it exists, and
@@ -20,12 +21,13 @@ from hydra import compose
 from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from hydra.core.override_parser.overrides_parser import OverridesParser
-from omegaconf import OmegaConf
+from omegaconf import DictConfig, OmegaConf
 
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.imitation.config import ImitationConfig
-from rsma_torchrl.objectives.configs import ACTOR_CONFIGS, LOSS_CONFIGS, SECTION_CONFIGS
-from rsma_torchrl.trainers.checkpoint import MOVED_FIELDS
+from rsma_torchrl.objectives.configs import ACTOR_CONFIGS, LOSS_CONFIGS
+from rsma_torchrl.trainers.migration import MOVED_FIELDS
+from rsma_torchrl.trainers.sections import SECTION_CONFIGS
 
 ENV_GROUP, ENV_NODE = "env", "default"
 _UNTYPED = {"gt_positions": list[Any] | None}
@@ -64,6 +66,11 @@ def register_configs() -> None:
     for section, config_class in SECTION_CONFIGS.items():
         store.store(group=section_group(section), name="default", node=checked_node(config_class))
     store.store(group="imitation", name="default", node=checked_node(ImitationConfig))
+
+
+def scenario(cfg: DictConfig) -> ScenarioConfig:
+    """The scenario of a recipe's Hydra config (its ``env`` node), validated."""
+    return ScenarioConfig.from_dict(OmegaConf.to_container(cfg.env, resolve=True))
 
 
 def dotted_keys(tree: dict, prefix: str = "") -> list[str]:

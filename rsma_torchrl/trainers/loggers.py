@@ -7,8 +7,8 @@ from pathlib import Path
 
 from torchrl.record.loggers import WandbLogger
 
-from rsma_torchrl.objectives.configs import LOGGER_MODES
 from rsma_torchrl.trainers.curves import CurvesFile
+from rsma_torchrl.trainers.sections import LOGGER_MODES
 
 
 class RunLogger:

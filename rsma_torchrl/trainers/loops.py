@@ -20,9 +20,10 @@ from torchrl.data.replay_buffers import RandomSampler, SamplerWithoutReplacement
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.distribution import NonFiniteLogitsError
 from rsma_torchrl.objectives.agent import Agent, TrainingDivergedError
-from rsma_torchrl.trainers.builders import env_seed, make_agent, make_env, seed_everything, validate_training_config
+from rsma_torchrl.trainers.builders import make_agent, make_env, seed_everything, validate_training_config
 from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
 from rsma_torchrl.trainers.run import TrainingRun
+from rsma_torchrl.trainers.training_config import TrainingConfig
 
 
 def _run_guarded(loop: Callable[[], None], run: TrainingRun, collector: Collector) -> dict[str, float]:
@@ -33,12 +34,12 @@ def _run_guarded(loop: Callable[[], None], run: TrainingRun, collector: Collecto
     try:
         with run.stop_signals:
             try:
-                if run.counters["episodes"] < run.cfg.episodes:
+                if run.counters["episodes"] < run.config.episodes:
                     loop()
             except NonFiniteLogitsError as err:
                 raise TrainingDivergedError(f"training diverged after update {run.counters['updates']}: {err}; "
                                             "lower the learning rates (optim.lr_actor, optim.lr_critic)") from None
-            if run.stop_signals.received is not None and run.counters["episodes"] < run.cfg.episodes:
+            if run.stop_signals.received is not None and run.counters["episodes"] < run.config.episodes:
                 run.interrupt()
         return run.finish()
     except BaseException:
@@ -59,13 +60,13 @@ def member_batch(rows: TensorDictBase) -> TensorDictBase:
     return rows.transpose(0, 1).contiguous()
 
 
-def _setup(cfg: DictConfig) -> tuple[RsmaMecEnv, Agent]:
-    validate_training_config(cfg)
-    if cfg.threads is not None:  # process-wide, as torch has it
-        torch.set_num_threads(cfg.threads)
-    seed_everything(cfg.seed)
-    env = make_env(cfg, cfg.num_envs, env_seed(cfg), cfg.population)
-    return env, make_agent(cfg, env, cfg.population)
+def _setup(cfg: TrainingConfig | DictConfig) -> tuple[TrainingConfig, RsmaMecEnv, Agent]:
+    config = validate_training_config(cfg)
+    if config.threads is not None:  # process-wide, as torch has it
+        torch.set_num_threads(config.threads)
+    seed_everything(config.seed)
+    env = make_env(config, config.num_envs, config.effective_env_seed, config.population)
+    return config, env, make_agent(config, env, config.population)
 
 
 def available_memory() -> int | None:
@@ -79,7 +80,7 @@ def available_memory() -> int | None:
     return None
 
 
-def check_replay_memory(cfg: DictConfig, env: RsmaMecEnv) -> None:
+def check_replay_memory(config: TrainingConfig, env: RsmaMecEnv) -> None:
     """Refuse, before allocating, a replay buffer that cannot fit in memory: replay.size rows of one transition
     per member, each the env's observation and done flags twice (now and next), its action and its reward,
     sized from the env's specs (no step is taken)."""
@@ -91,30 +92,29 @@ def check_replay_memory(cfg: DictConfig, env: RsmaMecEnv) -> None:
 
     per_transition = (2 * (spec_bytes(env.full_observation_spec) + spec_bytes(env.full_done_spec))
                       + spec_bytes(env.full_reward_spec) + spec_bytes(env.full_action_spec))
-    needed = cfg.replay.size * cfg.population * per_transition
-    available = available_memory() if cfg.device == "cpu" else None
+    needed = config.replay.size * config.population * per_transition
+    available = available_memory() if config.device == "cpu" else None
     if available is not None and needed > available:
-        raise ValueError(f"replay.size={cfg.replay.size} is invalid here: with population={cfg.population} it needs "
-                         f"about {needed / 2**30:.1f} GiB ({per_transition} bytes per transition), and this machine "
-                         f"has {available / 2**30:.1f} GiB available; lower replay.size or population")
+        raise ValueError(f"replay.size={config.replay.size} is invalid here: with population={config.population} it "
+                         f"needs about {needed / 2**30:.1f} GiB ({per_transition} bytes per transition), and this "
+                         f"machine has {available / 2**30:.1f} GiB available; lower replay.size or population")
 
 
-def train_off_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
+def train_off_policy(cfg: TrainingConfig | DictConfig, run_dir: Path) -> dict[str, float]:
     """Algorithm 1 of the paper: a Collector steps the batched env, transitions go to a replay buffer,
     and every collected transition is followed by ``optim.updates_per_transition`` gradient steps
     (for a population: per member transition, each step updating every member on its own rows). With
     ``optim.n_steps`` = n > 1 the buffer stores n-step transitions, each written once its n steps are
     collected."""
-    env, agent = _setup(cfg)
-    population = agent.population
-    check_replay_memory(cfg, env)
-    buffer = ReplayBuffer(storage=LazyTensorStorage(cfg.replay.size, device=cfg.device),
-                          sampler=RandomSampler(), batch_size=cfg.replay.batch_size)
-    n_steps = cfg.optim.n_steps
-    n_step = EpisodeEndMultiStep(n_steps, cfg.optim.gamma) if n_steps > 1 else None
-    run = TrainingRun(cfg, run_dir, agent, env, buffer, n_step)
-    frames_per_batch = cfg.collector.steps_per_batch * cfg.num_envs * population
-    random_frames = cfg.collector.init_random_steps * cfg.num_envs
+    config, env, agent = _setup(cfg)
+    population, replay, optim = agent.population, config.replay, config.optim
+    check_replay_memory(config, env)
+    buffer = ReplayBuffer(storage=LazyTensorStorage(replay.size, device=config.device),
+                          sampler=RandomSampler(), batch_size=replay.batch_size)
+    n_step = EpisodeEndMultiStep(optim.n_steps, optim.gamma) if optim.n_steps > 1 else None
+    run = TrainingRun(config, run_dir, agent, env, buffer, n_step)
+    frames_per_batch = config.collector.steps_per_batch * config.num_envs * population
+    random_frames = config.collector.init_random_steps * config.num_envs
     collector = Collector(
         env,
         agent.collect_policy,
@@ -134,10 +134,10 @@ def train_off_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
             transitions = batch.numel() // population
             if agent.exploration is not None:
                 agent.exploration.step(transitions)
-            if len(buffer) >= cfg.replay.batch_size and run.counters["frames"] >= random_frames:
-                run.loop_state["pending_updates"] += cfg.optim.updates_per_transition * transitions
-                while run.loop_state["pending_updates"] >= 1:
-                    run.loop_state["pending_updates"] -= 1
+            if len(buffer) >= replay.batch_size and run.counters["frames"] >= random_frames:
+                run.state.loop["pending_updates"] += optim.updates_per_transition * transitions
+                while run.state.loop["pending_updates"] >= 1:
+                    run.state.loop["pending_updates"] -= 1
                     loss = agent.loss(member_batch(buffer.sample()))
                     run.updated(agent.step_optimizers(loss, update=run.counters["updates"] + 1))
             if run.after_batch():
@@ -146,17 +146,17 @@ def train_off_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     return _run_guarded(loop, run, collector)
 
 
-def train_on_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
+def train_on_policy(cfg: TrainingConfig | DictConfig, run_dir: Path) -> dict[str, float]:
     """PPO: each collector batch (loss.steps_per_batch env steps per copy) gets loss.epochs passes, each
     recomputing the GAE advantages and drawing minibatches without replacement (the same row indices for
     every member of a population, each member on its own transitions)."""
-    env, agent = _setup(cfg)
-    population = agent.population
+    config, env, agent = _setup(cfg)
+    population, ppo = agent.population, config.loss
     advantage = agent.extras["advantage"]
-    frames_per_batch = cfg.loss.steps_per_batch * cfg.num_envs * population
-    buffer = ReplayBuffer(storage=LazyTensorStorage(frames_per_batch // population, device=cfg.device),
-                          sampler=SamplerWithoutReplacement(), batch_size=cfg.loss.minibatch_size)
-    run = TrainingRun(cfg, run_dir, agent, env)
+    frames_per_batch = ppo.steps_per_batch * config.num_envs * population
+    buffer = ReplayBuffer(storage=LazyTensorStorage(frames_per_batch // population, device=config.device),
+                          sampler=SamplerWithoutReplacement(), batch_size=ppo.minibatch_size)
+    run = TrainingRun(config, run_dir, agent, env)
     collector = Collector(env, agent.collect_policy, frames_per_batch=frames_per_batch,
                           total_frames=max(run.remaining_frames() * population, frames_per_batch),
                           auto_register_policy_transforms=False)
@@ -165,7 +165,7 @@ def train_on_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     def loop() -> None:
         for batch in collector:
             run.collected(batch)
-            for _ in range(cfg.loss.epochs):
+            for _ in range(ppo.epochs):
                 with torch.no_grad():
                     advantage(batch)
                 buffer.empty()
@@ -176,7 +176,7 @@ def train_on_policy(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
                     # a one-element advantage for a single agent, and a population must do the same
                     agent.loss.normalize_advantage = minibatch.shape[1] > 1
                     loss = agent.loss(minibatch)
-                    run.updated(agent.step_optimizers(loss, cfg.loss.max_grad_norm, update=run.counters["updates"] + 1))
+                    run.updated(agent.step_optimizers(loss, ppo.max_grad_norm, update=run.counters["updates"] + 1))
             if run.after_batch():
                 break
 
@@ -197,9 +197,10 @@ def denormals_flushed(enabled: bool) -> Iterator[None]:
         torch.set_flush_denormal(False)
 
 
-def train(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
-    """Train the agent ``cfg.loss`` names: PPO on-policy, SAC and DQN off-policy; denormals are flushed
-    to zero for the run when ``cfg.flush_denormals``."""
-    loop = train_on_policy if cfg.loss.name == "ppo" else train_off_policy
-    with denormals_flushed(cfg.flush_denormals is True):
-        return loop(cfg, run_dir)
+def train(cfg: TrainingConfig | DictConfig, run_dir: Path) -> dict[str, float]:
+    """Train the agent the config's loss names: PPO on-policy, SAC and DQN off-policy; denormals are flushed
+    to zero for the run when ``flush_denormals``."""
+    config = TrainingConfig.of(cfg)
+    loop = train_on_policy if config.loss.name == "ppo" else train_off_policy
+    with denormals_flushed(config.flush_denormals):
+        return loop(config, run_dir)
