@@ -19,11 +19,11 @@ import torch
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
+from rsma_torchrl.analysis.study import write_headline, write_part
 from rsma_torchrl.experiments import aggregate
 from rsma_torchrl.experiments.aggregate import write_csv
 from rsma_torchrl.experiments.claims import check_claims, claims_markdown
 from rsma_torchrl.experiments.generalisation import write_generalisation
-from rsma_torchrl.experiments.study import write_headline, write_part
 from rsma_torchrl.imitation.comparison import warm_start_rows, warm_start_summary, write_comparison
 
 CONF = Path(__file__).resolve().parent / "conf"

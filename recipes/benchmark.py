@@ -21,10 +21,10 @@ from pathlib import Path
 
 import torch
 
+from rsma_torchrl.analysis.stats import group_rows, mean_ci, paired_difference
+from rsma_torchrl.analysis.study import member_rows, row_names
 from rsma_torchrl.benchmark import FAMILIES, KEYS, answer_key, score, solve_answer_key
 from rsma_torchrl.experiments.aggregate import read_csv, write_csv
-from rsma_torchrl.experiments.stats import group_rows, mean_ci, paired_difference
-from rsma_torchrl.experiments.study import member_rows, row_names
 from rsma_torchrl.solvers import reference_policy
 from rsma_torchrl.trainers.provenance import git_state
 

@@ -22,8 +22,8 @@ from pathlib import Path
 import hydra
 from omegaconf import DictConfig
 
-from rsma_torchrl.plotting import plot_diagnosis
-from rsma_torchrl.trainers.diagnosis import diagnose_member, member_runs
+from rsma_torchrl.analysis.diagnosis import diagnose_member, member_runs
+from rsma_torchrl.analysis.plotting import plot_diagnosis
 from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
 
 

@@ -25,11 +25,11 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
+from rsma_torchrl.analysis.plotting import plot_trajectory
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.metrics import episode_metrics
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.envs.terminals import fixed_layouts
-from rsma_torchrl.plotting import plot_trajectory
 from rsma_torchrl.solvers import REFERENCE_POLICIES, reference_policy
 from rsma_torchrl.trainers.builders import make_agent, seed_everything
 from rsma_torchrl.trainers.checkpoint import read_checkpoint

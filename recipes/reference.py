@@ -20,13 +20,13 @@ import matplotlib.pyplot as plt
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
+from rsma_torchrl.analysis.decoding_study import decoding_study
+from rsma_torchrl.analysis.plotting import plot_trajectory, save_png
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
-from rsma_torchrl.plotting import plot_trajectory, save_png
 from rsma_torchrl.solvers import (
     CentroidPolicy,
     TablePolicy,
     allocation_table,
-    decoding_study,
     follow,
     greedy_policy,
     solve,

@@ -14,8 +14,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from rsma_torchrl.analysis.stats import paired_difference
 from rsma_torchrl.experiments.aggregate import read_csv, write_csv
-from rsma_torchrl.experiments.stats import paired_difference
 
 OPTIMUM = Path(__file__).resolve().parents[1] / "results" / "optimum"
 PRIORITY_BY_K = {2: "decoding_priority_k2", 3: "fig6_power", 4: "fig6_power"}  # P_max = 5 mW, N = 100 in each

@@ -17,13 +17,13 @@ from pathlib import Path
 import torch
 from tensordict import TensorDictBase
 
+from rsma_torchrl.analysis.diagnosis import evenly_spaced, member_runs
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.diffusion import ChainNoise
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.objectives.gdrs import loss_chain_noise
 from rsma_torchrl.objectives.policies import with_chain_noise
 from rsma_torchrl.trainers.builders import make_agent, make_env
-from rsma_torchrl.trainers.diagnosis import evenly_spaced, member_runs
 from rsma_torchrl.trainers.training_config import TrainingConfig
 
 

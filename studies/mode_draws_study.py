@@ -27,9 +27,9 @@ from pathlib import Path
 
 import torch
 
-from rsma_torchrl.experiments.stats import paired_difference
+from rsma_torchrl.analysis.diagnosis import member_runs
+from rsma_torchrl.analysis.stats import paired_difference
 from rsma_torchrl.trainers.builders import make_agent, make_env, make_eval_env
-from rsma_torchrl.trainers.diagnosis import member_runs
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate
 from rsma_torchrl.trainers.training_config import TrainingConfig
 

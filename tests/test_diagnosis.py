@@ -10,14 +10,7 @@ from conftest import TINY, run_recipe
 from test_solvers import TINY as TINY_SCENARIO
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
-from rsma_torchrl.envs.physics.slot import GroundTerminals
-from rsma_torchrl.modules.pairwise import PairwiseLayout
-from rsma_torchrl.objectives.configs import DiffusionActorConfig
-from rsma_torchrl.objectives.policies import make_policy
-from rsma_torchrl.solvers.policies import TablePolicy
-from rsma_torchrl.trainers.builders import make_agent, make_env, make_eval_env
-from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint, save_checkpoint
-from rsma_torchrl.trainers.diagnosis import (
+from rsma_torchrl.analysis.diagnosis import (
     chain_saturation,
     critic_greedy,
     critic_values,
@@ -29,6 +22,13 @@ from rsma_torchrl.trainers.diagnosis import (
     return_lost_per_branch,
     transition_diagnosis,
 )
+from rsma_torchrl.envs.physics.slot import GroundTerminals
+from rsma_torchrl.modules.pairwise import PairwiseLayout
+from rsma_torchrl.objectives.configs import DiffusionActorConfig
+from rsma_torchrl.objectives.policies import make_policy
+from rsma_torchrl.solvers.policies import TablePolicy
+from rsma_torchrl.trainers.builders import make_agent, make_env, make_eval_env
+from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint, save_checkpoint
 from rsma_torchrl.trainers.evaluation import evaluate
 from rsma_torchrl.trainers.loops import train
 
@@ -64,7 +64,7 @@ def test_the_optimum_agrees_with_itself_and_loses_nothing_in_any_branch():
     env = RsmaMecEnv(cfg, batch_size=1)
     ref = dp_reference(cfg, one_layout(env), 1.0)
     table_policy = TablePolicy(cfg, ref.table, ref.optimal.model, ref.optimal.policy)
-    optimum = SimpleNamespace(loss=None, eval_policy=table_policy, collect_policy=table_policy)
+    optimum = SimpleNamespace(critic=None, eval_policy=table_policy, collect_policy=table_policy)
     path = optimal_path(env, ref)
     result = transition_diagnosis(optimum, env, ref, path)
     assert all(value == 1.0 for value in result["agreement"].values() if value == value), result["agreement"]
@@ -109,7 +109,7 @@ def test_the_critics_greedy_option_per_branch_is_the_argmax_of_the_critics_combi
     expected = torch.stack([part.argmax(-1) for part in reduce(biases, 0).split(list(env.action_branches.nvec))])
     others = env.action_branches.decode(env.action_spec.rand())
     assert torch.equal(critic_greedy(agent, states, env.action_branches.nvec, others), expected.expand(16, -1))
-    kind, values = critic_values(agent, states, env.action_branches.nvec)
+    kind, values = critic_values(agent, states)
     by_critic = states["action"].double() @ biases.double().T
     assert kind == "Q" and torch.allclose(values, reduce(by_critic, -1))
     assert not torch.allclose(by_critic.min(-1).values, by_critic.mean(-1))
@@ -129,7 +129,7 @@ def test_a_pairwise_critics_greedy_option_is_its_best_with_the_other_branches_at
     params["module", "4", "weight"].data.zero_()
     params["module", "4", "bias"].data.copy_(outputs)
     states = env.rand_step(env.reset())
-    kind, values = critic_values(agent, states, nvec)
+    kind, values = critic_values(agent, states)
     assert kind == "Q" and torch.allclose(values, layout.joint_value(outputs.double(), states["action"]))
     greedy = {}
     for seed in (0, 1):

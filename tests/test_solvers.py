@@ -12,6 +12,7 @@ import torch
 from torchrl.collectors import RandomPolicy
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
+from rsma_torchrl.analysis.decoding_study import decoding_study
 from rsma_torchrl.envs.physics.channel import channel_gain
 from rsma_torchrl.envs.physics.computing import processed_data
 from rsma_torchrl.envs.physics.multiple_access import all_orders, uplink_rates
@@ -23,7 +24,6 @@ from rsma_torchrl.solvers import (
     HoverFullPowerPolicy,
     TablePolicy,
     allocation_table,
-    decoding_study,
     follow,
     greedy_policy,
     reference_policy,

@@ -12,7 +12,7 @@ import yaml
 from conftest import ROOT, TINY
 from omegaconf import OmegaConf
 
-from rsma_torchrl.experiments import study
+from rsma_torchrl.analysis import study
 from rsma_torchrl.experiments.runner import train_in_chunks
 from rsma_torchrl.trainers.curves import CurvesFile
 from rsma_torchrl.trainers.loops import train

@@ -9,8 +9,8 @@ import math
 import os
 from pathlib import Path
 
+from rsma_torchrl.analysis.stats import summarize
 from rsma_torchrl.experiments.plots import plot_figure
-from rsma_torchrl.experiments.stats import summarize
 from rsma_torchrl.trainers.curves import curve
 
 METRICS = ("return", "eta", "energy", "processed", "c2_satisfied", "violations")

@@ -8,10 +8,10 @@ from typing import Any
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
+from rsma_torchrl.analysis.study import write_part
 from rsma_torchrl.experiments.aggregate import aggregate
 from rsma_torchrl.experiments.generalisation import write_generalisation
 from rsma_torchrl.experiments.regime_map import write_regime_map
-from rsma_torchrl.experiments.study import write_part
 
 
 class AggregateFigure(Callback):

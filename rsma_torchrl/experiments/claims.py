@@ -8,8 +8,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from rsma_torchrl.analysis.stats import mean_ci, paired_difference, summarize
 from rsma_torchrl.experiments.aggregate import read_csv
-from rsma_torchrl.experiments.stats import mean_ci, paired_difference, summarize
 
 PAPER_GAIN = 0.473
 

@@ -22,9 +22,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from rsma_torchrl.analysis.plotting import save_png  # noqa: E402
+from rsma_torchrl.analysis.stats import mean_ci  # noqa: E402
 from rsma_torchrl.experiments.aggregate import write_csv  # noqa: E402
-from rsma_torchrl.experiments.stats import mean_ci  # noqa: E402
-from rsma_torchrl.plotting import save_png  # noqa: E402
 
 PER_LAYOUT = "-per-layout"  # the suffix of a method's per-layout runs (trained on the layout they are scored on)
 

@@ -12,8 +12,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from rsma_torchrl.experiments.stats import group_rows, mean_ci  # noqa: E402
-from rsma_torchrl.plotting import plot_trajectory, save_png  # noqa: E402
+from rsma_torchrl.analysis.plotting import plot_trajectory, save_png  # noqa: E402
+from rsma_torchrl.analysis.stats import group_rows, mean_ci  # noqa: E402
 
 METHOD_LABELS = {
     "gdrs": "GDRS", "ppors": "PPORS", "dqnrs": "DQNRS", "gdrs_random": "GDRS-Random", "gdno": "GDNO (NOMA)",

@@ -20,11 +20,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from rsma_torchrl.analysis.plotting import save_png  # noqa: E402
+from rsma_torchrl.analysis.stats import group_rows, mean_ci  # noqa: E402
 from rsma_torchrl.envs.config import ScenarioConfig  # noqa: E402
 from rsma_torchrl.experiments.aggregate import collect_runs, read_csv, write_csv  # noqa: E402
 from rsma_torchrl.experiments.plots import METHOD_LABELS  # noqa: E402
-from rsma_torchrl.experiments.stats import group_rows, mean_ci  # noqa: E402
-from rsma_torchrl.plotting import save_png  # noqa: E402
 
 HEURISTICS = ("centroid", "hover", "greedy")
 METHODS = ("dp", *HEURISTICS)

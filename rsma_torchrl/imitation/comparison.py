@@ -13,10 +13,10 @@ import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+from rsma_torchrl.analysis.stats import mean_ci
+from rsma_torchrl.analysis.study import layout_dirs, layout_of
 from rsma_torchrl.experiments.aggregate import read_csv
 from rsma_torchrl.experiments.generalisation import write_held_out_tables
-from rsma_torchrl.experiments.stats import mean_ci
-from rsma_torchrl.experiments.study import layout_dirs, layout_of
 from rsma_torchrl.trainers.curves import curve
 
 BUDGETS = (25, 50, 100, 500)  # episodes at which a warm start is compared with the same agent from scratch

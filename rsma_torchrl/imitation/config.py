@@ -4,7 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from hydra.core.config_store import ConfigStore
+
 from rsma_torchrl.checked import MAX_SEED, Checked
+from rsma_torchrl.trainers.hydra_config import checked_node
 
 # Demonstration layouts start here: above every seed a study, benchmark or held-out set uses (0-19, 1000.., 5000..)
 FIRST_DEMONSTRATION_SEED = 100_000
@@ -58,3 +61,7 @@ class ImitationConfig(Checked):
     def deterministic_round(self, round_index: int) -> bool:
         """Whether DAgger round ``round_index`` (0-based) runs the policy's deterministic action."""
         return self.dagger_rollout == "deterministic" or (self.dagger_rollout == "alternate" and round_index % 2 == 0)
+
+
+# the imitation recipe's ``imitation`` group, composed like the training recipes' typed sections
+ConfigStore.instance().store(group="imitation", name="default", node=checked_node(ImitationConfig))

@@ -11,6 +11,7 @@ from torchrl.objectives import LossModule
 from torchrl.objectives.utils import TargetNetUpdater
 
 from rsma_torchrl.modules.population import clip_grad_norm_per_member
+from rsma_torchrl.objectives.critics import ActionValueCritics, StateValueCritic
 from rsma_torchrl.objectives.evaluation_policy import EvaluationPolicy
 
 
@@ -39,6 +40,7 @@ class Agent:
     extras: dict = field(default_factory=dict)
     population: int = 1
     actor_delay: int = 0  # gradient steps in which the "actor" optimiser does not step (optim.actor_delay)
+    critic: ActionValueCritics | StateValueCritic | None = None  # what its critic says of states and actions
 
     @property
     def eval_policy(self) -> TensorDictModuleBase:

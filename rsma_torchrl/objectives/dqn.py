@@ -12,6 +12,7 @@ from rsma_torchrl.modules.networks import option_values
 from rsma_torchrl.modules.qvalue import FirstMaxQValueModule
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.objectives.configs import DqnLossConfig, OptimConfig
+from rsma_torchrl.objectives.critics import DqnCritic
 from rsma_torchrl.objectives.evaluation_policy import EvaluationPolicy
 
 
@@ -37,4 +38,4 @@ def make_dqn(env: RsmaMecEnv, loss: DqnLossConfig = DqnLossConfig(), optim: Opti
     dqn.make_value_estimator(gamma=optim.gamma)
     optimizers = {"qvalue": torch.optim.Adam(dqn.value_network_params.flatten_keys().values(), lr=optim.lr_critic)}
     return Agent("dqnrs", dqn, collect, EvaluationPolicy(env, greedy), optimizers, SoftUpdate(dqn, tau=loss.tau),
-                 exploration=exploration, population=population)
+                 exploration=exploration, population=population, critic=DqnCritic(dqn, env.action_branches.nvec))

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import torch
 from torchrl.objectives import SoftUpdate
@@ -16,37 +15,14 @@ from rsma_torchrl.modules.networks import option_values
 from rsma_torchrl.modules.pairwise import PairwiseLayout
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.objectives.configs import (
-    CRITIC_COMBINE,
     ActorConfig,
     DiffusionActorConfig,
     OptimConfig,
     SacLossConfig,
 )
+from rsma_torchrl.objectives.critics import CriticCombination, SacCritics
 from rsma_torchrl.objectives.evaluation_policy import EvaluationPolicy
 from rsma_torchrl.objectives.policies import SATURATION_KEY, make_policy, with_chain_noise
-
-
-@dataclass(frozen=True)
-class CriticCombination:
-    """The critics' values where they are not torchrl's per-option minimum of a per-branch sum: each critic's
-    Q(s, a) from ``layout`` (``modules.pairwise``; per branch, or with pairs of options), then 'min' or 'mean'
-    over the critics of the expectation under the policy."""
-
-    layout: PairwiseLayout
-    combine: str = "min"
-
-    def __post_init__(self) -> None:
-        if self.combine not in CRITIC_COMBINE:
-            raise ValueError(f"critic combine {self.combine!r} is invalid: must be one of {CRITIC_COMBINE}")
-
-    def chosen(self, values: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-        """Each critic's Q(s, a) of the taken one-hot action [C, ...] from critic outputs [C, ..., outputs]."""
-        return self.layout.joint_value(values, action)
-
-    def expected(self, values: torch.Tensor, probs: torch.Tensor) -> torch.Tensor:
-        """The critics' min or mean of E_pi Q(s, a) [...] (exact over the factorised policy ``probs``)."""
-        expected = self.layout.joint_value(values, probs)
-        return expected.min(0).values if self.combine == "min" else expected.mean(0)
 
 
 class GdrsSACLoss(DiscreteSACHooks):
@@ -156,9 +132,9 @@ def make_gdrs(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), loss
     critic = option_values(env.observation_spec["observation"].shape[-1], nvec, mish=mish, population=population,
                            pairs=loss.critic_pairs).to(env.device)
     max_entropy = sum(math.log(n) for n in nvec)
-    combination = None  # torchrl's per-option minimum: the paper's critics
-    if loss.critic_pairs != "none" or (loss.critic_combine == "mean" and loss.num_critics > 1):
-        combination = CriticCombination(PairwiseLayout(nvec, loss.critic_pairs), loss.critic_combine)
+    combination = CriticCombination(PairwiseLayout(nvec, loss.critic_pairs), loss.critic_combine)
+    # torchrl's own critic path where it computes the same: the per-option minimum of a per-branch sum (the paper's)
+    torchrl_path = loss.critic_pairs == "none" and (loss.critic_combine == "min" or loss.num_critics == 1)
     sac = GdrsSACLoss(
         loss_actor,
         critic,
@@ -171,7 +147,7 @@ def make_gdrs(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), loss
         delay_qvalue=True,
         reduction="none",
         scalar_output_mode="non_tensor",
-        combination=combination,
+        combination=None if torchrl_path else combination,
         member_temperatures=population if loss.learn_alpha and population > 1 else 0,
     )
     sac.make_value_estimator(gamma=optim.gamma)
@@ -183,4 +159,4 @@ def make_gdrs(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), loss
         optimizers["alpha"] = torch.optim.Adam([sac.log_alpha], lr=loss.lr_alpha)
     evaluation = EvaluationPolicy(env, policy, noise_seed=actor.eval_seed if diffusion else 0)
     return Agent(f"gdrs-{actor.name}", sac, policy, evaluation, optimizers, SoftUpdate(sac, tau=loss.tau),
-                 population=population, actor_delay=optim.actor_delay)
+                 population=population, actor_delay=optim.actor_delay, critic=SacCritics(sac, combination))

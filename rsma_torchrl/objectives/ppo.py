@@ -10,6 +10,7 @@ from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.networks import state_value
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.objectives.configs import ActorConfig, MlpActorConfig, OptimConfig, PpoLossConfig
+from rsma_torchrl.objectives.critics import StateValueCritic
 from rsma_torchrl.objectives.evaluation_policy import EvaluationPolicy
 from rsma_torchrl.objectives.policies import make_policy
 
@@ -32,4 +33,4 @@ def make_ppo(env: RsmaMecEnv, actor: ActorConfig = MlpActorConfig(), loss: PpoLo
     advantage = GAE(gamma=optim.gamma, lmbda=loss.gae_lambda, value_network=value, average_gae=False)
     optimizers = {"actor_critic": torch.optim.Adam(ppo.parameters(), lr=optim.lr_actor)}
     return Agent("ppors", ppo, policy, EvaluationPolicy(env, policy), optimizers, extras={"advantage": advantage},
-                 population=population)
+                 population=population, critic=StateValueCritic(ppo))

@@ -1,8 +1,6 @@
-"""Reference solvers for a fixed layout: exact DP, one-step greedy, the centroid heuristic, and the
-decoding-order study."""
+"""Reference solvers for a fixed layout: exact DP, one-step greedy and the centroid heuristic."""
 
 from rsma_torchrl.solvers.allocation import AllocationTable, allocation_table
-from rsma_torchrl.solvers.decoding_study import decoding_study
 from rsma_torchrl.solvers.dynamic_programming import DPSolution, follow, greedy_policy, solve, start_state
 from rsma_torchrl.solvers.policies import CentroidPolicy, HoverFullPowerPolicy, TablePolicy
 from rsma_torchrl.solvers.references import REFERENCE_POLICIES, reference_policy
@@ -16,7 +14,6 @@ __all__ = [
     "TablePolicy",
     "reference_policy",
     "allocation_table",
-    "decoding_study",
     "follow",
     "greedy_policy",
     "solve",

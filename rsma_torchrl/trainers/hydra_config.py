@@ -1,7 +1,7 @@
 """The env config group's ``default`` node, generated from ScenarioConfig and registered in Hydra's ConfigStore,
 beside the nodes of the run's other typed configs (``objectives.configs``: groups actor and loss;
-``trainers.sections``: a ``default`` node for each of SECTION_CONFIGS' sections, ``section_group``; the imitation
-recipe's ``imitation``).
+``trainers.sections``: a ``default`` node for each of SECTION_CONFIGS' sections, ``section_group``); the imitation
+recipe's ``imitation`` node registers itself the same way (``imitation.config``).
 
 ScenarioConfig is the one source of truth: every field, type and default reaches the recipes' ``env`` group
 from the dataclass itself, so a new field is overridable (``env.<field>=...``) the moment it exists, and
@@ -24,7 +24,6 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import DictConfig, OmegaConf
 
 from rsma_torchrl.envs.config import ScenarioConfig
-from rsma_torchrl.imitation.config import ImitationConfig
 from rsma_torchrl.objectives.configs import ACTOR_CONFIGS, LOSS_CONFIGS
 from rsma_torchrl.trainers.migration import MOVED_FIELDS
 from rsma_torchrl.trainers.sections import SECTION_CONFIGS
@@ -65,7 +64,6 @@ def register_configs() -> None:
         store.store(group="loss", name=name, node=checked_node(config_class))
     for section, config_class in SECTION_CONFIGS.items():
         store.store(group=section_group(section), name="default", node=checked_node(config_class))
-    store.store(group="imitation", name="default", node=checked_node(ImitationConfig))
 
 
 def scenario(cfg: DictConfig) -> ScenarioConfig:

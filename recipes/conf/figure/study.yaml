@@ -2,7 +2,7 @@
 # The learning study: each row (recipes/conf/row/) trains a population on the fixed layouts of seeds 0..P-1 with
 # DP-optimality in every evaluation; the part (the profile: final, explore, ablation, screen) sets the budget.
 # Every row writes to results/learning/<part>/<row>/ and continues it (from its checkpoint) or skips it (done);
-# the aggregation writes the part's runs.csv, summary.csv and curves.png (rsma_torchrl.experiments.study).
+# the aggregation writes the part's runs.csv, summary.csv and curves.png (rsma_torchrl.analysis.study).
 figure:
   name: study_${profile.name}
   title: "${profile.name}: deterministic evaluations in % of the DP optimum"

@@ -23,7 +23,6 @@ import torch
 from tensordict import TensorDict, TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torchrl.envs.utils import ExplorationType, set_exploration_type
-from torchrl.objectives import ClipPPOLoss, DiscreteSACLoss, DQNLoss
 
 from rsma_torchrl.envs.action_space import (
     ALTITUDE_BRANCH,
@@ -37,7 +36,6 @@ from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.diffusion import TANH_SATURATION, ReverseDiffusion
-from rsma_torchrl.modules.pairwise import PairwiseLayout
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.solvers.allocation import AllocationTable
 from rsma_torchrl.solvers.dynamic_programming import DPSolution, index_action, solve
@@ -98,51 +96,15 @@ def v_star(ref: DPReference, transitions: TensorDictBase) -> torch.Tensor:
     return ref.discounted.values[transitions["slot"].squeeze(-1).cpu(), state]
 
 
-def critic_layout(agent: Agent, nvec: tuple[int, ...]) -> PairwiseLayout:
-    """Which pairs of branches the agent's critic interacts (``modules.pairwise``): a pairwise SAC loss's, else
-    none (the per-branch sum of SAC's and DQN's critics)."""
-    combination = getattr(agent.loss, "combination", None)
-    return combination.layout if combination is not None else PairwiseLayout(tuple(nvec), "none")
-
-
-def combined(agent: Agent, values: torch.Tensor) -> torch.Tensor:
-    """The critics' values [C, ...] combined as the agent's loss combines them: their mean for
-    ``loss.critic_combine=mean``, else their minimum."""
-    combination = getattr(agent.loss, "combination", None)
-    mean = combination is not None and combination.combine == "mean"
-    return values.mean(0) if mean else values.min(0).values
-
-
-def option_values(agent: Agent, transitions: TensorDictBase) -> torch.Tensor | None:
-    """Each critic's outputs [C, B, outputs]: the value of every option of every branch (the n entries of the
-    one-hot action) and, for a pairwise critic, its pairs' tables (``modules.pairwise``); SAC's C critics or
-    DQN's one; None for PPO (a state value)."""
-    loss, obs = agent.loss, transitions.select("observation")
-    with torch.no_grad():
-        if isinstance(loss, DiscreteSACLoss):
-            values = []
-            for i in range(loss.num_qvalue_nets):
-                with loss.qvalue_network_params[i].to_module(loss.qvalue_network):
-                    values.append(loss.qvalue_network(obs.clone())["action_value"])
-            return torch.stack(values).cpu().double()
-        if isinstance(loss, DQNLoss):
-            with loss.value_network_params.to_module(loss.value_network):
-                return loss.value_network(obs.clone())["action_value"].unsqueeze(0).cpu().double()
-    return None
-
-
-def critic_values(agent: Agent, transitions: TensorDictBase, nvec: tuple[int, ...]
-                  ) -> tuple[str, torch.Tensor] | None:
-    """What the agent's critic says of the transitions: ('Q', SAC's critics combined as its loss does or DQN's
-    Q(s, a)) or ('V', PPO's state value); each [B]."""
-    options = option_values(agent, transitions)
-    if options is not None:
-        return "Q", combined(agent, critic_layout(agent, nvec).joint_value(options, transitions["action"].cpu()))
-    loss, obs = agent.loss, transitions.select("observation")
-    if isinstance(loss, ClipPPOLoss):
-        with torch.no_grad(), loss.critic_network_params.to_module(loss.critic_network):
-            return "V", loss.critic_network(obs.clone())["state_value"].squeeze(-1).cpu().double()
-    return None
+def critic_values(agent: Agent, transitions: TensorDictBase) -> tuple[str, torch.Tensor] | None:
+    """What the agent's critic says of the transitions (``objectives.critics``): ('Q', SAC's critics combined as
+    its loss combines them or DQN's Q(s, a)) or ('V', PPO's state value); each [B]."""
+    critic, observation = agent.critic, transitions.select("observation")
+    if critic is None:
+        return None
+    if critic.kind == "Q":
+        return "Q", critic.action_value(observation, transitions["action"])
+    return "V", critic.state_value(observation)
 
 
 def critic_greedy(agent: Agent, transitions: TensorDictBase, nvec: tuple[int, ...], optimal: torch.Tensor
@@ -152,11 +114,10 @@ def critic_greedy(agent: Agent, transitions: TensorDictBase, nvec: tuple[int, ..
     Where the critic's Q is a sum over branches the others do not matter and this is its greedy joint action.
     Where it misses the optimum's option, the critic misleads the actor; where the policy's mode alone misses
     it, the actor does not follow the critic. None for PPO."""
-    options = option_values(agent, transitions)
-    if options is None:
+    if agent.critic is None or agent.critic.kind != "Q":
         return None
     onehot = torch.cat([torch.nn.functional.one_hot(optimal[:, b], n) for b, n in enumerate(nvec)], dim=-1)
-    values = combined(agent, critic_layout(agent, nvec).conditional_option_values(options, onehot))
+    values = agent.critic.conditional_option_values(transitions.select("observation"), onehot)
     return torch.stack([part.argmax(-1) for part in values.split(list(nvec), dim=-1)], dim=-1)
 
 
@@ -211,7 +172,7 @@ def transition_diagnosis(agent: Agent, env: RsmaMecEnv, ref: DPReference, transi
     transitions."""
     result: dict = {"states": transitions.shape[0]}
     nvec = env.action_branches.nvec
-    critic = critic_values(agent, transitions, nvec)
+    critic = critic_values(agent, transitions)
     if critic is not None:
         kind, value = critic
         target = q_star(ref, transitions) if kind == "Q" else v_star(ref, transitions)

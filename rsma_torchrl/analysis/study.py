@@ -18,10 +18,10 @@ from pathlib import Path
 
 import yaml
 
+from rsma_torchrl.analysis.plotting import plot_optimality_curves
+from rsma_torchrl.analysis.stats import mean_ci, paired_difference
 from rsma_torchrl.envs.config import OBSERVATION_FIELDS, ScenarioConfig
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
-from rsma_torchrl.experiments.stats import mean_ci, paired_difference
-from rsma_torchrl.plotting import plot_optimality_curves
 from rsma_torchrl.solvers import reference_policy
 from rsma_torchrl.trainers.checkpoint import upgrade_config
 from rsma_torchrl.trainers.curves import curve
