@@ -21,8 +21,15 @@ import torch
 from tensordict import TensorDict, TensorDictBase
 from torchrl.collectors import Collector
 from torchrl.data import ReplayBuffer
+from torchrl.envs.transforms import MultiStepTransform
 
-from rsma_torchrl._torchrl_compat import collector_carrier, collector_trajectory_pool, set_collector_carrier
+from rsma_torchrl._torchrl_compat import (
+    collector_carrier,
+    collector_trajectory_pool,
+    multistep_window,
+    set_collector_carrier,
+    set_multistep_window,
+)
 from rsma_torchrl.sealed_file import CorruptFileError, read_sealed, write_sealed
 from rsma_torchrl.trainers.migration import CHECKPOINT_FORMAT, UPGRADES, upgrade_config
 from rsma_torchrl.trainers.training_config import TrainingConfig
@@ -218,6 +225,16 @@ def load_buffer_state(buffer: ReplayBuffer, state: dict[str, Any], left_out: lis
     if state["num_rows"]:
         buffer.extend(TensorDict(state["rows"], batch_size=state["batch_shape"]).exclude(*left_out))
     buffer.writer.load_state_dict(state["writer"])
+
+
+def n_step_window_state(n_step: MultiStepTransform) -> dict[str, Any] | None:
+    """The last n collected steps that the n-step transform holds back (their transitions are not written yet)."""
+    window = multistep_window(n_step)
+    return None if window is None else {"rows": window.to_dict(), "batch_shape": list(window.batch_size)}
+
+
+def load_n_step_window(n_step: MultiStepTransform, state: dict[str, Any]) -> None:
+    set_multistep_window(n_step, TensorDict(state["rows"], batch_size=state["batch_shape"]))
 
 
 def collector_state(collector: Collector) -> dict[str, Any]:

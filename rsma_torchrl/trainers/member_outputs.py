@@ -1,8 +1,9 @@
-"""Where each member of a run writes, as the single run it is: its directory, its config, and its own weights in
-the layout of a single run's (``recipes/evaluate.py`` and the diagnosis read them)."""
+"""Where each member of a run writes, as the single run it is: its directory, its config, its results and its own
+weights in the layout of a single run's (``recipes/evaluate.py`` and the diagnosis read them)."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Any
 
@@ -13,6 +14,7 @@ from rsma_torchrl.modules.population import member_state_dict
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.trainers.builders import make_agent
 from rsma_torchrl.trainers.checkpoint import rng_state, save_checkpoint
+from rsma_torchrl.trainers.evaluator import Evaluator
 from rsma_torchrl.trainers.training_config import TrainingConfig
 
 
@@ -40,6 +42,21 @@ class MemberOutputs:
             return [weights]
         return [{part: member_state_dict(state, self.template[part], member, self.population)
                  for part, state in weights.items()} for member in range(self.population)]
+
+    def write_results(self, counters: dict[str, int], wall_s: float, evaluator: Evaluator) -> list[dict[str, Any]]:
+        """Write each member's eval.json (the counters, the run's wall time and its last evaluation) and
+        trajectory.json (its first eval episode's path); each member's eval.json content."""
+        results = []
+        for member, directory in enumerate(self.dirs):
+            result = {"agent": self.agent.name, **counters, "wall_s": wall_s, **evaluator.metrics[member]}
+            if self.population > 1:
+                result["population"] = self.population
+            if (held_out := evaluator.held_out(member)) is not None:
+                result["held_out"] = held_out
+            (directory / "eval.json").write_text(json.dumps(result, indent=2))
+            (directory / "trajectory.json").write_text(json.dumps(evaluator.trajectories[member]))
+            results.append(result)
+        return results
 
     def save_weights(self, relative: str, counters: dict[str, int], **extra: Any) -> None:
         """Each member's weights with its config at ``<member dir>/<relative>``."""

@@ -7,13 +7,12 @@ import json
 from pathlib import Path
 from typing import Any
 
-from tensordict import TensorDict, TensorDictBase
+from tensordict import TensorDictBase
 from torchrl.collectors import Collector
 from torchrl.data import ReplayBuffer
 from torchrl.envs.transforms import MultiStepTransform
 from tqdm import tqdm
 
-from rsma_torchrl._torchrl_compat import multistep_window, set_multistep_window
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.trainers import checkpoint as ckpt
@@ -57,10 +56,8 @@ class TrainingRun:
             self.loggers = [RunLogger(d, self.name, logger.mode, logger.project, c, resumed=self.saved is not None)
                             for d, c in zip(self.members.dirs, self.members.configs)]
             if self.saved is not None:  # drop the rows a process stopped after its last checkpoint logged
-                counters = self.state.counters
-                for episodes, run_logger in zip(self.state.member_episodes, self.loggers):
-                    run_logger.curves.drop_after({"train": episodes, "eval": counters["episodes"],
-                                                  "update": counters["updates"], "speed": counters["updates"]})
+                for member, run_logger in enumerate(self.loggers):
+                    run_logger.curves.drop_after(self.state.logged_steps(member))
             for directory, member_config in zip(self.members.dirs, self.members.configs):
                 write_run_config(directory, member_config, self.state.counters["episodes"])
         except BaseException:
@@ -81,8 +78,7 @@ class TrainingRun:
         if self.buffer is not None and saved["buffer"] is not None:
             ckpt.load_buffer_state(self.buffer, saved["buffer"], self.agent.replay_left_out)
         if self.n_step is not None and saved.get("n_step_window") is not None:
-            window = saved["n_step_window"]
-            set_multistep_window(self.n_step, TensorDict(window["rows"], batch_size=window["batch_shape"]))
+            ckpt.load_n_step_window(self.n_step, saved["n_step_window"])
         self.state.load(saved)
         self.evaluator.load_last(saved)
         return saved
@@ -131,12 +127,10 @@ class TrainingRun:
         for run_logger in self.loggers:
             run_logger.flush()
         path = self.run_dir / "checkpoint.pt"
-        window = None if self.n_step is None else multistep_window(self.n_step)
         ckpt.save_checkpoint(path, {
             "agent": self.agent.name, "agent_state": self.agent.state_dict(), "config": self.config.to_dict(),
             "buffer": ckpt.buffer_state(self.buffer) if self.buffer is not None else None,
-            "n_step_window": None if window is None else {"rows": window.to_dict(),
-                                                          "batch_shape": list(window.batch_size)},
+            "n_step_window": None if self.n_step is None else ckpt.n_step_window_state(self.n_step),
             **self.state.entries(), **self.evaluator.entries(), "rng": ckpt.rng_state(),
             "env": self.env.runtime_state(), "collector": ckpt.collector_state(self.collector),
         })
@@ -174,16 +168,7 @@ class TrainingRun:
         if self.state.last_eval != self.counters["episodes"] or not self.evaluator.metrics:
             self.evaluate()
         self.checkpoint()
-        wall, results = self.state.wall_s(), []
-        for member, directory in enumerate(self.members.dirs):
-            result = {"agent": self.agent.name, **self.counters, "wall_s": wall, **self.evaluator.metrics[member]}
-            if self.agent.population > 1:
-                result["population"] = self.agent.population
-            if (held_out := self.evaluator.held_out(member)) is not None:
-                result["held_out"] = held_out
-            (directory / "eval.json").write_text(json.dumps(result, indent=2))
-            (directory / "trajectory.json").write_text(json.dumps(self.evaluator.trajectories[member]))
-            results.append(result)
+        results = self.members.write_results(self.counters, self.state.wall_s(), self.evaluator)
         for run_logger in self.loggers:
             run_logger.close()
         self.lock.release()

@@ -64,6 +64,12 @@ class RunState:
         self.update_sums, self.update_count = [{} for _ in range(self.population)], 0
         return means, speeds
 
+    def logged_steps(self, member: int) -> dict[str, int]:
+        """The step each family of member ``member``'s curves is logged at, as the counters stand."""
+        counters = self.counters
+        return {"train": self.member_episodes[member], "eval": counters["episodes"], "update": counters["updates"],
+                "speed": counters["updates"]}
+
     def crossed(self, last: int, every: int) -> bool:
         """Whether the episode count has passed a multiple of ``every`` since ``last``: the schedule is
         absolute (the first batch end at or after each multiple), so an extra evaluation or checkpoint, as a
