@@ -21,6 +21,7 @@ from rsma_torchrl.trainers.builders import (
     validate_training_config,
 )
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
+from rsma_torchrl.trainers.curves import curve
 from rsma_torchrl.trainers.evaluation import evaluate
 from rsma_torchrl.trainers.loops import train
 from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
@@ -468,3 +469,18 @@ def test_the_hidden_width_option_sets_the_denoisers_width_and_a_narrow_chain_tra
     assert next(m for m in make_agent(default, make_env(default, 2, 0)).collect_policy.modules()
                 if isinstance(m, ReverseDiffusion)).denoiser.inp.weight.shape[0] == 256
     assert train(cfg, tmp_path)["updates"] > 0
+
+
+def test_eval_at_start_evaluates_the_starting_policy_and_leaves_the_training_as_it_was(tmp_path, recipe_config):
+    """eval.at_start adds an evaluation at episode 0, of the agent as built (a fresh one's return), and changes no
+    training episode."""
+    overrides = [*TINY, "episodes=4"]
+    train(recipe_config(*overrides), tmp_path / "plain")
+    train(recipe_config(*overrides, "eval.at_start=true"), tmp_path / "at_start")
+    plain, at_start = (curve(tmp_path / name, "eval", "return") for name in ("plain", "at_start"))
+    assert [step for step, _ in at_start] == [0] + [step for step, _ in plain]
+    config = recipe_config(*overrides)
+    seed_everything(config.seed)
+    fresh = make_agent(config, make_env(config, 1, config.seed))
+    assert at_start[0][1] == pytest.approx(evaluate(fresh.eval_policy, make_eval_env(config))[0]["return"], rel=1e-6)
+    assert curve(tmp_path / "plain", "train", "return") == curve(tmp_path / "at_start", "train", "return")

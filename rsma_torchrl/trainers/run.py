@@ -84,9 +84,12 @@ class TrainingRun:
         return saved
 
     def attach(self, collector: Collector) -> None:
-        """Remember the collector; on resume restore its carrier, the envs' runtime state and every RNG."""
+        """Remember the collector; on resume restore its carrier, the envs' runtime state and every RNG; else, with
+        ``eval.at_start``, evaluate the starting policy."""
         self.collector = collector
         if self.saved is None:
+            if self.config.eval.at_start:
+                self.evaluate()
             return
         self.env.load_runtime_state(self.saved["env"])
         self.evaluator.load_envs(self.saved)

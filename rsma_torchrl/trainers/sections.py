@@ -58,6 +58,7 @@ class EvalConfig(Checked):
     #   N > 1, the policy's per-branch mode over N runs
     ema_decay: float = 0.0  # d in (0, 1): evaluate a moving average of the actor's weights (SAC); 0: the trained ones
     optimality: bool = True  # also report return / DP optimum of the eval placements (solved once, cached on disk)
+    at_start: bool = False  # also evaluate the starting policy, at episode 0 (a warm start's, init=), before training
 
     def __post_init__(self) -> None:
         self._integer("every_episodes", 1)
@@ -71,6 +72,7 @@ class EvalConfig(Checked):
             if self.ema_decay >= 1.0:
                 self._fail("ema_decay", "must be < 1 (1 would never move the average)")
         self._boolean("optimality")
+        self._boolean("at_start")
 
 
 @dataclass(frozen=True)
