@@ -83,13 +83,13 @@ class TrainingConfig(Checked):
         evaluation, loss = self.eval, self.loss
         if evaluation.ema_decay and loss.name != "sac":
             fail("eval.ema_decay", evaluation.ema_decay, "must be 0 unless loss=sac (the SAC actor's "
-                          "weights are averaged for evaluation)")
+                 "weights are averaged for evaluation)")
         if evaluation.mode_draws > 1 and not (loss.name == "sac" and self.actor.name == "diffusion"):
             fail("eval.mode_draws", evaluation.mode_draws, "must be 1 unless loss=sac and actor=diffusion: "
-                          "the mode of the other policies is exact and needs no draws")
+                 "the mode of the other policies is exact and needs no draws")
         if loss.name == "ppo" and self.optim.n_steps != 1:
             fail("optim.n_steps", self.optim.n_steps, "must be 1 with loss=ppo: PPORS's returns are GAE's "
-                          "(loss.gae_lambda)")
+                 "(loss.gae_lambda)")
 
     def _check_held_out(self) -> None:
         """eval.layouts against env.layout, and with env.layout=random held-out layouts whose seeds the training
@@ -98,15 +98,15 @@ class TrainingConfig(Checked):
         if self.env.layout != "random":
             if layouts != "drawn":
                 fail("eval.layouts", layouts, "must be 'drawn' unless env.layout=random: a run on one "
-                              "layout is evaluated on it")
+                     "layout is evaluated on it")
             return
         shared = sorted(set(self.held_out_seeds) & set(self.training_seeds))
         if shared:
             train = self.training_seeds
             fail("env_seed", self.effective_env_seed, f"draws training layouts from seeds {train[0]}.."
-                          f"{train[-1]}, which the held-out layouts (eval.layout_seed={self.eval.layout_seed}, "
-                          f"eval.layouts={layouts}) use too ({shared[:5]}): give an env_seed whose seeds env_seed .. "
-                          "env_seed + population - 1 are not theirs")
+                 f"{train[-1]}, which the held-out layouts (eval.layout_seed={self.eval.layout_seed}, "
+                 f"eval.layouts={layouts}) use too ({shared[:5]}): give an env_seed whose seeds env_seed .. "
+                 "env_seed + population - 1 are not theirs")
 
     @property
     def effective_env_seed(self) -> int:
