@@ -13,10 +13,9 @@ import socket
 import sys
 import time
 from pathlib import Path
-from typing import Any
 
 import torch
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 from tensordict.nn import TensorDictModuleBase
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
@@ -98,15 +97,6 @@ def train_in_chunks(cfg: TrainingConfig | DictConfig, run_dir: Path) -> dict[str
             return metrics
 
 
-def _select(record: dict[str, Any], key: str) -> Any:
-    """The value at a dotted key of a recorded config, or None where it has none."""
-    for part in key.split("."):
-        if not isinstance(record, dict) or part not in record:
-            return None
-        record = record[part]
-    return record
-
-
 def run_experiment(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
     """Run the job ``method`` names in ``run_dir`` and write its experiment.json.
 
@@ -120,13 +110,12 @@ def run_experiment(cfg: DictConfig, run_dir: Path) -> dict[str, float]:
         raise ValueError(f"method.kind={method['kind']!r} is invalid: must be one of {METHOD_KINDS}")
     if config.threads is not None:
         torch.set_num_threads(config.threads)
-    record = config.to_dict()
     params = {}
     for key in figure["params"]:
-        value = _select(record, key)
+        value = OmegaConf.select(cfg, key, throw_on_missing=True)
         if value is None:
             raise ValueError(f"figure.params names {key!r}, which is not a field of the config")
-        params[key] = value
+        params[key] = OmegaConf.to_container(value) if OmegaConf.is_config(value) else value
     members = member_dirs(run_dir, config.population)
     for member, directory in enumerate(members):
         directory.mkdir(parents=True, exist_ok=True)

@@ -53,7 +53,4 @@ def read_policy(path: str | Path) -> dict[str, Any]:
              if not isinstance(state, dict) or not isinstance(state.get(key), kind)]
     if wrong:
         raise PolicyFileError(f"policy file {str(path)!r} is invalid: it lacks the entries {wrong}")
-    scenario = dict(state["scenario"])
-    if scenario.get("gt_positions") is not None:
-        scenario["gt_positions"] = tuple(tuple(p) for p in scenario["gt_positions"])
-    return {**state, "actor": actor_config(state["actor"]), "scenario": ScenarioConfig.from_dict(scenario)}
+    return {**state, "actor": actor_config(state["actor"]), "scenario": ScenarioConfig.from_dict(state["scenario"])}

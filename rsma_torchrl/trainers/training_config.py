@@ -156,7 +156,7 @@ class TrainingConfig(Checked):
         if missing:
             raise ValueError(f"{missing[0]} is invalid: absent from the run's config, which must hold every "
                              f"section {list(TYPED_SECTIONS)} and run field {sorted(run_fields)}")
-        sections = {"env": ScenarioConfig.from_dict(_scenario_values(values["env"])),
+        sections = {"env": ScenarioConfig.from_dict(values["env"]),
                     "actor": actor_config(values["actor"]), "loss": loss_config(values["loss"]),
                     **{name: kind.from_dict(values[name]) for name, kind in SECTION_CONFIGS.items()}}
         extra = {key: value for key, value in values.items() if key not in run_fields and key not in TYPED_SECTIONS}
@@ -171,13 +171,6 @@ class TrainingConfig(Checked):
         if isinstance(config, DictConfig):
             config = OmegaConf.to_container(config, resolve=True)
         return cls.from_dict(config)
-
-
-def _scenario_values(values: dict[str, Any]) -> dict[str, Any]:
-    """A scenario's plain data with gt_positions as pairs (a recorded config holds lists)."""
-    if values.get("gt_positions") is None:
-        return values
-    return {**values, "gt_positions": tuple(tuple(p) for p in values["gt_positions"])}
 
 
 def _plain(value: Any) -> Any:
