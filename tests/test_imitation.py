@@ -223,7 +223,9 @@ def test_the_compact_expert_acts_as_the_full_table_policy_everywhere():
                          "slot": torch.randint(SMALL.num_slots, (500, 1), generator=generator),
                          "gt_position": env.terminals.gt_position.expand(500, -1, -1)}, [500])
     assert torch.equal(small(states.clone())["action"], full(states.clone())["action"])
-    assert small.motions.dtype == torch.int16 and small.model.next_state.dtype == torch.int32
+    assert small.motions.dtype == torch.uint8 and small.model.next_state.dtype == torch.int32
+    other = compact(reference_policy("dp", RsmaMecEnv(SMALL, batch_size=1, seed=8)), small.model.next_state)
+    assert other.model.next_state is small.model.next_state  # the grid's next states, held once for every layout
 
 
 def test_actor_delay_holds_the_actor_while_the_critics_learn(recipe_config):

@@ -58,21 +58,30 @@ def layout_policies(name: str, cfg: ScenarioConfig, seeds: Sequence[int]) -> Ten
     if name == "random":  # one policy for every layout: uniform over the batched env's whole action space
         return RandomPolicy(layouts_env(cfg, seeds).action_spec)
     fixed = cfg.replace(layout="fixed", gt_positions=None, task_cycles=None, task_data=None)
-    return PerLayout([compact(reference_policy(name, RsmaMecEnv(fixed, batch_size=1, seed=seed))) for seed in seeds])
+    policies, next_state = [], None
+    for seed in seeds:
+        policies.append(compact(reference_policy(name, RsmaMecEnv(fixed, batch_size=1, seed=seed)), next_state))
+        next_state = policies[-1].model.next_state if isinstance(policies[-1], TablePolicy) else None
+    return PerLayout(policies)
 
 
-def compact(policy: TensorDictModuleBase) -> TensorDictModuleBase:
+def compact(policy: TensorDictModuleBase, next_state: torch.Tensor | None = None) -> TensorDictModuleBase:
     """A table policy holding only what it acts with, in the smallest exact dtypes: its motion per (slot, state)
-    as int16, the next states as int32 and the choices as int8, without the motions' rewards (about 40 MB a layout
-    of the default scenario instead of 160, so hundreds of layouts' experts fit in memory). Other policies as
-    they are."""
+    as uint8 (int16 where a motion index passes 255), the next states as int32 and the choices as int8, without the
+    motions' rewards; ``next_state``, another layout's of the same grid, is shared where equal (it depends on the
+    grid alone). About 22 MB a layout of the default scenario instead of 160, so hundreds of layouts' experts fit
+    in memory. Other policies as they are."""
     if not isinstance(policy, TablePolicy):
         return policy
     table, model = policy.table, policy.model
     small = AllocationTable(table.rate_ok, table.rate_all, table.choice_ok.to(torch.int8),
                             table.choice_all.to(torch.int8), table.exact)
-    motion = MotionModel(model.next_state.to(torch.int32), torch.empty(0), model.use_compliant, model.shape)
-    return TablePolicy(policy.cfg, small, motion, policy.motions.to(torch.int16))
+    shared = next_state is not None and next_state.shape == model.next_state.shape and bool(
+        (next_state == model.next_state).all())
+    motion = MotionModel(next_state if shared else model.next_state.to(torch.int32), torch.empty(0),
+                         model.use_compliant, model.shape)
+    motions = policy.motions.to(torch.uint8 if int(policy.motions.max()) < 256 else torch.int16)
+    return TablePolicy(policy.cfg, small, motion, motions)
 
 
 def episodes(env: RsmaMecEnv, policy: TensorDictModuleBase, deterministic: bool = True) -> TensorDictBase:
