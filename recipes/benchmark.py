@@ -93,6 +93,7 @@ def learners(name: str) -> dict[str, Path]:
                      "optimum": optimum, "optimality": run["return"] / optimum, "episodes": run["episodes"],
                      "wall_s": run["wall_s"]})
     trained = sorted({row["layout"] for row in rows})
+    rows += cross_layout_rows(name, layouts, trained)
     for method, returns in {"dp": [layout["return"] for layout in key["layouts"]], **key["heuristics"]}.items():
         rows += [{"family": name, "method": method, "layout": layout["seed"], "return": value,
                   "optimum": layout["return"], "optimality": value / layout["return"]}
@@ -115,6 +116,27 @@ def learners(name: str) -> dict[str, Path]:
     write_csv(rows, paths["runs"])
     write_csv(summary, paths["summary"])
     return paths
+
+
+def cross_layout_rows(name: str, layouts: dict[int, dict], trained: list[int]) -> list[dict]:
+    """The cross-layout policies of family ``name`` (``results/benchmark/cross_layout/<name>/<run>/<seed>/eval.json``:
+    recipes/imitate.py's ``seed_<i>`` or a cross-layout RL job's ``member_<i>``, one policy for every layout, never
+    trained on a held-out one) on the layouts the per-layout agents trained on: one row per (run, layout), its
+    return the mean over the run's training seeds."""
+    returns: dict[tuple[str, int], list[float]] = {}
+    for path in sorted((RESULTS / "cross_layout" / name).glob("*/*/eval.json")):
+        result = json.loads(path.read_text())
+        outcome = result["held_out"]
+        seeds = outcome.get("seeds") or result["held_out_seeds"]
+        for seed, value, optimum in zip(seeds, outcome["return"], outcome["optimum"]):
+            if abs(optimum - layouts[seed]["return"]) > 1e-5 * abs(optimum):
+                raise ValueError(f"{path}: layout {seed}'s optimum {optimum} is not the answer key's "
+                                 f"{layouts[seed]['return']}")
+            returns.setdefault((f"cross-{path.parent.parent.name}", seed), []).append(value)
+    return [{"family": name, "method": method, "layout": seed, "return": sum(values) / len(values),
+             "optimum": layouts[seed]["return"], "optimality": sum(values) / len(values) / layouts[seed]["return"],
+             "seeds": len(values)}
+            for (method, seed), values in returns.items() if seed in trained]
 
 
 def main() -> None:

@@ -246,6 +246,38 @@ def test_actor_delay_holds_the_actor_while_the_critics_learn(recipe_config):
     assert not (agent.loss.actor_network_params == actor).all()
 
 
+def test_prior_weight_holds_a_warm_started_actor_near_its_starting_policy(tmp_path, recipe_config):
+    """loss.prior_weight=beta adds beta * KL(pi || pi_init) to the SAC actor's loss: zero while the actor is its
+    starting policy (init=), positive once it moves, and its gradient points back; refused without init=."""
+    from rsma_torchrl.trainers.builders import make_agent, make_env
+
+    env = layouts_env(SMALL, [0])
+    save_policy(tmp_path / "policy.pt", make_policy(env, MlpActorConfig()), MlpActorConfig(), SMALL, {"commit": None})
+    cfg = recipe_config("loss=sac", "actor=mlp", "env.num_slots=8", "env.observe_tasks=true",
+                        f"init={tmp_path / 'policy.pt'}", "loss.prior_weight=10.0")
+    loss = make_agent(cfg, make_env(cfg, 1, 0)).loss
+    with torch.no_grad():
+        batch = env.rollout(8, make_agent(cfg, make_env(cfg, 1, 0)).collect_policy).reshape(-1)
+
+    def actor_loss(weight: float) -> torch.Tensor:
+        loss.prior_weight = weight
+        return loss.actor_loss(batch.clone())[0].mean()
+
+    torch.testing.assert_close(actor_loss(10.0), actor_loss(0.0))  # KL(pi || pi) = 0
+    params, prior = list(loss.actor_network_params.values(True, True)), list(loss.prior_params.values(True, True))
+    with torch.no_grad():
+        for value in params:
+            value.add_(torch.randn(value.shape, generator=torch.Generator().manual_seed(1)) * 0.5)
+    term = actor_loss(10.0) - actor_loss(0.0).detach()
+    assert float(term) > 1e-3
+    grads = torch.autograd.grad(term, params)
+    distance = sum(float(((a - b) ** 2).sum()) for a, b in zip(params, prior))
+    step = sum(float(((a - 1e-3 * g - b) ** 2).sum()) for a, g, b in zip(params, grads, prior))
+    assert step < distance  # a gradient step on the prior term moves the actor back towards pi_init
+    with pytest.raises(ValueError, match="loss.prior_weight=1.0 is invalid: must be 0 unless init="):
+        make_agent(recipe_config("loss=sac", "actor=mlp", "env.num_slots=8", "loss.prior_weight=1.0"), env)
+
+
 def test_the_demonstrations_recipe_writes_a_dataset_that_reads_back(tmp_path):
     import os
     import subprocess

@@ -85,9 +85,12 @@ class SacLossConfig(Checked):
     num_critics: int = 2  # critics that the targets and the actor combine (the paper's double critics); 1: no minimum
     critic_combine: str = "min"  # min: the critics' minimum per option (the paper's) | mean: their average
     critic_pairs: str = "none"  # none: Q the per-branch sum (the paper's) | flight | all: pair tables (pairwise)
+    prior_weight: float = 0.0  # beta of beta * KL(pi || pi_init) in the actor's loss: holds a warm-started actor
+    #                            (init=) near the policy it started from while its critics learn; 0: no such term
 
     def __post_init__(self) -> None:
         self._choice("name", ("sac",))
+        self._number("prior_weight", 0.0, 1e6)
         self._number("alpha", 0.0, 1e6, low_open=True)
         self._boolean("learn_alpha")
         self._number("lr_alpha", 0.0, low_open=True)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import torch
+from tensordict.nn import TensorDictParams
 from torchrl.objectives import SoftUpdate
 from torchrl.objectives.utils import distance_loss
 
@@ -35,16 +36,25 @@ class GdrsSACLoss(DiscreteSACHooks):
       member i's alpha scales its own log-probabilities and its loss term is its own.
     - the diffusion actor's saturation penalty: the loss's actor writes its chain's saturation term beside the
       logits, and ``actor_loss`` passes it on as ``loss_saturation`` (per sample).
+    - ``prior_weight`` beta > 0: the actor's loss adds beta * KL(pi || pi_prior), pi_prior the actor's weights
+      when ``hold_prior`` was called (a warm start's, after ``init=``), held as buffers of the loss.
     """
 
     def __init__(self, *args, combination: CriticCombination | None = None, member_temperatures: int = 0,
-                 **kwargs) -> None:
+                 prior_weight: float = 0.0, **kwargs) -> None:
         super().__init__(*args, **kwargs)
         self.combination = combination
+        self.prior_weight = prior_weight
+        self.prior_params = None
         if member_temperatures:
             value = self.log_alpha.detach().expand(member_temperatures).clone()
             del self.log_alpha
             self.log_alpha = torch.nn.Parameter(value)
+
+    def hold_prior(self) -> None:
+        """Take the actor's weights now as pi_prior of the prior term (a no-op unless prior_weight > 0)."""
+        if self.prior_weight > 0:
+            self.prior_params = TensorDictParams(self.actor_network_params.detach().clone(), no_convert=True)
 
     def forward(self, tensordict):
         out = super().forward(tensordict)
@@ -105,6 +115,13 @@ class GdrsSACLoss(DiscreteSACHooks):
             loss = (probs * (self.temperature() * log_prob - values.min(0)[0])).sum(-1)
         else:
             loss = -self._soft_value(values, probs)
+        if self.prior_weight > 0:
+            if self.prior_params is None:
+                raise RuntimeError("GdrsSACLoss with prior_weight > 0 has no prior: call hold_prior() after the "
+                                   "actor's starting weights are loaded")
+            with torch.no_grad(), self.prior_params.to_module(self.actor_network, preserve_module_state=False):
+                prior = self.actor_network.get_dist(tensordict.clone(False)).logits
+            loss = loss + self.prior_weight * (probs * (log_prob - prior)).sum(-1)
         if SATURATION_KEY in actor_input.keys():
             tensordict.set("loss_saturation", actor_input.get(SATURATION_KEY))
         return self.reduce(loss, tensordict, weights), {"log_prob": (log_prob * probs).sum(-1).detach()}
@@ -149,6 +166,7 @@ def make_gdrs(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), loss
         scalar_output_mode="non_tensor",
         combination=None if torchrl_path else combination,
         member_temperatures=population if loss.learn_alpha and population > 1 else 0,
+        prior_weight=loss.prior_weight,
     )
     sac.make_value_estimator(gamma=optim.gamma)
     optimizers = {

@@ -112,6 +112,8 @@ def make_agent(cfg: TrainingConfig | DictConfig, env: RsmaMecEnv, population: in
         seed_everything(config.seed)
     elif init is not None:
         load_actor(agent.loss, init, config.init)
+    if init is not None and hasattr(agent.loss, "hold_prior"):
+        agent.loss.hold_prior()  # loss.prior_weight's pi_prior: the policy the run starts from
     evaluation = config.eval
     return dataclasses.replace(agent, evaluation=agent.evaluation.configured(evaluation.mode_draws,
                                                                               evaluation.ema_decay))
