@@ -24,7 +24,12 @@ from rsma_torchrl.experiments import aggregate
 from rsma_torchrl.experiments.aggregate import write_csv
 from rsma_torchrl.experiments.claims import check_claims, claims_markdown
 from rsma_torchrl.experiments.generalisation import write_generalisation
-from rsma_torchrl.imitation.comparison import warm_start_rows, warm_start_summary, write_comparison
+from rsma_torchrl.imitation.comparison import (
+    warm_start_rows,
+    warm_start_summary,
+    write_comparison,
+    write_scenario_comparison,
+)
 
 CONF = Path(__file__).resolve().parent / "conf"
 RESULTS = Path(__file__).resolve().parents[1] / "results"
@@ -50,15 +55,24 @@ def generalisation_part(profile: str) -> dict[str, Path]:
     return write_generalisation(RESULTS / "generalisation" / profile, LEARNING, figure["per_layout"], figure["title"])
 
 
+def imitation_runs(directory: Path) -> dict[str, list[Path]]:
+    """The imitation runs under ``directory``: ``imitation-<name>/seed_<i>/``, name -> its runs by training seed."""
+    return {d.name: sorted(d.glob("seed_*"), key=lambda s: int(s.name.split("_")[1]))
+            for d in sorted(directory.glob("imitation-*")) if d.is_dir()}
+
+
 def demonstrations() -> dict[str, Path]:
     """Rebuild ``results/demonstrations/``: the imitation runs (``imitation-<actor>/seed_<i>/``) beside the
     generalisation part's cross-layout RL policies and the centroid, on the same 20 held-out layouts."""
     out = RESULTS / "demonstrations"
-    imitation = {d.name: sorted(d.glob("seed_*"), key=lambda s: int(s.name.split("_")[1]))
-                 for d in sorted(out.glob("imitation-*")) if d.is_dir()}
-    paths = write_comparison(out, imitation, RESULTS / "generalisation" / "generalise",
+    paths = write_comparison(out, imitation_runs(out), RESULTS / "generalisation" / "generalise",
                              ("centroid", "sac_mlp_envs8", "sac_mlp", "gdrs_tuned"),
                              "one policy for every layout, 20 held-out layouts: % of each layout's DP optimum")
+    k5 = out / "k5"
+    if k5.is_dir():
+        title = "one policy for every layout, K = 5, 20 held-out layouts: % of each layout's DP optimum"
+        k5_paths = write_scenario_comparison(k5, imitation_runs(k5), title)
+        paths |= {f"k5_{name}": path for name, path in k5_paths.items()}
     rows = warm_start_rows(LEARNING / "final", WARM_STARTS)
     paths |= {"warm_start": out / "warm_start.csv", "warm_start_summary": out / "warm_start_summary.csv"}
     write_csv(rows, paths["warm_start"])

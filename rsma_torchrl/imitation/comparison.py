@@ -13,11 +13,17 @@ import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+import torch
+import yaml
+
 from rsma_torchrl.analysis.stats import mean_ci
 from rsma_torchrl.analysis.study import layout_dirs, layout_of
+from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.experiments.aggregate import read_csv
 from rsma_torchrl.experiments.generalisation import write_held_out_tables
+from rsma_torchrl.imitation.demonstrations import layout_policies, layouts_env
 from rsma_torchrl.trainers.curves import curve
+from rsma_torchrl.trainers.evaluation import evaluate, per_episode
 
 BUDGETS = (25, 50, 100, 500)  # episodes at which a warm start is compared with the same agent from scratch
 
@@ -35,6 +41,33 @@ def imitation_rows(name: str, seed_dirs: Sequence[Path]) -> list[dict]:
                              "optimality": held["optimality"][i], "episodes": 0, "gradient_steps": held["steps"],
                              "dp_solves": result["dp_solves"], "wall_s": result["wall_s"]})
     return rows
+
+
+def reference_rows(name: str, scenario: ScenarioConfig, seeds: Sequence[int], optima: Sequence[float]) -> list[dict]:
+    """The training-free policy ``name`` ('centroid', ...) on the fixed layouts of ``seeds``, one row per layout in
+    % of its optimum (``optima``, the imitation run's): the heuristic's rows of a scenario with no generalisation
+    part (K = 5)."""
+    env = layouts_env(scenario, seeds)
+    optimum = torch.tensor(list(optima), dtype=torch.float64)
+    _, rollout = evaluate(layout_policies(name, scenario, seeds), env, optima=optimum)
+    held = per_episode(rollout, optimum)
+    return [{"method": name, "seed": 0, "layout_seed": seed, "return": held["return"][i], "eta": held["eta"][i],
+             "optimum": held["optimum"][i], "optimality": held["optimality"][i], "episodes": 0}
+            for i, seed in enumerate(seeds)]
+
+
+def write_scenario_comparison(out_dir: Path, imitation: Mapping[str, Sequence[Path]], title: str) -> dict[str, Path]:
+    """``write_comparison``'s tables for imitation runs of a scenario with no cross-layout RL part (the K = 5 runs of
+    ``results/demonstrations/k5/``), beside the centroid on the same held-out layouts and optima."""
+    rows = [row for name, runs in imitation.items() for row in imitation_rows(name, runs)]
+    first = next(iter(imitation.values()))[0]
+    result, config = json.loads((first / "eval.json").read_text()), yaml.safe_load((first / "config.yaml").read_text())
+    scenario = ScenarioConfig.from_dict(config["config"]["env"])
+    if any(row["layout_seed"] not in result["held_out_seeds"] for row in rows):
+        raise ValueError(f"the imitation runs {sorted(imitation)} of {out_dir} are not judged on the same layouts")
+    rows += reference_rows("centroid", scenario, result["held_out_seeds"], result["held_out"]["optimum"])
+    out_dir.mkdir(parents=True, exist_ok=True)
+    return write_held_out_tables(rows, out_dir, title)
 
 
 def write_comparison(out_dir: Path, imitation: Mapping[str, Sequence[Path]], generalisation: Path,
