@@ -35,8 +35,9 @@ CONF = Path(__file__).resolve().parent / "conf"
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 LEARNING = RESULTS / "learning"
 # the warm-started per-layout rows of results/learning/final and the same agents from scratch, layouts 0-4
-WARM_STARTS = ("sac-mlp-init-imitation", "sac-mlp-init-imitation-delay2500", "sac-mlp-paper", "ppors-init-imitation",
-               "ppors-paper")
+WARM_STARTS = ("sac-mlp-init-imitation", "sac-mlp-init-imitation-delay2500",
+               "sac-mlp-init-imitation500-delay2500-prior1", "sac-mlp-init-imitation500-delay2500-prior0.1",
+               "sac-mlp-paper", "ppors-init-imitation", "ppors-paper")
 
 
 def study_part(part: str) -> dict[str, Path]:
