@@ -295,3 +295,31 @@ def test_the_demonstrations_recipe_writes_a_dataset_that_reads_back(tmp_path):
     read = subprocess.run([sys.executable, "-c", check], env=env, capture_output=True, text=True, timeout=300)
     assert read.stdout.split()[-2:] == ["6", "30"], read.stderr[-2000:]
     assert json.loads((tmp_path / "run" / "timing.json").read_text())["episodes"] == 6
+
+
+@pytest.mark.long(10)
+def test_a_scenarios_comparison_puts_the_centroid_beside_its_imitation_runs(tmp_path):
+    """write_scenario_comparison (results/demonstrations/k5/): an imitation run's held-out rows beside the centroid
+    on the same layouts and optima, the centroid's return that of its own episode there."""
+    import yaml
+
+    from rsma_torchrl.experiments.aggregate import read_csv
+    from rsma_torchrl.imitation.comparison import write_scenario_comparison
+
+    config = ImitationConfig(layouts=1, bc_steps=10, dagger_rounds=1, dagger_steps=5, held_out=2, batch_size=16)
+    result = imitate(SMALL, MlpActorConfig(), config, seed=0, log=lambda row: None)
+    run = tmp_path / "imitation-mlp" / "seed_0"
+    run.mkdir(parents=True)
+    (run / "eval.json").write_text(json.dumps({
+        "held_out_seeds": list(config.held_out_seeds), "held_out": result["held_out"], "stages": result["stages"],
+        "dp_solves": result["dp_solves"], "wall_s": result["wall_s"]}))
+    (run / "config.yaml").write_text(yaml.safe_dump({"config": {"env": dataclasses.asdict(SMALL)}}))
+    paths = write_scenario_comparison(tmp_path, {"imitation-mlp": [run]}, "test")
+    rows = read_csv(paths["layouts"])
+    assert sorted({row["method"] for row in rows}) == ["centroid", "imitation-mlp-bc", "imitation-mlp-dagger"]
+    held_out = layouts_env(SMALL, config.held_out_seeds)
+    _, rollout = evaluate(layout_policies("centroid", SMALL, config.held_out_seeds), held_out)
+    centroid = [row["return"] for row in rows if row["method"] == "centroid"]
+    expected = rollout["next", "reward"].sum((-2, -1)).tolist()
+    np.testing.assert_allclose(centroid, expected, rtol=1e-6)
+    assert paths["summary"].is_file() and paths["comparisons"].is_file()
