@@ -45,6 +45,10 @@ HEADLINE = (
     ("dqnrs-paper", "final", "DQNRS (`loss=dqn`)"),
     ("dqnrs-tuned", "final", "DQNRS tuned (`agent=dqnrs_tuned`)"),
 )
+# The one policy for every layout beside them (not trained on layouts 0-4): (row, its run under results/demonstrations/)
+CLONED = ("imitation-mlp-500", "imitation-mlp-500/seed_0",
+          "one MLP policy for every layout, cloned from the DP on 500 other layouts, then DAgger "
+          "(`python recipes/imitate.py imitation.layouts=500`; no training on these layouts)")
 # Fig. 3's ranking at the paper's budget, paired by layout: (claim, row a, row b), the claim being a > b
 RANKING = (("GDRS > PPORS", "gdrs-paper", "ppors-paper"), ("GDRS > DQNRS", "gdrs-paper", "dqnrs-paper"),
            ("PPORS > DQNRS", "ppors-paper", "dqnrs-paper"), ("GDRS > the MLP-actor SAC", "gdrs-paper", "sac-mlp-paper"),
@@ -266,14 +270,26 @@ def headline_rows(results: Path) -> list[dict]:
     and the centroid heuristic's episodes on layouts 0-4."""
     rows = [r for name, part, _ in HEADLINE for r in member_rows(results / part, (name,))
             if not r["method"].endswith("-online")]
-    return rows + centroid_rows(range(5), ScenarioConfig())
+    return rows + cloned_rows(results.parent / "demonstrations" / CLONED[1]) + centroid_rows(range(5), ScenarioConfig())
+
+
+def cloned_rows(run: Path) -> list[dict]:
+    """The CLONED policy's held-out evaluation (its imitation run's eval.json) on layouts 0-4, one row per layout; its
+    wall time the imitation run's, DP solves included."""
+    result = json.loads((run / "eval.json").read_text())
+    held_out = result["held_out"]
+    return [{"method": CLONED[0], "layout_seed": seed, "return": held_out["return"][i],
+             "optimality": held_out["optimality"][i], "optimum": held_out["optimum"][i], "episodes": 0,
+             "updates": 0, "wall_s": result["wall_s"]}
+            for i, seed in enumerate(result["held_out_seeds"]) if seed in range(5)]
 
 
 def headline(rows: list[dict]) -> list[dict]:
     """Each HEADLINE row of ``rows`` and the centroid heuristic in % of the optimum per layout, the mean with
     its 95 % t interval, the paired differences against the paper's GDRS and the centroid (points), and the
     wall time of its job (minutes; a row trained as several jobs: the longest)."""
-    what = {name: label for name, _, label in HEADLINE} | {"centroid": "centroid heuristic (no training)"}
+    what = {name: label for name, _, label in HEADLINE} | {CLONED[0]: CLONED[2],
+                                                           "centroid": "centroid heuristic (no training)"}
     table = []
     for method in [name for name in what if any(r["method"] == name for r in rows)]:
         own = sorted((r for r in rows if r["method"] == method), key=lambda r: r["layout_seed"])
