@@ -37,6 +37,7 @@ LEARNING = RESULTS / "learning"
 # the warm-started per-layout rows of results/learning/final and the same agents from scratch, layouts 0-4
 WARM_STARTS = ("sac-mlp-init-imitation", "sac-mlp-init-imitation-delay2500",
                "sac-mlp-init-imitation500-delay2500-prior1", "sac-mlp-init-imitation500-delay2500-prior0.1",
+               "sac-mlp-init-imitation500-prior0.1",
                "sac-mlp-paper", "ppors-init-imitation", "ppors-paper")
 
 
