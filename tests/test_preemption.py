@@ -64,13 +64,13 @@ def test_sigterm_checkpoints_at_the_signal_releases_the_lock_and_resumes_to_the_
 
 
 def test_a_second_signal_abandons_and_the_handlers_are_restored():
-    before = signal.getsignal(signal.SIGTERM)
+    before = {sig: signal.getsignal(sig) for sig in (signal.SIGTERM, signal.SIGINT)}  # SIG_IGN under nohup ... &
     with StopSignals() as stop:
         os.kill(os.getpid(), signal.SIGTERM)
         assert stop.received == "SIGTERM"
         with pytest.raises(KeyboardInterrupt, match="SIGINT after SIGTERM: run abandoned"):
             os.kill(os.getpid(), signal.SIGINT)
-    assert signal.getsignal(signal.SIGTERM) is before and signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert all(signal.getsignal(sig) is handler for sig, handler in before.items())
 
 
 def test_a_python_handler_of_submitits_signal_is_chained_after_the_checkpoint(monkeypatch):
