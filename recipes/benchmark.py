@@ -119,16 +119,15 @@ def learners(name: str) -> dict[str, Path]:
 
 
 def cross_layout_rows(name: str, layouts: dict[int, dict], trained: list[int]) -> list[dict]:
-    """The cross-layout policies of family ``name`` (``results/benchmark/cross_layout/<name>/<run>/<seed>/eval.json``:
-    recipes/imitate.py's ``seed_<i>`` or a cross-layout RL job's ``member_<i>``, one policy for every layout, never
-    trained on a held-out one) on the layouts the per-layout agents trained on: one row per (run, layout), its
-    return the mean over the run's training seeds."""
+    """The cross-layout policies of family ``name`` (recipes/imitate.py's runs,
+    ``results/benchmark/cross_layout/<name>/<run>/seed_<i>/eval.json``: one policy for every layout, never trained
+    on a held-out one) on the layouts the per-layout agents trained on: one row per (run, layout), its return the
+    mean over the run's training seeds."""
     returns: dict[tuple[str, int], list[float]] = {}
-    for path in sorted((RESULTS / "cross_layout" / name).glob("*/*/eval.json")):
+    for path in sorted((RESULTS / "cross_layout" / name).glob("*/seed_*/eval.json")):
         result = json.loads(path.read_text())
         outcome = result["held_out"]
-        seeds = outcome.get("seeds") or result["held_out_seeds"]
-        for seed, value, optimum in zip(seeds, outcome["return"], outcome["optimum"]):
+        for seed, value, optimum in zip(result["held_out_seeds"], outcome["return"], outcome["optimum"]):
             if abs(optimum - layouts[seed]["return"]) > 1e-5 * abs(optimum):
                 raise ValueError(f"{path}: layout {seed}'s optimum {optimum} is not the answer key's "
                                  f"{layouts[seed]['return']}")

@@ -101,28 +101,21 @@ def test_the_familys_per_layout_runs_train_on_its_layouts():
 
 
 def test_the_familys_cross_layout_policies_never_saw_a_held_out_layout():
-    """results/benchmark/cross_layout/<family>/<run>/<seed>/: one policy for every layout of the family's scenario
-    (recipes/imitate.py's seed_<i>, a cross-layout RL job's member_<i>), its training layouts (demonstration seeds,
-    or the random layouts' generator seeds) disjoint from the held-out ones it is judged on, and read into the
-    learners' table (recipes/benchmark.py --learners) against the answer key's optima."""
+    """results/benchmark/cross_layout/<family>/<run>/seed_<i>/: one policy for every layout of the family's scenario
+    (recipes/imitate.py), its demonstration layouts disjoint from the held-out ones it is judged on, and read into
+    the learners' table (recipes/benchmark.py --learners) against the answer key's optima."""
     import importlib.util
 
     spec = importlib.util.spec_from_file_location("benchmark_recipe", ROOT / "recipes" / "benchmark.py")
     recipe = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(recipe)
-    runs = sorted((ROOT / "results" / "benchmark" / "cross_layout").glob("*/*/*/config.yaml"))
+    runs = sorted((ROOT / "results" / "benchmark" / "cross_layout").glob("*/*/seed_*/config.yaml"))
     assert runs
     for record in runs:
-        config = upgrade_config(yaml.safe_load(record.read_text())["config"])
-        name = record.parents[2].name
-        if "imitation" in config:
-            imitation = config["imitation"]
-            trained = range(imitation["first_seed"], imitation["first_seed"] + imitation["layouts"])
-            held_out = range(imitation["held_out_seed"], imitation["held_out_seed"] + imitation["held_out"])
-        else:
-            assert config["env"]["layout"] == "random" and config["eval"]["layouts"] == "fixed", record
-            trained = range(config["env_seed"], config["env_seed"] + config["population"])
-            held_out = range(config["eval"]["layout_seed"], config["eval"]["layout_seed"] + config["eval"]["episodes"])
+        config = yaml.safe_load(record.read_text())["config"]
+        name, imitation = record.parents[2].name, config["imitation"]
+        trained = range(imitation["first_seed"], imitation["first_seed"] + imitation["layouts"])
+        held_out = range(imitation["held_out_seed"], imitation["held_out_seed"] + imitation["held_out"])
         assert not set(trained) & set(HELD_OUT_SEEDS) and set(held_out) <= set(HELD_OUT_SEEDS), record
         observed = ScenarioConfig.from_dict(config["env"]).replace(observe_tasks=False, layout="fixed")
         assert observed == FAMILIES[name].scenario, record

@@ -87,7 +87,7 @@ class TrainingConfig(Checked):
         if evaluation.mode_draws > 1 and not (loss.name == "sac" and self.actor.name == "diffusion"):
             fail("eval.mode_draws", evaluation.mode_draws, "must be 1 unless loss=sac and actor=diffusion: "
                  "the mode of the other policies is exact and needs no draws")
-        if getattr(loss, "prior_weight", 0.0) and self.init is None:
+        if loss.name == "sac" and loss.prior_weight and self.init is None:
             fail("loss.prior_weight", loss.prior_weight, "must be 0 unless init= names the policy it holds the "
                  "actor near (a policy file of recipes/imitate.py)")
         if loss.name == "ppo" and self.optim.n_steps != 1:
