@@ -264,16 +264,30 @@ def test_prior_weight_holds_a_warm_started_actor_near_its_starting_policy(tmp_pa
         return loss.actor_loss(batch.clone())[0].mean()
 
     torch.testing.assert_close(actor_loss(10.0), actor_loss(0.0))  # KL(pi || pi) = 0
-    params, prior = list(loss.actor_network_params.values(True, True)), list(loss.prior_params.values(True, True))
+    params = list(loss.actor_network_params.values(True, True))
     with torch.no_grad():
         for value in params:
-            value.add_(torch.randn(value.shape, generator=torch.Generator().manual_seed(1)) * 0.5)
-    term = actor_loss(10.0) - actor_loss(0.0).detach()
-    assert float(term) > 1e-3
+            value.add_(torch.randn(value.shape, generator=torch.Generator().manual_seed(1)) * 0.05)
+    start = make_policy(env, MlpActorConfig())
+    start.load_state_dict(read_policy(tmp_path / "policy.pt")["weights"])
+
+    def kl_to_start() -> torch.Tensor:  # KL(pi || pi_init) by hand, pi_init read back from the policy file
+        with loss.actor_network_params.to_module(loss.actor_network, preserve_module_state=False):
+            now = loss.actor_network.get_dist(batch.clone()).logits
+        with torch.no_grad():
+            then = start.get_dist(batch.clone()).logits
+        return (now.exp() * (now - then)).sum(-1).mean()
+
+    term = actor_loss(10.0) - actor_loss(0.0)
+    before = kl_to_start()
+    assert float(before.detach()) > 1e-3
+    torch.testing.assert_close(term, 10.0 * before, rtol=1e-4, atol=1e-6)
     grads = torch.autograd.grad(term, params)
-    distance = sum(float(((a - b) ** 2).sum()) for a, b in zip(params, prior))
-    step = sum(float(((a - 1e-3 * g - b) ** 2).sum()) for a, g, b in zip(params, grads, prior))
-    assert step < distance  # a gradient step on the prior term moves the actor back towards pi_init
+    norm = sum(float((grad ** 2).sum()) for grad in grads) ** 0.5
+    with torch.no_grad():
+        for value, grad in zip(params, grads):
+            value.sub_(1e-2 * grad / norm)  # a short step down the term's gradient
+    assert float(kl_to_start().detach()) < 0.99 * float(before.detach())  # it moves pi back towards pi_init
     with pytest.raises(ValueError, match="loss.prior_weight=1.0 is invalid: must be 0 unless init="):
         make_agent(recipe_config("loss=sac", "actor=mlp", "env.num_slots=8", "loss.prior_weight=1.0"), env)
 
