@@ -9,9 +9,11 @@ The search is exact and cheap where a GT's rate depends only on its total power 
 FDMA always, and under RSMA when each GT's sub-messages are decoded back to back (equal split ratios, or the
 gain order), since the chain rule then sums their SIC rates to one, B log2(1 + g_k p_k / (B N0 + later)). A GT's
 options collapse to computing locally or offloading at each distinct total power (offloading at total 0 is
-dominated by computing locally): 5^K joint choices instead of 16^K at the defaults. Elsewhere (unequal split
-ratios under the priority order) every joint choice is enumerated while there are at most EXHAUSTIVE_LIMIT, and
-coordinate ascent (``exact=False``) takes over beyond. Both sort the decoding order once per position.
+dominated by computing locally): 5^K joint choices instead of 16^K at the defaults. Under a fixed decoding order
+(or FDMA) those are not enumerated but searched along the order (``frontier_best``), 4.6x faster at K = 5.
+Elsewhere (unequal split ratios under the priority order) every joint choice is enumerated while there are at
+most EXHAUSTIVE_LIMIT, and coordinate ascent (``exact=False``) takes over beyond. All sort the decoding order
+once per position.
 
 Under ``decoding='optimal'`` the env decodes each slot in the SIC order that maximises its processed data, so
 every (position, choice) is scored at its own best order, searched over all M! orders as the env does; the
@@ -47,6 +49,7 @@ from rsma_torchrl.envs.physics.multiple_access import (
 from rsma_torchrl.envs.physics.slot import rate_violation
 
 EXHAUSTIVE_LIMIT = 100_000
+FRONTIER_POSITIONS = 8192  # positions a chunk of ``frontier_best`` (fastest of 2k, 8k, 32k at K = 5)
 
 
 @dataclass
@@ -175,6 +178,66 @@ def reduced_choice_rates(cfg: ScenarioConfig, gain: torch.Tensor, offload: torch
     return _score(cfg, offload, rate, cycles, data)
 
 
+def frontier_applies(cfg: ScenarioConfig) -> bool:
+    """Whether ``frontier_best`` is exact: reducible choices under one order per position (or FDMA's none)."""
+    return reducible(cfg) and (cfg.access == "fdma" or cfg.decoding != "optimal")
+
+
+def frontier_best(cfg: ScenarioConfig, gain: torch.Tensor, cycles: torch.Tensor, data: torch.Tensor,
+                  compliant: bool) -> torch.Tensor:
+    """The best reduced choice at each position's gains [P, K], as ``total_power_options`` indices [P, K]: best A
+    among C10-compliant choices (``compliant``) or among all.
+
+    GTs join from the last decoded to the first, so each one's rate is fixed on joining by the received power of
+    those already in (its SIC interference). A partial choice is dropped when another has no more of that
+    interference and more A: every GT's processed data rises with its rate, and C10 only fails as it falls. The
+    front stays small (64 partial choices at most at K = 5, against 5^4), and the search is exact.
+    """
+    options, totals = total_power_options(cfg)
+    n_options, positions = len(options), torch.arange(gain.shape[0])
+    snr = (gain / cfg.noise_power_w)[..., None] * (totals.to(gain.dtype) * cfg.p_max_w)  # [P, K, options]
+    offload, one = totals > 0, torch.ones(1, dtype=gain.dtype)
+    order = gt_order(cfg, gain) if cfg.access != "fdma" else torch.arange(cfg.num_gts).expand_as(gain)
+    interference = torch.zeros(gain.shape[0], 1, dtype=gain.dtype)  # [P, front], in units of B N0
+    value = torch.zeros_like(interference)
+    joined = []
+    for position in range(cfg.num_gts - 1, -1, -1):
+        gt = order[:, position]
+        own = snr[positions, gt][:, None, :]  # [P, 1, options]
+        if cfg.access == "fdma":
+            rate = fdma_rates(gain[positions, gt][:, None, None], totals.to(gain.dtype) * cfg.p_max_w, cfg)
+            added = torch.zeros_like(own)
+        else:
+            rate, added = cfg.bandwidth_hz * torch.log2(1 + own / (1 + interference[..., None])), own
+        processed = processed_data(offload, rate / cfg.rate_unit, cycles[gt][:, None, None],
+                                   data[gt][:, None, None], one, cfg.f_uav, cfg.f_gt)
+        candidates = value[..., None] + cfg.reward_scale * processed  # [P, front, options]
+        if compliant:
+            candidates = candidates.masked_fill(offload & (rate / cfg.bandwidth_hz < cfg.r_min), -float("inf"))
+        candidates = candidates.flatten(1)
+        if position == 0:
+            pick = candidates.argmax(-1)
+            break
+        later = (interference[..., None] + added).flatten(1)
+        by_interference = torch.argsort(later, dim=-1, stable=True)
+        ranked = candidates.gather(-1, by_interference)
+        best_before = torch.cat([torch.full_like(ranked[:, :1], -float("inf")), ranked.cummax(-1).values[:, :-1]], -1)
+        keep = ranked > best_before
+        width = max(int(keep.sum(-1).max()), 1)
+        front = by_interference.gather(-1, torch.sort((~keep).to(torch.uint8), dim=-1, stable=True).indices[:, :width])
+        kept = candidates.gather(-1, front) > -float("inf")
+        value = candidates.gather(-1, front).masked_fill(~kept, -float("inf"))
+        interference = later.gather(-1, front).masked_fill(~kept, 0.0)
+        joined.append((front, gt))
+    picks = torch.zeros_like(order)
+    picks[positions, gt] = pick % n_options
+    state = pick // n_options
+    for front, gt in reversed(joined):
+        flat = front.gather(-1, state[:, None])[:, 0]
+        picks[positions, gt], state = flat % n_options, flat // n_options
+    return picks
+
+
 def gt_options(cfg: ScenarioConfig) -> torch.Tensor:
     """One GT's distinct (offload, power) options: local (its power is never transmitted, so power 0
     stands for all n_power equivalent actions) or offload at each power tuple: [1 + n_power, 2]."""
@@ -219,6 +282,24 @@ def _coordinate_ascent(cfg, gain, cycles, data, sweeps: int = 4):
     return rate_ok, rate_all, choice_ok, choice_all
 
 
+def _frontier_table(cfg, gain, cycles, data, options, totals, enumerate_best):
+    """``_best`` of a chunk of positions by ``frontier_best``, its choices scored by the env's own rates
+    (``reduced_choice_rates``): where float rounding makes a compliant choice fail C10 there, those positions are
+    enumerated instead, so every compliant entry is compliant in the env."""
+    found = []
+    for compliant in (True, False):
+        picks = frontier_best(cfg, gain, cycles, data, compliant=compliant)
+        power_w = totals[picks].to(gain.dtype)[:, None, :] * cfg.p_max_w
+        rate, c10 = reduced_choice_rates(cfg, gain, picks[:, None, :] > 0, power_w, cycles, data)
+        found.append((rate[:, 0], c10[:, 0], torch.cat([options[picks, 0], options[picks, 1]], -1)))
+    (rate_ok, c10_ok, choice_ok), (rate_all, _, choice_all) = found
+    redo = c10_ok.nonzero()[:, 0]
+    rate_ok = rate_ok.masked_fill(c10_ok, -float("inf"))
+    if len(redo):
+        rate_ok[redo], _, choice_ok[redo], _ = enumerate_best(gain[redo])
+    return rate_ok, rate_all, choice_ok, choice_all
+
+
 def position_grid(cfg: ScenarioConfig) -> torch.Tensor:
     """UAV x, y, h of every (altitude level, cell x, cell y): [n_alt, n_x, n_y, 3] in m."""
     n_x, n_y = cfg.n_cells
@@ -256,7 +337,11 @@ def allocation_table(cfg: ScenarioConfig, gt_position: torch.Tensor, cycles: tor
         return choice_rates(cfg, part, choices, cycles, data)
 
     parts = []
-    if exact:
+    if reduced and frontier_applies(cfg):
+        for start in range(0, flat.shape[0], FRONTIER_POSITIONS):
+            parts.append(_frontier_table(cfg, gain[start:start + FRONTIER_POSITIONS], cycles, data, options, totals,
+                                         lambda part: _best(*score(part), choices)))
+    elif exact:
         step = max(1, chunk_rows // len(choices))
         for start in range(0, flat.shape[0], step):
             parts.append(_best(*score(gain[start:start + step]), choices))
