@@ -8,7 +8,8 @@ The demonstrations are the DP's optimal episodes on the fixed layouts of env see
 DAgger round runs the policy there and labels every state it visits with the DP's optimal action. Writes to the
 run directory: policy.pt (the weights and the configs that rebuild them; ``init=`` of recipes/gdrs.py starts RL
 from it), eval.json (the held-out layouts, each in % of its optimum, and the costs), curve.csv (the held-out
-evaluation after cloning and after each round) and config.yaml (the config and the commit).
+evaluation after cloning and after each round, and with imitation.validation > 0 the validation layouts' score
+that picks the stage kept) and config.yaml (the config and the commit).
 """
 
 from __future__ import annotations
@@ -48,12 +49,13 @@ def main(cfg: DictConfig) -> None:
         writer = csv.DictWriter(f, fieldnames=list(result["curve"][0]))
         writer.writeheader()
         writer.writerows(result["curve"])
-    final = result["curve"][-1]
+    final = result["curve"][result["kept"]]
     summary = {"agent": f"imitation-{actor.name}", "optimality": final["optimality"],
                "optimality_worst": final["optimality_worst"], "held_out_seeds": list(config.held_out_seeds),
-               "held_out": result["held_out"], "stages": result["stages"], "dp_solves": result["dp_solves"],
-               "dp_solve_s": result["solve_s"],
-               "gradient_steps": result["gradient_steps"], "samples": final["samples"], "wall_s": result["wall_s"]}
+               "held_out": result["held_out"], "stages": result["stages"], "kept_stage": result["kept"],
+               "dp_solves": result["dp_solves"], "dp_solve_s": result["solve_s"],
+               "gradient_steps": result["gradient_steps"], "samples": result["curve"][-1]["samples"],
+               "wall_s": result["wall_s"]}
     (run_dir / "eval.json").write_text(json.dumps(summary, indent=2))
     print(f"held-out optimality {final['optimality']:.4f} (worst {final['optimality_worst']:.4f}); {run_dir}")
 

@@ -94,6 +94,26 @@ def test_cloning_the_optimum_learns_and_dagger_adds_the_visited_states():
     assert result["gradient_steps"] == 200 and len(result["held_out"]["optimality"]) == 2
 
 
+
+@pytest.mark.long(30)
+def test_validation_layouts_pick_the_stage_kept_and_stay_apart_from_the_others():
+    """imitation.validation > 0: the run keeps the stage (cloning or a round) best on its validation layouts, its
+    policy that stage's weights (they reproduce its held-out score); validation seeds overlapping the demonstration
+    or held-out ones are refused."""
+    config = ImitationConfig(layouts=2, bc_steps=20, dagger_rounds=3, dagger_steps=20, held_out=2, batch_size=32,
+                             validation=2)
+    result = imitate(SMALL, MlpActorConfig(), config, seed=0, log=lambda row: None)
+    scores = [row["validation"] for row in result["curve"]]
+    assert result["kept"] == scores.index(max(scores)) and result["held_out"] == result["stages"][result["kept"]]
+    held_out = layouts_env(SMALL, config.held_out_seeds)
+    again, _ = evaluate(result["acting"], held_out, optima=eval_optima(held_out))
+    assert again["optimality"] == pytest.approx(result["curve"][result["kept"]]["optimality"], rel=1e-6)
+    assert result["dp_solves"] == 4
+    with pytest.raises(ValueError, match="imitation.validation_seed=10 is invalid: its layouts 10..14 share seeds"):
+        ImitationConfig(validation=5, validation_seed=10)
+    with pytest.raises(ValueError, match="imitation.validation_seed=99999 is invalid"):
+        ImitationConfig(validation=5, validation_seed=99_999)
+
 def test_a_policy_file_round_trips_and_anything_else_is_refused(tmp_path):
     env = layouts_env(SMALL, [0])
     policy = make_policy(env, MlpActorConfig())

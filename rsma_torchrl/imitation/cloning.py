@@ -3,11 +3,13 @@
 The demonstrations are the DP's optimal episodes on the demonstration layouts; each DAgger round runs the policy on
 the same layouts and adds every state it visits with the DP's optimal action there (the DP has the optimal action
 of every (slot, position) of a layout, not only of its own path). The policy is judged after cloning and after
-every round on the held-out layouts, each against its own optimum.
+every round on the held-out layouts, each against its own optimum. With validation layouts (``validation`` > 0) the
+run keeps the stage best there, judged on layouts disjoint from both, so the held-out score stays unbiased.
 """
 
 from __future__ import annotations
 
+import copy
 import time
 from collections.abc import Callable
 
@@ -29,8 +31,9 @@ KEYS = ("observation", "action")  # what a demonstration row holds for cloning
 
 def imitate(scenario: ScenarioConfig, actor: ActorConfig, config: ImitationConfig, seed: int, mish: str = "fast",
             log: Callable[[dict], None] = print) -> dict:
-    """Clone the DP's episodes, then run DAgger's rounds; returns the policy, its evaluation policy, the curve (one
-    row per stage: cloning, then each round), each stage's held-out evaluation per layout, and the costs."""
+    """Clone the DP's episodes, then run DAgger's rounds; returns the policy (the kept stage's), its evaluation
+    policy, the curve (one row per stage: cloning, then each round), each stage's held-out evaluation per layout,
+    the kept stage's index (the last, or the best on the validation layouts) and the costs."""
     torch.manual_seed(seed)
     start = time.perf_counter()
     env = layouts_env(scenario, config.demonstration_seeds)
@@ -39,6 +42,9 @@ def imitate(scenario: ScenarioConfig, actor: ActorConfig, config: ImitationConfi
     demonstrations = episodes(env, expert)
     held_out = layouts_env(scenario, config.held_out_seeds)
     optima = eval_optima(held_out)
+    validation = layouts_env(scenario, config.validation_seeds) if config.validation else None
+    validation_optima = eval_optima(validation) if validation is not None else None
+    best = None  # (validation optimality, stage index, weights) of the best stage so far
     policy = make_policy(env, actor, mish=mish)
     acting = EvaluationPolicy(env, policy, noise_seed=actor.eval_seed if isinstance(actor, DiffusionActorConfig)
                               else 0).policy
@@ -63,10 +69,15 @@ def imitate(scenario: ScenarioConfig, actor: ActorConfig, config: ImitationConfi
         return value
 
     def judge(stage: str, round_index: int, bc: float) -> None:
+        nonlocal best
         metrics, rollout = evaluate(acting, held_out, optima=optima)
         row = {"stage": stage, "round": round_index, "steps": steps, "samples": len(buffer), "loss_bc": bc,
                "optimality": metrics["optimality"], "optimality_worst": metrics["optimality_worst"],
                "wall_s": time.perf_counter() - start}
+        if validation is not None:
+            row["validation"] = evaluate(acting, validation, optima=validation_optima)[0]["optimality"]
+            if best is None or row["validation"] > best[0]:
+                best = (row["validation"], len(curve), copy.deepcopy(policy.state_dict()))
         curve.append(row)
         stages.append({"stage": stage, "round": round_index, "steps": steps, **per_episode(rollout, optima)})
         log(row)
@@ -78,9 +89,13 @@ def imitate(scenario: ScenarioConfig, actor: ActorConfig, config: ImitationConfi
                            deterministic=config.deterministic_round(round_index))
         buffer.extend(_labelled(visited, expert_labels(expert, visited)))
         judge("dagger", round_index + 1, train(config.dagger_steps))
-    return {"policy": policy, "acting": acting, "curve": curve, "stages": stages, "held_out": stages[-1],
-            "solve_s": solve_s, "dp_solves": config.layouts, "gradient_steps": steps,
-            "wall_s": time.perf_counter() - start}
+    kept = len(curve) - 1
+    if best is not None:
+        kept = best[1]
+        policy.load_state_dict(best[2])
+    return {"policy": policy, "acting": acting, "curve": curve, "stages": stages, "held_out": stages[kept],
+            "kept": kept, "solve_s": solve_s, "dp_solves": config.layouts + config.validation,
+            "gradient_steps": steps, "wall_s": time.perf_counter() - start}
 
 
 def _labelled(rollout: TensorDictBase, labels: torch.Tensor) -> TensorDictBase:

@@ -33,7 +33,7 @@ def imitation_rows(name: str, seed_dirs: Sequence[Path]) -> list[dict]:
     rows = []
     for seed, run in enumerate(seed_dirs):
         result = json.loads((run / "eval.json").read_text())
-        stages = {"bc": result["stages"][0], "dagger": result["stages"][-1]}
+        stages = {"bc": result["stages"][0], "dagger": result["held_out"]}  # dagger: the stage the run kept
         for stage, held in stages.items():
             for i, layout in enumerate(result["held_out_seeds"]):
                 rows.append({"method": f"{name}-{stage}", "seed": seed, "layout_seed": layout,

@@ -11,6 +11,7 @@ from rsma_torchrl.trainers.hydra_config import checked_node
 
 # Demonstration layouts start here: above every seed a study, benchmark or held-out set uses (0-19, 1000.., 5000..)
 FIRST_DEMONSTRATION_SEED = 100_000
+FIRST_VALIDATION_SEED = 90_000  # validation layouts: below the demonstrations, above every other seed set
 DAGGER_ROLLOUTS = ("alternate", "deterministic", "sampled")
 
 
@@ -32,6 +33,9 @@ class ImitationConfig(Checked):
     lr: float = 1e-3  # Adam's learning rate
     held_out_seed: int = 0  # the held-out layouts: the fixed layouts of env seeds held_out_seed .. + held_out - 1
     held_out: int = 20
+    validation: int = 0  # validation layouts (env seeds validation_seed ..); > 0: the run keeps the stage (cloning
+    #                      or a round) with the best mean optimality there, instead of the last one
+    validation_seed: int = FIRST_VALIDATION_SEED
 
     def __post_init__(self) -> None:
         self._integer("layouts", 1, 100_000)
@@ -44,11 +48,18 @@ class ImitationConfig(Checked):
         self._number("lr", 0.0, 1.0, low_open=True)
         self._integer("held_out", 1, 10_000)
         self._integer("held_out_seed", 0, MAX_SEED - self.held_out)
+        self._integer("validation", 0, 10_000)
+        self._integer("validation_seed", 0, MAX_SEED - self.validation)
         shared = sorted(set(self.demonstration_seeds) & set(self.held_out_seeds))
         if shared:
             self._fail("first_seed", f"its layouts {self.first_seed}..{self.first_seed + self.layouts - 1} share "
                        f"seeds {shared[:5]} with the held-out layouts (held_out_seed={self.held_out_seed}, "
                        f"held_out={self.held_out}): they must be disjoint")
+        shared = sorted(set(self.validation_seeds) & (set(self.demonstration_seeds) | set(self.held_out_seeds)))
+        if shared:
+            last = self.validation_seed + self.validation - 1
+            self._fail("validation_seed", f"its layouts {self.validation_seed}..{last} share seeds {shared[:5]} with "
+                       "the demonstration or held-out layouts: they must be disjoint")
 
     @property
     def demonstration_seeds(self) -> range:
@@ -57,6 +68,10 @@ class ImitationConfig(Checked):
     @property
     def held_out_seeds(self) -> range:
         return range(self.held_out_seed, self.held_out_seed + self.held_out)
+
+    @property
+    def validation_seeds(self) -> range:
+        return range(self.validation_seed, self.validation_seed + self.validation)
 
     def deterministic_round(self, round_index: int) -> bool:
         """Whether DAgger round ``round_index`` (0-based) runs the policy's deterministic action."""
