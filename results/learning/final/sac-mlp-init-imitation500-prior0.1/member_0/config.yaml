@@ -115,7 +115,7 @@ config:
   threads: 1
   flush_denormals: true
   mish: fast
-  episodes: 100
+  episodes: 500
   num_envs: 1
   resume: null
   exp_name: null
@@ -235,6 +235,54 @@ processes:
   - profile=final
   - row=sac-mlp-init-imitation500-prior0.1
   - episodes=100
+  - threads=1
+  torch: 2.13.0+cpu
+  torchrl: 0.15.0
+- start_episode: 100
+  commit: cf04ecbf9a5d3ae16ff4cf5a2b2925b5fff4e431
+  dirty: true
+  command:
+  - experiments.py
+  - figure=study
+  - profile=final
+  - row=sac-mlp-init-imitation500-prior0.1
+  - episodes=500
+  - threads=1
+  torch: 2.13.0+cpu
+  torchrl: 0.15.0
+- start_episode: 200
+  commit: cf04ecbf9a5d3ae16ff4cf5a2b2925b5fff4e431
+  dirty: true
+  command:
+  - experiments.py
+  - figure=study
+  - profile=final
+  - row=sac-mlp-init-imitation500-prior0.1
+  - episodes=500
+  - threads=1
+  torch: 2.13.0+cpu
+  torchrl: 0.15.0
+- start_episode: 300
+  commit: cf04ecbf9a5d3ae16ff4cf5a2b2925b5fff4e431
+  dirty: true
+  command:
+  - experiments.py
+  - figure=study
+  - profile=final
+  - row=sac-mlp-init-imitation500-prior0.1
+  - episodes=500
+  - threads=1
+  torch: 2.13.0+cpu
+  torchrl: 0.15.0
+- start_episode: 400
+  commit: cf04ecbf9a5d3ae16ff4cf5a2b2925b5fff4e431
+  dirty: true
+  command:
+  - experiments.py
+  - figure=study
+  - profile=final
+  - row=sac-mlp-init-imitation500-prior0.1
+  - episodes=500
   - threads=1
   torch: 2.13.0+cpu
   torchrl: 0.15.0
