@@ -3,7 +3,8 @@
     python benchmarks/imitation_inference.py results/demonstrations/imitation-mlp/seed_0/policy.pt [--layouts 3]
 
 The policy (an imitation run's policy.pt) acts on one env copy at a time (B = 1, the deployed case) and on a batch
-of 20 held-out layouts; the DP solves the allocation table and the backward induction of layouts it has not seen
+of 20 held-out layouts, alone and wrapped in ExactAllocationPolicy (its motion, each slot's allocation solved where
+the motion leads); the DP solves the allocation table and the backward induction of layouts it has not seen
 (an empty cache directory), each as ``dp_optimum`` would on a miss. One thread.
 """
 
@@ -24,6 +25,7 @@ from rsma_torchrl.objectives.configs import DiffusionActorConfig
 from rsma_torchrl.objectives.evaluation_policy import EvaluationPolicy
 from rsma_torchrl.objectives.policies import make_policy
 from rsma_torchrl.objectives.policy_file import read_policy
+from rsma_torchrl.solvers.policies import ExactAllocationPolicy
 
 
 def per_call(function, repeats: int) -> float:
@@ -51,10 +53,12 @@ def main() -> None:
     policy = make_policy(env, actor, mish="fast")
     policy.load_state_dict(stored["weights"])
     acting = EvaluationPolicy(env, policy, actor.eval_seed if isinstance(actor, DiffusionActorConfig) else 0).policy
-    observation = env.reset()["observation"]
+    state = env.reset()
+    observation = state["observation"]
     with torch.no_grad():
         one = per_call(lambda: acting(TensorDict({"observation": observation[:1]}, [1])), args.repeats)
         batch = per_call(lambda: acting(TensorDict({"observation": observation}, [20])), args.repeats)
+        exact = per_call(lambda: ExactAllocationPolicy(cfg, acting)(state[:1].clone()), max(10, args.repeats // 10))
     os.environ["RSMA_TORCHRL_CACHE"] = tempfile.mkdtemp(prefix="rsma-torchrl-benchmark-cache-")
     from rsma_torchrl.solvers.references import reference_policy  # noqa: E402 (after the cache is pointed away)
 
@@ -66,7 +70,8 @@ def main() -> None:
         solves.append(time.perf_counter() - start)
     solve = statistics.median(solves)
     print(f"policy ({actor.name} actor), one decision at B = 1: {1e3 * one:.3f} ms; a batch of 20 layouts: "
-          f"{1e3 * batch:.3f} ms ({1e3 * batch / 20:.3f} ms a decision)")
+          f"{1e3 * batch:.3f} ms ({1e3 * batch / 20:.3f} ms a decision); with ExactAllocationPolicy at B = 1: "
+          f"{1e3 * exact:.3f} ms")
     print(f"DP solve of a new layout (allocation table + induction), median of {args.layouts}: {solve:.2f} s "
           f"({', '.join(f'{s:.2f}' for s in solves)})")
     print(f"a whole episode of {cfg.num_slots} decisions at B = 1: {1e3 * cfg.num_slots * one:.1f} ms, "

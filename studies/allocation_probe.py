@@ -3,10 +3,10 @@
     python studies/allocation_probe.py <policy.pt> [--layouts 20] [--out probe.csv]
 
 On each held-out layout (the fixed layout of env seeds 0 ..), one deterministic episode of the policy as it is, and
-one in which the policy picks the motion (move, climb, duration) and every GT's offloading and power come from the
-layout's exact allocation table at the position that motion reaches (``index_action``, as the DP policy acts). Both
-in % of the layout's DP optimum; ``--out`` writes them one row per layout. The tables come from the disk cache (solved
-once per layout otherwise). One thread.
+one in which the policy picks the motion (move, climb, duration) and every GT's offloading and power are solved
+exactly at the position that motion reaches (``ExactAllocationPolicy``, the DP policy's choice after that motion).
+Both in % of the layout's DP optimum (from the disk cache, solved once per layout otherwise); ``--out`` writes them
+one row per layout. One thread.
 """
 
 from __future__ import annotations
@@ -16,8 +16,6 @@ import csv
 import statistics
 
 import torch
-from tensordict import TensorDictBase
-from tensordict.nn import TensorDictModuleBase
 
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
@@ -25,29 +23,9 @@ from rsma_torchrl.objectives.configs import DiffusionActorConfig
 from rsma_torchrl.objectives.evaluation_policy import EvaluationPolicy
 from rsma_torchrl.objectives.policies import make_policy
 from rsma_torchrl.objectives.policy_file import read_policy
-from rsma_torchrl.solvers.dynamic_programming import index_action, solve, start_state
-from rsma_torchrl.solvers.optimum import cached_allocation_table
-from rsma_torchrl.solvers.policies import flat_state
+from rsma_torchrl.solvers.optimum import dp_optimum
+from rsma_torchrl.solvers.policies import ExactAllocationPolicy
 from rsma_torchrl.trainers.evaluation import evaluate
-
-
-class ExactAllocation(TensorDictModuleBase):
-    """The wrapped policy's motion, with the allocation table's best choice at the position it reaches."""
-
-    in_keys = ["observation", "uav_position"]
-    out_keys = ["action"]
-
-    def __init__(self, policy: TensorDictModuleBase, env: RsmaMecEnv, table, model) -> None:
-        super().__init__()
-        self.policy, self.env, self.table, self.model = policy, env, table, model
-
-    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
-        cfg = self.env.config
-        index = self.env.action_branches.decode(self.policy(tensordict.clone(False))["action"])
-        motion = (index[..., 0] * 3 + index[..., 1]) * cfg.n_duration + index[..., 2]
-        state = flat_state(cfg, tensordict["uav_position"])
-        action = index_action(cfg, self.table, self.model, state, motion)
-        return tensordict.set("action", self.env.action_branches.encode(action))
 
 
 def main() -> None:
@@ -65,11 +43,9 @@ def main() -> None:
         policy = make_policy(env, actor, mish="fast")
         policy.load_state_dict(stored["weights"])
         acting = EvaluationPolicy(env, policy, actor.eval_seed if isinstance(actor, DiffusionActorConfig) else 0).policy
-        table = cached_allocation_table(cfg, GroundTerminals(*(value[0] for value in env.terminals)))
-        solution = solve(cfg, table)
-        optimum = float(solution.values[0, start_state(cfg)])
+        optimum = dp_optimum(cfg, GroundTerminals(*(value[0] for value in env.terminals)))["return"]
         alone = evaluate(acting, env)[0]["return"] / optimum
-        exact = evaluate(ExactAllocation(acting, env, table, solution.model), env)[0]["return"] / optimum
+        exact = evaluate(ExactAllocationPolicy(cfg, acting), env)[0]["return"] / optimum
         rows.append((seed, alone, exact))
         print(f"layout {seed}: policy {100 * alone:.1f} %, its motions with the exact allocation {100 * exact:.1f} %",
               flush=True)

@@ -21,6 +21,7 @@ from rsma_torchrl.objectives.configs import DiffusionActorConfig
 from rsma_torchrl.solvers import (
     REFERENCE_POLICIES,
     CentroidPolicy,
+    ExactAllocationPolicy,
     HoverFullPowerPolicy,
     TablePolicy,
     allocation_table,
@@ -31,7 +32,9 @@ from rsma_torchrl.solvers import (
     start_state,
 )
 from rsma_torchrl.solvers.allocation import choice_rates, orders_searched, position_grid, reducible
+from rsma_torchrl.solvers.dynamic_programming import index_action
 from rsma_torchrl.solvers.optimum import dp_optimum, solvable
+from rsma_torchrl.solvers.policies import flat_state
 from rsma_torchrl.trainers.evaluation import evaluate
 
 TINY = ScenarioConfig(num_gts=1, num_slots=2, area_x=20.0, area_y=20.0, h_max=110.0, start_h=110.0, t_max=2.0,
@@ -159,6 +162,25 @@ def test_the_frontier_search_is_the_enumeration_and_falls_back_to_it_where_its_c
     gain = channel_gain(position_grid(cfg).reshape(-1, 3), args[0], cfg)
     _, c10 = choice_rates(cfg, gain, careless.choice_ok.reshape(-1, 1, 2 * cfg.num_gts), *args[1:])
     assert not bool(c10.any())
+
+
+@pytest.mark.parametrize("num_gts", [3, 4])
+def test_exact_allocation_after_the_dps_own_motions_is_the_dp_policy(num_gts):
+    """ExactAllocationPolicy solves each slot's offloading and power at the position the wrapped policy's motion
+    reaches, without the layout's table: after the DP policy's motions it takes the DP policy's actions, step for
+    step; after another policy's motions its allocation is the table's there."""
+    cfg = SMALL.replace(num_gts=num_gts, num_slots=6)
+    env, table, solution = solved(cfg, seed=1)
+    dp = TablePolicy(cfg, table, solution.model, solution.policy)
+    optimum, expected = evaluate(dp, env)
+    metrics, rollout = evaluate(ExactAllocationPolicy(cfg, dp), env)
+    assert torch.equal(rollout["action"], expected["action"]) and metrics["return"] == optimum["return"]
+    centroid = CentroidPolicy(cfg)
+    _, moved = evaluate(ExactAllocationPolicy(cfg, centroid), env)
+    index = env.action_branches.decode(moved["action"][0])
+    state = flat_state(cfg, moved["uav_position"][0])
+    motion = (index[:, 0] * 3 + index[:, 1]) * cfg.n_duration + index[:, 2]
+    assert torch.equal(index, index_action(cfg, table, solution.model, state, motion))
 
 def test_decoding_study_rows():
     rows = {r["policy"]: r for r in decoding_study(ScenarioConfig(), samples=300)}

@@ -2,12 +2,13 @@
 
 from rsma_torchrl.solvers.allocation import AllocationTable, allocation_table
 from rsma_torchrl.solvers.dynamic_programming import DPSolution, follow, greedy_policy, solve, start_state
-from rsma_torchrl.solvers.policies import CentroidPolicy, HoverFullPowerPolicy, TablePolicy
+from rsma_torchrl.solvers.policies import CentroidPolicy, ExactAllocationPolicy, HoverFullPowerPolicy, TablePolicy
 from rsma_torchrl.solvers.references import REFERENCE_POLICIES, reference_policy
 
 __all__ = [
     "AllocationTable",
     "CentroidPolicy",
+    "ExactAllocationPolicy",
     "HoverFullPowerPolicy",
     "REFERENCE_POLICIES",
     "DPSolution",

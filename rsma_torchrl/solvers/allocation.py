@@ -309,17 +309,29 @@ def position_grid(cfg: ScenarioConfig) -> torch.Tensor:
 
 def allocation_table(cfg: ScenarioConfig, gt_position: torch.Tensor, cycles: torch.Tensor, data: torch.Tensor,
                      chunk_rows: int = 1 << 17, reduce: bool = True) -> AllocationTable:
-    """The best choices at every grid position for one layout (gt_position [K, 2], cycles and data [K]).
-
-    Exact over the reduced choices where ``reducible`` (and ``reduce``), else over all (1 + n_power)^K distinct
-    choices, in chunks of positions, where ``exact_search``; otherwise coordinate ascent (``exact=False``).
-    ``chunk_rows`` (positions x choices a chunk) keeps a chunk's tensors small enough that the allocator reuses
-    them instead of mapping fresh pages for each (docs/benchmarks.md).
-    """
+    """The best choices at every grid position for one layout (gt_position [K, 2], cycles and data [K]):
+    ``best_choices`` over the grid's gains."""
     _check(cfg)
     grid = position_grid(cfg)
-    flat = grid.reshape(-1, 3)
-    gain = channel_gain(flat, gt_position.float(), cfg)
+    gain = channel_gain(grid.reshape(-1, 3), gt_position.float(), cfg)
+    rate_ok, rate_all, choice_ok, choice_all = best_choices(cfg, gain, cycles, data, chunk_rows, reduce)
+    shape = grid.shape[:-1]
+    return AllocationTable(rate_ok.reshape(shape), rate_all.reshape(shape), choice_ok.reshape(*shape, -1),
+                           choice_all.reshape(*shape, -1), exact_search(cfg, reduce))
+
+
+def best_choices(cfg: ScenarioConfig, gain: torch.Tensor, cycles: torch.Tensor, data: torch.Tensor,
+                 chunk_rows: int = 1 << 17, reduce: bool = True
+                 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Best A among C10-compliant choices and among all [P], with the choices [P, 2K], at positions' gains [P, K].
+
+    Exact over the reduced choices where ``reducible`` (and ``reduce``), searched along the order where
+    ``frontier_applies``, else enumerated; over all (1 + n_power)^K distinct choices, in chunks of positions, where
+    ``exact_search``; otherwise coordinate ascent. ``chunk_rows`` (positions x choices a chunk) keeps a chunk's
+    tensors small enough that the allocator reuses them instead of mapping fresh pages for each
+    (docs/benchmarks.md).
+    """
+    _check(cfg)
     k = cfg.num_gts
     reduced = reduce and reducible(cfg)
     exact = exact_search(cfg, reduce)
@@ -338,17 +350,15 @@ def allocation_table(cfg: ScenarioConfig, gt_position: torch.Tensor, cycles: tor
 
     parts = []
     if reduced and frontier_applies(cfg):
-        for start in range(0, flat.shape[0], FRONTIER_POSITIONS):
+        for start in range(0, gain.shape[0], FRONTIER_POSITIONS):
             parts.append(_frontier_table(cfg, gain[start:start + FRONTIER_POSITIONS], cycles, data, options, totals,
                                          lambda part: _best(*score(part), choices)))
     elif exact:
         step = max(1, chunk_rows // len(choices))
-        for start in range(0, flat.shape[0], step):
+        for start in range(0, gain.shape[0], step):
             parts.append(_best(*score(gain[start:start + step]), choices))
     else:
-        for start in range(0, flat.shape[0], 4096):
+        for start in range(0, gain.shape[0], 4096):
             parts.append(_coordinate_ascent(cfg, gain[start:start + 4096], cycles, data))
-    shape = grid.shape[:-1]
-    rate_ok, rate_all, choice_ok, choice_all = (torch.cat(p) for p in zip(*parts))
-    return AllocationTable(rate_ok.reshape(shape), rate_all.reshape(shape), choice_ok.reshape(*shape, -1),
-                           choice_all.reshape(*shape, -1), exact)
+    rate_ok, rate_all, choice_ok, choice_all = (torch.cat(part) for part in zip(*parts))
+    return rate_ok, rate_all, choice_ok, choice_all

@@ -38,29 +38,43 @@ def motion_model(cfg: ScenarioConfig, table: AllocationTable) -> MotionModel:
     a, x, y = torch.meshgrid(torch.arange(n_alt), torch.arange(n_x), torch.arange(n_y), indexing="ij")
     a, x, y = a.flatten(), x.flatten(), y.flatten()
     durations = torch.arange(1, cfg.n_duration + 1, dtype=torch.float32) * cfg.duration_step
-    penalty = cfg.penalty_scale * cfg.penalty
     rate_ok, rate_all = table.rate_ok.flatten(), table.rate_all.flatten()
     nexts, rewards, compliant = [], [], []
     for dx, dy in MOVE_DELTA:
         for dz in CLIMB_DELTA:
-            tx, ty, ta = x + dx, y + dy, a + dz
-            inside = (tx >= 0) & (tx < n_x) & (ty >= 0) & (ty < n_y)
-            in_range = (ta >= 0) & (ta < n_alt)
-            nx, ny = torch.where(inside, tx, x), torch.where(inside, ty, y)
-            na = torch.where(in_range, ta, a)
+            (na, nx, ny), horizontal, vertical = motion_step(cfg, (a, x, y), (dx, dy, dz), (n_alt, n_x, n_y))
             nxt = (na * n_x + nx) * n_y + ny
             nexts.append(nxt)
-            horizontal = inside.float() * (abs(dx) * cfg.grid_x + abs(dy) * cfg.grid_y)
-            vertical = in_range.float() * abs(dz) * cfg.h_step
             for t in durations:
-                v_h, v_v = horizontal / t, vertical / t
-                power = propulsion_power(v_h, v_v, cfg)
-                speeding = speed_violation(v_h, v_v, cfg)
-                ok, any_choice = rate_ok[nxt] / power, rate_all[nxt] / power - penalty
-                use_ok = ~speeding & (ok >= any_choice)
-                rewards.append(torch.where(use_ok, ok, any_choice))
+                reward, use_ok = slot_choice(cfg, rate_ok[nxt], rate_all[nxt], horizontal, vertical, t)
+                rewards.append(reward)
                 compliant.append(use_ok)
     return MotionModel(torch.stack(nexts), torch.stack(rewards), torch.stack(compliant), (n_alt, n_x, n_y))
+
+
+def motion_step(cfg: ScenarioConfig, state: tuple[torch.Tensor, ...], delta: tuple, shape: tuple[int, int, int]):
+    """Where a move and climb (dx, dy, dz) take grid states (altitude level, cell x, cell y), staying put where the
+    move would leave the area (or the climb the altitude range): the next state and the metres flown
+    horizontally and vertically."""
+    (a, x, y), (dx, dy, dz), (n_alt, n_x, n_y) = state, delta, shape
+    tx, ty, ta = x + dx, y + dy, a + dz
+    inside = (tx >= 0) & (tx < n_x) & (ty >= 0) & (ty < n_y)
+    in_range = (ta >= 0) & (ta < n_alt)
+    horizontal = inside.float() * (abs(dx) * cfg.grid_x + abs(dy) * cfg.grid_y)
+    vertical = in_range.float() * abs(dz) * cfg.h_step
+    return (torch.where(in_range, ta, a), torch.where(inside, tx, x), torch.where(inside, ty, y)), horizontal, vertical
+
+
+def slot_choice(cfg: ScenarioConfig, rate_ok: torch.Tensor, rate_all: torch.Tensor, horizontal: torch.Tensor,
+                vertical: torch.Tensor, duration: torch.Tensor | float) -> tuple[torch.Tensor, torch.Tensor]:
+    """A motion's slot reward with the best choice at its new position (best A among C10-compliant choices and
+    among all: ``rate_ok``, ``rate_all``), and whether that is the compliant one: the compliant choice over the
+    energy, unless the move speeds (C4/C5) or any choice with the penalty earns more."""
+    v_h, v_v = horizontal / duration, vertical / duration
+    power = propulsion_power(v_h, v_v, cfg)
+    ok, any_choice = rate_ok / power, rate_all / power - cfg.penalty_scale * cfg.penalty
+    use_ok = ~speed_violation(v_h, v_v, cfg) & (ok >= any_choice)
+    return torch.where(use_ok, ok, any_choice), use_ok
 
 
 @dataclass
