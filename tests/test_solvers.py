@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 import torch
+from tensordict.nn import TensorDictModuleBase
 from torchrl.collectors import RandomPolicy
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
@@ -151,36 +152,56 @@ def test_the_frontier_search_is_the_enumeration_and_falls_back_to_it_where_its_c
     searched = allocation_table(cfg, *args)
     monkeypatch.setattr(allocation, "frontier_applies", lambda cfg: False)
     enumerated = allocation_table(cfg, *args)
-    torch.testing.assert_close(searched.rate_all, enumerated.rate_all, rtol=2e-5, atol=0)
-    torch.testing.assert_close(searched.rate_ok, enumerated.rate_ok, rtol=2e-5, atol=0)
+    torch.testing.assert_close(searched.rate_all, enumerated.rate_all, rtol=1e-4, atol=0)  # the env's float32 rates
+    torch.testing.assert_close(searched.rate_ok, enumerated.rate_ok, rtol=1e-4, atol=0)
     monkeypatch.undo()
     search = allocation.frontier_best
     monkeypatch.setattr(allocation, "frontier_best", lambda cfg, *rest, compliant: search(cfg, *rest, False))
     careless = allocation_table(cfg, *args)
     assert bool((careless.rate_ok < careless.rate_all).any())  # C10 binds somewhere: those positions were redone
-    torch.testing.assert_close(careless.rate_ok, enumerated.rate_ok, rtol=2e-5, atol=0)
+    torch.testing.assert_close(careless.rate_ok, enumerated.rate_ok, rtol=1e-4, atol=0)
     gain = channel_gain(position_grid(cfg).reshape(-1, 3), args[0], cfg)
     _, c10 = choice_rates(cfg, gain, careless.choice_ok.reshape(-1, 1, 2 * cfg.num_gts), *args[1:])
     assert not bool(c10.any())
 
 
+class Replay(TensorDictModuleBase):
+    """Plays a fixed sequence of one-hot actions [N, ...], one a slot."""
+
+    in_keys, out_keys = ["slot"], ["action"]
+
+    def __init__(self, actions: torch.Tensor) -> None:
+        super().__init__()
+        self.actions = actions
+
+    def forward(self, tensordict):
+        return tensordict.set("action", self.actions[tensordict["slot"][..., 0].clamp(max=len(self.actions) - 1)])
+
+
 @pytest.mark.parametrize("num_gts", [3, 4])
 def test_exact_allocation_after_the_dps_own_motions_is_the_dp_policy(num_gts):
     """ExactAllocationPolicy solves each slot's offloading and power at the position the wrapped policy's motion
-    reaches, without the layout's table: after the DP policy's motions it takes the DP policy's actions, step for
-    step; after another policy's motions its allocation is the table's there."""
-    cfg = SMALL.replace(num_gts=num_gts, num_slots=6)
+    reaches, without the layout's table: after the DP policy's motions it earns the DP policy's return (1e-5: a
+    near-tie may go either way between CPUs), and after another policy's motions the return of the table's
+    allocation after the same motions."""
+    # C10 binds (r_min = 2) at a penalty small enough that the compliant best and the penalised best each win somewhere
+    cfg = SMALL.replace(num_gts=num_gts, num_slots=6, r_min=2.0, penalty=2.0)
     env, table, solution = solved(cfg, seed=1)
     dp = TablePolicy(cfg, table, solution.model, solution.policy)
     optimum, expected = evaluate(dp, env)
     metrics, rollout = evaluate(ExactAllocationPolicy(cfg, dp), env)
-    assert torch.equal(rollout["action"], expected["action"]) and metrics["return"] == optimum["return"]
-    centroid = CentroidPolicy(cfg)
-    _, moved = evaluate(ExactAllocationPolicy(cfg, centroid), env)
+    motions = env.action_branches.decode(rollout["action"][0])[:, :3]
+    assert torch.equal(motions, env.action_branches.decode(expected["action"][0])[:, :3])
+    assert metrics["return"] == pytest.approx(optimum["return"], rel=1e-5)
+    torch.manual_seed(0)  # random motions, the same for both: the hybrid's and the table's allocation after them
+    random = Replay(torch.stack([env.action_spec.rand()[0] for _ in range(cfg.num_slots)]))
+    hybrid, moved = evaluate(ExactAllocationPolicy(cfg, random), env)
     index = env.action_branches.decode(moved["action"][0])
-    state = flat_state(cfg, moved["uav_position"][0])
     motion = (index[:, 0] * 3 + index[:, 1]) * cfg.n_duration + index[:, 2]
-    assert torch.equal(index, index_action(cfg, table, solution.model, state, motion))
+    tabled = index_action(cfg, table, solution.model, flat_state(cfg, moved["uav_position"][0]), motion)
+    replayed, _ = evaluate(Replay(env.action_branches.encode(tabled)), env)
+    assert hybrid["return"] == pytest.approx(replayed["return"], rel=1e-5)
+
 
 def test_decoding_study_rows():
     rows = {r["policy"]: r for r in decoding_study(ScenarioConfig(), samples=300)}
