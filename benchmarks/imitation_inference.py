@@ -58,7 +58,8 @@ def main() -> None:
     with torch.no_grad():
         one = per_call(lambda: acting(TensorDict({"observation": observation[:1]}, [1])), args.repeats)
         batch = per_call(lambda: acting(TensorDict({"observation": observation}, [20])), args.repeats)
-        exact = per_call(lambda: ExactAllocationPolicy(cfg, acting)(state[:1].clone()), max(10, args.repeats // 10))
+        hybrid = ExactAllocationPolicy(cfg, acting)
+        exact = per_call(lambda: hybrid(state[:1].clone()), max(10, args.repeats // 10))
     os.environ["RSMA_TORCHRL_CACHE"] = tempfile.mkdtemp(prefix="rsma-torchrl-benchmark-cache-")
     from rsma_torchrl.solvers.references import reference_policy  # noqa: E402 (after the cache is pointed away)
 

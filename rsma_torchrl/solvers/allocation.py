@@ -10,7 +10,7 @@ FDMA always, and under RSMA when each GT's sub-messages are decoded back to back
 gain order), since the chain rule then sums their SIC rates to one, B log2(1 + g_k p_k / (B N0 + later)). A GT's
 options collapse to computing locally or offloading at each distinct total power (offloading at total 0 is
 dominated by computing locally): 5^K joint choices instead of 16^K at the defaults. Under a fixed decoding order
-(or FDMA) those are not enumerated but searched along the order (``frontier_best``), 4.6x faster at K = 5.
+(or FDMA) those are not enumerated but searched along the order (``frontier_best``), 5.9x faster at K = 5.
 Elsewhere (unequal split ratios under the priority order) every joint choice is enumerated while there are at
 most EXHAUSTIVE_LIMIT, and coordinate ascent (``exact=False``) takes over beyond. All sort the decoding order
 once per position.
@@ -22,6 +22,7 @@ enumeration counts choices times orders against EXHAUSTIVE_LIMIT.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from itertools import product
@@ -238,6 +239,18 @@ def frontier_best(cfg: ScenarioConfig, gain: torch.Tensor, cycles: torch.Tensor,
     return picks
 
 
+@functools.cache
+def reduced_choices(cfg: ScenarioConfig) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Every reduced joint choice as (offload_1..K, power_1..K) [5^K, 2K] at the defaults, with its offload flags and
+    total transmit powers (W) [5^K, K]: built once per scenario (``best_choices`` runs on every slot of
+    ExactAllocationPolicy), never modified."""
+    k = cfg.num_gts
+    options, totals = total_power_options(cfg)
+    picks = torch.cartesian_prod(*[torch.arange(len(options))] * k).reshape(-1, k)
+    choices = torch.cat([options[picks, 0], options[picks, 1]], dim=-1)
+    return choices, choices[:, :k] == 1, totals[picks].float() * cfg.p_max_w
+
+
 def gt_options(cfg: ScenarioConfig) -> torch.Tensor:
     """One GT's distinct (offload, power) options: local (its power is never transmitted, so power 0
     stands for all n_power equivalent actions) or offload at each power tuple: [1 + n_power, 2]."""
@@ -332,14 +345,11 @@ def best_choices(cfg: ScenarioConfig, gain: torch.Tensor, cycles: torch.Tensor, 
     (docs/benchmarks.md).
     """
     _check(cfg)
-    k = cfg.num_gts
     reduced = reduce and reducible(cfg)
     exact = exact_search(cfg, reduce)
     if reduced:
         options, totals = total_power_options(cfg)
-        picks = torch.cartesian_prod(*[torch.arange(len(options))] * k).reshape(-1, k)
-        choices = torch.cat([options[picks, 0], options[picks, 1]], dim=-1)
-        offload, power_w = choices[:, :k] == 1, totals[picks].to(gain.dtype) * cfg.p_max_w
+        choices, offload, power_w = reduced_choices(cfg)
     else:
         choices = all_choices(cfg) if exact else None
 
