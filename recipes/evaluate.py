@@ -31,6 +31,7 @@ from rsma_torchrl.envs.metrics import episode_metrics
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.envs.terminals import fixed_layouts
 from rsma_torchrl.solvers import REFERENCE_POLICIES, reference_policy
+from rsma_torchrl.solvers.exact_allocation import with_exact_allocation
 from rsma_torchrl.trainers.builders import make_agent, seed_everything
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, trajectory
@@ -77,6 +78,8 @@ def build(cfg: DictConfig):
             raise ValueError(f"mode_draws={draws!r} is invalid: must be null or an integer in [1, {MAX_MODE_DRAWS}]")
         trained = trained.replace(eval=dataclasses.replace(trained.eval, mode_draws=draws))
     env = held_out_env(cfg, trained.env, trained.effective_env_seed)
+    if trained.allocation == "exact":  # as the run was trained and evaluated: the env solves the allocation
+        env = with_exact_allocation(env)
     agent = make_agent(trained, env)
     agent.load_weights(state["agent_state"])
     return env, agent.eval_policy, agent.name

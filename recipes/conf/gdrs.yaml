@@ -32,6 +32,9 @@ num_envs: 1            # copies of the scenario stepped together by the collecto
 resume: null           # path of a checkpoint.pt to continue from
 init: null             # path of an imitation policy.pt (recipes/imitate.py): the actor (of every member) starts from its
                        # weights, the critics from scratch; its actor config must be this run's
+allocation: agent      # agent: the agent picks every branch | exact: the env solves each slot's offloading and powers
+                       # exactly where the agent's move, climb and duration take the UAV (solvers/exact_allocation.py),
+                       # so the agent learns the motion alone; its own allocation branches are not used
 
 hydra:
   run:

@@ -276,6 +276,10 @@ def _check_diagnosable(config: TrainingConfig) -> None:
     if not solvable(config.env):
         raise ValueError(f"env.decoding={config.env.decoding!r} is invalid for the diagnosis: the DP needs a "
                          "deterministic decoding order, 'priority', 'gain' or 'optimal' (exact only for few GTs)")
+    if config.allocation == "exact":
+        raise ValueError("allocation='exact' is invalid for the diagnosis: it scores every branch of the agent's "
+                         "action, and such a run's env solves the offloading and powers itself; diagnose a run "
+                         "trained with allocation=agent")
 
 
 def evenly_spaced(rows: TensorDictBase | None, count: int) -> TensorDictBase | None:

@@ -51,6 +51,7 @@ from rsma_torchrl.envs.physics.slot import rate_violation
 
 EXHAUSTIVE_LIMIT = 100_000
 FRONTIER_POSITIONS = 8192  # positions a chunk of ``frontier_best`` (fastest of 2k, 8k, 32k at K = 5)
+SOLVED_DECODING = ("priority", "gain", "optimal")  # the deterministic SIC orders the solvers solve under
 
 
 @dataclass
@@ -67,7 +68,7 @@ class AllocationTable:
 
 
 def _check(cfg: ScenarioConfig) -> None:
-    if cfg.decoding not in ("priority", "gain", "optimal"):
+    if cfg.decoding not in SOLVED_DECODING:
         raise ValueError(f"ScenarioConfig.decoding={cfg.decoding!r} is invalid for the reference solvers: "
                          "they need a deterministic order, 'priority', 'gain' or 'optimal'")
 

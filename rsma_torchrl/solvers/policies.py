@@ -6,13 +6,13 @@ import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 
-from rsma_torchrl.envs.action_space import CLIMB, CLIMB_DELTA, MOVE, MOVE_DELTA, ActionBranches
+from rsma_torchrl.envs.action_space import CLIMB, MOVE, ActionBranches
 from rsma_torchrl.envs.config import ScenarioConfig
-from rsma_torchrl.envs.grid import grid_position, nearest_cell, nearest_level
-from rsma_torchrl.envs.physics.channel import channel_gain
+from rsma_torchrl.envs.grid import nearest_cell, nearest_level
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
-from rsma_torchrl.solvers.allocation import AllocationTable, best_choices
-from rsma_torchrl.solvers.dynamic_programming import MotionModel, index_action, motion_step, slot_choice
+from rsma_torchrl.solvers.allocation import AllocationTable
+from rsma_torchrl.solvers.dynamic_programming import MotionModel, index_action
+from rsma_torchrl.solvers.exact_allocation import STATE_KEYS, exact_allocation
 
 
 def flat_state(cfg: ScenarioConfig, uav_position: torch.Tensor) -> torch.Tensor:
@@ -47,35 +47,19 @@ class TablePolicy(TensorDictModuleBase):
 
 class ExactAllocationPolicy(TensorDictModuleBase):
     """A policy's motion (move, climb, duration) with the slot's offloading and power solved exactly at the
-    position that motion reaches (``best_choices`` there, a few ms at K = 5): the choice the DP policy would make
+    position that motion reaches (``exact_allocation``, a few ms at K = 5): the choice the DP policy would make
     after the same motion, without solving the layout or its table."""
 
     def __init__(self, cfg: ScenarioConfig, policy: TensorDictModuleBase) -> None:
         super().__init__()
         self.cfg, self.policy = cfg, policy
         self.branches = ActionBranches.from_config(cfg)
-        self.in_keys = list(dict.fromkeys([*policy.in_keys, "uav_position", "gt_position", "task_cycles",
-                                           "task_data"]))
+        self.in_keys = list(dict.fromkeys([*policy.in_keys, *STATE_KEYS]))
         self.out_keys = ["action"]
-        self.move, self.climb = torch.tensor(MOVE_DELTA), torch.tensor(CLIMB_DELTA)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
-        cfg = self.cfg
-        index = self.branches.decode(self.policy(tensordict.clone(False))["action"]).cpu()
-        position = tensordict["uav_position"].cpu()
-        cell, level = nearest_cell(cfg, position[..., :2]), nearest_level(cfg, position[..., 2])
-        move, climb = self.move[index[..., 0]], self.climb[index[..., 1]]
-        (a, x, y), horizontal, vertical = motion_step(cfg, (level, cell[..., 0], cell[..., 1]),
-                                                      (move[..., 0], move[..., 1], climb),
-                                                      (cfg.n_altitudes, *cfg.n_cells))
-        gain = channel_gain(grid_position(cfg, torch.stack([x, y], dim=-1), a), tensordict["gt_position"].cpu(), cfg)
-        cycles, data = tensordict["task_cycles"].cpu(), tensordict["task_data"].cpu()
-        best = [best_choices(cfg, gain[i:i + 1], cycles[i], data[i]) for i in range(len(gain))]
-        rate_ok, rate_all, choice_ok, choice_all = (torch.cat(part) for part in zip(*best))
-        duration = (index[..., 2] + 1).float() * cfg.duration_step
-        _, use_ok = slot_choice(cfg, rate_ok, rate_all, horizontal, vertical, duration)
-        choice = torch.where(use_ok[..., None], choice_ok, choice_all).long()
-        action = torch.cat([index[..., :3], choice], dim=-1)
+        index = self.branches.decode(self.policy(tensordict.clone(False))["action"])
+        action = exact_allocation(self.cfg, index, tensordict)
         return tensordict.set("action", self.branches.encode(action).to(tensordict.device))
 
 

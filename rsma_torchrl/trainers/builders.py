@@ -10,6 +10,7 @@ import warnings
 import numpy as np
 import torch
 from omegaconf import DictConfig
+from torchrl.envs import EnvBase
 from torchrl.objectives import LossModule
 
 from rsma_torchrl.checked import fail
@@ -19,6 +20,7 @@ from rsma_torchrl.envs.terminals import fixed_layouts, seeded_terminals
 from rsma_torchrl.modules.population import with_member_state
 from rsma_torchrl.objectives import Agent, make_dqn, make_gdrs, make_ppo
 from rsma_torchrl.objectives.policy_file import read_policy
+from rsma_torchrl.solvers.exact_allocation import with_exact_allocation
 from rsma_torchrl.trainers.training_config import TrainingConfig
 
 
@@ -62,18 +64,19 @@ def seed_everything(seed: int) -> None:
     torch.manual_seed(seed)
 
 
-def make_env(cfg: TrainingConfig | DictConfig, copies: int, seed: int, population: int = 1) -> RsmaMecEnv:
+def make_env(cfg: TrainingConfig | DictConfig, copies: int, seed: int, population: int = 1) -> EnvBase:
     """``copies`` copies of the scenario for each of ``population`` members, member-major. Member i's copies
     start from the layout of a single run seeded ``seed + i`` and, for layout='fixed'/'explicit', keep it;
-    with layout='random' the members draw their layouts from the env's one generator."""
+    with layout='random' the members draw their layouts from the env's one generator. With allocation=exact the
+    RsmaMecEnv is wrapped in the ``ExactAllocation`` transform (its attributes reach through)."""
     config = TrainingConfig.of(cfg)
     env = RsmaMecEnv(config.env, batch_size=copies * population, device=config.device, seed=seed)
     if population > 1:
         env.set_terminals(seeded_terminals(config.env, copies, [seed + i for i in range(population)], env.device))
-    return env
+    return with_exact_allocation(env) if config.allocation == "exact" else env
 
 
-def make_eval_env(cfg: TrainingConfig | DictConfig, population: int = 1) -> RsmaMecEnv:
+def make_eval_env(cfg: TrainingConfig | DictConfig, population: int = 1) -> EnvBase:
     """``eval.episodes`` copies per member: its training layout for layout='fixed'/'explicit'; for 'random'
     the held-out layouts, the same for every member and every evaluation (pinned): ``eval.layouts=drawn``, one
     draw of eval.episodes layouts seeded ``eval.layout_seed``; ``fixed``, the fixed layout of each seed of

@@ -5,6 +5,7 @@ from __future__ import annotations
 import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
+from torchrl.envs import EnvBase, TransformedEnv
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from rsma_torchrl.envs.action_space import offload_branches
@@ -69,11 +70,17 @@ def evaluate(policy: TensorDictModuleBase, env: RsmaMecEnv, deterministic: bool 
     return metrics, rollout
 
 
+def stepped_actions(env: EnvBase, rollout: TensorDictBase) -> torch.Tensor:
+    """The actions the RsmaMecEnv stepped with in ``rollout``: its own, through a transformed env's inverse
+    transforms (allocation=exact's allocation, which the rollout's actions do not hold)."""
+    return env.transform.inv(rollout.clone(False))["action"] if isinstance(env, TransformedEnv) else rollout["action"]
+
+
 def trajectory(rollout: TensorDictBase, env: RsmaMecEnv, index: int = 0) -> dict[str, list]:
     """Env ``index``'s path: start and every slot's UAV position (m), GT positions, offload decisions."""
     ep = rollout[index]
     k = env.config.num_gts
-    actions = env.action_branches.decode(ep["action"])
+    actions = env.action_branches.decode(stepped_actions(env, ep))
     path = torch.cat([ep["uav_position"][:1], ep["next", "uav_position"]], dim=0)
     return {
         "uav_position": path.tolist(),

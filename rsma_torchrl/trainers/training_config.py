@@ -15,6 +15,7 @@ from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
 from rsma_torchrl.objectives.configs import ActorConfig, LossConfig, OptimConfig, actor_config, loss_config
 from rsma_torchrl.path_names import check_path_name
+from rsma_torchrl.solvers.allocation import SOLVED_DECODING
 from rsma_torchrl.trainers.sections import (
     SECTION_CONFIGS,
     CheckpointConfig,
@@ -27,6 +28,7 @@ from rsma_torchrl.trainers.sections import (
 MAX_POPULATION = 4096
 MAX_THREADS = 1024
 TYPED_SECTIONS = ("env", "actor", "loss", *SECTION_CONFIGS)
+ALLOCATIONS = ("agent", "exact")  # who picks the offloading and powers: the agent, or the env exactly (allocation=)
 
 
 @dataclass(frozen=True)
@@ -56,6 +58,7 @@ class TrainingConfig(Checked):
     resume: str | None
     exp_name: str | None
     init: str | None
+    allocation: str
     # the recipe's keys that training does not read (an experiments job's method, figure, ...): recorded as given
     extra: dict[str, Any] = field(default_factory=dict)
 
@@ -74,6 +77,7 @@ class TrainingConfig(Checked):
         self._integer("num_envs", 1)
         for name in ("resume", "exp_name", "init"):
             self._optional_string(name)
+        self._choice("allocation", ALLOCATIONS)
         if self.exp_name is not None:
             check_path_name("exp_name", self.exp_name)
         self._check_sections()
@@ -90,6 +94,10 @@ class TrainingConfig(Checked):
         if loss.name == "sac" and loss.prior_weight and self.init is None:
             fail("loss.prior_weight", loss.prior_weight, "must be 0 unless init= names the policy it holds the "
                  "actor near (a policy file of recipes/imitate.py)")
+        if self.allocation == "exact" and self.env.decoding not in SOLVED_DECODING:
+            fail("allocation", self.allocation, f"needs a deterministic decoding order to solve the slot's "
+                 f"allocation (env.decoding one of {SOLVED_DECODING}), this run's is {self.env.decoding!r}: use "
+                 "allocation=agent")
         if loss.name == "ppo" and self.optim.n_steps != 1:
             fail("optim.n_steps", self.optim.n_steps, "must be 1 with loss=ppo: PPORS's returns are GAE's "
                  "(loss.gae_lambda)")
