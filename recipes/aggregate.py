@@ -25,6 +25,7 @@ from rsma_torchrl.experiments.aggregate import write_csv
 from rsma_torchrl.experiments.claims import check_claims, claims_markdown
 from rsma_torchrl.experiments.generalisation import write_generalisation
 from rsma_torchrl.imitation.comparison import (
+    warm_start_comparisons,
     warm_start_rows,
     warm_start_summary,
     write_comparison,
@@ -37,8 +38,13 @@ LEARNING = RESULTS / "learning"
 # the warm-started per-layout rows of results/learning/final and the same agents from scratch, layouts 0-4
 WARM_STARTS = ("sac-mlp-init-imitation", "sac-mlp-init-imitation-delay2500",
                "sac-mlp-init-imitation500-delay2500-prior1", "sac-mlp-init-imitation500-delay2500-prior0.1",
-               "sac-mlp-init-imitation500-prior0.1",
-               "sac-mlp-paper", "ppors-init-imitation", "ppors-paper")
+               "sac-mlp-init-imitation500-prior0.1", "sac-mlp-exact-init-imitation500-prior0.1",
+               "sac-mlp-paper", "sac-mlp-exact", "ppors-init-imitation", "ppors-paper")
+# (warm start, the agent it is compared with), paired by layout at each budget: warm_start_comparisons.csv
+WARM_START_PAIRS = (("sac-mlp-init-imitation500-prior0.1", "sac-mlp-paper"),
+                    ("sac-mlp-exact-init-imitation500-prior0.1", "sac-mlp-exact"),
+                    ("sac-mlp-exact-init-imitation500-prior0.1", "sac-mlp-init-imitation500-prior0.1"),
+                    ("sac-mlp-exact", "sac-mlp-paper"), ("ppors-init-imitation", "ppors-paper"))
 
 
 def study_part(part: str) -> dict[str, Path]:
@@ -76,9 +82,11 @@ def demonstrations() -> dict[str, Path]:
         k5_paths = write_scenario_comparison(k5, imitation_runs(k5), title)
         paths |= {f"k5_{name}": path for name, path in k5_paths.items()}
     rows = warm_start_rows(LEARNING / "final", WARM_STARTS)
-    paths |= {"warm_start": out / "warm_start.csv", "warm_start_summary": out / "warm_start_summary.csv"}
+    paths |= {"warm_start": out / "warm_start.csv", "warm_start_summary": out / "warm_start_summary.csv",
+              "warm_start_comparisons": out / "warm_start_comparisons.csv"}
     write_csv(rows, paths["warm_start"])
     write_csv(warm_start_summary(rows), paths["warm_start_summary"])
+    write_csv(warm_start_comparisons(rows, WARM_START_PAIRS), paths["warm_start_comparisons"])
     return paths
 
 

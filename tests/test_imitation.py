@@ -357,3 +357,20 @@ def test_a_scenarios_comparison_puts_the_centroid_beside_its_imitation_runs(tmp_
     expected = rollout["next", "reward"].sum((-2, -1)).tolist()
     np.testing.assert_allclose(centroid, expected, rtol=1e-6)
     assert paths["summary"].is_file() and paths["comparisons"].is_file()
+
+
+def test_warm_start_comparisons_pair_by_layout_at_each_budget_both_reached():
+    from rsma_torchrl.imitation.comparison import warm_start_comparisons
+
+    rows = [{"method": m, "layout_seed": seed, "budget": budget, "optimality": value}
+            for m, budget, values in (("warm", 25, (0.97, 0.99, 0.95)), ("cold", 25, (0.90, 0.98, 0.92)),
+                                      ("warm", 100, (0.98, 0.99, 0.96)))
+            for seed, value in enumerate(values)]
+    rows.append({"method": "cold", "layout_seed": 7, "budget": 100, "optimality": 0.5})  # no warm run of layout 7
+    (row,) = warm_start_comparisons(rows, [("warm", "cold")])
+    differences = torch.tensor([0.07, 0.01, 0.03], dtype=torch.float64)
+    half = 4.302652729911275 * differences.std() / 3 ** 0.5  # t(0.975, 2 degrees of freedom)
+    assert (row["budget"], row["layouts"]) == (25, 3)
+    assert row["difference"] == pytest.approx(float(differences.mean()))
+    assert (row["ci_low"], row["ci_high"]) == pytest.approx((float(differences.mean() - half),
+                                                             float(differences.mean() + half)))

@@ -16,7 +16,7 @@ from pathlib import Path
 import torch
 import yaml
 
-from rsma_torchrl.analysis.stats import mean_ci
+from rsma_torchrl.analysis.stats import mean_ci, paired_difference
 from rsma_torchrl.analysis.study import layout_dirs, layout_of
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.experiments.aggregate import read_csv
@@ -108,4 +108,22 @@ def warm_start_summary(rows: list[dict]) -> list[dict]:
         stats = mean_ci(values)
         out.append({"method": method, "budget": budget, "layouts": stats["n"], "mean": stats["mean"],
                     "ci_low": stats["ci_low"], "ci_high": stats["ci_high"], "worst": min(values)})
+    return out
+
+
+def warm_start_comparisons(rows: list[dict], pairs: Sequence[tuple[str, str]]) -> list[dict]:
+    """Per (method, reference) of ``pairs`` and budget both reached: method minus reference, paired by layout, with
+    its 95 % t interval (a warm start against the same agent from scratch)."""
+    out = []
+    budgets = dict.fromkeys(r["budget"] for r in rows)
+    for method, reference in pairs:
+        for budget in budgets:
+            at = [r for r in rows if r["budget"] == budget]
+            try:
+                stats = paired_difference(at, "optimality", {"method": method}, {"method": reference},
+                                          pair_on=("layout_seed",))
+            except ValueError:  # a budget one of them has not reached
+                continue
+            out.append({"method": method, "reference": reference, "budget": budget, "layouts": stats["n"],
+                        "difference": stats["mean"], "ci_low": stats["ci_low"], "ci_high": stats["ci_high"]})
     return out
