@@ -1,7 +1,7 @@
 # @package _global_
-# Study row sac-mlp-exact-init-imitation500-prior0.01: sac-mlp-exact-init-imitation500-prior0.1 with loss.prior_weight=0.01 (gdrs.py): the agent,
-# warm-started from the 500-layout imitation policy, learns the motion alone (allocation=exact), kept near the clone
-# by 0.01 * KL(pi || pi_init).
+# Study row sac-mlp-exact-init-imitation500-prior0.01: sac-mlp-exact-init-imitation500-prior0.1 with
+# loss.prior_weight=0.01 (gdrs.py): the agent, warm-started from the 500-layout imitation policy, learns the motion
+# alone (allocation=exact), kept near the clone by 0.01 * KL(pi || pi_init).
 # A row's name never changes meaning: tests/test_committed_runs.py resolves it against its committed runs.
 defaults:
 - override /actor: mlp
