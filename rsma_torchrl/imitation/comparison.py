@@ -86,16 +86,19 @@ def write_comparison(out_dir: Path, imitation: Mapping[str, Sequence[Path]], gen
 def warm_start_rows(part: Path, rows: Sequence[str], budgets: Sequence[int] = BUDGETS) -> list[dict]:
     """Per study row of ``part`` (results/learning/final), layout and budget: the row's first deterministic
     evaluation at or after that many episodes (PPO evaluates after whole batches of 10 episodes: at 30 for 25),
-    in % of the layout's optimum; budgets a run has not reached are left out."""
+    in % of the layout's optimum: the evaluated policy's, or for a run with ``eval.keep_best`` the policy it keeps
+    then (``policy``: last or kept); budgets a run has not reached are left out."""
     out = []
     for name in rows:
         for member in layout_dirs(part / name):
-            points = curve(member, "eval", "optimality")
+            kept = curve(member, "eval", "kept_optimality")
+            points = kept or curve(member, "eval", "optimality")
             for budget in budgets:
                 reached = [(episode, value) for episode, value in points if episode >= budget]
                 if reached and reached[0][0] < budget + 10:
                     out.append({"method": name, "layout_seed": layout_of(member), "budget": budget,
-                                "episode": reached[0][0], "optimality": reached[0][1]})
+                                "episode": reached[0][0], "policy": "kept" if kept else "last",
+                                "optimality": reached[0][1]})
     return out
 
 

@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import copy
+from collections.abc import Callable
 from typing import Any
 
 import torch
@@ -26,6 +28,7 @@ class Evaluator:
         self.metrics: list[dict[str, float]] = []  # each member's
         self.trajectories: list[dict[str, list]] = []  # each member's first eval episode (trajectory.json)
         self.per_episode: list[dict[str, list[float]]] = []  # env.layout=random: each member's per held-out layout
+        self.kept: list[dict[str, Any] | None] = [None] * self.population  # eval.keep_best: each member's best
 
     def evaluate(self) -> list[dict[str, float]]:
         """Evaluate every member; each one's metrics."""
@@ -67,6 +70,21 @@ class Evaluator:
         for metrics, (online, _, _) in zip(self.metrics, results):
             metrics.update({f"online_{key}": online[key] for key in ("return", "optimality") if key in online})
 
+    def keep_best(self, member_weights: Callable[[], list[dict[str, Any]]], episodes: int) -> None:
+        """``eval.keep_best``: a member whose last evaluation returned more than its kept policy keeps this one (its
+        weights, ``member_weights()[member]``, with the return, optimality and episode); every member's metrics gain
+        its kept policy's as ``kept_return``, ``kept_optimality`` and ``kept_episode``."""
+        weights = None
+        for member, metrics in enumerate(self.metrics):
+            kept = self.kept[member]
+            if kept is None or metrics["return"] > kept["return"]:
+                weights = weights if weights is not None else member_weights()
+                kept = {"return": metrics["return"], "optimality": metrics.get("optimality"), "episode": episodes,
+                        "weights": copy.deepcopy(weights[member])}
+                self.kept[member] = kept
+            metrics.update({f"kept_{key}": kept[key] for key in ("return", "optimality", "episode")
+                            if kept[key] is not None})
+
     def held_out(self, member: int) -> dict[str, Any] | None:
         """Member ``member``'s per-layout results with the held-out seeds (eval.json's ``held_out``), or None."""
         if not self.per_episode:
@@ -76,7 +94,7 @@ class Evaluator:
     def entries(self) -> dict[str, Any]:
         """Its part of a checkpoint: the last evaluation and the eval envs' runtime state."""
         return {"last_evaluation": {"metrics": self.metrics, "trajectories": self.trajectories,
-                                    "per_episode": self.per_episode},
+                                    "per_episode": self.per_episode, "kept": self.kept},
                 "eval_env": self.env.runtime_state()}
 
     def load_last(self, saved: dict[str, Any]) -> None:
@@ -84,6 +102,7 @@ class Evaluator:
         last = saved.get("last_evaluation", {"metrics": [], "trajectories": []})
         self.metrics, self.trajectories = last["metrics"], last["trajectories"]
         self.per_episode = last.get("per_episode", [])
+        self.kept = last.get("kept", [None] * self.population)
 
     def load_envs(self, saved: dict[str, Any]) -> None:
         """The eval envs' runtime state of a checkpoint, where it evaluated on the same envs (else they start

@@ -58,12 +58,15 @@ class MemberOutputs:
             results.append(result)
         return results
 
-    def save_weights(self, relative: str, counters: dict[str, int], **extra: Any) -> None:
-        """Each member's weights with its config at ``<member dir>/<relative>``."""
-        for member, (directory, config, weights) in enumerate(zip(self.dirs, self.configs, self.weights())):
+    def save_weights(self, relative: str, counters: dict[str, int], weights: list[dict[str, Any]] | None = None,
+                     **extra: Any) -> None:
+        """Each member's weights (its current ones, or ``weights[member]``) with its config at
+        ``<member dir>/<relative>``; an ``extra`` entry that is a list holds one value per member."""
+        for member, (directory, config, state) in enumerate(zip(self.dirs, self.configs, weights or self.weights())):
             path = directory / relative
             path.parent.mkdir(parents=True, exist_ok=True)
             save_checkpoint(path, {
-                "agent": self.agent.name, "agent_state": weights, "counters": dict(counters),
-                "config": config, "rng": rng_state(), "member": member, **extra,
+                "agent": self.agent.name, "agent_state": state, "counters": dict(counters),
+                "config": config, "rng": rng_state(), "member": member,
+                **{key: value[member] if isinstance(value, list) else value for key, value in extra.items()},
             })

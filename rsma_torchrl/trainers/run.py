@@ -120,8 +120,11 @@ class TrainingRun:
 
     def evaluate(self) -> None:
         self.state.last_eval = self.counters["episodes"]
-        for run_logger, metrics in zip(self.loggers, self.evaluator.evaluate()):
-            run_logger.log({f"eval/{k}": v for k, v in metrics.items()}, step=self.counters["episodes"])
+        metrics = self.evaluator.evaluate()
+        if self.config.eval.keep_best:
+            self.evaluator.keep_best(self.members.weights, self.counters["episodes"])
+        for run_logger, member_metrics in zip(self.loggers, metrics):
+            run_logger.log({f"eval/{k}": v for k, v in member_metrics.items()}, step=self.counters["episodes"])
 
     def checkpoint(self, snapshot: bool = True) -> None:
         """Write checkpoint.pt (what the run resumes from), each member's weights for a population, and with
@@ -172,6 +175,9 @@ class TrainingRun:
             self.evaluate()
         self.checkpoint()
         results = self.members.write_results(self.counters, self.state.wall_s(), self.evaluator)
+        if self.config.eval.keep_best:  # each member's best-evaluated policy, as its checkpoint's weights are kept
+            self.members.save_weights("kept.pt", self.counters, [kept["weights"] for kept in self.evaluator.kept],
+                                      kept_episode=[kept["episode"] for kept in self.evaluator.kept])
         for run_logger in self.loggers:
             run_logger.close()
         self.lock.release()

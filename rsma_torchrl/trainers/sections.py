@@ -59,6 +59,8 @@ class EvalConfig(Checked):
     ema_decay: float = 0.0  # d in (0, 1): evaluate a moving average of the actor's weights (SAC); 0: the trained ones
     optimality: bool = True  # also report return / DP optimum of the eval placements (solved once, cached on disk)
     at_start: bool = False  # also evaluate the starting policy, at episode 0 (a warm start's, init=), before training
+    keep_best: bool = False  # keep each member's best-evaluated policy (kept.pt) and report its return (kept_*): on
+    #   a fixed layout, where an evaluation is the policy's exact return, the run delivers the best policy it evaluated
 
     def __post_init__(self) -> None:
         self._integer("every_episodes", 1)
@@ -73,6 +75,7 @@ class EvalConfig(Checked):
                 self._fail("ema_decay", "must be < 1 (1 would never move the average)")
         self._boolean("optimality")
         self._boolean("at_start")
+        self._boolean("keep_best")
 
 
 @dataclass(frozen=True)

@@ -94,6 +94,10 @@ class TrainingConfig(Checked):
         if loss.name == "sac" and loss.prior_weight and self.init is None:
             fail("loss.prior_weight", loss.prior_weight, "must be 0 unless init= names the policy it holds the "
                  "actor near (a policy file of recipes/imitate.py)")
+        if evaluation.keep_best and self.env.layout == "random":
+            fail("eval.keep_best", evaluation.keep_best, "must be false with env.layout=random: its evaluation is on "
+                 "the held-out layouts, which would then pick the policy they judge; keep_best is for a run on one "
+                 "layout (fixed or explicit), whose evaluation is the policy's own return")
         if self.allocation == "exact" and self.env.decoding not in SOLVED_DECODING:
             fail("allocation", self.allocation, f"needs a deterministic decoding order to solve the slot's "
                  f"allocation (env.decoding one of {SOLVED_DECODING}), this run's is {self.env.decoding!r}: use "

@@ -1,0 +1,22 @@
+# @package _global_
+# Study row sac-mlp-exact-init-imitation500-prior0.03-kept-seed10: sac-mlp-exact-init-imitation500-prior0.03 with
+# eval.keep_best=true and training seed 10 (seed=10 env_seed=0: the same layouts 0-4, other weights and draws)
+# (gdrs.py): each member keeps the policy of its best evaluation (every 25 episodes, the exact return of its own
+# layout) in kept.pt, and reports it (kept_*); the training is that of the row without it.
+# A row's name never changes meaning: tests/test_committed_runs.py resolves it against its committed runs.
+defaults:
+- override /actor: mlp
+- _self_
+env:
+  observe_tasks: true
+init: results/demonstrations/imitation-mlp-500/seed_0/policy.pt
+allocation: exact
+loss:
+  prior_weight: 0.03
+eval:
+  keep_best: true
+seed: 10
+env_seed: 0
+method:
+  name: sac-mlp-exact-init-imitation500-prior0.03-kept-seed10
+  kind: train
