@@ -45,16 +45,16 @@ WARM_STARTS = ("sac-mlp-init-imitation", "sac-mlp-init-imitation-delay2500",
                "sac-mlp-exact-init-imitation500-prior0.03-kept-seed5",
                "sac-mlp-exact-init-imitation500-prior0.03-kept-seed10",
                "sac-mlp-exact-init-imitation500-delay2500-prior0.1",
-               "sac-mlp-paper", "sac-mlp-exact", "ppors-init-imitation", "ppors-paper")
+               "sac-mlp-paper", "sac-mlp-exact", "sac-mlp-exact-kept", "ppors-init-imitation", "ppors-paper")
 # (warm start, the agent it is compared with), paired by layout at each budget: warm_start_comparisons.csv
 WARM_START_PAIRS = (("sac-mlp-init-imitation500-prior0.1", "sac-mlp-paper"),
                     ("sac-mlp-exact-init-imitation500-prior0.1", "sac-mlp-exact"),
                     ("sac-mlp-exact-init-imitation500-prior0.01", "sac-mlp-exact"),
                     ("sac-mlp-exact-init-imitation500-prior0.01-seed5", "sac-mlp-exact"),
                     ("sac-mlp-exact-init-imitation500-prior0.03", "sac-mlp-exact"),
-                    ("sac-mlp-exact-init-imitation500-prior0.03-kept", "sac-mlp-exact"),
-                    ("sac-mlp-exact-init-imitation500-prior0.03-kept-seed5", "sac-mlp-exact"),
-                    ("sac-mlp-exact-init-imitation500-prior0.03-kept-seed10", "sac-mlp-exact"),
+                    ("sac-mlp-exact-init-imitation500-prior0.03-kept", "sac-mlp-exact-kept"),
+                    ("sac-mlp-exact-init-imitation500-prior0.03-kept-seed5", "sac-mlp-exact-kept"),
+                    ("sac-mlp-exact-init-imitation500-prior0.03-kept-seed10", "sac-mlp-exact-kept"),
                     ("sac-mlp-exact-init-imitation500-prior0.1", "sac-mlp-init-imitation500-prior0.1"),
                     ("sac-mlp-exact", "sac-mlp-paper"), ("ppors-init-imitation", "ppors-paper"))
 

@@ -73,9 +73,9 @@ def test_every_committed_row_resolves_to_the_configuration_it_ran_with(recipe_co
         composed = {k: v for k, v in composed.items() if k not in PIPELINE_FIELDS}
         recorded = {k: v for k, v in upgrade_config(recorded).items() if k not in PIPELINE_FIELDS}
         assert without_run_fields(composed) == without_run_fields(recorded), row
+        member = int(record.parent.name.split("_")[1]) if record.parent.name.startswith("member_") else 0
         if family:  # a family's rows train on its held-out layouts, from the first (a member's config: its own)
-            member = int(record.parent.name.split("_")[1]) if record.parent.name.startswith("member_") else 0
             assert composed["env_seed"] + member == recorded["env_seed"] == HELD_OUT_SEEDS[member], record
         named_seed = re.search(r"-seed(\d+)$", row)
-        if named_seed:
-            assert composed["seed"] == int(named_seed.group(1)) == recorded["seed"], row
+        if named_seed:  # member i of a population records its own seed, the row's + i
+            assert composed["seed"] == int(named_seed.group(1)) == recorded["seed"] - member, row
