@@ -39,6 +39,20 @@ def test_each_member_keeps_its_best_evaluated_policy_and_it_earns_its_recorded_r
                                                                      "return")}) > 2  # the returns did move
 
 
+def test_the_studys_rows_read_a_keeping_runs_kept_policy(tmp_path, recipe_config):
+    from rsma_torchrl.analysis.study import member_rows
+
+    run = tmp_path / "row"
+    train(recipe_config(*KEEP_BEST, "episodes=4", "eval.optimality=true"), run)
+    rows = member_rows(tmp_path, ["row"])
+    for member in range(2):
+        result = json.loads((run / f"member_{member}" / "eval.json").read_text())
+        (last,) = [r for r in rows if r["method"] == "row" and r["layout_seed"] == member]
+        (kept,) = [r for r in rows if r["method"] == "row-kept-policy" and r["layout_seed"] == member]
+        assert (last["optimality"], kept["optimality"]) == (result["optimality"], result["kept_optimality"])
+        assert kept["return"] == result["kept_return"] >= last["return"]
+
+
 def test_a_resumed_run_keeps_the_policy_the_uninterrupted_run_keeps(tmp_path, recipe_config):
     assert_resume_is_exact(tmp_path, recipe_config, [*KEEP_BEST, "allocation=exact"], 3, 6)
     for member in range(2):

@@ -49,6 +49,11 @@ HEADLINE = (
 CLONED = ("imitation-mlp-500", "imitation-mlp-500/seed_0",
           "one MLP policy for every layout, cloned from the DP on 500 other layouts, then DAgger "
           "(`python recipes/imitate.py imitation.layouts=500`; no training on these layouts)")
+# A warm-started per-layout row beside them, at its own budget: its kept policy (eval.keep_best), row <name>-kept-policy
+WARM_START = ("sac-mlp-exact-init-imitation500-prior0.03-kept", "final",
+              "MLP-actor SAC warm-started from that policy, learning the motion alone (`allocation=exact`, "
+              "`loss.prior_weight=0.03`), its best-evaluated policy kept (`eval.keep_best`)")
+ROW_SUFFIX = {"": "", "online_": "-online", "kept_": "-kept-policy"}  # member_rows' rows of one run
 # Fig. 3's ranking at the paper's budget, paired by layout: (claim, row a, row b), the claim being a > b
 RANKING = (("GDRS > PPORS", "gdrs-paper", "ppors-paper"), ("GDRS > DQNRS", "gdrs-paper", "dqnrs-paper"),
            ("PPORS > DQNRS", "ppors-paper", "dqnrs-paper"), ("GDRS > the MLP-actor SAC", "gdrs-paper", "sac-mlp-paper"),
@@ -103,7 +108,8 @@ def family_paper(name: str, config: dict | None = None) -> str:
 
 def member_rows(part_dir: Path, names: Sequence[str]) -> list[dict]:
     """One row per member with an eval.json: its final evaluation and the last three evaluations up to it. A
-    run that evaluates a moving average of its actor also gets the row ``<name>-online``: its trained weights."""
+    run that evaluates a moving average of its actor also gets the row ``<name>-online``: its trained weights; a run
+    that keeps its best-evaluated policy (``eval.keep_best``) the row ``<name>-kept-policy``: that policy."""
     rows = []
     for name in names:
         first = first_layout(row_config(part_dir / name))
@@ -112,10 +118,11 @@ def member_rows(part_dir: Path, names: Sequence[str]) -> list[dict]:
             if not (member_dir / "eval.json").is_file():
                 continue
             result = json.loads((member_dir / "eval.json").read_text())
-            for prefix in ("", "online_") if "online_optimality" in result else ("",):
+            prefixes = ("", *(prefix for prefix in ("online_", "kept_") if f"{prefix}optimality" in result))
+            for prefix in prefixes:
                 last = [value for episode, value in curve(member_dir, "eval", f"{prefix}optimality")
                         if episode <= result["episodes"]][-3:]
-                rows.append({"method": name + ("-online" if prefix else ""), "layout_seed": seed,
+                rows.append({"method": name + ROW_SUFFIX[prefix], "layout_seed": seed,
                              "return": result[f"{prefix}return"], "optimality": result[f"{prefix}optimality"],
                              "optimality_last3_mean": sum(last) / len(last),
                              "optimality_last3_range": max(last) - min(last), "optimum": result["optimum"],
@@ -270,7 +277,9 @@ def headline_rows(results: Path) -> list[dict]:
     and the centroid heuristic's episodes on layouts 0-4."""
     rows = [r for name, part, _ in HEADLINE for r in member_rows(results / part, (name,))
             if not r["method"].endswith("-online")]
-    return rows + cloned_rows(results.parent / "demonstrations" / CLONED[1]) + centroid_rows(range(5), ScenarioConfig())
+    warm = [r for r in member_rows(results / WARM_START[1], WARM_START[:1]) if r["method"].endswith("-kept-policy")]
+    return (rows + cloned_rows(results.parent / "demonstrations" / CLONED[1]) + warm
+            + centroid_rows(range(5), ScenarioConfig()))
 
 
 def cloned_rows(run: Path) -> list[dict]:
@@ -289,6 +298,7 @@ def headline(rows: list[dict]) -> list[dict]:
     its 95 % t interval, the paired differences against the paper's GDRS and the centroid (points), and the
     wall time of its job (minutes; a row trained as several jobs: the longest)."""
     what = {name: label for name, _, label in HEADLINE} | {CLONED[0]: CLONED[2],
+                                                           f"{WARM_START[0]}-kept-policy": WARM_START[2],
                                                            "centroid": "centroid heuristic (no training)"}
     table = []
     for method in [name for name in what if any(r["method"] == name for r in rows)]:
