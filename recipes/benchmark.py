@@ -28,7 +28,7 @@ from rsma_torchrl.experiments.aggregate import read_csv, write_csv
 from rsma_torchrl.solvers import reference_policy
 from rsma_torchrl.trainers.provenance import git_state
 
-HEURISTICS = ("centroid", "hover", "greedy")
+HEURISTICS = ("centroid", "centroid-exact", "hover", "greedy")  # scored into each key solved from now on
 RESULTS = Path(__file__).resolve().parents[1] / "results" / "benchmark"
 HEADLINE = RESULTS.parent / "learning" / "headline.csv"  # the same rows at the default scenario, layouts 0-4
 

@@ -23,7 +23,7 @@ from tensordict.nn import TensorDictModuleBase
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
-from rsma_torchrl.solvers.optimum import OPTIMUM_VERSION, dp_optimum
+from rsma_torchrl.solvers.optimum import OPTIMUM_VERSION, dp_optimum, solving
 from rsma_torchrl.trainers.evaluation import evaluate
 
 KEYS = Path(__file__).resolve().parent / "benchmark_keys"
@@ -62,6 +62,10 @@ FAMILIES = {f.name: f for f in (
            ScenarioConfig(num_gts=5, **_SCARCE)),
     Family("strict_rate", "a strict minimum rate r_min = 1.0 (constraint C2) in the default scenario",
            ScenarioConfig(r_min=1.0)),
+    Family("crowded10", "ten ground terminals (K = 10) in the default scenario", ScenarioConfig(num_gts=10)),
+    Family("scarce_crowded10", "B = 0.1 MHz, f_u = 100 kcycles/s and K = 10 together",
+           ScenarioConfig(num_gts=10, **_SCARCE)),
+    Family("crowded20", "twenty ground terminals (K = 20) in the default scenario", ScenarioConfig(num_gts=20)),
 )}
 
 
@@ -89,7 +93,7 @@ def solve_answer_key(name: str, commit: str | None) -> dict:
     """Each held-out layout's DP optimum (return, eta, solve time) for family ``name``, to commit as its key."""
     fam = family(name)
     layouts = []
-    for seed in fam.layout_seeds:
+    for seed in solving(fam.layout_seeds, f"{name}: DP optima"):
         terminals = GroundTerminals(*(value[0] for value in fam.env(seed).terminals))
         optimum = dp_optimum(fam.scenario, terminals)
         layouts.append({"seed": seed, "return": optimum["return"], "eta": optimum["eta"],

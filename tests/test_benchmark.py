@@ -50,8 +50,10 @@ def test_scoring_the_centroid_reproduces_the_committed_key(name):
         assert math.isclose(row["optimality"], committed / layout["return"], rel_tol=1e-5)
 
 
-def test_a_layouts_optimum_solved_again_equals_the_key():
-    fam, key = family("default"), answer_key("default")
+@pytest.mark.parametrize("name", ["default", "crowded"])
+def test_a_layouts_optimum_solved_again_equals_the_key(name):
+    """The committed optima (K = 3 and 5, solved by the enumeration before the frontier search) solved again."""
+    fam, key = family(name), answer_key(name)
     terminals = GroundTerminals(*(value[0] for value in fam.env(fam.layout_seeds[0]).terminals))
     assert math.isclose(dp_optimum(fam.scenario, terminals)["return"], key["layouts"][0]["return"], rel_tol=1e-5)
 

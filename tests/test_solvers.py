@@ -140,31 +140,6 @@ def test_the_reduced_enumeration_finds_the_full_ones_best_values(changes):
 
 
 
-def test_the_frontier_search_is_the_enumeration_and_falls_back_to_it_where_its_choice_fails_c10(monkeypatch):
-    """frontier_best (a fixed order, K = 4) finds the reduced enumeration's best A at every position; a proposer
-    that ignores C10 (the unconstrained best) still yields the enumeration's compliant entries, its violating
-    choices enumerated again: no compliant entry of the table fails C10 in the env's own rates."""
-    from rsma_torchrl.solvers import allocation
-
-    cfg = ScenarioConfig(num_gts=4, area_x=60.0, area_y=60.0, r_min=1.0)  # a strict C10, binding in places
-    gts = RsmaMecEnv(cfg, batch_size=1, seed=3).terminals
-    args = gts.gt_position[0], gts.task_cycles[0], gts.task_data[0]
-    searched = allocation_table(cfg, *args)
-    monkeypatch.setattr(allocation, "frontier_applies", lambda cfg: False)
-    enumerated = allocation_table(cfg, *args)
-    torch.testing.assert_close(searched.rate_all, enumerated.rate_all, rtol=1e-4, atol=0)  # the env's float32 rates
-    torch.testing.assert_close(searched.rate_ok, enumerated.rate_ok, rtol=1e-4, atol=0)
-    monkeypatch.undo()
-    search = allocation.frontier_best
-    monkeypatch.setattr(allocation, "frontier_best", lambda cfg, *rest, compliant: search(cfg, *rest, False))
-    careless = allocation_table(cfg, *args)
-    assert bool((careless.rate_ok < careless.rate_all).any())  # C10 binds somewhere: those positions were redone
-    torch.testing.assert_close(careless.rate_ok, enumerated.rate_ok, rtol=1e-4, atol=0)
-    gain = channel_gain(position_grid(cfg).reshape(-1, 3), args[0], cfg)
-    _, c10 = choice_rates(cfg, gain, careless.choice_ok.reshape(-1, 1, 2 * cfg.num_gts), *args[1:])
-    assert not bool(c10.any())
-
-
 class Replay(TensorDictModuleBase):
     """Plays a fixed sequence of one-hot actions [N, ...], one a slot."""
 

@@ -20,8 +20,9 @@ from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.envs.terminals import fixed_layouts
 from rsma_torchrl.solvers.allocation import AllocationTable
 from rsma_torchrl.solvers.dynamic_programming import MotionModel
+from rsma_torchrl.solvers.optimum import solving
 from rsma_torchrl.solvers.policies import TablePolicy
-from rsma_torchrl.solvers.references import reference_policy
+from rsma_torchrl.solvers.references import SOLVED_POLICIES, reference_policy
 
 
 def layouts_env(cfg: ScenarioConfig, seeds: Sequence[int]) -> RsmaMecEnv:
@@ -59,7 +60,7 @@ def layout_policies(name: str, cfg: ScenarioConfig, seeds: Sequence[int]) -> Ten
         return RandomPolicy(layouts_env(cfg, seeds).action_spec)
     fixed = cfg.replace(layout="fixed", gt_positions=None, task_cycles=None, task_data=None)
     policies, next_state = [], None
-    for seed in seeds:
+    for seed in solving(seeds, f"{name} experts") if name in SOLVED_POLICIES else seeds:
         policies.append(compact(reference_policy(name, RsmaMecEnv(fixed, batch_size=1, seed=seed)), next_state))
         next_state = policies[-1].model.next_state if isinstance(policies[-1], TablePolicy) else None
     return PerLayout(policies)

@@ -9,11 +9,11 @@ The search is exact and cheap where a GT's rate depends only on its total power 
 FDMA always, and under RSMA when each GT's sub-messages are decoded back to back (equal split ratios, or the
 gain order), since the chain rule then sums their SIC rates to one, B log2(1 + g_k p_k / (B N0 + later)). A GT's
 options collapse to computing locally or offloading at each distinct total power (offloading at total 0 is
-dominated by computing locally): 5^K joint choices instead of 16^K at the defaults. Under a fixed decoding order
-(or FDMA) those are not enumerated but searched along the order (``frontier_best``), 5.9x faster at K = 5.
-Elsewhere (unequal split ratios under the priority order) every joint choice is enumerated while there are at
-most EXHAUSTIVE_LIMIT, and coordinate ascent (``exact=False``) takes over beyond. All sort the decoding order
-once per position.
+dominated by computing locally): 5^K joint choices instead of 16^K at the defaults. Under a fixed decoding
+order (or FDMA) those are not enumerated but searched along the order (``frontier.frontier_search``), at a cost
+that grows with K and the search's front, never with 5^K. Elsewhere (unequal split ratios under the priority
+order) every joint choice is enumerated while there are at most EXHAUSTIVE_LIMIT, and coordinate ascent
+(``exact=False``) takes over beyond. All sort the decoding order once per position.
 
 Under ``decoding='optimal'`` the env decodes each slot in the SIC order that maximises its processed data, so
 every (position, choice) is scored at its own best order, searched over all M! orders as the env does; the
@@ -38,19 +38,17 @@ from rsma_torchrl.envs.physics.multiple_access import (
     all_orders,
     decoding_order,
     fdma_rates,
-    gain_order,
     message_powers,
     message_snr,
     optimal_order,
-    priority_order,
     priority_weights,
     sic_rates,
     uplink_rates,
 )
 from rsma_torchrl.envs.physics.slot import rate_violation
+from rsma_torchrl.solvers.frontier import frontier_search, gt_order
 
 EXHAUSTIVE_LIMIT = 100_000
-FRONTIER_POSITIONS = 8192  # positions a chunk of ``frontier_best`` (fastest of 2k, 8k, 32k at K = 5)
 SOLVED_DECODING = ("priority", "gain", "optimal")  # the deterministic SIC orders the solvers solve under
 
 
@@ -144,13 +142,6 @@ def exact_search(cfg: ScenarioConfig, reduce: bool = True) -> bool:
     return options ** cfg.num_gts * orders_searched(cfg) <= EXHAUSTIVE_LIMIT
 
 
-def gt_order(cfg: ScenarioConfig, gain: torch.Tensor) -> torch.Tensor:
-    """The order in which the GTs' (back-to-back) messages are decoded, [P, K]: that of each GT's first message."""
-    if cfg.decoding == "gain":
-        return gain_order(gain)
-    return priority_order(gain, priority_weights(cfg, gain.device)[:1])
-
-
 def total_power_options(cfg: ScenarioConfig) -> tuple[torch.Tensor, torch.Tensor]:
     """One GT's options when its rate depends on its total power only: (offload, power index) [1 + T, 2], local
     first, then offloading at each distinct total > 0 with the first power tuple of that total; and the totals
@@ -181,70 +172,15 @@ def reduced_choice_rates(cfg: ScenarioConfig, gain: torch.Tensor, offload: torch
 
 
 def frontier_applies(cfg: ScenarioConfig) -> bool:
-    """Whether ``frontier_best`` is exact: reducible choices under one order per position (or FDMA's none)."""
+    """Whether ``frontier_search`` is exact: reducible choices under one order per position (or FDMA's none)."""
     return reducible(cfg) and (cfg.access == "fdma" or cfg.decoding != "optimal")
-
-
-def frontier_best(cfg: ScenarioConfig, gain: torch.Tensor, cycles: torch.Tensor, data: torch.Tensor,
-                  compliant: bool) -> torch.Tensor:
-    """The best reduced choice at each position's gains [P, K], as ``total_power_options`` indices [P, K]: best A
-    among C10-compliant choices (``compliant``) or among all.
-
-    GTs join from the last decoded to the first, so each one's rate is fixed on joining by the received power of
-    those already in (its SIC interference). A partial choice is dropped when another has no more of that
-    interference and more A: every GT's processed data rises with its rate, and C10 only fails as it falls. The
-    front stays small (64 partial choices at most at K = 5, against 5^4), and the search is exact.
-    """
-    options, totals = total_power_options(cfg)
-    n_options, positions = len(options), torch.arange(gain.shape[0])
-    snr = (gain / cfg.noise_power_w)[..., None] * (totals.to(gain.dtype) * cfg.p_max_w)  # [P, K, options]
-    offload, one = totals > 0, torch.ones(1, dtype=gain.dtype)
-    order = gt_order(cfg, gain) if cfg.access != "fdma" else torch.arange(cfg.num_gts).expand_as(gain)
-    interference = torch.zeros(gain.shape[0], 1, dtype=gain.dtype)  # [P, front], in units of B N0
-    value = torch.zeros_like(interference)
-    joined = []
-    for position in range(cfg.num_gts - 1, -1, -1):
-        gt = order[:, position]
-        own = snr[positions, gt][:, None, :]  # [P, 1, options]
-        if cfg.access == "fdma":
-            rate = fdma_rates(gain[positions, gt][:, None, None], totals.to(gain.dtype) * cfg.p_max_w, cfg)
-            added = torch.zeros_like(own)
-        else:
-            rate, added = cfg.bandwidth_hz * torch.log2(1 + own / (1 + interference[..., None])), own
-        processed = processed_data(offload, rate / cfg.rate_unit, cycles[gt][:, None, None],
-                                   data[gt][:, None, None], one, cfg.f_uav, cfg.f_gt)
-        candidates = value[..., None] + cfg.reward_scale * processed  # [P, front, options]
-        if compliant:
-            candidates = candidates.masked_fill(offload & (rate / cfg.bandwidth_hz < cfg.r_min), -float("inf"))
-        candidates = candidates.flatten(1)
-        if position == 0:
-            pick = candidates.argmax(-1)
-            break
-        later = (interference[..., None] + added).flatten(1)
-        by_interference = torch.argsort(later, dim=-1, stable=True)
-        ranked = candidates.gather(-1, by_interference)
-        best_before = torch.cat([torch.full_like(ranked[:, :1], -float("inf")), ranked.cummax(-1).values[:, :-1]], -1)
-        keep = ranked > best_before
-        width = max(int(keep.sum(-1).max()), 1)
-        front = by_interference.gather(-1, torch.sort((~keep).to(torch.uint8), dim=-1, stable=True).indices[:, :width])
-        kept = candidates.gather(-1, front) > -float("inf")
-        value = candidates.gather(-1, front).masked_fill(~kept, -float("inf"))
-        interference = later.gather(-1, front).masked_fill(~kept, 0.0)
-        joined.append((front, gt))
-    picks = torch.zeros_like(order)
-    picks[positions, gt] = pick % n_options
-    state = pick // n_options
-    for front, gt in reversed(joined):
-        flat = front.gather(-1, state[:, None])[:, 0]
-        picks[positions, gt], state = flat % n_options, flat // n_options
-    return picks
 
 
 @functools.cache
 def reduced_choices(cfg: ScenarioConfig) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """Every reduced joint choice as (offload_1..K, power_1..K) [5^K, 2K] at the defaults, with its offload flags and
-    total transmit powers (W) [5^K, K]: built once per scenario (``best_choices`` runs on every slot of
-    ExactAllocationPolicy), never modified."""
+    total transmit powers (W) [5^K, K]: only where ``exact_search`` enumerates them (decoding='optimal', at most
+    EXHAUSTIVE_LIMIT choices x orders), built once per scenario, never modified."""
     k = cfg.num_gts
     options, totals = total_power_options(cfg)
     picks = torch.cartesian_prod(*[torch.arange(len(options))] * k).reshape(-1, k)
@@ -296,22 +232,24 @@ def _coordinate_ascent(cfg, gain, cycles, data, sweeps: int = 4):
     return rate_ok, rate_all, choice_ok, choice_all
 
 
-def _frontier_table(cfg, gain, cycles, data, options, totals, enumerate_best):
-    """``_best`` of a chunk of positions by ``frontier_best``, its choices scored by the env's own rates
-    (``reduced_choice_rates``): where float rounding makes a compliant choice fail C10 there, those positions are
-    enumerated instead, so every compliant entry is compliant in the env."""
-    found = []
-    for compliant in (True, False):
-        picks = frontier_best(cfg, gain, cycles, data, compliant=compliant)
+def _frontier_table(cfg, gain, cycles, data, options, totals):
+    """``_best`` of positions by ``frontier_search``, its choices scored by the env's own rates
+    (``reduced_choice_rates``), which also judge each borderline C10 case; a compliant pick that fails C10 there
+    is an error, never a silent entry."""
+
+    def scored(picks: torch.Tensor, rows: torch.Tensor | slice = slice(None)):
         power_w = totals[picks].to(gain.dtype)[:, None, :] * cfg.p_max_w
-        rate, c10 = reduced_choice_rates(cfg, gain, picks[:, None, :] > 0, power_w, cycles, data)
-        found.append((rate[:, 0], c10[:, 0], torch.cat([options[picks, 0], options[picks, 1]], -1)))
-    (rate_ok, c10_ok, choice_ok), (rate_all, _, choice_all) = found
-    redo = c10_ok.nonzero()[:, 0]
-    rate_ok = rate_ok.masked_fill(c10_ok, -float("inf"))
-    if len(redo):
-        rate_ok[redo], _, choice_ok[redo], _ = enumerate_best(gain[redo])
-    return rate_ok, rate_all, choice_ok, choice_all
+        rate, c10 = reduced_choice_rates(cfg, gain[rows], picks[:, None, :] > 0, power_w, cycles, data)
+        return rate[:, 0], c10[:, 0]
+
+    found = frontier_search(cfg, gain, cycles, data, totals, lambda rows, picks: scored(picks, rows)[1])
+    rate_ok, c10_ok = scored(found.ok)
+    rate_all, _ = scored(found.best)
+    if bool((c10_ok & found.has_ok).any()):
+        raise RuntimeError(f"the frontier search's compliant choice fails C10 in the env's rates at "
+                           f"{int((c10_ok & found.has_ok).sum())} positions: widen frontier.C10_BAND")
+    choice = [torch.cat([options[picks, 0], options[picks, 1]], -1) for picks in (found.ok, found.best)]
+    return rate_ok.masked_fill(~found.has_ok, -float("inf")), rate_all, choice[0], choice[1]
 
 
 def position_grid(cfg: ScenarioConfig) -> torch.Tensor:
@@ -340,16 +278,17 @@ def best_choices(cfg: ScenarioConfig, gain: torch.Tensor, cycles: torch.Tensor, 
     """Best A among C10-compliant choices and among all [P], with the choices [P, 2K], at positions' gains [P, K].
 
     Exact over the reduced choices where ``reducible`` (and ``reduce``), searched along the order where
-    ``frontier_applies``, else enumerated; over all (1 + n_power)^K distinct choices, in chunks of positions, where
-    ``exact_search``; otherwise coordinate ascent. ``chunk_rows`` (positions x choices a chunk) keeps a chunk's
-    tensors small enough that the allocator reuses them instead of mapping fresh pages for each
-    (docs/benchmarks.md).
+    ``frontier_applies`` (both objectives in one pass), else enumerated; over all (1 + n_power)^K distinct choices,
+    in chunks of positions, where ``exact_search``; otherwise coordinate ascent. ``chunk_rows`` (positions x
+    choices a chunk) keeps a chunk's tensors small enough that the allocator reuses them instead of mapping fresh
+    pages for each (docs/benchmarks.md).
     """
     _check(cfg)
     reduced = reduce and reducible(cfg)
+    if reduced and frontier_applies(cfg):
+        return _frontier_table(cfg, gain, cycles, data, *total_power_options(cfg))
     exact = exact_search(cfg, reduce)
     if reduced:
-        options, totals = total_power_options(cfg)
         choices, offload, power_w = reduced_choices(cfg)
     else:
         choices = all_choices(cfg) if exact else None
@@ -360,11 +299,7 @@ def best_choices(cfg: ScenarioConfig, gain: torch.Tensor, cycles: torch.Tensor, 
         return choice_rates(cfg, part, choices, cycles, data)
 
     parts = []
-    if reduced and frontier_applies(cfg):
-        for start in range(0, gain.shape[0], FRONTIER_POSITIONS):
-            parts.append(_frontier_table(cfg, gain[start:start + FRONTIER_POSITIONS], cycles, data, options, totals,
-                                         lambda part: _best(*score(part), choices)))
-    elif exact:
+    if exact:
         step = max(1, chunk_rows // len(choices))
         for start in range(0, gain.shape[0], step):
             parts.append(_best(*score(gain[start:start + step]), choices))

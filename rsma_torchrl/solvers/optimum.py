@@ -19,11 +19,12 @@ import json
 import os
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
 import torch
 from torchrl.envs.utils import ExplorationType, set_exploration_type
+from tqdm import tqdm
 
 from rsma_torchrl.envs.config import OBSERVATION_FIELDS, ScenarioConfig
 from rsma_torchrl.envs.metrics import episode_metrics, summarize
@@ -39,6 +40,11 @@ OPTIMUM_VERSION = 2  # 2: sealed cache files
 CACHE_KIND = "dp-cache"
 CACHE_ENV = "RSMA_TORCHRL_CACHE"
 SOLVABLE_DECODINGS = ("priority", "gain", "optimal")
+
+
+def solving(items: Iterable, description: str, total: int | None = None) -> tqdm:
+    """``items`` with a progress bar of layouts solved and the time left (each a DP solve, seconds to minutes)."""
+    return tqdm(items, desc=description, total=total, unit="layout")
 
 
 def cache_dir() -> Path:
