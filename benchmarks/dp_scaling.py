@@ -18,6 +18,8 @@ import time
 
 import torch
 
+from rsma_torchrl.trainers.provenance import git_state
+
 
 def mul_rate(elements: int = 1 << 16, seconds: float = 2.0) -> float:
     """Float32 multiplies per second of ``torch.mul`` on two cache-resident 64k-element tensors."""
@@ -98,7 +100,8 @@ def main() -> None:
               f"{row['width_max']} |", flush=True)
     if args.json:
         with open(args.json, "w") as handle:
-            json.dump({"mul_rate": rate, "threads": args.threads, "seed": args.seed, "rows": rows}, handle, indent=1)
+            json.dump({"commit": git_state()["commit"], "mul_rate": rate, "threads": args.threads, "seed": args.seed,
+                       "rows": rows}, handle, indent=1)
     if args.plot:
         plot(rows, args.plot)
 
@@ -115,7 +118,7 @@ def plot(rows: list[dict], path: str) -> None:
     axes[0].plot(ks, [row["total_s"] for row in rows], "o-")
     axes[0].set(xlabel="K (GTs)", ylabel="dp_optimum s (one thread)", yscale="log")
     axes[1].plot(ks, [row["peak_gb"] for row in rows], "o-")
-    axes[1].set(xlabel="K (GTs)", ylabel="peak RSS GB")
+    axes[1].set(xlabel="K (GTs)", ylabel="peak RSS GB", ylim=(0, 1.2 * max(row["peak_gb"] for row in rows)))
     axes[2].plot(ks, [row["width_mean"] for row in rows], "o-", label="mean")
     axes[2].plot(ks, [row["width_p99"] for row in rows], "s--", label="99th percentile")
     axes[2].set(xlabel="K (GTs)", ylabel="front width (partial choices)", yscale="log")

@@ -30,6 +30,7 @@ from rsma_torchrl.envs.physics.multiple_access import fdma_rates, gain_order, pr
 
 C10_BAND = 1e-3  # relative: a rate this close to r_min may round to either side of C10 in the env
 BEAM = 4  # partial choices the first pass keeps: its complete choices are the exact pass's lower bounds
+BEAM_POSITIONS = 64  # the first pass runs for this many positions or more
 BOUND_STRIDE = 16  # the bound of the GTs still to join is evaluated at every 16th candidate by interference
 CANDIDATE_BUDGET = 1 << 19  # positions x candidates a group holds at once (~50 MB of working tensors)
 CANDIDATE_BYTES = 96  # working bytes a candidate costs at one step (the refusal's estimate)
@@ -309,6 +310,7 @@ def frontier_search(cfg: ScenarioConfig, gain: torch.Tensor, cycles: torch.Tenso
     a fraction of P_max, local first). ``violates(rows, picks)`` says whether picks [n, K] at positions ``rows``
     fail C10 in the env's own rates."""
     search = _Search(cfg, gain, cycles, data, totals)
+    if gain.shape[0] < BEAM_POSITIONS:  # a few positions (a slot's exact allocation): the first pass costs more
+        return search.run(violates)[0]
     _, known_all, known_safe = search.run(violates, beam=BEAM)
-    picks, _, _ = search.run(violates, known=(known_all, known_safe))
-    return picks
+    return search.run(violates, known=(known_all, known_safe))[0]

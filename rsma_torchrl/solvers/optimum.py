@@ -42,9 +42,9 @@ CACHE_ENV = "RSMA_TORCHRL_CACHE"
 SOLVABLE_DECODINGS = ("priority", "gain", "optimal")
 
 
-def solving(items: Iterable, description: str, total: int | None = None) -> tqdm:
+def solving(items: Iterable, description: str, total: int | None = None, disable: bool = False) -> tqdm:
     """``items`` with a progress bar of layouts solved and the time left (each a DP solve, seconds to minutes)."""
-    return tqdm(items, desc=description, total=total, unit="layout")
+    return tqdm(items, desc=description, total=total, unit="layout", disable=disable)
 
 
 def cache_dir() -> Path:
@@ -170,12 +170,11 @@ def dp_optimum(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float 
 
 def episode_optima(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float = 1.0) -> torch.Tensor:
     """The DP optimum's return for each env copy of a batch of terminals [B, ...] (each distinct placement
-    solved once), as a [B] tensor."""
-    optima, cache = [], {}
-    for i in range(terminals.gt_position.shape[0]):
-        one = GroundTerminals(*(value[i] for value in terminals))
-        key = optimum_key(cfg, one, discount)
-        if key not in cache:
-            cache[key] = dp_optimum(cfg, one, discount)["return"]
-        optima.append(cache[key])
-    return torch.tensor(optima, dtype=torch.float64)
+    solved once, with a progress bar where more than one is not yet cached), as a [B] tensor."""
+    layouts = [GroundTerminals(*(value[i] for value in terminals)) for i in range(terminals.gt_position.shape[0])]
+    keys = [optimum_key(cfg, one, discount) for one in layouts]
+    unique = dict(zip(keys, layouts))
+    unsolved = sum(not (cache_dir() / "dp" / f"{key}.json").is_file() for key in unique)
+    bar = solving(unique.items(), "DP optima", total=len(unique), disable=unsolved < 2)
+    returns = {key: dp_optimum(cfg, one, discount)["return"] for key, one in bar}
+    return torch.tensor([returns[key] for key in keys], dtype=torch.float64)
