@@ -8,6 +8,7 @@ import torch
 from conftest import TINY, run_recipe
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
+from rsma_torchrl.envs.terminals import fixed_layouts
 from rsma_torchrl.solvers import optimum as optimum_module
 from rsma_torchrl.solvers import reference_policy
 from rsma_torchrl.solvers.optimum import dp_optimum, optimum_key, solve_optimum
@@ -90,3 +91,16 @@ def test_noise_seed_evaluation_reports_the_mean_and_restores_the_chain(tmp_path,
     train(recipe_config(*TINY, "episodes=2", "eval.every_episodes=100", "eval.noise_seeds=3", "actor=mlp"),
           tmp_path / "mlp")
     assert "return_noise_mean" not in json.loads((tmp_path / "mlp" / "eval.json").read_text())
+
+
+def test_solving_several_layouts_shows_a_progress_bar_and_cached_ones_do_not(tmp_path, monkeypatch, capsys):
+    """episode_optima prints a bar of layouts solved (tqdm, on stderr) where two or more are unsolved; solved
+    again from the cache, it prints nothing."""
+    monkeypatch.setenv("RSMA_TORCHRL_CACHE", str(tmp_path))
+    cfg = SMALL.replace(num_slots=3)
+    terminals = fixed_layouts(cfg, [0, 1, 2], "cpu")
+    first = optimum_module.episode_optima(cfg, terminals)
+    err = capsys.readouterr().err
+    assert "DP optima" in err and "3/3" in err
+    again = optimum_module.episode_optima(cfg, terminals)
+    assert capsys.readouterr().err == "" and torch.equal(first, again)

@@ -22,6 +22,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+import numpy as np
 import torch
 
 from rsma_torchrl.envs.config import ScenarioConfig
@@ -65,6 +66,16 @@ def _tier(cfg: ScenarioConfig, offload: torch.Tensor, spectral: torch.Tensor) ->
     low, high = cfg.r_min * (1 - C10_BAND), cfg.r_min * (1 + C10_BAND)
     tier = torch.where(spectral >= high, SAFE, torch.where(spectral >= low, BORDERLINE, VIOLATING)).to(torch.int8)
     return tier.masked_fill(~offload, SAFE)
+
+
+def _stable_order(x: torch.Tensor) -> torch.Tensor:
+    """``torch.argsort(x, dim=-1, stable=True)`` of non-negative float32 rows [n, m], computed as numpy's sort of
+    int64 keys (the float's bits, which order as integers for x >= 0, above the column index): the same order,
+    ties by index, about 2.6x faster than torch's argsort on this project's CPUs (numpy's sort is vectorised)."""
+    bits = x.contiguous().numpy().view(np.int32).astype(np.int64)
+    keys = (bits << 32) | np.arange(x.shape[-1], dtype=np.int64)
+    keys.sort(axis=-1)
+    return torch.from_numpy(keys & 0xFFFFFFFF)
 
 
 def _exclusive_cummax(x: torch.Tensor) -> torch.Tensor:
@@ -223,7 +234,7 @@ class _Search:
     def _step(self, group: _Group, known: tuple | None, beam: int | None) -> list[_Group]:
         """One GT joins: the candidates' fronts, compacted; groups whose widths differ widely split apart."""
         value, tier, alive_all, alive_ok, later = self._candidates(group)
-        by_interference = torch.argsort(later, dim=-1, stable=True)
+        by_interference = _stable_order(later)
         later, value, tier = (x.gather(-1, by_interference) for x in (later, value, tier))
         alive_all, alive_ok = alive_all.gather(-1, by_interference), alive_ok.gather(-1, by_interference)
         minus = torch.full_like(value, -float("inf"))
