@@ -86,3 +86,13 @@ def test_a_front_that_would_not_fit_is_refused_naming_num_gts(monkeypatch):
     gts = RsmaMecEnv(cfg, batch_size=1, seed=0).terminals
     with pytest.raises(ValueError, match=r"num_gts=8 is invalid for the exact allocation: .* GB"):
         allocation_table(cfg, gts.gt_position[0], gts.task_cycles[0], gts.task_data[0])
+
+
+def test_the_candidates_order_is_torchs_stable_argsort():
+    """frontier's numpy-keyed sort orders as ``torch.argsort(stable=True)``: ties (repeated values, zeros, the
+    padding's +inf) by index."""
+    generator = torch.Generator().manual_seed(0)
+    x = torch.randint(0, 50, (64, 300), generator=generator).float() * torch.rand(1, generator=generator)
+    x[:, -40:] = float("inf")
+    x[:, :5] = 0.0
+    assert torch.equal(frontier._stable_order(x), torch.argsort(x, dim=-1, stable=True))
