@@ -34,8 +34,8 @@ BEAM = 4  # partial choices the first pass keeps: its complete choices are the e
 BEAM_POSITIONS = 64  # the first pass runs for this many positions or more
 BOUND_STRIDE = 16  # the bound of the GTs still to join is evaluated at every 16th candidate by interference
 CANDIDATE_BUDGET = 1 << 19  # positions x candidates a group holds at once (~50 MB of working tensors)
-CANDIDATE_BYTES = 96  # working bytes a candidate costs at one step (the refusal's estimate)
-MAX_FRONT_BYTES = 4 << 30  # one position's front above this is refused
+CANDIDATE_BYTES = 128  # working bytes a candidate costs at one step, an upper estimate (the refusal's)
+MAX_FRONT_BYTES = 1 << 30  # one position's front above this is refused (K = 20 needs at most ~0.05 GB)
 SAFE, BORDERLINE, VIOLATING = 0, 1, 2
 
 
