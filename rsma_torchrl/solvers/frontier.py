@@ -185,6 +185,7 @@ class _Search:
         return torch.minimum(alone_all, pooled), torch.minimum(alone_ok, pooled)
 
     def start(self, rows: torch.Tensor) -> _Group:
+        """The positions ``rows`` before any GT has joined: one empty partial choice each."""
         n = len(rows)
         zeros = torch.zeros(n, 1, dtype=self.gain.dtype)
         ones = torch.ones(n, 1, dtype=torch.bool)

@@ -1,5 +1,6 @@
 # @package _global_
-# Regime map axis: the number of ground terminals K (K = 5: the DP's reduced enumeration, about 40 s a layout); the other parameters at the default scenario's.
+# Regime map axis: the number of ground terminals K (K = 5: about 40 s a layout when the map ran, by the reduced
+# enumeration; 4 s by the frontier search now); the other parameters at the default scenario's.
 axis: env.num_gts
 hydra:
   sweeper:
