@@ -1,12 +1,14 @@
 """The named benchmark suite (rsma_torchrl.benchmark): solve a family's answer key, or write the suite's table.
 
     python recipes/benchmark.py --solve default scarce      # -> rsma_torchrl/benchmark_keys/<family>.json
+    python recipes/benchmark.py --add-heuristics default    # the heuristics a committed key lacks, scored into it
     python recipes/benchmark.py --table                     # -> results/benchmark/suite.csv, suite_summary.csv
     python recipes/benchmark.py --learners scarce           # -> results/benchmark/learning_scarce{,_summary}.csv
 
 ``--solve`` solves the exact DP optimum of each held-out layout of the family (cached on disk, about 3 s a layout
-for K = 3 and 40 s for K = 5 at one thread) and scores the training-free heuristics (centroid, hover, one-step
-greedy) against it; the key records the family's fingerprint and the commit. ``--table`` reads every key into
+for K = 3, 4 s for K = 5 and 4 min for K = 20 at one thread) and scores the training-free heuristics (centroid,
+centroid-exact, hover, one-step greedy) against it; the key records the family's fingerprint and the commit.
+``--add-heuristics`` scores into a committed key the heuristics it lacks, with the commit that scored them. ``--table`` reads every key into
 one row per (family, method, layout) with ``optimality``, and its summary (mean, 95 % t interval, worst layout).
 ``--learners`` puts the per-layout agents trained on a family (``figure=study profile=final family=<name>``, in
 ``results/benchmark/learning/<name>/``) beside the heuristics and the optimum on the same layouts, paired by layout.
@@ -45,6 +47,23 @@ def solve(name: str) -> Path:
     path.write_text(json.dumps(key, indent=1))
     key["heuristics"] = {method: [row["return"] for row in score(lambda env, m=method: reference_policy(m, env), name)]
                          for method in HEURISTICS}
+    path.write_text(json.dumps(key, indent=1))
+    return path
+
+
+def add_heuristics(name: str) -> Path:
+    """Score the HEURISTICS that family ``name``'s committed key lacks against its optima and add them, each with
+    the commit that scored it (``heuristics_commit``); scores already in the key are never rewritten."""
+    state = git_state()
+    if state["dirty"]:
+        raise SystemExit("error: the checkout has uncommitted changes: commit before scoring into an answer key, so "
+                         "that its commit says what scored it")
+    path, key = KEYS / f"{name}.json", answer_key(name)
+    for method in HEURISTICS:
+        if method not in key["heuristics"]:
+            key["heuristics"][method] = [row["return"] for row in
+                                         score(lambda env, m=method: reference_policy(m, env), name)]
+            key.setdefault("heuristics_commit", {})[method] = state["commit"]
     path.write_text(json.dumps(key, indent=1))
     return path
 
@@ -141,14 +160,17 @@ def cross_layout_rows(name: str, layouts: dict[int, dict], trained: list[int]) -
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--solve", nargs="+", choices=sorted(FAMILIES), default=[])
+    parser.add_argument("--add-heuristics", nargs="+", choices=sorted(FAMILIES), default=[])
     parser.add_argument("--table", action="store_true")
     parser.add_argument("--learners", nargs="+", choices=sorted(FAMILIES), default=[])
     args = parser.parse_args()
-    if not args.solve and not args.table and not args.learners:
-        parser.error("give --solve FAMILY ..., --table and/or --learners FAMILY ...")
+    if not args.solve and not args.add_heuristics and not args.table and not args.learners:
+        parser.error("give --solve FAMILY ..., --add-heuristics FAMILY ..., --table and/or --learners FAMILY ...")
     torch.set_num_threads(1)
     for name in args.solve:
         print(f"{name}: {solve(name)}")
+    for name in args.add_heuristics:
+        print(f"{name}: {add_heuristics(name)}")
     if args.table:
         print(table())
     for name in args.learners:
