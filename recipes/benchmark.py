@@ -8,8 +8,9 @@
 ``--solve`` solves the exact DP optimum of each held-out layout of the family (cached on disk, about 3 s a layout
 for K = 3, 4 s for K = 5 and 4 min for K = 20 at one thread) and scores the training-free heuristics (centroid,
 centroid-exact, hover, one-step greedy) against it; the key records the family's fingerprint and the commit.
-``--add-heuristics`` scores into a committed key the heuristics it lacks, with the commit that scored them. ``--table`` reads every key into
-one row per (family, method, layout) with ``optimality``, and its summary (mean, 95 % t interval, worst layout).
+``--add-heuristics`` scores into a committed key the heuristics it lacks, with the commit that scored them.
+``--table`` reads every key into one row per (family, method, layout) with ``optimality``, and its summary (mean,
+95 % t interval, worst layout).
 ``--learners`` puts the per-layout agents trained on a family (``figure=study profile=final family=<name>``, in
 ``results/benchmark/learning/<name>/``) beside the heuristics and the optimum on the same layouts, paired by layout.
 """
