@@ -52,19 +52,15 @@ def solve(name: str) -> Path:
     return path
 
 
-def add_heuristics(name: str) -> Path:
+def add_heuristics(name: str, commit: str) -> Path:
     """Score the HEURISTICS that family ``name``'s committed key lacks against its optima and add them, each with
-    the commit that scored it (``heuristics_commit``); scores already in the key are never rewritten."""
-    state = git_state()
-    if state["dirty"]:
-        raise SystemExit("error: the checkout has uncommitted changes: commit before scoring into an answer key, so "
-                         "that its commit says what scored it")
+    the ``commit`` that scored it (``heuristics_commit``); scores already in the key are never rewritten."""
     path, key = KEYS / f"{name}.json", answer_key(name)
     for method in HEURISTICS:
         if method not in key["heuristics"]:
             key["heuristics"][method] = [row["return"] for row in
                                          score(lambda env, m=method: reference_policy(m, env), name)]
-            key.setdefault("heuristics_commit", {})[method] = state["commit"]
+            key.setdefault("heuristics_commit", {})[method] = commit
     path.write_text(json.dumps(key, indent=1))
     return path
 
@@ -170,8 +166,13 @@ def main() -> None:
     torch.set_num_threads(1)
     for name in args.solve:
         print(f"{name}: {solve(name)}")
-    for name in args.add_heuristics:
-        print(f"{name}: {add_heuristics(name)}")
+    if args.add_heuristics:
+        state = git_state()  # checked once: each key scored into makes the checkout differ from its commit
+        if state["dirty"]:
+            raise SystemExit("error: the checkout has uncommitted changes: commit before scoring into an answer key, "
+                             "so that its commit says what scored it")
+        for name in args.add_heuristics:
+            print(f"{name}: {add_heuristics(name, state['commit'])}")
     if args.table:
         print(table())
     for name in args.learners:
