@@ -125,3 +125,26 @@ def test_the_familys_cross_layout_policies_never_saw_a_held_out_layout():
         rows = recipe.cross_layout_rows(name, layouts, list(held_out))
         assert {row["layout"] for row in rows} == set(held_out)
         assert all(0 < row["optimality"] <= 1 + 1e-6 for row in rows)
+
+
+def test_add_heuristics_scores_what_a_key_lacks_and_rewrites_nothing(tmp_path, monkeypatch):
+    """recipes/benchmark.py --add-heuristics: a key without centroid-exact gets it (the committed scores again, to
+    1e-5) with the commit that scored it; the heuristics it had are left as they were."""
+    import importlib.util
+    import json
+
+    spec = importlib.util.spec_from_file_location("benchmark_recipe", ROOT / "recipes" / "benchmark.py")
+    recipe = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(recipe)
+    committed = answer_key("default")
+    lacking = json.loads(json.dumps(committed))
+    del lacking["heuristics"]["centroid-exact"], lacking["heuristics_commit"]
+    lacking["heuristics"]["centroid"] = [0.0] * len(HELD_OUT_SEEDS)  # a score already there is never rescored
+    (tmp_path / "default.json").write_text(json.dumps(lacking))
+    monkeypatch.setattr(recipe, "KEYS", tmp_path)
+    monkeypatch.setattr(benchmark, "KEYS", tmp_path)
+    key = json.loads(recipe.add_heuristics("default", "abc123").read_text())
+    assert key["heuristics"]["centroid"] == [0.0] * len(HELD_OUT_SEEDS) and key["heuristics_commit"] == {
+        "centroid-exact": "abc123"}
+    for new, old in zip(key["heuristics"]["centroid-exact"], committed["heuristics"]["centroid-exact"]):
+        assert math.isclose(new, old, rel_tol=1e-5)
