@@ -96,3 +96,10 @@ def test_the_candidates_order_is_torchs_stable_argsort():
     x[:, -40:] = float("inf")
     x[:, :5] = 0.0
     assert torch.equal(frontier._stable_order(x), torch.argsort(x, dim=-1, stable=True))
+
+
+def test_the_frontier_search_finds_the_enumerations_best_at_eight_terminals(monkeypatch):
+    """K = 8, the largest K the enumeration of 5^K choices reaches in a test's time (99 positions, ~5 s)."""
+    cfg = ScenarioConfig(num_gts=8, area_x=20.0, area_y=20.0, r_min=0.5)
+    searched, enumerated, _ = tables(cfg, 0, monkeypatch)
+    assert_same(searched, enumerated)
