@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import subprocess
 import sys
@@ -91,8 +92,8 @@ def main() -> None:
         with tempfile.TemporaryDirectory() as cache:
             out = subprocess.run([sys.executable, __file__, "--child", str(k), "--seed", str(args.seed),
                                   "--threads", str(args.threads)], capture_output=True, text=True, check=True,
-                                 env={**__import__("os").environ, "RSMA_TORCHRL_CACHE": cache})
-        row = json.loads(out.stdout.strip().splitlines()[-1]) | {"g_muls": 0.0}
+                                 env={**os.environ, "RSMA_TORCHRL_CACHE": cache})
+        row = json.loads(out.stdout.strip().splitlines()[-1])
         row["g_muls"] = row["total_s"] * rate / 1e9
         rows.append(row)
         print(f"| {k} | {row['table_s']:.1f} | {row['solve_s']:.1f} | {row['replay_s']:.1f} | {row['total_s']:.1f} | "

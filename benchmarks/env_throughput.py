@@ -72,5 +72,6 @@ def main() -> None:
             print(f"| gymnasium.make_vec(vector_entry_point), {copies} copies | {rate:,.0f} | "
                   f"{rate / gym_rate:,.0f}x |")
 
+
 if __name__ == "__main__":
     main()

@@ -36,18 +36,28 @@ RESULTS = Path(__file__).resolve().parents[1] / "results" / "benchmark"
 HEADLINE = RESULTS.parent / "learning" / "headline.csv"  # the same rows at the default scenario, layouts 0-4
 
 
-def solve(name: str) -> Path:
-    """Write family ``name``'s answer key: the optima first, then the heuristics' scores against them."""
+def clean_commit(action: str) -> str:
+    """The checkout's commit, refused while tracked files differ from it: what ``action`` writes names that commit."""
     state = git_state()
     if state["dirty"]:
-        raise SystemExit("error: the checkout has uncommitted changes: commit before solving an answer key, so "
-                         "that its commit says what solved it")
+        raise SystemExit(f"error: the checkout has uncommitted changes: commit before {action}, so that its commit "
+                         "says what made it")
+    return state["commit"]
+
+
+def heuristic_returns(method: str, name: str) -> list[float]:
+    """The return of the reference policy ``method`` on each held-out layout of family ``name``."""
+    return [row["return"] for row in score(lambda env: reference_policy(method, env), name)]
+
+
+def solve(name: str) -> Path:
+    """Write family ``name``'s answer key: the optima first, then the heuristics' scores against them."""
+    commit = clean_commit("solving an answer key")
     KEYS.mkdir(exist_ok=True)
     path = KEYS / f"{name}.json"
-    key = solve_answer_key(name, state["commit"])
+    key = solve_answer_key(name, commit)
     path.write_text(json.dumps(key, indent=1))
-    key["heuristics"] = {method: [row["return"] for row in score(lambda env, m=method: reference_policy(m, env), name)]
-                         for method in HEURISTICS}
+    key["heuristics"] = {method: heuristic_returns(method, name) for method in HEURISTICS}
     path.write_text(json.dumps(key, indent=1))
     return path
 
@@ -58,8 +68,7 @@ def add_heuristics(name: str, commit: str) -> Path:
     path, key = KEYS / f"{name}.json", answer_key(name)
     for method in HEURISTICS:
         if method not in key["heuristics"]:
-            key["heuristics"][method] = [row["return"] for row in
-                                         score(lambda env, m=method: reference_policy(m, env), name)]
+            key["heuristics"][method] = heuristic_returns(method, name)
             key.setdefault("heuristics_commit", {})[method] = commit
     path.write_text(json.dumps(key, indent=1))
     return path
@@ -167,12 +176,9 @@ def main() -> None:
     for name in args.solve:
         print(f"{name}: {solve(name)}")
     if args.add_heuristics:
-        state = git_state()  # checked once: each key scored into makes the checkout differ from its commit
-        if state["dirty"]:
-            raise SystemExit("error: the checkout has uncommitted changes: commit before scoring into an answer key, "
-                             "so that its commit says what scored it")
+        commit = clean_commit("scoring into an answer key")  # once: each key scored into dirties the checkout
         for name in args.add_heuristics:
-            print(f"{name}: {add_heuristics(name, state['commit'])}")
+            print(f"{name}: {add_heuristics(name, commit)}")
     if args.table:
         print(table())
     for name in args.learners:

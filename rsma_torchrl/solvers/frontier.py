@@ -112,7 +112,7 @@ class _Group:
 
     def trimmed(self) -> _Group:
         """The group with its front cut to the widest of its own positions' (entries are kept first)."""
-        w = max(int((self.alive_all | self.alive_ok).sum(-1).max()), 1) if len(self.rows) else 1
+        w = max(int((self.alive_all | self.alive_ok).sum(-1).max()), 1)
         return _Group(self.rows, self.position, self.interference[:, :w], self.value[:, :w], self.tier[:, :w],
                       self.alive_all[:, :w], self.alive_ok[:, :w], self.width, self.history)
 

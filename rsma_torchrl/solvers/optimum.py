@@ -151,6 +151,11 @@ def replay_optimum(cfg: ScenarioConfig, terminals: GroundTerminals, table: Alloc
             "value_from_start": float(solution.values[0, start_state(cfg)]), "exact": table.exact}
 
 
+def _optimum_path(key: str, directory: Path | None = None) -> Path:
+    """The cache file of the optimum of ``key`` (``optimum_key``)."""
+    return (directory or cache_dir()) / "dp" / f"{key}.json"
+
+
 def dp_optimum(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float = 1.0,
                directory: Path | None = None) -> dict:
     """The cached optimum of this (scenario, terminals, discount), solved and stored on a miss."""
@@ -159,7 +164,7 @@ def dp_optimum(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float 
                          f"deterministic order, one of {SOLVABLE_DECODINGS}, and under 'optimal' at most "
                          f"{EXHAUSTIVE_LIMIT:,} choices x SIC orders per position (num_gts <= 2 for rsma)")
     inputs = _inputs(cfg, terminals, discount)
-    path = (directory or cache_dir()) / "dp" / f"{optimum_key(cfg, terminals, discount)}.json"
+    path = _optimum_path(optimum_key(cfg, terminals, discount), directory)
     stored = _read_cache(path, _load_optimum)
     if stored is not None and stored["inputs"] == inputs:
         return stored["optimum"]
@@ -174,7 +179,7 @@ def episode_optima(cfg: ScenarioConfig, terminals: GroundTerminals, discount: fl
     layouts = [GroundTerminals(*(value[i] for value in terminals)) for i in range(terminals.gt_position.shape[0])]
     keys = [optimum_key(cfg, one, discount) for one in layouts]
     unique = dict(zip(keys, layouts))
-    unsolved = sum(not (cache_dir() / "dp" / f"{key}.json").is_file() for key in unique)
+    unsolved = sum(not _optimum_path(key).is_file() for key in unique)
     bar = solving(unique.items(), "DP optima", total=len(unique), disable=unsolved < 2)
     returns = {key: dp_optimum(cfg, one, discount)["return"] for key, one in bar}
     return torch.tensor([returns[key] for key in keys], dtype=torch.float64)
