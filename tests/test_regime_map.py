@@ -51,3 +51,31 @@ def test_an_axis_run_writes_the_map_with_the_optimum_at_one(tmp_path):
                                                              (50.0, "centroid")]
     assert all(r["optimality_min"] <= r["optimality_mean"] for r in summary)
     assert (tmp_path / "results" / "regime_map.png").stat().st_size > 1000
+
+
+def test_the_written_map_is_merged_a_point_run_again_replacing_its_rows(tmp_path):
+    from rsma_torchrl.experiments.regime_map import merged_rows
+
+    def row(axis, value, method, layout, optimality):
+        return {"axis": axis, "value": value, "method": method, "layout": layout, "optimality": optimality}
+
+    written = [row("env.num_gts", 5, "dp", 0, 1.0), row("env.num_gts", 5, "greedy", 0, 0.9),
+               row("env.f_gt", 1.0, "greedy", 0, 0.8)]
+    new = [row("env.num_gts", 5, "greedy", 0, 0.95), row("env.num_gts", 20, "dp", 0, 1.0)]
+    merged = merged_rows(new, written)
+    assert [(r["axis"], r["value"], r["method"], r["optimality"]) for r in merged] == [
+        ("env.num_gts", 5, "greedy", 0.95), ("env.num_gts", 20, "dp", 1.0), ("env.num_gts", 5, "dp", 1.0),
+        ("env.f_gt", 1.0, "greedy", 0.8)]
+
+
+def test_an_empty_run_root_rewrites_the_committed_map_byte_identical(tmp_path):
+    import shutil
+
+    from rsma_torchrl.experiments.regime_map import write_regime_map
+
+    (tmp_path / "root").mkdir()
+    shutil.copy(ROOT / "results" / "benchmark" / "regime_map.csv", tmp_path / "regime_map.csv")
+    params = list(OmegaConf.load(CONF / "figure" / "regime_map.yaml").figure.params)
+    write_regime_map(tmp_path / "root", tmp_path, params)
+    for name in ("regime_map.csv", "regime_map_summary.csv"):
+        assert (tmp_path / name).read_bytes() == (ROOT / "results" / "benchmark" / name).read_bytes(), name

@@ -4,7 +4,9 @@ The map's runs are one multirun per axis (``figure=regime_map profile=map grid=r
 ``<root>/<axis>/``): every job evaluates one method (the DP optimum, the centroid, hover and one-step greedy
 heuristics) on the layouts of seeds 0..9 at one point of the axis, the other parameters at their defaults; the
 corners vary several at once. ``write_regime_map`` reads every axis under the root into one tidy table (a row per
-axis, value, method and layout), its summary (mean, 95 % t interval, worst layout) and the figure.
+axis, value, method and layout), its summary (mean, 95 % t interval, worst layout) and the figure. The run
+directories are not kept, so the table already written is merged in: a point run again replaces its rows, the
+others stay as they were.
 """
 
 from __future__ import annotations
@@ -135,13 +137,21 @@ def plot_map(summary: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
+def merged_rows(new: list[dict], written: list[dict]) -> list[dict]:
+    """The new rows, and the rows already written of every (axis, value, method) the new ones do not cover."""
+    covered = {(r["axis"], r["value"], r["method"]) for r in new}
+    return new + [r for r in written if (r["axis"], r["value"], r["method"]) not in covered]
+
+
 def write_regime_map(root: str | Path, out_dir: str | Path, params: list[str]) -> dict[str, Path]:
-    """``regime_map.csv`` (tidy), ``regime_map_summary.csv`` and ``regime_map.png`` from every axis under ``root``."""
+    """``regime_map.csv`` (tidy), ``regime_map_summary.csv`` and ``regime_map.png`` from every axis under ``root``,
+    merged with the ``regime_map.csv`` already in ``out_dir``."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    rows = sorted(map_rows(root, params), key=_order)
     paths = {"runs": out_dir / "regime_map.csv", "summary": out_dir / "regime_map_summary.csv",
              "figure": out_dir / "regime_map.png"}
+    written = read_csv(paths["runs"]) if paths["runs"].is_file() else []
+    rows = sorted(merged_rows(map_rows(root, params), written), key=_order)
     write_csv(rows, paths["runs"])
     summary = sorted(map_summary(rows), key=_order)
     write_csv(summary, paths["summary"])
