@@ -16,10 +16,12 @@ import argparse
 from pathlib import Path
 
 import torch
+import yaml
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from rsma_torchrl.analysis.study import write_headline, write_part
+from rsma_torchrl.analysis.row_tables import RowTables
+from rsma_torchrl.analysis.study import Headline, write_headline, write_part
 from rsma_torchrl.experiments import aggregate
 from rsma_torchrl.experiments.aggregate import write_csv
 from rsma_torchrl.experiments.claims import check_claims, claims_markdown
@@ -35,28 +37,16 @@ from rsma_torchrl.imitation.comparison import (
 CONF = Path(__file__).resolve().parent / "conf"
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 LEARNING = RESULTS / "learning"
-# the warm-started per-layout rows of results/learning/final and the same agents from scratch, layouts 0-4
-WARM_STARTS = ("sac-mlp-init-imitation", "sac-mlp-init-imitation-delay2500",
-               "sac-mlp-init-imitation500-delay2500-prior1", "sac-mlp-init-imitation500-delay2500-prior0.1",
-               "sac-mlp-init-imitation500-prior0.1", "sac-mlp-exact-init-imitation500-prior0.1",
-               "sac-mlp-exact-init-imitation500-prior0.1-ema", "sac-mlp-exact-init-imitation500-prior0.01-ema",
-               "sac-mlp-exact-init-imitation500-prior0.01", "sac-mlp-exact-init-imitation500-prior0.01-seed5",
-               "sac-mlp-exact-init-imitation500-prior0.03", "sac-mlp-exact-init-imitation500-prior0.03-kept",
-               "sac-mlp-exact-init-imitation500-prior0.03-kept-seed5",
-               "sac-mlp-exact-init-imitation500-prior0.03-kept-seed10",
-               "sac-mlp-exact-init-imitation500-delay2500-prior0.1",
-               "sac-mlp-paper", "sac-mlp-exact", "sac-mlp-exact-kept", "ppors-init-imitation", "ppors-paper")
-# (warm start, the agent it is compared with), paired by layout at each budget: warm_start_comparisons.csv
-WARM_START_PAIRS = (("sac-mlp-init-imitation500-prior0.1", "sac-mlp-paper"),
-                    ("sac-mlp-exact-init-imitation500-prior0.1", "sac-mlp-exact"),
-                    ("sac-mlp-exact-init-imitation500-prior0.01", "sac-mlp-exact"),
-                    ("sac-mlp-exact-init-imitation500-prior0.01-seed5", "sac-mlp-exact"),
-                    ("sac-mlp-exact-init-imitation500-prior0.03", "sac-mlp-exact"),
-                    ("sac-mlp-exact-init-imitation500-prior0.03-kept", "sac-mlp-exact-kept"),
-                    ("sac-mlp-exact-init-imitation500-prior0.03-kept-seed5", "sac-mlp-exact-kept"),
-                    ("sac-mlp-exact-init-imitation500-prior0.03-kept-seed10", "sac-mlp-exact-kept"),
-                    ("sac-mlp-exact-init-imitation500-prior0.1", "sac-mlp-init-imitation500-prior0.1"),
-                    ("sac-mlp-exact", "sac-mlp-paper"), ("ppors-init-imitation", "ppors-paper"))
+
+
+def row_tables() -> RowTables:
+    """Every table entry of the study's rows (their method.tables)."""
+    return RowTables.read(CONF / "row")
+
+
+def beside_rows() -> dict:
+    """The tables' members that are not study rows (conf/tables.yaml)."""
+    return yaml.safe_load((CONF / "tables.yaml").read_text())
 
 
 def study_part(part: str) -> dict[str, Path]:
@@ -64,7 +54,8 @@ def study_part(part: str) -> dict[str, Path]:
     with initialize_config_dir(config_dir=str(CONF), version_base=None):
         cfg = compose("experiments", overrides=["figure=study", f"profile={part}"])
     figure = OmegaConf.to_container(cfg.figure, resolve=True)
-    return write_part(LEARNING / part, cfg.episodes, cfg.population, figure["pairs"], figure["references"])
+    return write_part(LEARNING / part, row_tables(), cfg.episodes, cfg.population, figure["pairs"],
+                      figure["references"])
 
 
 def generalisation_part(profile: str) -> dict[str, Path]:
@@ -84,21 +75,22 @@ def imitation_runs(directory: Path) -> dict[str, list[Path]]:
 def demonstrations() -> dict[str, Path]:
     """Rebuild ``results/demonstrations/``: the imitation runs (``imitation-<actor>/seed_<i>/``) beside the
     generalisation part's cross-layout RL policies and the centroid, on the same 20 held-out layouts."""
-    out = RESULTS / "demonstrations"
-    paths = write_comparison(out, imitation_runs(out), RESULTS / "generalisation" / "generalise",
-                             ("centroid", "sac_mlp_envs8", "sac_mlp", "gdrs_tuned"),
+    out, beside, tables = RESULTS / "demonstrations", beside_rows()["demonstrations"], row_tables()
+    paths = write_comparison(out, imitation_runs(out), RESULTS / "generalisation" / beside["generalisation"],
+                             beside["methods"],
                              "one policy for every layout, 20 held-out layouts: % of each layout's DP optimum")
     k5 = out / "k5"
     if k5.is_dir():
         title = "one policy for every layout, K = 5, 20 held-out layouts: % of each layout's DP optimum"
         k5_paths = write_scenario_comparison(k5, imitation_runs(k5), title)
         paths |= {f"k5_{name}": path for name, path in k5_paths.items()}
-    rows = warm_start_rows(LEARNING / "final", WARM_STARTS)
+    rows = warm_start_rows(LEARNING / "final", [e.row for e in tables.table("warm_start")])
     paths |= {"warm_start": out / "warm_start.csv", "warm_start_summary": out / "warm_start_summary.csv",
               "warm_start_comparisons": out / "warm_start_comparisons.csv"}
     write_csv(rows, paths["warm_start"])
     write_csv(warm_start_summary(rows), paths["warm_start_summary"])
-    write_csv(warm_start_comparisons(rows, WARM_START_PAIRS), paths["warm_start_comparisons"])
+    pairs = [(e.row, e["compare_with"]) for e in tables.table("warm_start_comparisons")]
+    write_csv(warm_start_comparisons(rows, pairs), paths["warm_start_comparisons"])
     return paths
 
 
@@ -132,7 +124,7 @@ def main() -> None:
     if args.study:
         print("\n".join(f"{k}: {v}" for k, v in study_part(args.study).items()))
     if args.headline:
-        print(write_headline(LEARNING))
+        print(write_headline(LEARNING, Headline.of(row_tables(), beside_rows()["headline"])))
     if args.generalisation:
         print("\n".join(f"{k}: {v}" for k, v in generalisation_part(args.generalisation).items()))
     if args.demonstrations:

@@ -25,11 +25,12 @@ from pathlib import Path
 import torch
 
 from rsma_torchrl.analysis.stats import group_rows, mean_ci, paired_difference
-from rsma_torchrl.analysis.study import member_rows, row_names
+from rsma_torchrl.analysis.study import member_evaluations, row_names
 from rsma_torchrl.benchmark import FAMILIES, KEYS, answer_key, score, solve_answer_key
 from rsma_torchrl.experiments.aggregate import read_csv, write_csv
 from rsma_torchrl.solvers import reference_policy
 from rsma_torchrl.trainers.provenance import git_state
+from rsma_torchrl.trainers.run_result import RunResult
 
 HEURISTICS = ("centroid", "centroid-exact", "hover", "greedy")  # scored into each key solved from now on
 RESULTS = Path(__file__).resolve().parents[1] / "results" / "benchmark"
@@ -109,7 +110,7 @@ def learners(name: str) -> dict[str, Path]:
     layouts = {layout["seed"]: layout for layout in key["layouts"]}
     part = RESULTS / "learning" / name
     rows = []
-    for run in member_rows(part, row_names(part)):
+    for run in member_evaluations(part, row_names(part)):
         optimum = layouts[run["layout_seed"]]["return"]
         if abs(run["optimum"] - optimum) > 1e-5 * abs(optimum):
             raise ValueError(f"{part / run['method']}: layout {run['layout_seed']}'s optimum {run['optimum']} is not "
@@ -150,9 +151,8 @@ def cross_layout_rows(name: str, layouts: dict[int, dict], trained: list[int]) -
     mean over the run's training seeds."""
     returns: dict[tuple[str, int], list[float]] = {}
     for path in sorted((RESULTS / "cross_layout" / name).glob("*/seed_*/eval.json")):
-        result = json.loads(path.read_text())
-        outcome = result["held_out"]
-        for seed, value, optimum in zip(result["held_out_seeds"], outcome["return"], outcome["optimum"]):
+        outcome = RunResult.read(path).held_out
+        for seed, value, optimum in zip(outcome.seeds, outcome["return"], outcome["optimum"]):
             if abs(optimum - layouts[seed]["return"]) > 1e-5 * abs(optimum):
                 raise ValueError(f"{path}: layout {seed}'s optimum {optimum} is not the answer key's "
                                  f"{layouts[seed]['return']}")

@@ -15,7 +15,6 @@ that picks the stage kept) and config.yaml (the config and the commit).
 from __future__ import annotations
 
 import csv
-import json
 from pathlib import Path
 
 import hydra
@@ -43,21 +42,15 @@ def main(cfg: DictConfig) -> None:
     if cfg.threads is not None:
         torch.set_num_threads(cfg.threads)
     write_run_config(run_dir, OmegaConf.to_container(cfg, resolve=True), 0)
-    result = imitate(env, actor, config, cfg.seed, cfg.mish)
-    save_policy(run_dir / "policy.pt", result["policy"], actor, env, {**git_state(), "seed": cfg.seed})
+    learned = imitate(env, actor, config, cfg.seed, cfg.mish)
+    save_policy(run_dir / "policy.pt", learned.policy, actor, env, {**git_state(), "seed": cfg.seed})
     with (run_dir / "curve.csv").open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(result["curve"][0]))
+        writer = csv.DictWriter(f, fieldnames=list(learned.curve[0]))
         writer.writeheader()
-        writer.writerows(result["curve"])
-    final = result["curve"][result["kept"]]
-    summary = {"agent": f"imitation-{actor.name}", "optimality": final["optimality"],
-               "optimality_worst": final["optimality_worst"], "held_out_seeds": list(config.held_out_seeds),
-               "held_out": result["held_out"], "stages": result["stages"], "kept_stage": result["kept"],
-               "dp_solves": result["dp_solves"], "dp_solve_s": result["solve_s"],
-               "gradient_steps": result["gradient_steps"], "samples": result["curve"][-1]["samples"],
-               "wall_s": result["wall_s"]}
-    (run_dir / "eval.json").write_text(json.dumps(summary, indent=2))
-    print(f"held-out optimality {final['optimality']:.4f} (worst {final['optimality_worst']:.4f}); {run_dir}")
+        writer.writerows(learned.curve)
+    result = learned.result(f"imitation-{actor.name}")
+    result.write(run_dir / "eval.json")
+    print(f"held-out optimality {result['optimality']:.4f} (worst {result['optimality_worst']:.4f}); {run_dir}")
 
 
 if __name__ == "__main__":

@@ -3,21 +3,22 @@ trained weights (the loss's and the weight average's), independent of the state 
 the two holds a tensor (each tensor's bytes hashed, the hashes sorted)."""
 
 import hashlib
-import json
 import sys
 from pathlib import Path
 
 import torch
 
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
+from rsma_torchrl.trainers.run_result import RunResult
 
 run = Path(sys.argv[1])
 members = sorted(run.glob("member_*")) or [run]
 fields = ("return", "eta", "energy", "processed", "updates", "online_return")
 parts = []
 for member in members:
-    result = json.loads((member / "eval.json").read_text())
-    parts.append(" ".join(f"{k}={result[k]!r}" for k in fields if k in result))
+    result = RunResult.read(member / "eval.json")
+    values = {**result.metrics, "updates": result.updates}
+    parts.append(" ".join(f"{k}={values[k]!r}" for k in fields if k in values))
 agent_state = read_checkpoint(run / "checkpoint.pt")["agent_state"]
 weights = [v for part in ("loss", "policy_average") for v in agent_state.get(part, {}).values()]
 digests = sorted(hashlib.sha256(v.detach().contiguous().numpy().tobytes()).hexdigest()

@@ -91,7 +91,8 @@ def test_cloning_the_optimum_learns_and_dagger_adds_the_visited_states():
     assert [row["stage"] for row in log] == ["clone", "dagger"]
     assert log[0]["samples"] == 4 * SMALL.num_slots and log[1]["samples"] == 2 * 4 * SMALL.num_slots
     assert log[-1]["optimality"] > before["optimality"] + 0.1
-    assert result["gradient_steps"] == 200 and len(result["held_out"]["optimality"]) == 2
+    assert result.costs.gradient_steps == 200 and len(result.costs.kept.values["optimality"]) == 2
+    assert result.result("imitation-mlp").held_out.seeds == tuple(config.held_out_seeds)
 
 
 
@@ -103,12 +104,14 @@ def test_validation_layouts_pick_the_stage_kept_and_stay_apart_from_the_others()
     config = ImitationConfig(layouts=2, bc_steps=20, dagger_rounds=3, dagger_steps=20, held_out=2, batch_size=32,
                              validation=2)
     result = imitate(SMALL, MlpActorConfig(), config, seed=0, log=lambda row: None)
-    scores = [row["validation"] for row in result["curve"]]
-    assert result["kept"] == scores.index(max(scores)) and result["held_out"] == result["stages"][result["kept"]]
+    scores = [row["validation"] for row in result.curve]
+    kept = result.costs.kept_stage
+    assert kept == scores.index(max(scores))
+    assert result.result("imitation-mlp").held_out.values == result.costs.stages[kept].values
     held_out = layouts_env(SMALL, config.held_out_seeds)
-    again, _ = evaluate(result["acting"], held_out, optima=eval_optima(held_out))
-    assert again["optimality"] == pytest.approx(result["curve"][result["kept"]]["optimality"], rel=1e-6)
-    assert result["dp_solves"] == 4
+    again, _ = evaluate(result.acting, held_out, optima=eval_optima(held_out))
+    assert again["optimality"] == pytest.approx(result.curve[kept]["optimality"], rel=1e-6)
+    assert result.costs.dp_solves == 4
     with pytest.raises(ValueError, match="imitation.validation_seed=10 is invalid: its layouts 10..14 share seeds"):
         ImitationConfig(validation=5, validation_seed=10)
     with pytest.raises(ValueError, match="imitation.validation_seed=99999 is invalid"):
@@ -344,9 +347,7 @@ def test_a_scenarios_comparison_puts_the_centroid_beside_its_imitation_runs(tmp_
     result = imitate(SMALL, MlpActorConfig(), config, seed=0, log=lambda row: None)
     run = tmp_path / "imitation-mlp" / "seed_0"
     run.mkdir(parents=True)
-    (run / "eval.json").write_text(json.dumps({
-        "held_out_seeds": list(config.held_out_seeds), "held_out": result["held_out"], "stages": result["stages"],
-        "dp_solves": result["dp_solves"], "wall_s": result["wall_s"]}))
+    result.result("imitation-mlp").write(run / "eval.json")
     (run / "config.yaml").write_text(yaml.safe_dump({"config": {"env": dataclasses.asdict(SMALL)}}))
     paths = write_scenario_comparison(tmp_path, {"imitation-mlp": [run]}, "test")
     rows = read_csv(paths["layouts"])

@@ -40,11 +40,11 @@ def test_each_member_keeps_its_best_evaluated_policy_and_it_earns_its_recorded_r
 
 
 def test_the_studys_rows_read_a_keeping_runs_kept_policy(tmp_path, recipe_config):
-    from rsma_torchrl.analysis.study import member_rows
+    from rsma_torchrl.analysis.study import member_evaluations
 
     run = tmp_path / "row"
     train(recipe_config(*KEEP_BEST, "episodes=4", "eval.optimality=true"), run)
-    rows = member_rows(tmp_path, ["row"])
+    rows = member_evaluations(tmp_path, ["row"])
     for member in range(2):
         result = json.loads((run / f"member_{member}" / "eval.json").read_text())
         (last,) = [r for r in rows if r["method"] == "row" and r["layout_seed"] == member]

@@ -5,7 +5,8 @@ holds one directory per row (``recipes/conf/row/``), with ``member_<i>/`` the ru
 (first: the row's env_seed; 0 in the study, 5000 for a family), or the run itself for one layout. ``write_part`` writes
 the part's ``runs.csv`` (a row per member: final evaluation, the mean and range of its last three),
 ``summary.csv`` (per row: mean and worst layout, and paired differences) and ``curves.png``;
-``write_headline`` writes RESULTS.md's first table from the final and explore parts.
+``write_headline`` writes RESULTS.md's first table from the final and explore parts. Which rows a table holds, and
+what each is compared with, the rows' own YAML says (``row_tables``).
 """
 
 from __future__ import annotations
@@ -13,12 +14,14 @@ from __future__ import annotations
 import csv
 import json
 import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
 
 from rsma_torchrl.analysis.plotting import plot_optimality_curves
+from rsma_torchrl.analysis.row_tables import RowTables
 from rsma_torchrl.analysis.stats import mean_ci, paired_difference
 from rsma_torchrl.envs.config import OBSERVATION_FIELDS, ScenarioConfig
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
@@ -26,6 +29,7 @@ from rsma_torchrl.solvers import reference_policy
 from rsma_torchrl.trainers.checkpoint import upgrade_config
 from rsma_torchrl.trainers.curves import curve
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate
+from rsma_torchrl.trainers.run_result import RunResult
 
 FIELDS = ("method", "layout_seed", "return", "optimality", "optimality_last3_mean", "optimality_last3_range",
           "optimum", "episodes", "updates", "wall_s")
@@ -33,37 +37,20 @@ SUMMARY_FIELDS = ("method", "n", "optimality_mean", "optimality_min", "last3_ran
                   "diff_ci_low", "diff_ci_high")
 SEED_FIELDS = ("method", "layout_seed", "seeds", "optimality_mean", "optimality_min", "optimality_max",
                "minus_centroid")
-FAMILIES = ("sac-mlp", "gdrs", "dqnrs", "ppors")
-# RESULTS.md's first table: (row, the part it ran in, what it is), every agent at the paper's budget on layouts 0-4
-HEADLINE = (
-    ("gdrs-paper", "final", "GDRS as the paper samples it (`python recipes/gdrs.py`)"),
-    ("gdrs-paper-fixed-noise", "final", "GDRS with one fixed noise draw in the loss (the main job before 2026-12-21)"),
-    ("gdrs-tuned-critics2-mean", "explore", "tuned GDRS (`agent=gdrs_tuned`)"),
-    ("sac-mlp-paper", "final", "discrete SAC with an MLP actor (`actor=mlp`)"),
-    ("ppors-paper", "final", "PPORS (`loss=ppo`)"),
-    ("ppors-tuned", "final", "PPORS tuned (`agent=ppors_tuned`)"),
-    ("dqnrs-paper", "final", "DQNRS (`loss=dqn`)"),
-    ("dqnrs-tuned", "final", "DQNRS tuned (`agent=dqnrs_tuned`)"),
-)
-# The one policy for every layout beside them (not trained on layouts 0-4): (row, its run under results/demonstrations/)
-CLONED = ("imitation-mlp-500", "imitation-mlp-500/seed_0",
-          "one MLP policy for every layout, cloned from the DP on 500 other layouts, then DAgger "
-          "(`python recipes/imitate.py imitation.layouts=500`; no training on these layouts)")
-# A warm-started per-layout row beside them, at its own budget: its kept policy (eval.keep_best), row <name>-kept-policy
-WARM_START = ("sac-mlp-exact-init-imitation500-prior0.03-kept", "final",
-              "MLP-actor SAC warm-started from that policy, learning the motion alone (`allocation=exact`, "
-              "`loss.prior_weight=0.03`), its best-evaluated policy kept (`eval.keep_best`)")
-ROW_SUFFIX = {"": "", "online_": "-online", "kept_": "-kept-policy"}  # member_rows' rows of one run
-# Fig. 3's ranking at the paper's budget, paired by layout: (claim, row a, row b), the claim being a > b
-RANKING = (("GDRS > PPORS", "gdrs-paper", "ppors-paper"), ("GDRS > DQNRS", "gdrs-paper", "dqnrs-paper"),
-           ("PPORS > DQNRS", "ppors-paper", "dqnrs-paper"), ("GDRS > the MLP-actor SAC", "gdrs-paper", "sac-mlp-paper"),
-           ("GDRS (fixed loss noise) > PPORS", "gdrs-paper-fixed-noise", "ppors-paper"),
-           ("GDRS (fixed loss noise) > DQNRS", "gdrs-paper-fixed-noise", "dqnrs-paper"),
-           ("tuned GDRS > the MLP-actor SAC", "gdrs-tuned-critics2-mean", "sac-mlp-paper"),
-           ("tuned GDRS > PPORS", "gdrs-tuned-critics2-mean", "ppors-paper"))
-HEADLINE_FIELDS = ("method", "what", "episodes", *(f"layout_{i}" for i in range(5)), "mean", "ci_low", "ci_high",
-                   "minus_gdrs_paper", "minus_gdrs_paper_low", "minus_gdrs_paper_high", "minus_centroid",
-                   "minus_centroid_low", "minus_centroid_high", "wall_min")
+ROW_SUFFIX = {"": "", "online_": "-online", "kept_": "-kept-policy"}  # member_evaluations' rows of one run
+POLICY_SUFFIX = {None: "", "kept": "-kept-policy"}  # a headline entry's policy -> its rows' suffix
+
+
+def headline_fields(baseline: str) -> tuple[str, ...]:
+    """The headline table's columns, its differences against the ``baseline`` row and the centroid."""
+    return ("method", "what", "episodes", *(f"layout_{i}" for i in range(5)), "mean", "ci_low", "ci_high",
+            *(f"{key}{end}" for key in (minus_key(baseline), "minus_centroid") for end in ("", "_low", "_high")),
+            "wall_min")
+
+
+def minus_key(row: str) -> str:
+    """The headline's column of differences against ``row`` (``minus_<row>``, dashes as underscores)."""
+    return "minus_" + row.replace("-", "_")
 
 
 def layout_dirs(row_dir: Path) -> list[Path]:
@@ -96,17 +83,7 @@ def row_config(row_dir: Path) -> dict:
     return {}
 
 
-def family_paper(name: str, config: dict | None = None) -> str:
-    """The paper configuration of a row's agent (gdrs-nstep3 -> gdrs-paper); for a GDRS row trained with the
-    fixed loss noise (``config``), the paper's GDRS with it (gdrs-bound3 -> gdrs-paper-fixed-noise)."""
-    family = next(family for family in FAMILIES if name.startswith(family))
-    actor = (config or {}).get("actor", {})
-    if family == "gdrs" and actor.get("name") == "diffusion" and actor.get("loss_noise") == "fixed":
-        return "gdrs-paper-fixed-noise"
-    return f"{family}-paper"
-
-
-def member_rows(part_dir: Path, names: Sequence[str]) -> list[dict]:
+def member_evaluations(part_dir: Path, names: Sequence[str]) -> list[dict]:
     """One row per member with an eval.json: its final evaluation and the last three evaluations up to it. A
     run that evaluates a moving average of its actor also gets the row ``<name>-online``: its trained weights; a run
     that keeps its best-evaluated policy (``eval.keep_best``) the row ``<name>-kept-policy``: that policy."""
@@ -117,17 +94,16 @@ def member_rows(part_dir: Path, names: Sequence[str]) -> list[dict]:
             seed = layout_of(member_dir, first)
             if not (member_dir / "eval.json").is_file():
                 continue
-            result = json.loads((member_dir / "eval.json").read_text())
+            result = RunResult.read(member_dir / "eval.json")
             prefixes = ("", *(prefix for prefix in ("online_", "kept_") if f"{prefix}optimality" in result))
             for prefix in prefixes:
                 last = [value for episode, value in curve(member_dir, "eval", f"{prefix}optimality")
-                        if episode <= result["episodes"]][-3:]
+                        if episode <= result.episodes][-3:]
                 rows.append({"method": name + ROW_SUFFIX[prefix], "layout_seed": seed,
                              "return": result[f"{prefix}return"], "optimality": result[f"{prefix}optimality"],
                              "optimality_last3_mean": sum(last) / len(last),
                              "optimality_last3_range": max(last) - min(last), "optimum": result["optimum"],
-                             "episodes": result["episodes"], "updates": result["updates"],
-                             "wall_s": result["wall_s"]})
+                             "episodes": result.episodes, "updates": result.updates, "wall_s": result.wall_s})
     return rows
 
 
@@ -233,18 +209,19 @@ def write_rows(rows: list[dict], path: Path, fields: Sequence[str]) -> None:
         writer.writerows(rows)
 
 
-def write_part(part_dir: Path, episodes: int, layouts: int, pairs: Sequence[Sequence[str]] = (),
+def write_part(part_dir: Path, tables: RowTables, episodes: int, layouts: int, pairs: Sequence[Sequence[str]] = (),
                references: Sequence[str] = ()) -> dict[str, Path]:
     """The part's runs.csv (every member so far, runs in progress with their ``episodes``), summary.csv (the
-    rows finished at ``episodes``), seeds.csv (rows with other training seeds) and curves.png; ``references``
-    are rows of the sibling ``final`` part read at ``episodes`` and compared with every row, paired."""
+    rows finished at ``episodes``), seeds.csv (rows with other training seeds) and curves.png; each row is compared
+    with its paper configuration (``tables``), ``references`` are rows of the sibling ``final`` part read at
+    ``episodes`` and compared with every row, paired."""
     names = row_names(part_dir)
     configs = {name: row_config(part_dir / name) for name in names}
-    papers = {name: family_paper(name, configs[name]) for name in names}
+    papers = {name: tables.paper_of(name, configs[name]) for name in names}
     papers |= {f"{name}-online": papers[name] for name in names}
     final = part_dir.parent / "final"
     reference_rows = rows_at_episode(final, references, episodes) if references else []
-    rows = member_rows(part_dir, names) + reference_rows + centroid_rows(part_layouts(part_dir, layouts),
+    rows = member_evaluations(part_dir, names) + reference_rows + centroid_rows(part_layouts(part_dir, layouts),
                                                                           part_scenario(part_dir))
     methods = {row["method"] for row in rows}
     pairs = [*pairs, *((name, f"{ref}@{episodes}") for name in names for ref in references),
@@ -266,41 +243,72 @@ def write_part(part_dir: Path, episodes: int, layouts: int, pairs: Sequence[Sequ
                                        for d in layout_dirs(final / ref)]
     centroid = sum(r["optimality"] for r in rows if r["method"] == "centroid") / layouts
     plot_optimality_curves({k: v for k, v in curves.items() if v}, centroid, paths["curves"],
-                           panel_of=lambda name: family_paper(name).removesuffix("-paper"),
+                           panel_of=lambda name: next(f for f in tables.families if name.startswith(f)),
                            title=f"{part_dir.name}: deterministic evaluations, {layouts} layouts",
                            secondary=lambda name: name.endswith("-online") or "@" in name)
     return paths
 
 
-def headline_rows(results: Path) -> list[dict]:
-    """The members of the HEADLINE rows (at their final evaluation, whatever its episode: the table shows it)
-    and the centroid heuristic's episodes on layouts 0-4."""
-    rows = [r for name, part, _ in HEADLINE for r in member_rows(results / part, (name,))
-            if not r["method"].endswith("-online")]
-    warm = [r for r in member_rows(results / WARM_START[1], WARM_START[:1]) if r["method"].endswith("-kept-policy")]
-    return (rows + cloned_rows(results.parent / "demonstrations" / CLONED[1]) + warm
+@dataclass(frozen=True)
+class Headline:
+    """RESULTS.md's first table: its members in order (``(method, label, part, policy)``; part None for a member
+    that is not a study row), the row every other is compared with (its label), the cloned policy's run and the
+    ranking's claims (``(claim, a, b)``: a > b)."""
+
+    members: tuple[tuple[str, str, str | None, str | None], ...]
+    baseline: str
+    baseline_label: str
+    cloned: str
+    cloned_run: str
+    claims: tuple[tuple[str, str, str], ...]
+
+    @classmethod
+    def of(cls, tables: RowTables, beside: Mapping) -> Headline:
+        """From the rows' ``headline`` and ``ranking`` entries and the members beside them (tables.yaml's
+        ``headline``: the cloned policy, then the centroid last)."""
+        cloned = beside["cloned"]
+        entries = [(e.order, (e.row + POLICY_SUFFIX[e.get("policy")], e["what"], e["part"], e.get("policy")))
+                   for e in tables.table("headline")]
+        entries.append((cloned["order"], (cloned["name"], cloned["what"], None, None)))
+        members = [member for _, member in sorted(entries)] + [("centroid", beside["centroid"], None, None)]
+        baseline = [e for e in tables.table("headline") if e.get("baseline")]
+        if len(baseline) != 1:
+            raise ValueError(f"the headline's rows are invalid: {len(baseline)} of them are its baseline, one allowed")
+        return cls(tuple(members), baseline[0].row, baseline[0]["baseline"], cloned["name"], cloned["run"],
+                   tuple((e["claim"], e.row, e["over"]) for e in tables.table("ranking")))
+
+
+def headline_rows(results: Path, table: Headline) -> list[dict]:
+    """The members of the headline's rows (at their final evaluation, whatever its episode: the table shows it;
+    a kept policy's rows for an entry with ``policy: kept``), the cloned policy's and the centroid heuristic's
+    episodes on layouts 0-4."""
+    rows = []
+    for method, _, part, policy in table.members:
+        if part is not None:
+            row = method.removesuffix(POLICY_SUFFIX[policy])
+            rows += [r for r in member_evaluations(results / part, (row,))
+                     if (r["method"] == method if policy else not r["method"].endswith("-online"))]
+    return (rows + cloned_rows(results.parent / table.cloned_run, table.cloned)
             + centroid_rows(range(5), ScenarioConfig()))
 
 
-def cloned_rows(run: Path) -> list[dict]:
-    """The CLONED policy's held-out evaluation (its imitation run's eval.json) on layouts 0-4, one row per layout; its
-    wall time the imitation run's, DP solves included."""
-    result = json.loads((run / "eval.json").read_text())
-    held_out = result["held_out"]
-    return [{"method": CLONED[0], "layout_seed": seed, "return": held_out["return"][i],
+def cloned_rows(run: Path, name: str) -> list[dict]:
+    """The cloned policy's held-out evaluation (its imitation run's eval.json) on layouts 0-4, one row per layout
+    as method ``name``; its wall time the imitation run's, DP solves included."""
+    result = RunResult.read(run / "eval.json")
+    held_out = result.held_out
+    return [{"method": name, "layout_seed": seed, "return": held_out["return"][i],
              "optimality": held_out["optimality"][i], "optimum": held_out["optimum"][i], "episodes": 0,
-             "updates": 0, "wall_s": result["wall_s"]}
-            for i, seed in enumerate(result["held_out_seeds"]) if seed in range(5)]
+             "updates": 0, "wall_s": result.wall_s}
+            for i, seed in enumerate(held_out.seeds) if seed in range(5)]
 
 
-def headline(rows: list[dict]) -> list[dict]:
-    """Each HEADLINE row of ``rows`` and the centroid heuristic in % of the optimum per layout, the mean with
-    its 95 % t interval, the paired differences against the paper's GDRS and the centroid (points), and the
-    wall time of its job (minutes; a row trained as several jobs: the longest)."""
-    what = {name: label for name, _, label in HEADLINE} | {CLONED[0]: CLONED[2],
-                                                           f"{WARM_START[0]}-kept-policy": WARM_START[2],
-                                                           "centroid": "centroid heuristic (no training)"}
-    table = []
+def headline(rows: list[dict], table: Headline) -> list[dict]:
+    """Each member of the headline in ``rows``, in % of the optimum per layout, the mean with its 95 % t interval,
+    the paired differences against the baseline row and the centroid (points), and the wall time of its job
+    (minutes; a row trained as several jobs: the longest)."""
+    what = {method: label for method, label, _, _ in table.members}
+    out = []
     for method in [name for name in what if any(r["method"] == name for r in rows)]:
         own = sorted((r for r in rows if r["method"] == method), key=lambda r: r["layout_seed"])
         stats = mean_ci([100 * r["optimality"] for r in own])
@@ -311,22 +319,24 @@ def headline(rows: list[dict]) -> list[dict]:
                  **{f"layout_{r['layout_seed']}": 100 * r["optimality"] for r in own},
                  "mean": stats["mean"], "ci_low": stats["ci_low"], "ci_high": stats["ci_high"],
                  "wall_min": max(r["wall_s"] for r in own) / 60}
-        for other, key in (("gdrs-paper", "minus_gdrs_paper"), ("centroid", "minus_centroid")):
+        for other in (table.baseline, "centroid"):
+            key = minus_key(other)
             if other != method and any(r["method"] == other for r in rows):
                 diff = paired_difference(rows, "optimality", {"method": method}, {"method": other},
                                          pair_on=("layout_seed",))
                 entry |= {key: 100 * diff["mean"], f"{key}_low": 100 * diff["ci_low"],
                           f"{key}_high": 100 * diff["ci_high"]}
-        table.append(entry)
-    return table
+        out.append(entry)
+    return out
 
 
-def ranking(rows: list[dict]) -> list[dict]:
-    """Each RANKING claim whose two rows are in ``rows``: a - b in points with its 95 % t interval, paired by
-    layout, and the verdict: holds (interval above 0), fails (below 0) or not shown (the interval holds 0)."""
+def ranking(rows: list[dict], claims: Sequence[tuple[str, str, str]]) -> list[dict]:
+    """Each claim (``(claim, a, b)``: a > b) whose two rows are in ``rows``: a - b in points with its 95 % t
+    interval, paired by layout, and the verdict: holds (interval above 0), fails (below 0) or not shown (the
+    interval holds 0)."""
     methods = {r["method"] for r in rows}
     out = []
-    for claim, a, b in RANKING:
+    for claim, a, b in claims:
         if a in methods and b in methods:
             diff = paired_difference(rows, "optimality", {"method": a}, {"method": b}, pair_on=("layout_seed",))
             verdict = "holds" if diff["ci_low"] > 0 else "fails" if diff["ci_high"] < 0 else "not shown either way"
@@ -335,18 +345,18 @@ def ranking(rows: list[dict]) -> list[dict]:
     return out
 
 
-def headline_markdown(table: list[dict], claims: list[dict]) -> str:
+def headline_markdown(table: list[dict], claims: list[dict], baseline: str, baseline_label: str) -> str:
     """The headline table and the ranking as RESULTS.md shows them."""
     def diff(row, key):
         return f"{row[key]:+.1f} [{row[key + '_low']:+.1f}, {row[key + '_high']:+.1f}]" if key in row else ""
 
-    lines = ["| agent | episodes | L0 | L1 | L2 | L3 | L4 | mean [95 % CI] | minus the paper's GDRS | minus centroid "
+    lines = [f"| agent | episodes | L0 | L1 | L2 | L3 | L4 | mean [95 % CI] | minus {baseline_label} | minus centroid "
              "| wall |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in table:
         layouts = " | ".join(f"{row[f'layout_{i}']:.1f}" if f"layout_{i}" in row else "-" for i in range(5))
         wall = f"{row['wall_min']:.0f} min" if row["wall_min"] else ""
         lines.append(f"| {row['what']} | {row['episodes']} | {layouts} | **{row['mean']:.1f}** [{row['ci_low']:.1f}, "
-                     f"{row['ci_high']:.1f}] | {diff(row, 'minus_gdrs_paper')} | {diff(row, 'minus_centroid')} "
+                     f"{row['ci_high']:.1f}] | {diff(row, minus_key(baseline))} | {diff(row, 'minus_centroid')} "
                      f"| {wall} |")
     lines += ["", "| claim | a - b, points, paired by layout [95 % CI] | verdict |", "|---|---|---|"]
     lines += [f"| {c['claim']} | {c['diff']:+.1f} [{c['low']:+.1f}, {c['high']:+.1f}] | {c['verdict']} |"
@@ -354,11 +364,11 @@ def headline_markdown(table: list[dict], claims: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_headline(results: Path) -> str:
+def write_headline(results: Path, table: Headline) -> str:
     """Write ``<results>/headline.csv`` and ``headline.md``; returns the markdown."""
-    rows = headline_rows(results)
-    table = headline(rows)
-    write_rows(table, results / "headline.csv", HEADLINE_FIELDS)
-    text = headline_markdown(table, ranking(rows))
+    rows = headline_rows(results, table)
+    entries = headline(rows, table)
+    write_rows(entries, results / "headline.csv", headline_fields(table.baseline))
+    text = headline_markdown(entries, ranking(rows, table.claims), table.baseline, table.baseline_label)
     (results / "headline.md").write_text(text)
     return text

@@ -12,6 +12,7 @@ from pathlib import Path
 from rsma_torchrl.analysis.stats import summarize
 from rsma_torchrl.experiments.plots import plot_figure
 from rsma_torchrl.trainers.curves import curve
+from rsma_torchrl.trainers.run_result import RunResult
 
 METRICS = ("return", "eta", "energy", "processed", "c2_satisfied", "violations")
 OPTIONAL_METRICS = ("optimality",)  # where the run's evaluation had a DP optimum (eval.optimality)
@@ -28,9 +29,18 @@ def run_dirs(sweep_dir: str | Path) -> list[Path]:
 
 
 def _read_json(path: Path) -> dict:
+    _check_finished(path)
+    return json.loads(path.read_text())
+
+
+def _read_result(path: Path) -> RunResult:
+    _check_finished(path)
+    return RunResult.read(path)
+
+
+def _check_finished(path: Path) -> None:
     if not path.is_file():
         raise FileNotFoundError(f"{path} is missing: the job in {path.parent} did not finish")
-    return json.loads(path.read_text())
 
 
 def flat_params(params: dict) -> dict:
@@ -49,10 +59,10 @@ def collect_runs(sweep_dir: str | Path) -> list[dict]:
     """The tidy run table: one row per job with its method, parameters, seed, final metrics and wall time."""
     rows = []
     for run in run_dirs(sweep_dir):
-        record, result = _read_json(run / "experiment.json"), _read_json(run / "eval.json")
+        record, result = _read_json(run / "experiment.json"), _read_result(run / "eval.json")
         rows.append({**{k: record[k] for k in RUN_COLUMNS}, **flat_params(record["params"]),
                      **{m: result[m] for m in METRICS}, **{m: result[m] for m in OPTIONAL_METRICS if m in result},
-                     "wall_s": result["wall_s"], "run": os.path.relpath(run)})
+                     "wall_s": result.wall_s, "run": os.path.relpath(run)})
     return rows
 
 
@@ -64,7 +74,7 @@ def collect_curves(sweep_dir: str | Path, metric: str = "return") -> list[dict]:
         record = _read_json(run / "experiment.json")
         if record["kind"] != "train":
             continue
-        optimum = _read_json(run / "eval.json").get("optimum") if metric == "return" else None
+        optimum = _read_result(run / "eval.json").get("optimum") if metric == "return" else None
         for step, value in curve(run, "train", metric):
             rows.append({**{k: record[k] for k in RUN_COLUMNS}, **flat_params(record["params"]),
                          "episode": step, metric: value, **({"optimality": value / optimum} if optimum else {})})

@@ -12,7 +12,6 @@ each seed's mean), ``comparisons.csv`` (paired by layout), ``summary.md`` (RESUL
 
 from __future__ import annotations
 
-import json
 import warnings
 from collections.abc import Mapping
 from pathlib import Path
@@ -25,6 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from rsma_torchrl.analysis.plotting import save_png  # noqa: E402
 from rsma_torchrl.analysis.stats import mean_ci  # noqa: E402
 from rsma_torchrl.experiments.aggregate import write_csv  # noqa: E402
+from rsma_torchrl.trainers.run_result import RunResult  # noqa: E402
 
 PER_LAYOUT = "-per-layout"  # the suffix of a method's per-layout runs (trained on the layout they are scored on)
 
@@ -43,12 +43,12 @@ def held_out_rows(part_dir: Path) -> list[dict]:
             path = run / "eval.json"
             if not path.is_file():
                 continue
-            result = json.loads(path.read_text())
-            held = result["held_out"]
-            for i, layout in enumerate(held["seeds"]):
+            result = RunResult.read(path)
+            held = result.held_out
+            for i, layout in enumerate(held.seeds):
                 rows.append({"method": method_dir.name, "seed": seed, "layout_seed": layout,
                              "return": held["return"][i], "eta": held["eta"][i], "optimum": held["optimum"][i],
-                             "optimality": held["optimality"][i], "episodes": result.get("episodes", 0)})
+                             "optimality": held["optimality"][i], "episodes": result.episodes or 0})
     return rows
 
 
@@ -62,10 +62,10 @@ def per_layout_rows(learning: Path, per_layout: Mapping[str, str]) -> list[dict]
                           stacklevel=2)
             continue
         for layout, run in enumerate(run_dirs(learning / row)):
-            result = json.loads((run / "eval.json").read_text())
+            result = RunResult.read(run / "eval.json")
             rows.append({"method": method + PER_LAYOUT, "seed": 0, "layout_seed": layout, "return": result["return"],
                          "eta": result["eta"], "optimum": result["optimum"], "optimality": result["optimality"],
-                         "episodes": result["episodes"]})
+                         "episodes": result.episodes})
     return rows
 
 

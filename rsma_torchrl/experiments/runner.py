@@ -26,6 +26,7 @@ from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, per_episode,
 from rsma_torchrl.trainers.loops import train
 from rsma_torchrl.trainers.member_outputs import member_dirs
 from rsma_torchrl.trainers.provenance import git_state
+from rsma_torchrl.trainers.run_result import LayoutValues, RunResult
 from rsma_torchrl.trainers.training_config import TrainingConfig
 
 METHOD_KINDS = ("train", "heuristic", "reference")
@@ -44,18 +45,19 @@ def method_policy(config: TrainingConfig, env: RsmaMecEnv) -> TensorDictModuleBa
     return reference_policy(name, env, method.get("discount", 1.0))
 
 
-def evaluate_reference(config: TrainingConfig, run_dir: Path) -> dict[str, float]:
+def evaluate_reference(config: TrainingConfig, run_dir: Path) -> RunResult:
     """Evaluate a reference policy on the env of the run's seed; writes eval.json and trajectory.json."""
     seed_everything(config.seed)
     start = time.perf_counter()
     env = make_eval_env(config)
     optima = eval_optima(env) if config.eval.optimality else None
     metrics, rollout = evaluate(method_policy(config, env), env, optima=optima)
-    result = {"agent": config.extra["method"]["name"], "wall_s": time.perf_counter() - start, **metrics}
+    held_out = None
     if config.env.layout == "random":  # each copy is a held-out layout: report each, as a training run does
-        result["held_out"] = {"layouts": config.eval.layouts, "seeds": config.held_out_seeds,
-                              **per_episode(rollout, optima)}
-    (run_dir / "eval.json").write_text(json.dumps(result, indent=2))
+        held_out = LayoutValues.from_dict({"layouts": config.eval.layouts, "seeds": config.held_out_seeds,
+                                           **per_episode(rollout, optima)})
+    result = RunResult(config.extra["method"]["name"], time.perf_counter() - start, metrics, held_out=held_out)
+    result.write(run_dir / "eval.json")
     (run_dir / "trajectory.json").write_text(json.dumps(trajectory(rollout, env)))
     return result
 
@@ -68,15 +70,15 @@ def node_name() -> str:
     return socket.gethostname()
 
 
-def train_in_chunks(cfg: TrainingConfig | DictConfig, run_dir: Path) -> dict[str, float]:
+def train_in_chunks(cfg: TrainingConfig | DictConfig, run_dir: Path) -> RunResult:
     """Train to ``episodes`` in processes of ``chunk_episodes`` (all at once for null), each resuming the last
     one's checkpoint, so a long job can be stopped and continued (resume is exact: the result is the
     uninterrupted run's). A job whose directory already holds a checkpoint of this configuration continues it;
     one whose eval.json is at the budget is done and returns it; results without a checkpoint are refused."""
     config = TrainingConfig.of(cfg)
     result = (run_dir if config.population == 1 else run_dir / "member_0") / "eval.json"
-    if result.is_file() and json.loads(result.read_text())["episodes"] >= config.episodes:
-        return json.loads(result.read_text())
+    if result.is_file() and (done_result := RunResult.read(result)).episodes >= config.episodes:
+        return done_result
     checkpoint = run_dir / "checkpoint.pt"
     if checkpoint.is_file():
         done = read_checkpoint(checkpoint)["counters"]["episodes"]

@@ -12,9 +12,11 @@ from __future__ import annotations
 import copy
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import torch
 from tensordict import TensorDict, TensorDictBase
+from tensordict.nn import TensorDictModule, TensorDictModuleBase
 from torchrl.data import LazyTensorStorage, ReplayBuffer
 
 from rsma_torchrl.envs.config import ScenarioConfig
@@ -25,15 +27,36 @@ from rsma_torchrl.objectives.evaluation_policy import EvaluationPolicy
 from rsma_torchrl.objectives.imitation import FactorizedBCLoss
 from rsma_torchrl.objectives.policies import make_policy
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, per_episode
+from rsma_torchrl.trainers.run_result import ImitationCosts, ImitationStage, LayoutValues, RunResult
 
-KEYS = ("observation", "action")  # what a demonstration row holds for cloning
+DEMONSTRATION_KEYS = ("observation", "action")  # what a demonstration row holds for cloning
+
+
+@dataclass(frozen=True)
+class Imitation:
+    """What ``imitate`` learned: the policy (the kept stage's) and its deterministic evaluation policy, the curve
+    (one row per stage: cloning, then each DAgger round), the held-out layouts and what the run cost."""
+
+    policy: TensorDictModule
+    acting: TensorDictModuleBase
+    curve: list[dict]
+    held_out_seeds: tuple[int, ...]
+    costs: ImitationCosts
+    wall_s: float
+
+    def result(self, agent: str) -> RunResult:
+        """The run's eval.json: the kept stage's held-out optimality (mean and worst layout), per layout and per
+        stage, and the costs."""
+        kept = self.curve[self.costs.kept_stage]
+        return RunResult(agent, self.wall_s, {"optimality": kept["optimality"],
+                                              "optimality_worst": kept["optimality_worst"]},
+                         held_out=LayoutValues(self.held_out_seeds, self.costs.kept.values), imitation=self.costs)
 
 
 def imitate(scenario: ScenarioConfig, actor: ActorConfig, config: ImitationConfig, seed: int, mish: str = "fast",
-            log: Callable[[dict], None] = print) -> dict:
-    """Clone the DP's episodes, then run DAgger's rounds; returns the policy (the kept stage's), its evaluation
-    policy, the curve (one row per stage: cloning, then each round), each stage's held-out evaluation per layout,
-    the kept stage's index (the last, or the best on the validation layouts) and the costs."""
+            log: Callable[[dict], None] = print) -> Imitation:
+    """Clone the DP's episodes, then run DAgger's rounds; keeps the last stage, or the best on the validation
+    layouts."""
     torch.manual_seed(seed)
     start = time.perf_counter()
     env = layouts_env(scenario, config.demonstration_seeds)
@@ -53,7 +76,7 @@ def imitate(scenario: ScenarioConfig, actor: ActorConfig, config: ImitationConfi
     rows = demonstrations.numel() * (config.dagger_rounds + 1)
     buffer = ReplayBuffer(storage=LazyTensorStorage(rows), batch_size=config.batch_size,
                           generator=torch.Generator().manual_seed(seed))
-    buffer.extend(demonstrations.reshape(-1).select(*KEYS))
+    buffer.extend(demonstrations.reshape(-1).select(*DEMONSTRATION_KEYS))
     steps = 0
 
     def train(count: int) -> float:
@@ -79,7 +102,8 @@ def imitate(scenario: ScenarioConfig, actor: ActorConfig, config: ImitationConfi
             if best is None or row["validation"] > best[0]:
                 best = (row["validation"], len(curve), copy.deepcopy(policy.state_dict()))
         curve.append(row)
-        stages.append({"stage": stage, "round": round_index, "steps": steps, **per_episode(rollout, optima)})
+        values = {k: tuple(v) for k, v in per_episode(rollout, optima).items()}
+        stages.append(ImitationStage(stage, round_index, steps, values))
         log(row)
 
     curve, stages = [], []
@@ -93,9 +117,8 @@ def imitate(scenario: ScenarioConfig, actor: ActorConfig, config: ImitationConfi
     if best is not None:
         kept = best[1]
         policy.load_state_dict(best[2])
-    return {"policy": policy, "acting": acting, "curve": curve, "stages": stages, "held_out": stages[kept],
-            "kept": kept, "solve_s": solve_s, "dp_solves": config.layouts + config.validation,
-            "gradient_steps": steps, "wall_s": time.perf_counter() - start}
+    costs = ImitationCosts(tuple(stages), kept, config.layouts + config.validation, solve_s, steps, len(buffer))
+    return Imitation(policy, acting, curve, tuple(config.held_out_seeds), costs, time.perf_counter() - start)
 
 
 def _labelled(rollout: TensorDictBase, labels: torch.Tensor) -> TensorDictBase:

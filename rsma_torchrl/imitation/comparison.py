@@ -9,7 +9,6 @@ layouts are the same fixed layouts of seeds 0-19. The tables are those of ``expe
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -24,6 +23,7 @@ from rsma_torchrl.experiments.generalisation import write_held_out_tables
 from rsma_torchrl.imitation.demonstrations import layout_policies, layouts_env
 from rsma_torchrl.trainers.curves import curve
 from rsma_torchrl.trainers.evaluation import evaluate, per_episode
+from rsma_torchrl.trainers.run_result import RunResult
 
 BUDGETS = (25, 50, 100, 500)  # episodes at which a warm start is compared with the same agent from scratch
 
@@ -32,14 +32,16 @@ def imitation_rows(name: str, seed_dirs: Sequence[Path]) -> list[dict]:
     """One row per (stage, training seed, held-out layout) of an imitation method's runs (one per training seed)."""
     rows = []
     for seed, run in enumerate(seed_dirs):
-        result = json.loads((run / "eval.json").read_text())
-        stages = {"bc": result["stages"][0], "dagger": result["held_out"]}  # dagger: the stage the run kept
+        result = RunResult.read(run / "eval.json")
+        imitation = result.imitation
+        stages = {"bc": imitation.stages[0], "dagger": imitation.kept}  # dagger: the stage the run kept
         for stage, held in stages.items():
-            for i, layout in enumerate(result["held_out_seeds"]):
+            for i, layout in enumerate(result.held_out.seeds):
                 rows.append({"method": f"{name}-{stage}", "seed": seed, "layout_seed": layout,
-                             "return": held["return"][i], "eta": held["eta"][i], "optimum": held["optimum"][i],
-                             "optimality": held["optimality"][i], "episodes": 0, "gradient_steps": held["steps"],
-                             "dp_solves": result["dp_solves"], "wall_s": result["wall_s"]})
+                             "return": held.values["return"][i], "eta": held.values["eta"][i],
+                             "optimum": held.values["optimum"][i], "optimality": held.values["optimality"][i],
+                             "episodes": 0, "gradient_steps": held.steps, "dp_solves": imitation.dp_solves,
+                             "wall_s": result.wall_s})
     return rows
 
 
@@ -61,11 +63,11 @@ def write_scenario_comparison(out_dir: Path, imitation: Mapping[str, Sequence[Pa
     ``results/demonstrations/k5/``), beside the centroid on the same held-out layouts and optima."""
     rows = [row for name, runs in imitation.items() for row in imitation_rows(name, runs)]
     first = next(iter(imitation.values()))[0]
-    result, config = json.loads((first / "eval.json").read_text()), yaml.safe_load((first / "config.yaml").read_text())
+    result, config = RunResult.read(first / "eval.json"), yaml.safe_load((first / "config.yaml").read_text())
     scenario = ScenarioConfig.from_dict(config["config"]["env"])
-    if any(row["layout_seed"] not in result["held_out_seeds"] for row in rows):
+    if any(row["layout_seed"] not in result.held_out.seeds for row in rows):
         raise ValueError(f"the imitation runs {sorted(imitation)} of {out_dir} are not judged on the same layouts")
-    rows += reference_rows("centroid", scenario, result["held_out_seeds"], result["held_out"]["optimum"])
+    rows += reference_rows("centroid", scenario, result.held_out.seeds, result.held_out["optimum"])
     out_dir.mkdir(parents=True, exist_ok=True)
     return write_held_out_tables(rows, out_dir, title)
 

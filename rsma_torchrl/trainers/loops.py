@@ -23,6 +23,7 @@ from rsma_torchrl.objectives.agent import Agent, TrainingDivergedError
 from rsma_torchrl.trainers.builders import make_agent, make_env, seed_everything, validate_training_config
 from rsma_torchrl.trainers.n_step import EpisodeEndMultiStep
 from rsma_torchrl.trainers.run import TrainingRun
+from rsma_torchrl.trainers.run_result import RunResult
 from rsma_torchrl.trainers.training_config import TrainingConfig
 
 
@@ -100,7 +101,7 @@ def check_replay_memory(config: TrainingConfig, env: RsmaMecEnv) -> None:
                          f"machine has {available / 2**30:.1f} GiB available; lower replay.size or population")
 
 
-def train_off_policy(cfg: TrainingConfig | DictConfig, run_dir: Path) -> dict[str, float]:
+def train_off_policy(cfg: TrainingConfig | DictConfig, run_dir: Path) -> RunResult:
     """Algorithm 1 of the paper: a Collector steps the batched env, transitions go to a replay buffer,
     and every collected transition is followed by ``optim.updates_per_transition`` gradient steps
     (for a population: per member transition, each step updating every member on its own rows). With
@@ -146,7 +147,7 @@ def train_off_policy(cfg: TrainingConfig | DictConfig, run_dir: Path) -> dict[st
     return _run_guarded(loop, run, collector)
 
 
-def train_on_policy(cfg: TrainingConfig | DictConfig, run_dir: Path) -> dict[str, float]:
+def train_on_policy(cfg: TrainingConfig | DictConfig, run_dir: Path) -> RunResult:
     """PPO: each collector batch (loss.steps_per_batch env steps per copy) gets loss.epochs passes, each
     recomputing the GAE advantages and drawing minibatches without replacement (the same row indices for
     every member of a population, each member on its own transitions)."""
@@ -197,7 +198,7 @@ def denormals_flushed(enabled: bool) -> Iterator[None]:
         torch.set_flush_denormal(False)
 
 
-def train(cfg: TrainingConfig | DictConfig, run_dir: Path) -> dict[str, float]:
+def train(cfg: TrainingConfig | DictConfig, run_dir: Path) -> RunResult:
     """Train the agent the config's loss names: PPO on-policy, SAC and DQN off-policy; denormals are flushed
     to zero for the run when ``flush_denormals``."""
     config = TrainingConfig.of(cfg)

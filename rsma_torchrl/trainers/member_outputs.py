@@ -15,6 +15,7 @@ from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.trainers.builders import make_agent
 from rsma_torchrl.trainers.checkpoint import rng_state, save_checkpoint
 from rsma_torchrl.trainers.evaluator import Evaluator
+from rsma_torchrl.trainers.run_result import COUNTERS, LayoutValues, RunResult
 from rsma_torchrl.trainers.training_config import TrainingConfig
 
 
@@ -43,17 +44,17 @@ class MemberOutputs:
         return [{part: member_state_dict(state, self.template[part], member, self.population)
                  for part, state in weights.items()} for member in range(self.population)]
 
-    def write_results(self, counters: dict[str, int], wall_s: float, evaluator: Evaluator) -> list[dict[str, Any]]:
+    def write_results(self, counters: dict[str, int], wall_s: float, evaluator: Evaluator) -> list[RunResult]:
         """Write each member's eval.json (the counters, the run's wall time and its last evaluation) and
-        trajectory.json (its first eval episode's path); each member's eval.json content."""
+        trajectory.json (its first eval episode's path); each member's result."""
         results = []
         for member, directory in enumerate(self.dirs):
-            result = {"agent": self.agent.name, **counters, "wall_s": wall_s, **evaluator.metrics[member]}
-            if self.population > 1:
-                result["population"] = self.population
-            if (held_out := evaluator.held_out(member)) is not None:
-                result["held_out"] = held_out
-            (directory / "eval.json").write_text(json.dumps(result, indent=2))
+            held_out = evaluator.held_out(member)
+            result = RunResult(self.agent.name, wall_s, evaluator.metrics[member],
+                               **{k: counters[k] for k in COUNTERS},
+                               population=self.population if self.population > 1 else None,
+                               held_out=LayoutValues.from_dict(held_out) if held_out is not None else None)
+            result.write(directory / "eval.json")
             (directory / "trajectory.json").write_text(json.dumps(evaluator.trajectories[member]))
             results.append(result)
         return results

@@ -21,6 +21,7 @@ from rsma_torchrl.trainers.loggers import RunLogger
 from rsma_torchrl.trainers.member_outputs import MemberOutputs
 from rsma_torchrl.trainers.provenance import write_run_config
 from rsma_torchrl.trainers.run_lock import RunDirectoryLock, check_unused, remove_leftover_temporaries
+from rsma_torchrl.trainers.run_result import RunResult
 from rsma_torchrl.trainers.run_state import RunState
 from rsma_torchrl.trainers.stop_signals import StopSignals
 from rsma_torchrl.trainers.training_config import TrainingConfig
@@ -167,9 +168,9 @@ class TrainingRun:
             run_logger.close()
         self.lock.release()
 
-    def finish(self) -> dict[str, float]:
+    def finish(self) -> RunResult:
         """Final evaluation and checkpoint; writes each member's trajectory.json and eval.json, returns the
-        first member's eval.json content."""
+        first member's result."""
         self.progress.close()
         if self.state.last_eval != self.counters["episodes"] or not self.evaluator.metrics:
             self.evaluate()
@@ -182,5 +183,5 @@ class TrainingRun:
             run_logger.close()
         self.lock.release()
         for result in results:
-            print(json.dumps(result))
+            print(json.dumps(result.to_dict()))
         return results[0]

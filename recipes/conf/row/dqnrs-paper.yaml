@@ -7,3 +7,6 @@ defaults:
 method:
   name: dqnrs-paper
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: headline, order: 7, part: final, what: "DQNRS (`loss=dqn`)"}
+    - {table: paper, order: 3, family: dqnrs}

@@ -8,3 +8,5 @@ defaults:
 method:
   name: dqnrs-tuned
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: headline, order: 8, part: final, what: "DQNRS tuned (`agent=dqnrs_tuned`)"}

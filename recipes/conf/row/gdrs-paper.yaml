@@ -5,3 +5,9 @@
 method:
   name: gdrs-paper
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: headline, order: 1, part: final, what: "GDRS as the paper samples it (`python recipes/gdrs.py`)", baseline: "the paper's GDRS"}
+    - {table: ranking, order: 1, over: ppors-paper, claim: "GDRS > PPORS"}
+    - {table: ranking, order: 2, over: dqnrs-paper, claim: "GDRS > DQNRS"}
+    - {table: ranking, order: 4, over: sac-mlp-paper, claim: "GDRS > the MLP-actor SAC"}
+    - {table: paper, order: 2, family: gdrs}

@@ -11,3 +11,7 @@ loss:
 method:
   name: gdrs-tuned-critics2-mean
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: headline, order: 3, part: explore, what: "tuned GDRS (`agent=gdrs_tuned`)"}
+    - {table: ranking, order: 7, over: sac-mlp-paper, claim: "tuned GDRS > the MLP-actor SAC"}
+    - {table: ranking, order: 8, over: ppors-paper, claim: "tuned GDRS > PPORS"}

@@ -14,3 +14,6 @@ init: results/demonstrations/imitation-mlp/seed_0/policy.pt
 method:
   name: ppors-init-imitation
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: warm_start, order: 19}
+    - {table: warm_start_comparisons, order: 11, compare_with: ppors-paper}

@@ -8,3 +8,8 @@ defaults:
 method:
   name: ppors-paper
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: headline, order: 5, part: final, what: "PPORS (`loss=ppo`)"}
+    - {table: ranking, order: 3, over: dqnrs-paper, claim: "PPORS > DQNRS"}
+    - {table: warm_start, order: 20}
+    - {table: paper, order: 4, family: ppors}

@@ -9,3 +9,5 @@ defaults:
 method:
   name: ppors-tuned
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: headline, order: 6, part: final, what: "PPORS tuned (`agent=ppors_tuned`)"}

@@ -18,3 +18,6 @@ env_seed: 0
 method:
   name: sac-mlp-exact-init-imitation500-prior0.01-seed5
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: warm_start, order: 10}
+    - {table: warm_start_comparisons, order: 4, compare_with: sac-mlp-exact}

@@ -20,3 +20,6 @@ env_seed: 0
 method:
   name: sac-mlp-exact-init-imitation500-prior0.03-kept-seed5
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: warm_start, order: 13}
+    - {table: warm_start_comparisons, order: 7, compare_with: sac-mlp-exact-kept}

@@ -17,3 +17,7 @@ eval:
 method:
   name: sac-mlp-exact-init-imitation500-prior0.03-kept
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: headline, order: 10, part: final, policy: kept, what: "MLP-actor SAC warm-started from that policy, learning the motion alone (`allocation=exact`, `loss.prior_weight=0.03`), its best-evaluated policy kept (`eval.keep_best`)"}
+    - {table: warm_start, order: 12}
+    - {table: warm_start_comparisons, order: 6, compare_with: sac-mlp-exact-kept}

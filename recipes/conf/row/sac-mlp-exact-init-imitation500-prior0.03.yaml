@@ -15,3 +15,6 @@ loss:
 method:
   name: sac-mlp-exact-init-imitation500-prior0.03
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: warm_start, order: 11}
+    - {table: warm_start_comparisons, order: 5, compare_with: sac-mlp-exact}

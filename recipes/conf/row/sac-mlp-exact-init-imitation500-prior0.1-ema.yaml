@@ -18,3 +18,5 @@ eval:
 method:
   name: sac-mlp-exact-init-imitation500-prior0.1-ema
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: warm_start, order: 7}

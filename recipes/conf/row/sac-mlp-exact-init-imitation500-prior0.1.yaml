@@ -16,3 +16,7 @@ loss:
 method:
   name: sac-mlp-exact-init-imitation500-prior0.1
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: warm_start, order: 6}
+    - {table: warm_start_comparisons, order: 2, compare_with: sac-mlp-exact}
+    - {table: warm_start_comparisons, order: 9, compare_with: sac-mlp-init-imitation500-prior0.1}

@@ -14,3 +14,5 @@ eval:
 method:
   name: sac-mlp-exact-kept
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: warm_start, order: 18}

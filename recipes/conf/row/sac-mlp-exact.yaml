@@ -12,3 +12,6 @@ allocation: exact
 method:
   name: sac-mlp-exact
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: warm_start, order: 17}
+    - {table: warm_start_comparisons, order: 10, compare_with: sac-mlp-paper}

@@ -15,3 +15,5 @@ optim:
 method:
   name: sac-mlp-init-imitation-delay2500
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: warm_start, order: 2}

@@ -13,3 +13,5 @@ init: results/demonstrations/imitation-mlp/seed_0/policy.pt
 method:
   name: sac-mlp-init-imitation
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: warm_start, order: 1}

@@ -18,3 +18,5 @@ loss:
 method:
   name: sac-mlp-init-imitation500-delay2500-prior1
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: warm_start, order: 3}

@@ -15,3 +15,6 @@ loss:
 method:
   name: sac-mlp-init-imitation500-prior0.1
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: warm_start, order: 5}
+    - {table: warm_start_comparisons, order: 1, compare_with: sac-mlp-paper}

@@ -7,3 +7,7 @@ defaults:
 method:
   name: sac-mlp-paper
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: headline, order: 4, part: final, what: "discrete SAC with an MLP actor (`actor=mlp`)"}
+    - {table: warm_start, order: 16}
+    - {table: paper, order: 1, family: sac-mlp}
