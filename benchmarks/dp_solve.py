@@ -19,7 +19,8 @@ import torch
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.envs.action_space import ActionBranches
 from rsma_torchrl.envs.physics.slot import GroundTerminals
-from rsma_torchrl.solvers.allocation import allocation_table, total_power_options
+from rsma_torchrl.solvers.allocation import allocation_table
+from rsma_torchrl.solvers.choices import total_power_options
 from rsma_torchrl.solvers.dynamic_programming import solve
 from rsma_torchrl.solvers.optimum import replay_optimum
 
@@ -50,7 +51,7 @@ def one_row(k: int, full_max_k: int, chunk_rows: int | None) -> str:
     full_s = None
     if k <= full_max_k:
         full, full_s = timed(allocation_table, cfg, *terminals, reduce=False, **chunk)
-        assert torch.allclose(full.rate_all, table.rate_all, rtol=1e-4, atol=0)  # float32 split sums
+        assert torch.allclose(full.throughput_all, table.throughput_all, rtol=1e-4, atol=0)  # float32 split sums
     solution, solve_s = timed(solve, cfg, table)
     _, replay_s = timed(replay_optimum, cfg, terminals, table, solution)
     total = reduced_s + solve_s + replay_s

@@ -26,7 +26,7 @@ import torch
 
 from rsma_torchrl.analysis.stats import group_rows, mean_ci, paired_difference
 from rsma_torchrl.analysis.study import member_evaluations, row_names
-from rsma_torchrl.benchmark import FAMILIES, KEYS, answer_key, score, solve_answer_key
+from rsma_torchrl.benchmark import ANSWER_KEYS_DIR, FAMILIES, answer_key, score, solve_answer_key
 from rsma_torchrl.experiments.aggregate import read_csv, write_csv
 from rsma_torchrl.solvers import reference_policy
 from rsma_torchrl.trainers.provenance import git_state
@@ -34,7 +34,7 @@ from rsma_torchrl.trainers.run_result import RunResult
 
 HEURISTICS = ("centroid", "centroid-exact", "hover", "greedy")  # scored into each key solved from now on
 RESULTS = Path(__file__).resolve().parents[1] / "results" / "benchmark"
-HEADLINE = RESULTS.parent / "learning" / "headline.csv"  # the same rows at the default scenario, layouts 0-4
+HEADLINE_CSV = RESULTS.parent / "learning" / "headline.csv"  # the same rows at the default scenario, layouts 0-4
 
 
 def clean_commit(action: str) -> str:
@@ -54,8 +54,8 @@ def heuristic_returns(method: str, name: str) -> list[float]:
 def solve(name: str) -> Path:
     """Write family ``name``'s answer key: the optima first, then the heuristics' scores against them."""
     commit = clean_commit("solving an answer key")
-    KEYS.mkdir(exist_ok=True)
-    path = KEYS / f"{name}.json"
+    ANSWER_KEYS_DIR.mkdir(exist_ok=True)
+    path = ANSWER_KEYS_DIR / f"{name}.json"
     key = solve_answer_key(name, commit)
     path.write_text(json.dumps(key, indent=1))
     key["heuristics"] = {method: heuristic_returns(method, name) for method in HEURISTICS}
@@ -66,7 +66,7 @@ def solve(name: str) -> Path:
 def add_heuristics(name: str, commit: str) -> Path:
     """Score the HEURISTICS that family ``name``'s committed key lacks against its optima and add them, each with
     the ``commit`` that scored it (``heuristics_commit``); scores already in the key are never rewritten."""
-    path, key = KEYS / f"{name}.json", answer_key(name)
+    path, key = ANSWER_KEYS_DIR / f"{name}.json", answer_key(name)
     for method in HEURISTICS:
         if method not in key["heuristics"]:
             key["heuristics"][method] = heuristic_returns(method, name)
@@ -79,7 +79,7 @@ def table() -> dict[str, Path]:
     """The suite's tidy table and summary from the committed answer keys."""
     rows = []
     for name in FAMILIES:
-        if not (KEYS / f"{name}.json").is_file():
+        if not (ANSWER_KEYS_DIR / f"{name}.json").is_file():
             continue
         key = answer_key(name)
         for method, returns in {"dp": [layout["return"] for layout in key["layouts"]], **key["heuristics"]}.items():
@@ -124,7 +124,7 @@ def learners(name: str) -> dict[str, Path]:
         rows += [{"family": name, "method": method, "layout": layout["seed"], "return": value,
                   "optimum": layout["return"], "optimality": value / layout["return"]}
                  for layout, value in zip(key["layouts"], returns) if layout["seed"] in trained]
-    default = {row["method"]: row["minus_centroid"] for row in read_csv(HEADLINE)}
+    default = {row["method"]: row["minus_centroid"] for row in read_csv(HEADLINE_CSV)}
     summary = []
     for (method,), group in group_rows(rows, ["method"]).items():
         stats = mean_ci([100 * r["optimality"] for r in group])

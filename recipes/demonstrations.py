@@ -19,13 +19,11 @@ import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
-from rsma_torchrl.checked import MAX_SEED
+from rsma_torchrl.imitation.config import DemonstrationsConfig
 from rsma_torchrl.imitation.demonstrations import episodes, layout_policies, layouts_env
 from rsma_torchrl.imitation.minari_dataset import write_dataset
 from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys, scenario
 from rsma_torchrl.trainers.provenance import git_state, write_run_config
-
-POLICIES = ("dp", "greedy", "centroid", "hover", "random")
 
 
 @hydra.main(config_path="conf", config_name="demonstrations", version_base=None)
@@ -33,32 +31,27 @@ def main(cfg: DictConfig) -> None:
     refuse_unknown_keys()
     run_dir = Path(HydraConfig.get().runtime.output_dir)
     env_cfg = scenario(cfg)
-    if not (isinstance(cfg.layouts, int) and 1 <= cfg.layouts <= 100_000):
-        raise ValueError(f"layouts={cfg.layouts!r} is invalid: must be an integer in [1, 100000]")
-    if not (isinstance(cfg.first_seed, int) and 0 <= cfg.first_seed <= MAX_SEED - cfg.layouts):
-        raise ValueError(f"first_seed={cfg.first_seed!r} is invalid: must be an integer in [0, {MAX_SEED} - layouts]")
-    unknown = [p for p in cfg.policies if p not in POLICIES]
-    if unknown or not cfg.policies:
-        raise ValueError(f"policies={list(cfg.policies)} is invalid: must be a non-empty list of {POLICIES}")
-    if cfg.threads is not None:
-        torch.set_num_threads(cfg.threads)
+    options = DemonstrationsConfig.from_dict({k: v for k, v in OmegaConf.to_container(cfg, resolve=True).items()
+                                              if k != "env"})
+    if options.threads is not None:
+        torch.set_num_threads(options.threads)
     write_run_config(run_dir, OmegaConf.to_container(cfg, resolve=True), 0)
-    torch.manual_seed(cfg.seed)
-    seeds = list(range(cfg.first_seed, cfg.first_seed + cfg.layouts))
+    torch.manual_seed(options.seed)
+    seeds = list(options.seeds)
     start = time.perf_counter()
     env = layouts_env(env_cfg, seeds)
     optimal = episodes(env, layout_policies("dp", env_cfg, seeds))  # each layout's optimum is the DP's episode
     optima = optimal["next", "reward"].sum((-2, -1)).double()
     solved = time.perf_counter()
     rollouts = {name: optimal if name == "dp" else episodes(env, layout_policies(name, env_cfg, seeds))
-                for name in cfg.policies}
-    dataset = write_dataset(cfg.dataset_id, env_cfg, rollouts, seeds, optima.tolist(),
-                            {**git_state(), "command": "python recipes/demonstrations.py", "seed": cfg.seed})
-    timing = {"layouts": cfg.layouts, "dp_solve_s": solved - start,
+                for name in options.policies}
+    dataset = write_dataset(options.dataset_id, env_cfg, rollouts, seeds, optima.tolist(),
+                            {**git_state(), "command": "python recipes/demonstrations.py", "seed": options.seed})
+    timing = {"layouts": options.layouts, "dp_solve_s": solved - start,
               "policies_episodes_write_s": time.perf_counter() - solved, "total_s": time.perf_counter() - start,
               "episodes": dataset.total_episodes, "steps": dataset.total_steps}
     (run_dir / "timing.json").write_text(json.dumps(timing, indent=2))
-    print(f"{cfg.dataset_id}: {dataset.total_episodes} episodes, {dataset.total_steps} steps in "
+    print(f"{options.dataset_id}: {dataset.total_episodes} episodes, {dataset.total_steps} steps in "
           f"{timing['total_s']:.0f} s ({timing['dp_solve_s']:.0f} s of DP solves)")
 
 

@@ -48,7 +48,7 @@ def held_out_env(cfg: DictConfig, scenario: ScenarioConfig, seed: int) -> RsmaMe
     for layout=random the held-out layouts of ``cfg.layout_seed`` (``cfg.layouts``), pinned."""
     if cfg.layouts not in LAYOUTS:
         raise ValueError(f"layouts={cfg.layouts!r} is invalid: must be one of {LAYOUTS}")
-    if scenario.layout != "random":
+    if not scenario.random_layouts:
         if cfg.layouts != "drawn":
             raise ValueError("layouts='fixed' is invalid unless the scenario has env.layout=random")
         return RsmaMecEnv(scenario, batch_size=cfg.episodes, device=cfg.device, seed=seed)

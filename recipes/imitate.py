@@ -23,8 +23,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from rsma_torchrl.imitation.cloning import imitate
-from rsma_torchrl.imitation.config import ImitationConfig
-from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
+from rsma_torchrl.imitation.config import ImitationConfig, ImitationRunOptions
 from rsma_torchrl.objectives.configs import actor_config
 from rsma_torchrl.objectives.policy_file import save_policy
 from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys, scenario
@@ -37,13 +36,12 @@ def main(cfg: DictConfig) -> None:
     run_dir = Path(HydraConfig.get().runtime.output_dir)
     config = ImitationConfig.from_dict(OmegaConf.to_container(cfg.imitation, resolve=True))
     actor, env = actor_config(OmegaConf.to_container(cfg.actor, resolve=True)), scenario(cfg)
-    if cfg.mish not in MISH_IMPLEMENTATIONS:
-        raise ValueError(f"mish={cfg.mish!r} is invalid: must be one of {MISH_IMPLEMENTATIONS}")
-    if cfg.threads is not None:
-        torch.set_num_threads(cfg.threads)
+    options = ImitationRunOptions(cfg.seed, cfg.mish, cfg.threads)
+    if options.threads is not None:
+        torch.set_num_threads(options.threads)
     write_run_config(run_dir, OmegaConf.to_container(cfg, resolve=True), 0)
-    learned = imitate(env, actor, config, cfg.seed, cfg.mish)
-    save_policy(run_dir / "policy.pt", learned.policy, actor, env, {**git_state(), "seed": cfg.seed})
+    learned = imitate(env, actor, config, options.seed, options.mish)
+    save_policy(run_dir / "policy.pt", learned.policy, actor, env, {**git_state(), "seed": options.seed})
     with (run_dir / "curve.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(learned.curve[0]))
         writer.writeheader()

@@ -26,7 +26,7 @@ from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.solvers.optimum import OPTIMUM_VERSION, dp_optimum, solving
 from rsma_torchrl.trainers.evaluation import evaluate
 
-KEYS = Path(__file__).resolve().parent / "benchmark_keys"
+ANSWER_KEYS_DIR = Path(__file__).resolve().parent / "benchmark_keys"
 HELD_OUT_SEEDS = tuple(range(5000, 5010))  # no committed training run or study layout uses them (tested)
 Policy = TensorDictModuleBase | Callable[[RsmaMecEnv], TensorDictModuleBase]
 
@@ -60,7 +60,7 @@ FAMILIES = {f.name: f for f in (
     Family("crowded", "five ground terminals (K = 5) in the default scenario", ScenarioConfig(num_gts=5)),
     Family("scarce_crowded", "B = 0.1 MHz, f_u = 100 kcycles/s and K = 5 together",
            ScenarioConfig(num_gts=5, **_SCARCE)),
-    Family("strict_rate", "a strict minimum rate r_min = 1.0 (constraint C2) in the default scenario",
+    Family("strict_rate", "a strict minimum rate r_min = 1.0 (constraint C10) in the default scenario",
            ScenarioConfig(r_min=1.0)),
     Family("crowded10", "ten ground terminals (K = 10) in the default scenario", ScenarioConfig(num_gts=10)),
     Family("scarce_crowded10", "B = 0.1 MHz, f_u = 100 kcycles/s and K = 10 together",
@@ -78,7 +78,7 @@ def family(name: str) -> Family:
 
 def answer_key(name: str) -> dict:
     """The committed answer key of family ``name``, refused if it was solved for another definition of it."""
-    path = KEYS / f"{name}.json"
+    path = ANSWER_KEYS_DIR / f"{name}.json"
     if not path.is_file():
         raise FileNotFoundError(f"family {name!r} has no answer key at {str(path)!r}: python recipes/benchmark.py "
                                 f"--solve {name}")

@@ -11,7 +11,7 @@ from conftest import ROOT
 from test_committed_runs import FAMILY_RESULTS, recorded_runs
 
 from rsma_torchrl import benchmark
-from rsma_torchrl.benchmark import FAMILIES, HELD_OUT_SEEDS, KEYS, answer_key, family, score
+from rsma_torchrl.benchmark import ANSWER_KEYS_DIR, FAMILIES, HELD_OUT_SEEDS, answer_key, family, score
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.solvers import reference_policy
@@ -19,7 +19,7 @@ from rsma_torchrl.solvers.optimum import dp_optimum
 from rsma_torchrl.trainers.checkpoint import upgrade_config
 from rsma_torchrl.trainers.hydra_config import scenario
 
-SOLVED = [name for name in FAMILIES if (KEYS / f"{name}.json").is_file()]
+SOLVED = [name for name in FAMILIES if (ANSWER_KEYS_DIR / f"{name}.json").is_file()]
 
 
 def test_every_family_has_an_answer_key_solved_for_its_definition():
@@ -141,8 +141,8 @@ def test_add_heuristics_scores_what_a_key_lacks_and_rewrites_nothing(tmp_path, m
     del lacking["heuristics"]["centroid-exact"], lacking["heuristics_commit"]
     lacking["heuristics"]["centroid"] = [0.0] * len(HELD_OUT_SEEDS)  # a score already there is never rescored
     (tmp_path / "default.json").write_text(json.dumps(lacking))
-    monkeypatch.setattr(recipe, "KEYS", tmp_path)
-    monkeypatch.setattr(benchmark, "KEYS", tmp_path)
+    monkeypatch.setattr(recipe, "ANSWER_KEYS_DIR", tmp_path)
+    monkeypatch.setattr(benchmark, "ANSWER_KEYS_DIR", tmp_path)
     key = json.loads(recipe.add_heuristics("default", "abc123").read_text())
     assert key["heuristics"]["centroid"] == [0.0] * len(HELD_OUT_SEEDS) and key["heuristics_commit"] == {
         "centroid-exact": "abc123"}

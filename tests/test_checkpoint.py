@@ -1,5 +1,6 @@
 """Checkpoints: exact resume, refused config changes, safe loading, only the written replay rows."""
 
+import dataclasses
 import io
 import json
 import math
@@ -64,8 +65,8 @@ def assert_resume_is_exact(tmp_path, recipe_config, overrides, first_episodes, e
     assert set(whole) == set(first) | set(second) and any(name.endswith("/update") for name in whole)
     for name, content in whole.items():
         assert first.get(name, []) + second.get(name, []) == content, name
-    assert {k: v for k, v in full.items() if k != "wall_s"} == {k: v for k, v in resumed.items() if k != "wall_s"}
-    assert resumed["wall_s"] > first_half["wall_s"] > 0  # the wall time counts every process of the run
+    assert dataclasses.replace(full, wall_s=0) == dataclasses.replace(resumed, wall_s=0)
+    assert resumed.wall_s > first_half.wall_s > 0  # the wall time counts every process of the run
 
 
 @pytest.mark.parametrize("agent", AGENTS)
@@ -128,7 +129,7 @@ def test_a_resume_at_the_budget_writes_the_results_of_the_uninterrupted_run(tmp_
             (stopped / member / "eval.json").unlink()
             (stopped / member / "trajectory.json").unlink()
     resumed = train(recipe_config(*overrides, f"resume={stopped / 'checkpoint.pt'}"), stopped)
-    assert {k: v for k, v in resumed.items() if k != "wall_s"} == {k: v for k, v in full.items() if k != "wall_s"}
+    assert dataclasses.replace(resumed, wall_s=0) == dataclasses.replace(full, wall_s=0)
     assert scalars(stopped) == scalars(tmp_path / "full")
     for member in ("member_0", "member_1"):
         for name in ("eval.json", "trajectory.json"):
@@ -174,7 +175,7 @@ def test_resume_may_change_budget_evaluation_logging_and_checkpointing(tmp_path,
     result = train(recipe_config(*TINY, "episodes=6", "eval.every_episodes=1", "eval.episodes=3",
                                  "logger.log_interval=1", "checkpoint.every_episodes=1", "exp_name=continued",
                                  f"resume={checkpoint}"), tmp_path)
-    assert result["episodes"] == 6 and read_run_config(tmp_path)["exp_name"] == "continued"
+    assert result.episodes == 6 and read_run_config(tmp_path)["exp_name"] == "continued"
 
 
 def test_a_checkpoint_from_before_an_added_field_resumes_as_its_old_behaviour(tmp_path, recipe_config, checkpoint):
@@ -186,7 +187,7 @@ def test_a_checkpoint_from_before_an_added_field_resumes_as_its_old_behaviour(tm
     validate_training_config(OmegaConf.create(upgrade_config(state["config"])))  # as read_checkpoint gives it
     older = tmp_path / "older.pt"
     save_checkpoint(older, state)
-    assert train(recipe_config(*TINY, "episodes=5", f"resume={older}"), tmp_path / "run")["episodes"] == 5
+    assert train(recipe_config(*TINY, "episodes=5", f"resume={older}"), tmp_path / "run").episodes == 5
     current = {**state["config"], "actor": {**state["config"]["actor"], "learn_logit_scale": False}}
     with pytest.raises(CheckpointError, match="actor.learn_logit_scale: checkpoint True, this run False"):
         check_resume_config(state["config"], current, 4)
@@ -213,14 +214,14 @@ def test_the_replay_rows_leave_out_the_policys_outputs_and_older_rows_with_them_
     state = read_checkpoint(tmp_path / "first" / "checkpoint.pt")
     rows = state["buffer"]["rows"]
     assert "observation" in rows and ("next", "reward") not in rows and "reward" in rows["next"]
-    assert not left_out & set(rows) and first["updates"] > 0
+    assert not left_out & set(rows) and first.updates > 0
     for key in left_out:  # as a checkpoint written before the rows left them out
         rows[key] = torch.full((*state["buffer"]["batch_shape"], 64), float("nan"))
     save_checkpoint(tmp_path / "older.pt", state)
     starts = {"from_new": tmp_path / "first" / "checkpoint.pt", "from_old": tmp_path / "older.pt"}
     resumed = [train(recipe_config(*TINY, *agent, "episodes=8", f"resume={path}"), tmp_path / name)
                for name, path in starts.items()]
-    assert resumed[0]["return"] == resumed[1]["return"] and resumed[0]["updates"] == resumed[1]["updates"]
+    assert resumed[0]["return"] == resumed[1]["return"] and resumed[0].updates == resumed[1].updates
     assert not left_out & set(read_checkpoint(tmp_path / "from_old" / "checkpoint.pt")["buffer"]["rows"])
 
 

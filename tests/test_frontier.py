@@ -7,7 +7,8 @@ import torch
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.envs.physics.channel import channel_gain
 from rsma_torchrl.solvers import allocation, frontier
-from rsma_torchrl.solvers.allocation import allocation_table, choice_rates, position_grid
+from rsma_torchrl.solvers.allocation import allocation_table, position_grid
+from rsma_torchrl.solvers.scoring import choice_throughputs
 
 SCENARIOS = [dict(num_gts=4, r_min=1.0), dict(num_gts=5), dict(num_gts=6, r_min=0.5),
              dict(num_gts=5, access="noma", r_min=1.0), dict(num_gts=5, access="fdma", r_min=0.5),
@@ -28,10 +29,10 @@ def tables(cfg, seed, monkeypatch):
 def assert_same(searched, enumerated):
     """Same best A (both scored by the env's reduced rates; 1e-5 for a tie broken the other way) and the same
     positions without a compliant choice."""
-    feasible = torch.isfinite(enumerated.rate_ok)
-    assert torch.equal(feasible, torch.isfinite(searched.rate_ok))
-    torch.testing.assert_close(searched.rate_ok[feasible], enumerated.rate_ok[feasible], rtol=1e-5, atol=0)
-    torch.testing.assert_close(searched.rate_all, enumerated.rate_all, rtol=1e-5, atol=0)
+    feasible = torch.isfinite(enumerated.throughput_ok)
+    assert torch.equal(feasible, torch.isfinite(searched.throughput_ok))
+    torch.testing.assert_close(searched.throughput_ok[feasible], enumerated.throughput_ok[feasible], rtol=1e-5, atol=0)
+    torch.testing.assert_close(searched.throughput_all, enumerated.throughput_all, rtol=1e-5, atol=0)
 
 
 @pytest.mark.parametrize("changes", SCENARIOS, ids=lambda c: ",".join(f"{k}={v}" for k, v in c.items()))
@@ -41,8 +42,8 @@ def test_the_frontier_search_finds_the_enumerations_best_at_every_position(chang
         searched, enumerated, args = tables(cfg, seed, monkeypatch)
         assert_same(searched, enumerated)
         gain = channel_gain(position_grid(cfg).reshape(-1, 3), args[0], cfg)
-        _, c10 = choice_rates(cfg, gain, searched.choice_ok.reshape(-1, 1, 2 * cfg.num_gts), *args[1:])
-        assert not bool(c10[torch.isfinite(searched.rate_ok.flatten())].any())  # compliant in the env's own rates
+        _, c10 = choice_throughputs(cfg, gain, searched.choice_ok.reshape(-1, 1, 2 * cfg.num_gts), *args[1:])
+        assert not bool(c10[torch.isfinite(searched.throughput_ok.flatten())].any())  # compliant in the env's own rates
 
 
 def test_borderline_choices_are_judged_by_the_env_and_the_best_compliant_one_is_kept(monkeypatch):
@@ -76,7 +77,7 @@ def test_no_bound_and_no_split_change_nothing(monkeypatch):
     monkeypatch.setattr(frontier._Search, "bound", lambda self, rows, position, x: (torch.full_like(x, 1e30),) * 2)
     monkeypatch.setattr(frontier, "CANDIDATE_BUDGET", 1 << 40)
     plain = allocation_table(cfg, *args)
-    for name in ("rate_ok", "rate_all", "choice_ok", "choice_all"):
+    for name in ("throughput_ok", "throughput_all", "choice_ok", "choice_all"):
         assert torch.equal(getattr(pruned, name), getattr(plain, name)), name
 
 

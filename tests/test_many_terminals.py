@@ -20,7 +20,7 @@ AGENTS = {"gdrs": [], "sac-mlp": ["actor=mlp"], "dqnrs": ["loss=dqn"],
 def test_every_agent_trains_at_twenty_terminals(tmp_path, recipe_config, agent):
     result = train(recipe_config(*TINY, "episodes=2", "env.num_gts=20", "env.area_x=200", "env.area_y=200",
                                  *AGENTS[agent]), tmp_path)
-    assert result["updates"] > 0 and result["episodes"] == 2 and torch.isfinite(torch.tensor(result["return"]))
+    assert result.updates > 0 and result.episodes == 2 and torch.isfinite(torch.tensor(result["return"]))
 
 
 @pytest.mark.parametrize("k", [3, 10, 20, 40])

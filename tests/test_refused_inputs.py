@@ -129,7 +129,7 @@ def test_a_budget_of_other_whole_episodes_is_said_naming_episodes(recipe_config,
     tiny = ["env.num_slots=10", "eval.episodes=1", "eval.optimality=false", "logger.mode=disabled", TINY_CHAIN]
     with pytest.warns(UserWarning, match=f"trains {trained} whole episodes"):
         result = train(recipe_config(*tiny, *overrides), tmp_path)
-    assert result["episodes"] == trained
+    assert result.episodes == trained
     whole = [o for o in overrides if not o.startswith("episodes=")]
     with warnings.catch_warnings():
         warnings.simplefilter("error", UserWarning)

@@ -19,7 +19,7 @@ def test_every_committed_eval_json_parses_as_a_run_result():
         assert result.agent == raw["agent"] and result.wall_s == raw["wall_s"], path
         if "return" in raw:
             assert result["return"] == raw["return"], path
-        if result.held_out is not None:
+        if result.held_out is not None and result.held_out.layouts != "drawn":
             assert all(len(v) == len(result.held_out.seeds) for v in result.held_out.values.values()), path
         kinds.add("imitation" if result.imitation else "training" if result.episodes is not None else "evaluation")
     assert kinds == {"imitation", "training", "evaluation"}

@@ -32,10 +32,12 @@ from rsma_torchrl.solvers import (
     solve,
     start_state,
 )
-from rsma_torchrl.solvers.allocation import choice_rates, orders_searched, position_grid, reducible
+from rsma_torchrl.solvers.allocation import position_grid
 from rsma_torchrl.solvers.dynamic_programming import index_action
-from rsma_torchrl.solvers.optimum import dp_optimum, solvable
+from rsma_torchrl.solvers.optimum import dp_optimum
 from rsma_torchrl.solvers.policies import flat_state
+from rsma_torchrl.solvers.scoring import choice_throughputs
+from rsma_torchrl.solvers.solvability import orders_searched, reducible, solvable
 from rsma_torchrl.trainers.evaluation import evaluate
 
 TINY = ScenarioConfig(num_gts=1, num_slots=2, area_x=20.0, area_y=20.0, h_max=110.0, start_h=110.0, t_max=2.0,
@@ -108,7 +110,7 @@ def test_k5_is_exact_where_reducible_and_coordinate_ascent_labels_the_rest():
     unequal = cfg.replace(split_ratios=(0.3, 0.7))  # priority order: sub-messages interleave, 16^5 choices
     assert not reducible(unequal)
     table = allocation_table(unequal, gts.gt_position[0], gts.task_cycles[0], gts.task_data[0])
-    assert not table.exact and torch.isfinite(table.rate_all).all()
+    assert not table.exact and torch.isfinite(table.throughput_all).all()
 
 
 SCENARIOS = [dict(), dict(access="noma"), dict(access="fdma"), dict(decoding="gain", split_ratios=(0.3, 0.7)),
@@ -130,13 +132,13 @@ def test_the_reduced_enumeration_finds_the_full_ones_best_values(changes):
         args = gts.gt_position[0], gts.task_cycles[0], gts.task_data[0]
         full, reduced = allocation_table(cfg, *args, reduce=False), allocation_table(cfg, *args)
         assert full.exact and reduced.exact
-        feasible = torch.isfinite(full.rate_ok)
-        assert torch.equal(feasible, torch.isfinite(reduced.rate_ok))
-        torch.testing.assert_close(reduced.rate_ok[feasible], full.rate_ok[feasible], rtol=1e-4, atol=0)
-        torch.testing.assert_close(reduced.rate_all, full.rate_all, rtol=1e-4, atol=0)
+        feasible = torch.isfinite(full.throughput_ok)
+        assert torch.equal(feasible, torch.isfinite(reduced.throughput_ok))
+        torch.testing.assert_close(reduced.throughput_ok[feasible], full.throughput_ok[feasible], rtol=1e-4, atol=0)
+        torch.testing.assert_close(reduced.throughput_all, full.throughput_all, rtol=1e-4, atol=0)
         gain = channel_gain(position_grid(cfg).reshape(-1, 3), gts.gt_position[0], cfg)
-        rate, _ = choice_rates(cfg, gain, reduced.choice_all.reshape(-1, 1, 2 * cfg.num_gts), *args[1:])
-        torch.testing.assert_close(rate[:, 0], full.rate_all.flatten(), rtol=1e-4, atol=0)
+        rate, _ = choice_throughputs(cfg, gain, reduced.choice_all.reshape(-1, 1, 2 * cfg.num_gts), *args[1:])
+        torch.testing.assert_close(rate[:, 0], full.throughput_all.flatten(), rtol=1e-4, atol=0)
 
 
 
@@ -233,8 +235,8 @@ def test_optimal_decoding_scores_each_choice_at_the_order_the_env_picks(access):
     args = gts.gt_position[0], gts.task_cycles[0], gts.task_data[0]
     best, priority = allocation_table(cfg, *args), allocation_table(cfg.replace(decoding="priority"), *args)
     assert best.exact and reducible(cfg) == (access == "noma")
-    assert bool((best.rate_all >= priority.rate_all * (1 - 1e-6)).all())
-    assert bool((best.rate_all > priority.rate_all * (1 + 1e-4)).any())
+    assert bool((best.throughput_all >= priority.throughput_all * (1 - 1e-6)).all())
+    assert bool((best.throughput_all > priority.throughput_all * (1 + 1e-4)).any())
     k = cfg.num_gts
     choice = best.choice_all.reshape(-1, 2 * k)
     offload = choice[:, :k] == 1
@@ -244,7 +246,7 @@ def test_optimal_decoding_scores_each_choice_at_the_order_the_env_picks(access):
     rate = uplink_rates(gain, offload, fractions, cfg, permutations=all_orders(cfg.num_messages),
                         optimal_inputs=(offload, args[1].expand_as(gain), args[2].expand_as(gain), t))
     processed = processed_data(offload, rate / cfg.rate_unit, args[1], args[2], t, cfg.f_uav, cfg.f_gt)
-    torch.testing.assert_close(cfg.reward_scale * processed.sum(-1), best.rate_all.flatten(), rtol=1e-5, atol=0)
+    torch.testing.assert_close(cfg.reward_scale * processed.sum(-1), best.throughput_all.flatten(), rtol=1e-5, atol=0)
 
 
 def test_the_dp_under_the_optimal_order_is_what_its_replay_earns():
@@ -259,7 +261,7 @@ def test_rsma_under_the_optimal_order_beyond_two_gts_is_labelled_approximate():
     assert orders_searched(cfg) == 720 and orders_searched(cfg.replace(access="noma")) == 6
     gts = RsmaMecEnv(cfg, batch_size=1).terminals
     table = allocation_table(cfg, gts.gt_position[0], gts.task_cycles[0], gts.task_data[0])
-    assert not table.exact and torch.isfinite(table.rate_all).all()
+    assert not table.exact and torch.isfinite(table.throughput_all).all()
 
 
 def test_the_optimum_is_refused_where_the_optimal_order_search_is_not_exact():

@@ -69,9 +69,9 @@ def test_a_single_layout_run_is_tabulated_and_results_without_a_checkpoint_are_n
                                                                                               recipe_config):
     run_dir = tmp_path / "dqnrs-paper"  # what population=1 writes: the run directory itself
     write_curves(run_dir, {"optimality": ((2, 0.5), (4, 0.75))})
-    (run_dir / "eval.json").write_text(json.dumps({"return": 3.0, "optimality": 0.75, "optimum": 4.0,
+    (run_dir / "eval.json").write_text(json.dumps({"agent": "dqnrs", "return": 3.0, "optimality": 0.75, "optimum": 4.0,
                                                    "episodes": 4, "updates": 8, "wall_s": 1.0}))
-    (row,) = study.member_rows(tmp_path, ("dqnrs-paper",))
+    (row,) = study.member_evaluations(tmp_path, ("dqnrs-paper",))
     assert (row["layout_seed"], row["optimality"], row["optimality_last3_mean"]) == (0, 0.75, 0.625)
     job = {"chunk_episodes": None, "method": {"name": "dqnrs-paper"}}
     cfg = OmegaConf.create({**OmegaConf.to_container(recipe_config("episodes=8", name="dqn")), **job})
@@ -83,9 +83,9 @@ def test_a_run_of_an_averaged_actor_is_tabulated_with_its_trained_weights_beside
     write_curves(tmp_path / "gdrs-tuned-ema", {"optimality": ((2, 0.5), (4, 0.75)),
                                                "online_optimality": ((2, 0.4), (4, 0.6))})
     (tmp_path / "gdrs-tuned-ema" / "eval.json").write_text(json.dumps({
-        "return": 3.0, "optimality": 0.75, "online_return": 2.4, "online_optimality": 0.6, "optimum": 4.0,
-        "episodes": 4, "updates": 8, "wall_s": 1.0}))
-    averaged, online = study.member_rows(tmp_path, ("gdrs-tuned-ema",))
+        "agent": "gdrs", "return": 3.0, "optimality": 0.75, "online_return": 2.4, "online_optimality": 0.6,
+        "optimum": 4.0, "episodes": 4, "updates": 8, "wall_s": 1.0}))
+    averaged, online = study.member_evaluations(tmp_path, ("gdrs-tuned-ema",))
     assert (averaged["method"], averaged["optimality"], averaged["optimality_last3_mean"]) == (
         "gdrs-tuned-ema", 0.75, 0.625)
     assert (online["method"], online["return"], online["optimality"], online["optimality_last3_range"]) == (

@@ -426,7 +426,7 @@ def test_without_the_ema_option_the_eval_policy_is_the_trained_actor(recipe_conf
 def test_an_ema_run_reports_the_average_and_the_trained_weights(tmp_path, recipe_config):
     result = train(recipe_config(*TINY, *SAME_LOSS_NOISE, "episodes=4", "eval.ema_decay=0.9", "eval.mode_draws=2"),
                    tmp_path)
-    assert {"return", "online_return"} <= set(result) and result["return"] != result["online_return"]
+    assert {"return", "online_return"} <= set(result.metrics) and result["return"] != result["online_return"]
 
 
 @pytest.mark.parametrize("random_steps, updates", [(0, 13), (10, 11)])
@@ -468,7 +468,7 @@ def test_the_hidden_width_option_sets_the_denoisers_width_and_a_narrow_chain_tra
     default = recipe_config(*TINY)
     assert next(m for m in make_agent(default, make_env(default, 2, 0)).collect_policy.modules()
                 if isinstance(m, ReverseDiffusion)).denoiser.inp.weight.shape[0] == 256
-    assert train(cfg, tmp_path)["updates"] > 0
+    assert train(cfg, tmp_path).updates > 0
 
 
 def test_eval_at_start_evaluates_the_starting_policy_and_leaves_the_training_as_it_was(tmp_path, recipe_config):

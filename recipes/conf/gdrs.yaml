@@ -2,8 +2,8 @@
 # Swap the agent from the command line: loss=dqn, loss=ppo, actor=mlp (SAC ablation).
 # GDRS-Random / GDFD / GDNO: env.decoding=random / env.access=fdma / env.access=noma.
 # Every section below the run's own fields is a typed config, each field documented where it is defined:
-# envs/config.py (ScenarioConfig) and objectives/configs.py (DiffusionActorConfig, MlpActorConfig,
-# SacLossConfig, DqnLossConfig, PpoLossConfig, OptimConfig, ReplayConfig, CollectorConfig, EvalConfig,
+# envs/config.py (ScenarioConfig), objectives/configs.py (DiffusionActorConfig, MlpActorConfig, SacLossConfig,
+# DqnLossConfig, PpoLossConfig, OptimConfig) and trainers/sections.py (ReplayConfig, CollectorConfig, EvalConfig,
 # CheckpointConfig, LoggerConfig).
 defaults:
   - env: default

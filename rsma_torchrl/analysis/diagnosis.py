@@ -39,8 +39,9 @@ from rsma_torchrl.modules.diffusion import TANH_SATURATION, ReverseDiffusion
 from rsma_torchrl.objectives.agent import Agent
 from rsma_torchrl.solvers.allocation import AllocationTable
 from rsma_torchrl.solvers.dynamic_programming import DPSolution, index_action, solve
-from rsma_torchrl.solvers.optimum import cached_allocation_table, solvable
+from rsma_torchrl.solvers.optimum import cached_allocation_table
 from rsma_torchrl.solvers.policies import TablePolicy, flat_state
+from rsma_torchrl.solvers.solvability import solvable
 from rsma_torchrl.trainers.builders import make_agent, make_env, make_eval_env
 from rsma_torchrl.trainers.checkpoint import CheckpointError, read_checkpoint
 from rsma_torchrl.trainers.evaluation import evaluate
@@ -270,7 +271,7 @@ def member_runs(run_dir: Path) -> list[MemberRun]:
 
 
 def _check_diagnosable(config: TrainingConfig) -> None:
-    if config.env.layout == "random":
+    if config.env.random_layouts:
         raise ValueError("env.layout='random' is invalid for the diagnosis: it compares with the DP of one fixed "
                          "layout; diagnose a run trained with env.layout=fixed or explicit")
     if not solvable(config.env):

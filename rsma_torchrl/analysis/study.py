@@ -154,11 +154,11 @@ def seed_rows(rows: list[dict]) -> list[dict]:
     methods = list(dict.fromkeys(r["method"] for r in rows))
     out = []
     for name in methods:
-        family = [name] + [m for m in methods if re.fullmatch(re.escape(name) + r"-seed\d+", m)]
-        if len(family) == 1:
+        seeds = [name] + [m for m in methods if re.fullmatch(re.escape(name) + r"-seed\d+", m)]
+        if len(seeds) == 1:
             continue
         for layout in sorted({r["layout_seed"] for r in rows if r["method"] == name}):
-            values = [r["optimality"] for r in rows if r["method"] in family and r["layout_seed"] == layout]
+            values = [r["optimality"] for r in rows if r["method"] in seeds and r["layout_seed"] == layout]
             mean = sum(values) / len(values)
             out.append({"method": f"{name}-seeds", "layout_seed": layout, "seeds": len(values),
                         "optimality_mean": mean, "optimality_min": min(values), "optimality_max": max(values),

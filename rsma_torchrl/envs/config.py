@@ -297,6 +297,11 @@ class ScenarioConfig(Checked):
                           name, f"layout='explicit' needs num_gts={k} values in [{low:g}, {high:g}]")
 
     @property
+    def random_layouts(self) -> bool:
+        """Whether every episode draws a new layout (``layout='random'``), rather than one layout per env copy."""
+        return self.layout == "random"
+
+    @property
     def num_messages(self) -> int:
         """Messages the UAV decodes per slot: K*I sub-messages for rsma, K messages otherwise."""
         return self.num_gts * self.num_submessages if self.access == "rsma" else self.num_gts

@@ -65,7 +65,7 @@ class RsmaMecGymEnv(gym.Env):
         super().reset(seed=seed)
         if seed is not None:
             self._seed(seed)
-        elif self.config.layout == "random":
+        elif self.config.random_layouts:
             self._terminals = draw_terminals(self.config, torch.Size([]), self._generator, "cpu")
         self._state = initial_state(self.config, torch.Size([]), "cpu")
         return self._obs(), {}

@@ -93,7 +93,7 @@ class RsmaMecVectorEnv(gym.vector.VectorEnv):
             self._seed(seed)
         if mask is None or self._state is None:
             self._state = initial_state(self.config, self._batch, "cpu")
-            if seed is None and self.config.layout == "random":
+            if seed is None and self.config.random_layouts:
                 self._terminals = draw_terminals(self.config, self._batch, self._generator, "cpu")
             self._autoreset = torch.zeros(self.num_envs, dtype=torch.bool)
         else:

@@ -80,7 +80,7 @@ def restart_episodes(cfg: ScenarioConfig, state: UavState, terminals: GroundTerm
     drawn from ``generator`` for layout='random' unless ``keep_terminals`` (the other modes keep theirs)."""
     batch, device = state.slot.shape, state.slot.device
     fresh = initial_state(cfg, batch, device)
-    drawn = draw_terminals(cfg, batch, generator, device) if cfg.layout == "random" and not keep_terminals else None
+    drawn = draw_terminals(cfg, batch, generator, device) if cfg.random_layouts and not keep_terminals else None
     if mask is None:
         return fresh, terminals if drawn is None else drawn
     state = UavState(*(where_envs(mask, new, old) for new, old in zip(fresh, state)))

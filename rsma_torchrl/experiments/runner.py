@@ -53,7 +53,7 @@ def evaluate_reference(config: TrainingConfig, run_dir: Path) -> RunResult:
     optima = eval_optima(env) if config.eval.optimality else None
     metrics, rollout = evaluate(method_policy(config, env), env, optima=optima)
     held_out = None
-    if config.env.layout == "random":  # each copy is a held-out layout: report each, as a training run does
+    if config.env.random_layouts:  # each copy is a held-out layout: report each, as a training run does
         held_out = LayoutValues.from_dict({"layouts": config.eval.layouts, "seeds": config.held_out_seeds,
                                            **per_episode(rollout, optima)})
     result = RunResult(config.extra["method"]["name"], time.perf_counter() - start, metrics, held_out=held_out)

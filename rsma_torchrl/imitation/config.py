@@ -1,4 +1,5 @@
-"""The typed config of an imitation run (recipes/conf/imitate.yaml's ``imitation`` section)."""
+"""The typed configs of the recipes that learn from or record the optimum: an imitation run's ``imitation``
+section (recipes/conf/imitate.yaml) and its run options, and recipes/demonstrations.py's options."""
 
 from __future__ import annotations
 
@@ -7,12 +8,15 @@ from dataclasses import dataclass
 from hydra.core.config_store import ConfigStore
 
 from rsma_torchrl.checked import MAX_SEED, Checked
+from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
 from rsma_torchrl.trainers.hydra_config import checked_node
+from rsma_torchrl.trainers.training_config import MAX_THREADS
 
 # Demonstration layouts start here: above every seed a study, benchmark or held-out set uses (0-19, 1000.., 5000..)
 FIRST_DEMONSTRATION_SEED = 100_000
 FIRST_VALIDATION_SEED = 90_000  # validation layouts: below the demonstrations, above every other seed set
 DAGGER_ROLLOUTS = ("alternate", "deterministic", "sampled")
+DEMONSTRATION_POLICIES = ("dp", "greedy", "centroid", "hover", "random")  # what a dataset may hold episodes of
 
 
 @dataclass(frozen=True)
@@ -76,6 +80,56 @@ class ImitationConfig(Checked):
     def deterministic_round(self, round_index: int) -> bool:
         """Whether DAgger round ``round_index`` (0-based) runs the policy's deterministic action."""
         return self.dagger_rollout == "deterministic" or (self.dagger_rollout == "alternate" and round_index % 2 == 0)
+
+
+@dataclass(frozen=True)
+class ImitationRunOptions(Checked):
+    """recipes/imitate.py's options beside its sections: the seed (initial weights, minibatches, sampled rounds),
+    the actor's Mish and torch's CPU threads (None: torch's default)."""
+
+    seed: int = 0
+    mish: str = "fast"
+    threads: int | None = 1
+
+    def __post_init__(self) -> None:
+        self._integer("seed", 0, MAX_SEED)
+        self._choice("mish", MISH_IMPLEMENTATIONS)
+        if self.threads is not None:
+            self._integer("threads", 1, MAX_THREADS)
+
+
+@dataclass(frozen=True)
+class DemonstrationsConfig(Checked):
+    """recipes/demonstrations.py's options: the Minari dataset id (``namespace/name-v<version>``, checked before
+    any solve), the fixed layouts of env seeds first_seed .. first_seed + layouts - 1, the policies recorded on
+    each, the random policy's seed and torch's CPU threads."""
+
+    dataset_id: str
+    layouts: int = 100
+    first_seed: int = FIRST_DEMONSTRATION_SEED
+    policies: tuple[str, ...] = ("dp", "centroid", "random")
+    seed: int = 0
+    threads: int | None = 1
+
+    def __post_init__(self) -> None:
+        from minari.dataset.minari_dataset import DATASET_ID_RE  # minari's own rule (the minari extra)
+
+        match = DATASET_ID_RE.fullmatch(self.dataset_id) if isinstance(self.dataset_id, str) else None
+        if match is None or not match.group("namespace") or match.group("version") is None:
+            self._fail("dataset_id", "must be namespace/name-v<version>, as minari names datasets (e.g. "
+                       "rsma-torchrl/default-optimal-v0)")
+        self._integer("layouts", 1, 100_000)
+        self._integer("first_seed", 0, MAX_SEED - self.layouts)
+        object.__setattr__(self, "policies", tuple(self.policies))
+        if not self.policies or any(p not in DEMONSTRATION_POLICIES for p in self.policies):
+            self._fail("policies", f"must be a non-empty list of {DEMONSTRATION_POLICIES}")
+        self._integer("seed", 0, MAX_SEED)
+        if self.threads is not None:
+            self._integer("threads", 1, MAX_THREADS)
+
+    @property
+    def seeds(self) -> range:
+        return range(self.first_seed, self.first_seed + self.layouts)
 
 
 # the imitation recipe's ``imitation`` group, composed like the training recipes' typed sections

@@ -75,7 +75,7 @@ def compact(policy: TensorDictModuleBase, next_state: torch.Tensor | None = None
     if not isinstance(policy, TablePolicy):
         return policy
     table, model = policy.table, policy.model
-    small = AllocationTable(table.rate_ok, table.rate_all, table.choice_ok.to(torch.int8),
+    small = AllocationTable(table.throughput_ok, table.throughput_all, table.choice_ok.to(torch.int8),
                             table.choice_all.to(torch.int8), table.exact)
     shared = next_state is not None and next_state.shape == model.next_state.shape and bool(
         (next_state == model.next_state).all())

@@ -34,11 +34,11 @@ class MotionModel:
 
 
 def motion_model(cfg: ScenarioConfig, table: AllocationTable) -> MotionModel:
-    n_alt, n_x, n_y = table.rate_ok.shape
+    n_alt, n_x, n_y = table.throughput_ok.shape
     a, x, y = torch.meshgrid(torch.arange(n_alt), torch.arange(n_x), torch.arange(n_y), indexing="ij")
     a, x, y = a.flatten(), x.flatten(), y.flatten()
     durations = torch.arange(1, cfg.n_duration + 1, dtype=torch.float32) * cfg.duration_step
-    rate_ok, rate_all = table.rate_ok.flatten(), table.rate_all.flatten()
+    throughput_ok, throughput_all = table.throughput_ok.flatten(), table.throughput_all.flatten()
     nexts, rewards, compliant = [], [], []
     for dx, dy in MOVE_DELTA:
         for dz in CLIMB_DELTA:
@@ -46,7 +46,7 @@ def motion_model(cfg: ScenarioConfig, table: AllocationTable) -> MotionModel:
             nxt = (na * n_x + nx) * n_y + ny
             nexts.append(nxt)
             for t in durations:
-                reward, use_ok = slot_choice(cfg, rate_ok[nxt], rate_all[nxt], horizontal, vertical, t)
+                reward, use_ok = slot_choice(cfg, throughput_ok[nxt], throughput_all[nxt], horizontal, vertical, t)
                 rewards.append(reward)
                 compliant.append(use_ok)
     return MotionModel(torch.stack(nexts), torch.stack(rewards), torch.stack(compliant), (n_alt, n_x, n_y))
@@ -65,14 +65,15 @@ def motion_step(cfg: ScenarioConfig, state: tuple[torch.Tensor, ...], delta: tup
     return (torch.where(in_range, ta, a), torch.where(inside, tx, x), torch.where(inside, ty, y)), horizontal, vertical
 
 
-def slot_choice(cfg: ScenarioConfig, rate_ok: torch.Tensor, rate_all: torch.Tensor, horizontal: torch.Tensor,
-                vertical: torch.Tensor, duration: torch.Tensor | float) -> tuple[torch.Tensor, torch.Tensor]:
-    """A motion's slot reward with the best choice at its new position (best A among C10-compliant choices and
-    among all: ``rate_ok``, ``rate_all``), and whether that is the compliant one: the compliant choice over the
-    energy, unless the move speeds (C4/C5) or any choice with the penalty earns more."""
+def slot_choice(cfg: ScenarioConfig, throughput_ok: torch.Tensor, throughput_all: torch.Tensor,
+                horizontal: torch.Tensor, vertical: torch.Tensor, duration: torch.Tensor | float
+                ) -> tuple[torch.Tensor, torch.Tensor]:
+    """A motion's slot reward with the best choice at its new position (best throughput A among C10-compliant
+    choices and among all: ``throughput_ok``, ``throughput_all``), and whether that is the compliant one: the
+    compliant choice over the energy, unless the move speeds (C4/C5) or any choice with the penalty earns more."""
     v_h, v_v = horizontal / duration, vertical / duration
     power = propulsion_power(v_h, v_v, cfg)
-    ok, any_choice = rate_ok / power, rate_all / power - cfg.penalty_scale * cfg.penalty
+    ok, any_choice = throughput_ok / power, throughput_all / power - cfg.penalty_scale * cfg.penalty
     use_ok = ~speed_violation(v_h, v_v, cfg) & (ok >= any_choice)
     return torch.where(use_ok, ok, any_choice), use_ok
 

@@ -32,9 +32,9 @@ def exact_allocation(cfg: ScenarioConfig, index: torch.Tensor, state: TensorDict
                                                   (cfg.n_altitudes, *cfg.n_cells))
     gain = channel_gain(grid_position(cfg, torch.stack([x, y], dim=-1), a), gt_position, cfg)
     best = [best_choices(cfg, gain[i:i + 1], cycles[i], data[i]) for i in range(len(gain))]
-    rate_ok, rate_all, choice_ok, choice_all = (torch.cat(part) for part in zip(*best))
+    throughput_ok, throughput_all, choice_ok, choice_all = (torch.cat(part) for part in zip(*best))
     duration = (index[..., 2] + 1).float() * cfg.duration_step
-    _, use_ok = slot_choice(cfg, rate_ok, rate_all, horizontal, vertical, duration)
+    _, use_ok = slot_choice(cfg, throughput_ok, throughput_all, horizontal, vertical, duration)
     choice = torch.where(use_ok[..., None], choice_ok, choice_all).long()
     return torch.cat([index[..., :3], choice], dim=-1).reshape(*batch, -1)
 

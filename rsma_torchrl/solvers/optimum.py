@@ -32,14 +32,14 @@ from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.paths import blocking_file
 from rsma_torchrl.sealed_file import CorruptFileError, read_sealed, write_sealed
-from rsma_torchrl.solvers.allocation import EXHAUSTIVE_LIMIT, AllocationTable, allocation_table, exact_search
+from rsma_torchrl.solvers.allocation import AllocationTable, allocation_table
 from rsma_torchrl.solvers.dynamic_programming import DPSolution, solve, start_state
 from rsma_torchrl.solvers.policies import TablePolicy
+from rsma_torchrl.solvers.solvability import check_solvable
 
 OPTIMUM_VERSION = 2  # 2: sealed cache files
 CACHE_KIND = "dp-cache"
 CACHE_ENV = "RSMA_TORCHRL_CACHE"
-SOLVABLE_DECODINGS = ("priority", "gain", "optimal")
 
 
 def solving(items: Iterable, description: str, total: int | None = None, disable: bool = False) -> tqdm:
@@ -75,12 +75,6 @@ def optimum_key(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float
     return hashlib.sha256(json.dumps(_inputs(cfg, terminals, discount), sort_keys=True).encode()).hexdigest()
 
 
-def solvable(cfg: ScenarioConfig) -> bool:
-    """Whether the DP has an optimum for this scenario: a deterministic decoding order, and under 'optimal' an
-    exact search (beyond it the table's coordinate ascent would make optimality a ratio to a guess)."""
-    return cfg.decoding in SOLVABLE_DECODINGS and (cfg.decoding != "optimal" or exact_search(cfg))
-
-
 def cached_allocation_table(cfg: ScenarioConfig, terminals: GroundTerminals,
                             directory: Path | None = None) -> AllocationTable:
     """The per-position best choices of one placement (seconds for the default area), cached on disk
@@ -98,9 +92,15 @@ def cached_allocation_table(cfg: ScenarioConfig, terminals: GroundTerminals,
     return table
 
 
+TABLE_RENAMES = {"rate_ok": "throughput_ok", "rate_all": "throughput_all"}  # AllocationTable fields, old -> new
+
+
 def _load_table(payload: bytes) -> dict:
+    """A cached table's inputs and fields (by today's names: a table cached before ``TABLE_RENAMES`` reads as one
+    cached after)."""
     stored = torch.load(io.BytesIO(payload), weights_only=True)
-    return {"inputs": json.loads(stored["inputs"]), "table": stored["table"]}
+    table = {TABLE_RENAMES.get(name, name): value for name, value in stored["table"].items()}
+    return {"inputs": json.loads(stored["inputs"]), "table": table}
 
 
 def _load_optimum(payload: bytes) -> dict:
@@ -159,10 +159,7 @@ def _optimum_path(key: str, directory: Path | None = None) -> Path:
 def dp_optimum(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float = 1.0,
                directory: Path | None = None) -> dict:
     """The cached optimum of this (scenario, terminals, discount), solved and stored on a miss."""
-    if not solvable(cfg):
-        raise ValueError(f"ScenarioConfig.decoding={cfg.decoding!r} has no DP optimum here: the solver needs a "
-                         f"deterministic order, one of {SOLVABLE_DECODINGS}, and under 'optimal' at most "
-                         f"{EXHAUSTIVE_LIMIT:,} choices x SIC orders per position (num_gts <= 2 for rsma)")
+    check_solvable(cfg)
     inputs = _inputs(cfg, terminals, discount)
     path = _optimum_path(optimum_key(cfg, terminals, discount), directory)
     stored = _read_cache(path, _load_optimum)

@@ -30,7 +30,7 @@ def reference_policy(name: str, env: RsmaMecEnv, discount: float = 1.0) -> Tenso
         return CentroidPolicy(env.config)
     if name == "centroid-exact":
         return ExactAllocationPolicy(env.config, CentroidPolicy(env.config))
-    if env.config.layout == "random":
+    if env.config.random_layouts:
         raise ValueError(f"policy={name!r} solves one layout: env.layout must be 'fixed' or 'explicit', not 'random'")
     scen, terminals = env.config, env.terminals
     table = cached_allocation_table(scen, GroundTerminals(*(value[0] for value in terminals)))

@@ -83,7 +83,7 @@ def make_eval_env(cfg: TrainingConfig | DictConfig, population: int = 1) -> EnvB
     ``held_out_seeds`` (the layouts per-layout runs with those env seeds train on)."""
     config = TrainingConfig.of(cfg)
     evaluation = config.eval
-    if config.env.layout != "random":
+    if not config.env.random_layouts:
         return make_env(config, evaluation.episodes, config.effective_env_seed, population)
     env = make_env(config, evaluation.episodes * population, evaluation.layout_seed)
     if evaluation.layouts == "fixed":

@@ -11,7 +11,8 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 from rsma_torchrl.envs.action_space import offload_branches
 from rsma_torchrl.envs.metrics import episode_metrics, summarize
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
-from rsma_torchrl.solvers.optimum import episode_optima, solvable
+from rsma_torchrl.solvers.optimum import episode_optima
+from rsma_torchrl.solvers.solvability import solvable
 
 
 def rollout_metrics(rollout: TensorDictBase, optima: torch.Tensor | None = None) -> dict[str, float]:
@@ -44,7 +45,7 @@ def eval_optima(env: RsmaMecEnv) -> torch.Tensor | None:
     """The DP optimum's return for each copy of an env whose placements stay fixed ([B]), or None where the
     DP has no optimum (a random decoding order) or the placements change every episode."""
     cfg = env.config
-    if not solvable(cfg) or (cfg.layout == "random" and not env.terminals_pinned):
+    if not solvable(cfg) or (cfg.random_layouts and not env.terminals_pinned):
         return None
     return episode_optima(cfg, env.terminals)
 

@@ -37,7 +37,7 @@ class Evaluator:
         results = evaluate_members(self.agent.eval_policy, self.env, self.population, optima=self.optima)
         self.metrics = [metrics for metrics, _, _ in results]
         self.trajectories = [trajectory(rollout, self.env) for _, rollout, _ in results]
-        if self.config.env.layout == "random":  # each eval copy is its own held-out layout: report each
+        if self.config.env.random_layouts:  # each eval copy is its own held-out layout: report each
             self.per_episode = [per_episode(rollout, optima) for _, rollout, optima in results]
         self._evaluate_noise_seeds()
         self._evaluate_online_weights()

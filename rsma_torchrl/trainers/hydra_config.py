@@ -111,9 +111,9 @@ def refuse_unknown_keys() -> None:
             nearest = difflib.get_close_matches(key, keys, n=1, cutoff=0.6)
             hint = f"did you mean {nearest[0]!r}?" if nearest else "no key of the config is close to it"
             raise ValueError(f"{override.input_line!r} adds the key {key!r}, which the config does not have: "
-                             f"{hint} (recipes/conf/ and the typed configs of envs/config.py and objectives/configs.py "
-                             "list every option; an option of another group choice, e.g. actor.denoising_steps of "
-                             "actor=diffusion, needs that choice)")
+                             f"{hint} (recipes/conf/ and the typed configs of envs/config.py, objectives/configs.py "
+                             "and trainers/sections.py list every option; an option of another group choice, e.g. "
+                             "actor.denoising_steps of actor=diffusion, needs that choice)")
 
 
 _ABSENT = object()

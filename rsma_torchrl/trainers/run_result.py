@@ -23,8 +23,9 @@ STAGE_FIELDS = ("stage", "round", "steps")
 
 @dataclass(frozen=True)
 class LayoutValues:
-    """Each metric's value on each held-out layout (``seeds``, in order): ``return``, ``eta``, ``optimum``,
-    ``optimality``; ``layouts`` the evaluation's layout kind where a training run recorded it."""
+    """Each metric's value on each held-out layout: ``return``, ``eta``, ``optimum``, ``optimality``. ``layouts``
+    is the evaluation's layout kind where a run recorded it: for ``fixed`` (and an imitation run's, None) ``seeds``
+    holds each layout's env seed, in order; for ``drawn`` it holds the one seed the layouts were drawn with."""
 
     seeds: tuple[int, ...]
     values: Mapping[str, tuple[float, ...]]
@@ -32,7 +33,7 @@ class LayoutValues:
 
     def __post_init__(self) -> None:
         for name, column in self.values.items():
-            if len(column) != len(self.seeds):
+            if self.layouts != "drawn" and len(column) != len(self.seeds):
                 raise ValueError(f"held_out.{name} is invalid: {len(column)} values for {len(self.seeds)} layouts")
 
     def __getitem__(self, metric: str) -> tuple[float, ...]:

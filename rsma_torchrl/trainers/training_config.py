@@ -15,7 +15,7 @@ from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
 from rsma_torchrl.objectives.configs import ActorConfig, LossConfig, OptimConfig, actor_config, loss_config
 from rsma_torchrl.path_names import check_path_name
-from rsma_torchrl.solvers.allocation import SOLVED_DECODING
+from rsma_torchrl.solvers.solvability import DETERMINISTIC_DECODINGS
 from rsma_torchrl.trainers.sections import (
     SECTION_CONFIGS,
     CheckpointConfig,
@@ -94,14 +94,14 @@ class TrainingConfig(Checked):
         if loss.name == "sac" and loss.prior_weight and self.init is None:
             fail("loss.prior_weight", loss.prior_weight, "must be 0 unless init= names the policy it holds the "
                  "actor near (a policy file of recipes/imitate.py)")
-        if evaluation.keep_best and self.env.layout == "random":
+        if evaluation.keep_best and self.env.random_layouts:
             fail("eval.keep_best", evaluation.keep_best, "must be false with env.layout=random: its evaluation is on "
                  "the held-out layouts, which would then pick the policy they judge; keep_best is for a run on one "
                  "layout (fixed or explicit), whose evaluation is the policy's own return")
-        if self.allocation == "exact" and self.env.decoding not in SOLVED_DECODING:
+        if self.allocation == "exact" and self.env.decoding not in DETERMINISTIC_DECODINGS:
             fail("allocation", self.allocation, f"needs a deterministic decoding order to solve the slot's "
-                 f"allocation (env.decoding one of {SOLVED_DECODING}), this run's is {self.env.decoding!r}: use "
-                 "allocation=agent")
+                 f"allocation (env.decoding one of {DETERMINISTIC_DECODINGS}), this run's is "
+                 f"{self.env.decoding!r}: use allocation=agent")
         if loss.name == "ppo" and self.optim.n_steps != 1:
             fail("optim.n_steps", self.optim.n_steps, "must be 1 with loss=ppo: PPORS's returns are GAE's "
                  "(loss.gae_lambda)")
@@ -110,7 +110,7 @@ class TrainingConfig(Checked):
         """eval.layouts against env.layout, and with env.layout=random held-out layouts whose seeds the training
         never uses."""
         layouts = self.eval.layouts
-        if self.env.layout != "random":
+        if not self.env.random_layouts:
             if layouts != "drawn":
                 fail("eval.layouts", layouts, "must be 'drawn' unless env.layout=random: a run on one "
                      "layout is evaluated on it")

@@ -1,5 +1,5 @@
 # @package _global_
-# Benchmark family strict_rate: a strict minimum rate r_min = 1.0 (constraint C2) in the default scenario.
+# Benchmark family strict_rate: a strict minimum rate r_min = 1.0 (constraint C10) in the default scenario.
 # With figure=study, each row trains per layout on the family's first held-out layouts (member i: env seed
 # 5000 + i) and writes to results/benchmark/learning/<family>/<row>/. The scenario must equal
 # rsma_torchrl.benchmark.FAMILIES[name]'s (tests/test_benchmark.py); a family never changes meaning.

@@ -1,5 +1,5 @@
 # @package _global_
-# Regime map axis: the minimum rate r_min of constraint C2; the other parameters at the default scenario's.
+# Regime map axis: the minimum rate r_min of constraint C10; the other parameters at the default scenario's.
 axis: env.r_min
 hydra:
   sweeper:
