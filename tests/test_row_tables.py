@@ -68,3 +68,31 @@ def test_the_headline_comes_out_as_committed():
     rows = headline_rows(ROOT / "results" / "learning", table)
     text = headline_markdown(headline(rows, table), ranking(rows, table.claims), table.baseline, table.baseline_label)
     assert text == (ROOT / "results" / "learning" / "headline.md").read_text()
+
+
+def test_the_parts_references_are_the_rows_that_say_so():
+    tables = RowTables.read(ROWS)
+    assert tables.references_of("explore") == tables.references_of("screen") == [
+        "gdrs-paper-fixed-noise", "gdrs-T5", "gdrs-tuned", "sac-mlp-paper"]
+    assert tables.references_of("final") == []
+
+
+@pytest.mark.long(40)
+def test_the_final_part_comes_out_as_committed(tmp_path):
+    """The study's final part rebuilt from its committed runs (recipes/aggregate.py --study final, into a copy):
+    the same runs.csv and summary.csv, byte for byte."""
+    import shutil
+
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from rsma_torchrl.analysis.study import write_part
+
+    shutil.copytree(ROOT / "results" / "learning" / "final", tmp_path / "final")
+    with initialize_config_dir(config_dir=str(ROOT / "recipes" / "conf"), version_base=None):
+        cfg = compose("experiments", overrides=["figure=study", "profile=final"])
+    figure = OmegaConf.to_container(cfg.figure, resolve=True)
+    write_part(tmp_path / "final", RowTables.read(ROWS), cfg.episodes, cfg.population, figure["pairs"],
+               figure["references"])
+    for name in ("runs.csv", "summary.csv"):
+        assert (tmp_path / "final" / name).read_bytes() == (ROOT / "results" / "learning" / "final" / name).read_bytes()

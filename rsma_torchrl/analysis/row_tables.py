@@ -10,6 +10,8 @@ The tables (an entry's fields beside ``table`` and ``order``):
 - ``ranking``: a claim of the paper's ranking, this row > ``over``; ``claim`` (its words).
 - ``warm_start``: ``results/demonstrations/warm_start*.csv``'s rows.
 - ``warm_start_comparisons``: this row minus ``compare_with``, paired by layout, at each budget.
+- ``references``: a row of the study's ``final`` part read at another part's budget and compared, paired, with
+  every row of that part; ``parts`` (the parts it is a reference of, e.g. ``[explore, screen]``).
 - ``paper``: the paper configuration of the agent family ``family`` (the rows whose names start with it), where
   a row's recorded config has every value of ``when`` (e.g. ``actor.loss_noise: fixed``); the entry with the most
   such conditions met wins.
@@ -26,7 +28,7 @@ from typing import Any
 
 import yaml
 
-TABLES = ("headline", "ranking", "warm_start", "warm_start_comparisons", "paper")
+TABLES = ("headline", "ranking", "warm_start", "warm_start_comparisons", "references", "paper")
 
 
 @dataclass(frozen=True)
@@ -90,6 +92,10 @@ class RowTables:
         matching = [e for e in papers if len(e["family"]) == family
                     and all(_select(config or {}, key) == value for key, value in e.get("when", {}).items())]
         return max(matching, key=lambda e: len(e.get("when", {}))).row
+
+    def references_of(self, part: str) -> list[str]:
+        """The final part's rows that the study part ``part`` is compared with, in order."""
+        return [e.row for e in self.table("references") if part in e["parts"]]
 
     @property
     def families(self) -> tuple[str, ...]:

@@ -213,8 +213,9 @@ def write_part(part_dir: Path, tables: RowTables, episodes: int, layouts: int, p
                references: Sequence[str] = ()) -> dict[str, Path]:
     """The part's runs.csv (every member so far, runs in progress with their ``episodes``), summary.csv (the
     rows finished at ``episodes``), seeds.csv (rows with other training seeds) and curves.png; each row is compared
-    with its paper configuration (``tables``), ``references`` are rows of the sibling ``final`` part read at
-    ``episodes`` and compared with every row, paired."""
+    with its paper configuration (``tables``); ``references`` (beside the part's own in ``tables``) are rows of the
+    sibling ``final`` part read at ``episodes`` and compared with every row, paired."""
+    references = list(dict.fromkeys([*references, *tables.references_of(part_dir.name)]))
     names = row_names(part_dir)
     configs = {name: row_config(part_dir / name) for name in names}
     papers = {name: tables.paper_of(name, configs[name]) for name in names}

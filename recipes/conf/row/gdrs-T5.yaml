@@ -7,3 +7,5 @@ actor:
 method:
   name: gdrs-T5
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: references, order: 2, parts: [explore, screen]}

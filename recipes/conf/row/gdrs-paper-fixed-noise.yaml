@@ -12,3 +12,4 @@ method:
     - {table: ranking, order: 5, over: ppors-paper, claim: "GDRS (fixed loss noise) > PPORS"}
     - {table: ranking, order: 6, over: dqnrs-paper, claim: "GDRS (fixed loss noise) > DQNRS"}
     - {table: paper, order: 5, family: gdrs, when: {actor.name: diffusion, actor.loss_noise: fixed}}
+    - {table: references, order: 1, parts: [explore, screen]}

@@ -13,3 +13,5 @@ eval:
 method:
   name: gdrs-tuned
   kind: train
+  tables:  # the committed tables this row is in (rsma_torchrl/analysis/row_tables.py)
+    - {table: references, order: 3, parts: [explore, screen]}

@@ -11,3 +11,4 @@ method:
     - {table: headline, order: 4, part: final, what: "discrete SAC with an MLP actor (`actor=mlp`)"}
     - {table: warm_start, order: 16}
     - {table: paper, order: 1, family: sac-mlp}
+    - {table: references, order: 4, parts: [explore, screen]}
