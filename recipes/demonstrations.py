@@ -22,11 +22,12 @@ from omegaconf import DictConfig, OmegaConf
 from rsma_torchrl.imitation.config import DemonstrationsConfig
 from rsma_torchrl.imitation.demonstrations import episodes, layout_policies, layouts_env
 from rsma_torchrl.imitation.minari_dataset import write_dataset
-from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys, scenario
+from rsma_torchrl.trainers.hydra_config import one_line_errors, refuse_unknown_keys, scenario
 from rsma_torchrl.trainers.provenance import git_state, write_run_config
 
 
 @hydra.main(config_path="conf", config_name="demonstrations", version_base=None)
+@one_line_errors
 def main(cfg: DictConfig) -> None:
     refuse_unknown_keys()
     run_dir = Path(HydraConfig.get().runtime.output_dir)

@@ -24,10 +24,11 @@ from omegaconf import DictConfig
 
 from rsma_torchrl.analysis.diagnosis import diagnose_member, member_runs
 from rsma_torchrl.analysis.plotting import plot_diagnosis
-from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys
+from rsma_torchrl.trainers.hydra_config import one_line_errors, refuse_unknown_keys
 
 
 @hydra.main(config_path="conf", config_name="diagnose", version_base=None)
+@one_line_errors
 def main(cfg: DictConfig) -> None:
     refuse_unknown_keys()
     if cfg.run is None:

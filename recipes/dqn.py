@@ -14,12 +14,13 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from rsma_torchrl.trainers.hydra_config import refuse_moved_keys, refuse_unknown_keys
+from rsma_torchrl.trainers.hydra_config import one_line_errors, refuse_moved_keys, refuse_unknown_keys
 from rsma_torchrl.trainers.loops import train_off_policy
 from rsma_torchrl.trainers.training_config import TrainingConfig
 
 
 @hydra.main(config_path="conf", config_name="dqn", version_base=None)
+@one_line_errors
 def main(cfg: DictConfig) -> None:
     refuse_unknown_keys()
     train_off_policy(TrainingConfig.of(cfg), Path(HydraConfig.get().runtime.output_dir))

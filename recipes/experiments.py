@@ -22,10 +22,11 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from rsma_torchrl.experiments import run_experiment
-from rsma_torchrl.trainers.hydra_config import refuse_moved_keys, refuse_unknown_keys
+from rsma_torchrl.trainers.hydra_config import one_line_errors, refuse_moved_keys, refuse_unknown_keys
 
 
 @hydra.main(config_path="conf", config_name="experiments", version_base=None)
+@one_line_errors
 def main(cfg: DictConfig) -> None:
     refuse_unknown_keys()
     run_experiment(cfg, Path(HydraConfig.get().runtime.output_dir))

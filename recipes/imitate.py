@@ -26,11 +26,12 @@ from rsma_torchrl.imitation.cloning import imitate
 from rsma_torchrl.imitation.config import ImitationConfig, ImitationRunOptions
 from rsma_torchrl.objectives.configs import actor_config
 from rsma_torchrl.objectives.policy_file import save_policy
-from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys, scenario
+from rsma_torchrl.trainers.hydra_config import one_line_errors, refuse_unknown_keys, scenario
 from rsma_torchrl.trainers.provenance import git_state, write_run_config
 
 
 @hydra.main(config_path="conf", config_name="imitate", version_base=None)
+@one_line_errors
 def main(cfg: DictConfig) -> None:
     refuse_unknown_keys()
     run_dir = Path(HydraConfig.get().runtime.output_dir)

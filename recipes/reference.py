@@ -33,7 +33,7 @@ from rsma_torchrl.solvers import (
     start_state,
 )
 from rsma_torchrl.trainers.evaluation import evaluate, trajectory
-from rsma_torchrl.trainers.hydra_config import refuse_unknown_keys, scenario
+from rsma_torchrl.trainers.hydra_config import one_line_errors, refuse_unknown_keys, scenario
 
 
 def plot_study(rows: list[dict], path: Path) -> None:
@@ -56,6 +56,7 @@ def plot_study(rows: list[dict], path: Path) -> None:
 
 
 @hydra.main(config_path="conf", config_name="reference", version_base=None)
+@one_line_errors
 def main(cfg: DictConfig) -> None:
     refuse_unknown_keys()
     out = Path(cfg.out_dir or HydraConfig.get().runtime.output_dir)

@@ -9,10 +9,14 @@ from pathlib import Path
 from typing import Any
 
 import torch
+from tensordict.nn import TensorDictModuleBase
+from torchrl.envs import EnvBase
 
 from rsma_torchrl.envs.config import ScenarioConfig
-from rsma_torchrl.objectives.configs import ActorConfig, actor_config
-from rsma_torchrl.sealed_file import CorruptFileError, read_sealed, write_sealed
+from rsma_torchrl.objectives.configs import ActorConfig, DiffusionActorConfig, actor_config
+from rsma_torchrl.objectives.evaluation_policy import EvaluationPolicy
+from rsma_torchrl.objectives.policies import make_policy
+from rsma_torchrl.sealed_file import CorruptFileError, header, read_sealed, write_sealed
 
 KIND = "imitation-policy"
 ENTRIES = {"actor": dict, "scenario": dict, "weights": dict, "provenance": dict}
@@ -29,6 +33,24 @@ def save_policy(path: str | Path, policy: torch.nn.Module, actor: ActorConfig, s
     torch.save({"actor": dataclasses.asdict(actor), "scenario": dataclasses.asdict(scenario),
                 "weights": policy.state_dict(), "provenance": provenance}, payload)
     write_sealed(path, payload.getvalue(), KIND)
+
+
+def is_policy_file(path: str | Path) -> bool:
+    """Whether ``path`` is a file of this kind (its header says so), not a checkpoint or another file."""
+    path = Path(path)
+    if not path.is_file():
+        return False
+    with path.open("rb") as f:
+        return f.read(len(header(KIND))) == header(KIND)
+
+
+def acting_policy(stored: dict[str, Any], env: EnvBase) -> TensorDictModuleBase:
+    """The deterministic policy of a policy file's entries (``read_policy``) on ``env``: its actor rebuilt for the
+    env's spec, its weights loaded, the diffusion chain's noise seeded as the actor config's ``eval_seed``."""
+    actor = stored["actor"]
+    policy = make_policy(env, actor, mish="fast")
+    policy.load_state_dict(stored["weights"])
+    return EvaluationPolicy(env, policy, actor.eval_seed if isinstance(actor, DiffusionActorConfig) else 0).policy
 
 
 def read_policy(path: str | Path) -> dict[str, Any]:

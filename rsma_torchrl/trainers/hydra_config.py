@@ -13,9 +13,13 @@ checks it on construction as it checks every other field.
 from __future__ import annotations
 
 import difflib
+import functools
+import os
+import sys
 import typing
+from collections.abc import Callable
 from dataclasses import field, fields, make_dataclass
-from typing import Any
+from typing import Any, NoReturn
 
 from hydra import compose
 from hydra.core.config_store import ConfigStore
@@ -88,8 +92,31 @@ def refuse_moved_keys(arguments: list[str]) -> None:
     for override in OverridesParser.create().parse_overrides(lines):
         new = MOVED_FIELDS.get(override.key_or_group)
         if new is not None:
-            raise SystemExit(f"error: {override.input_line!r}: the option {override.key_or_group!r} moved to {new!r}; "
-                             f"write {new}={override.value()}")
+            refuse(f"{override.input_line!r}: the option {override.key_or_group!r} moved to {new!r}; write "
+                   f"{new}={override.value()}")
+
+
+def refuse(message: str) -> NoReturn:
+    """Print ``error: <message>`` on stderr, one line as a command line's refusal reads, and exit 2."""
+    print(f"error: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+def one_line_errors(task: Callable[[DictConfig], Any]) -> Callable[[DictConfig], Any]:
+    """A recipe's Hydra task whose ValueError (an invalid option or config value, a refused file: every input check
+    here raises one) is ``refuse``d in one line, its class named where it is not a plain ValueError; the traceback
+    only under HYDRA_FULL_ERROR=1, as for Hydra's own errors. Put it under ``@hydra.main``."""
+
+    @functools.wraps(task)
+    def run(cfg: DictConfig) -> Any:
+        try:
+            return task(cfg)
+        except ValueError as err:
+            if os.environ.get("HYDRA_FULL_ERROR") == "1":
+                raise
+            refuse(("" if type(err) is ValueError else f"{type(err).__name__}: ") + str(err))
+
+    return run
 
 
 def refuse_unknown_keys() -> None:
