@@ -1,13 +1,16 @@
 """CleanRL-style PPO on ``gymnasium.make_vec("RsmaMec-v0")``: one file, plain torch, no TorchRL.
 
     python examples/ppo_vector_env.py --num-envs 64 --total-timesteps 200000
+    python examples/ppo_vector_env.py --family scarce        # RsmaMec-scarce-v0, then scored on its held-out layouts
 
 The vector env steps all copies in one batched call, so a rollout of 64 x 100 steps costs about as
 much as a handful of single-env steps. The policy is one categorical per action branch
 (``MultiDiscrete``); advantages are GAE; the update is the clipped PPO objective. The vector env
 autoresets on the next step (gymnasium's NEXT_STEP mode): that step's action is ignored, so it is
 left out of the update. Prints the mean
-episode return every iteration and, at the end, the mean return of the last iteration's episodes.
+episode return every iteration and, at the end, the mean return of the last iteration's episodes. With
+``--family`` it trains on that benchmark family's env (``RsmaMec-<family>-v0``, new layouts every episode) and
+then scores its greedy policy on the family's held-out layouts (``rsma_torchrl.benchmark.score_gym``).
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from rsma_torchrl.benchmark import gym_id, score_gym
 from rsma_torchrl.envs import GYM_ID
 
 
@@ -28,7 +32,8 @@ def parse_args() -> argparse.Namespace:
     p.add_argument("--num-envs", type=int, default=64)
     p.add_argument("--num-steps", type=int, default=100, help="rollout steps per env per iteration")
     p.add_argument("--total-timesteps", type=int, default=200_000)
-    p.add_argument("--num-slots", type=int, default=100, help="episode length of the scenario")
+    p.add_argument("--num-slots", type=int, default=100, help="episode length of the scenario (not with --family)")
+    p.add_argument("--family", help="a benchmark family: train on RsmaMec-<family>-v0, score on its held-out layouts")
     p.add_argument("--lr", type=float, default=3e-4)
     p.add_argument("--gamma", type=float, default=0.95)
     p.add_argument("--gae-lambda", type=float, default=0.95)
@@ -63,12 +68,21 @@ class Agent(nn.Module):
         entropy = torch.stack([b.entropy() for b in branches], dim=-1).sum(-1)
         return action, log_prob, entropy, self.value(obs)
 
+    def greedy(self, obs: np.ndarray) -> np.ndarray:
+        """The most likely option of each branch: the deterministic policy that is scored."""
+        with torch.no_grad():
+            logits = self.actor(torch.as_tensor(obs, dtype=torch.float32))
+        return np.array([int(branch.argmax()) for branch in logits.split(self.nvec, dim=-1)])
+
 
 def main() -> float:
     args = parse_args()
     torch.manual_seed(args.seed)
-    envs = gym.make_vec(GYM_ID, num_envs=args.num_envs, vectorization_mode="vector_entry_point",
-                        num_slots=args.num_slots)
+    if args.family:
+        envs = gym.make_vec(gym_id(args.family), num_envs=args.num_envs, vectorization_mode="vector_entry_point")
+    else:
+        envs = gym.make_vec(GYM_ID, num_envs=args.num_envs, vectorization_mode="vector_entry_point",
+                            num_slots=args.num_slots)
     agent = Agent(envs.single_observation_space.shape[0], envs.single_action_space.nvec)
     optimizer = torch.optim.Adam(agent.parameters(), lr=args.lr, eps=1e-5)
     n, e = args.num_steps, args.num_envs
@@ -122,6 +136,10 @@ def main() -> float:
         print(f"iteration {iteration + 1}/{iterations}: {steps} steps, mean episode return {mean:.1f}, "
               f"{steps / (time.perf_counter() - start):.0f} steps/s")
     print(f"final mean episode return {mean:.2f}")
+    if args.family:
+        rows = score_gym(agent.greedy, args.family)
+        print(f"{args.family}: mean optimality {np.mean([r['optimality'] for r in rows]):.4f} on "
+              f"{len(rows)} held-out layouts")
     return mean
 
 

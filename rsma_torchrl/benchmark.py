@@ -1,8 +1,14 @@
 """The named benchmark suite: scenario families with fixed held-out layouts and a committed answer key (each
-layout's exact DP optimum), and the one call that scores a policy on a family in % of each optimum.
+layout's exact DP optimum), and the calls that score a policy on a family in % of each optimum.
 
-    from rsma_torchrl.benchmark import family, score
+    from rsma_torchrl.benchmark import family, score, score_gym
     rows = score(my_policy, "scarce_crowded")      # one row per held-out layout: return, optimum, optimality
+    rows = score_gym(lambda obs: model.predict(obs, deterministic=True)[0], "scarce")   # any stack's agent
+
+Importing this module registers a gymnasium id per family, ``RsmaMec-<family>-v0`` (single and vector entry
+points, as ``RsmaMec-v0``): the family's scenario with a new layout every episode and each GT's task observed,
+which refuses the seeds of the family's held-out layouts, so no training sees them. ``score_gym`` judges on the
+same observation.
 
 A family's name never changes meaning: its definition (scenario and layout seeds) is fingerprinted, and the
 answer key in ``benchmark_keys/<name>.json`` records the fingerprint it was solved for, with the commit and the
@@ -17,10 +23,14 @@ import json
 from collections.abc import Callable
 from pathlib import Path
 
+import gymnasium
+import numpy as np
 import torch
 from tensordict.nn import TensorDictModuleBase
 
 from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.gym_env import RsmaMecGymEnv
+from rsma_torchrl.envs.gym_vector_env import RsmaMecVectorEnv
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.solvers.optimum import OPTIMUM_VERSION, dp_optimum, solving
@@ -103,6 +113,42 @@ def solve_answer_key(name: str, commit: str | None) -> dict:
             "optimum_version": OPTIMUM_VERSION, "commit": commit, "layouts": layouts}
 
 
+def gym_id(name: str) -> str:
+    """The gymnasium id of family ``name``'s training env."""
+    return f"RsmaMec-{family(name).name}-v0"
+
+
+def training_scenario(name: str) -> ScenarioConfig:
+    """What a learner of family ``name`` trains on: its scenario, a new layout every episode, the tasks observed."""
+    return family(name).scenario.replace(layout="random", observe_tasks=True)
+
+
+def _family_only(name: str, overrides: dict) -> None:
+    if overrides:
+        raise ValueError(f"{sorted(overrides)} are invalid for {gym_id(name)}: a family's env is its scenario as "
+                         "named; make RsmaMec-v0 with those options instead")
+
+
+def family_gym_env(family_name: str, seed: int = 0, **overrides) -> RsmaMecGymEnv:
+    """``RsmaMec-<family>-v0``: one copy of ``training_scenario``, refusing the held-out layouts' seeds."""
+    _family_only(family_name, overrides)
+    return RsmaMecGymEnv(training_scenario(family_name), seed=seed, held_out_seeds=family(family_name).layout_seeds)
+
+
+def family_vector_env(family_name: str, num_envs: int = 1, seed: int = 0, **overrides) -> RsmaMecVectorEnv:
+    """``RsmaMec-<family>-v0``'s vector entry point: ``num_envs`` copies of ``training_scenario``."""
+    _family_only(family_name, overrides)
+    return RsmaMecVectorEnv(num_envs, training_scenario(family_name), seed=seed,
+                            held_out_seeds=family(family_name).layout_seeds)
+
+
+for _name in FAMILIES:
+    if gym_id(_name) not in gymnasium.registry:
+        gymnasium.register(id=gym_id(_name), entry_point="rsma_torchrl.benchmark:family_gym_env",
+                           vector_entry_point="rsma_torchrl.benchmark:family_vector_env",
+                           kwargs={"family_name": _name})
+
+
 def score(policy: Policy, name: str) -> list[dict]:
     """A deterministic episode of ``policy`` on each held-out layout of family ``name``: one row per layout with
     its return, eta, the answer key's optimum and optimality = return / optimum. ``policy`` is a module acting
@@ -116,4 +162,30 @@ def score(policy: Policy, name: str) -> list[dict]:
         metrics, _ = evaluate(module, env, optima=torch.tensor([optima[seed]], dtype=torch.float64))
         rows.append({"family": name, "layout": seed, "return": metrics["return"], "eta": metrics["eta"],
                      "optimum": optima[seed], "optimality": metrics["optimality"]})
+    return rows
+
+
+def score_gym(predict: Callable[[np.ndarray], np.ndarray], name: str) -> list[dict]:
+    """``score``'s rows for an agent of any stack: ``predict`` maps the gym front's observation (that of
+    ``RsmaMec-<family>-v0``: the family's scenario, the tasks observed) to a ``MultiDiscrete`` action, e.g. SB3's
+    ``lambda obs: model.predict(obs, deterministic=True)[0]``; one episode on each held-out layout."""
+    fam, key = family(name), answer_key(name)
+    optima = {layout["seed"]: layout["return"] for layout in key["layouts"]}
+    scenario = fam.scenario.replace(observe_tasks=True)
+    rows = []
+    for seed in fam.layout_seeds:
+        env = RsmaMecGymEnv(scenario, seed=seed)
+        judged = fam.env(seed).terminals
+        if not all(torch.equal(mine, theirs[0]) for mine, theirs in zip(env.terminals, judged)):
+            raise RuntimeError(f"the gym front's layout of seed {seed} is not family {name!r}'s: the fronts disagree")
+        obs, _ = env.reset()
+        total = processed = energy = 0.0
+        for _ in range(scenario.num_slots):
+            obs, reward, terminated, truncated, info = env.step(np.asarray(predict(obs)))
+            total, energy = total + reward, energy + info["energy"]
+            processed += float(info["processed"].sum())
+            if terminated or truncated:
+                break
+        rows.append({"family": name, "layout": seed, "return": total, "eta": processed / energy,
+                     "optimum": optima[seed], "optimality": total / optima[seed]})
     return rows

@@ -31,17 +31,30 @@ def check_options(options, allowed: tuple[str, ...]) -> None:
                          f"{list(allowed) if allowed else 'no options'}")
 
 
+def check_training_seed(seed, held_out: frozenset[int]) -> int:
+    """``check_seed``, and never a seed in ``held_out``: a benchmark family's training env refuses the seeds whose
+    layouts it judges on, so no training sees them."""
+    seed = check_seed(seed)
+    if seed in held_out:
+        raise ValueError(f"seed={seed!r} is invalid: its layout is one of this family's held-out layouts (seeds "
+                         f"{min(held_out)}..{max(held_out)}), which its training env never shows")
+    return seed
+
+
 class RsmaMecGymEnv(gym.Env):
     """One scenario copy with a ``MultiDiscrete(nvec)`` action and a ``Box(0, 1)`` observation.
 
     ``reset(seed=s)`` re-seeds the env's generator and, for layout='fixed', redraws the layout
-    from it, as ``RsmaMecEnv.set_seed`` does. The slot metrics are returned in ``info``.
+    from it, as ``RsmaMecEnv.set_seed`` does. The slot metrics are returned in ``info``. ``held_out_seeds`` are
+    seeds it refuses (a benchmark family's held-out layouts, ``RsmaMec-<family>-v0``).
     """
 
     metadata = {"render_modes": []}
 
-    def __init__(self, config: ScenarioConfig | None = None, seed: int = 0, **overrides: Any) -> None:
+    def __init__(self, config: ScenarioConfig | None = None, seed: int = 0, held_out_seeds: tuple[int, ...] = (),
+                 **overrides: Any) -> None:
         base = scenario_config(config)
+        self._held_out = frozenset(held_out_seeds)
         self.config = base.replace(**overrides) if overrides else base
         self.action_branches = ActionBranches.from_config(self.config)
         self.action_space = gym.spaces.MultiDiscrete(np.array(self.action_branches.nvec, dtype=np.int64))
@@ -49,18 +62,23 @@ class RsmaMecGymEnv(gym.Env):
         self._tables = build_tables(self.config)
         self._generator = torch.Generator()
         self._state = None
-        self._seed(check_seed(seed))
+        self._seed(check_training_seed(seed, self._held_out))
 
     def _seed(self, seed: int) -> None:
         self._generator.manual_seed(seed)
         self._terminals = draw_terminals(self.config, torch.Size([]), self._generator, "cpu")
+
+    @property
+    def terminals(self):
+        """The layout of this copy: the GTs' positions, task cycles and task data (``GroundTerminals``)."""
+        return self._terminals
 
     def _obs(self) -> np.ndarray:
         return observation(self.config, self._tables, self._terminals, self._state).numpy()
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         if seed is not None:
-            seed = check_seed(seed)
+            seed = check_training_seed(seed, self._held_out)
         check_options(options, RESET_OPTIONS)
         super().reset(seed=seed)
         if seed is not None:

@@ -17,10 +17,10 @@ from gymnasium.vector.utils import batch_space
 
 from rsma_torchrl.envs.action_space import ActionBranches
 from rsma_torchrl.envs.config import ScenarioConfig
-from rsma_torchrl.envs.gym_env import check_options
+from rsma_torchrl.envs.gym_env import check_options, check_training_seed
 from rsma_torchrl.envs.observation import observation, observation_size
 from rsma_torchrl.envs.physics.slot import UavState, build_tables, initial_state, step_slot, uav_position
-from rsma_torchrl.envs.rsma_mec import check_seed, scenario_config
+from rsma_torchrl.envs.rsma_mec import scenario_config
 from rsma_torchrl.envs.terminals import draw_terminals, restart_episodes
 
 INFO_KEYS = ("energy", "duration", "rate", "processed", "efficiency", "violation", "boundary")
@@ -47,17 +47,18 @@ class RsmaMecVectorEnv(gym.vector.VectorEnv):
     (its action is ignored, its reward is 0) and returns the reset observation. ``reset(seed=s)``
     re-seeds the generator (layouts, random decoding orders); ``options={"reset_mask": mask}`` resets
     only the masked copies. The slot metrics are in ``info`` as [N] / [N, K] arrays, each with its
-    ``_key`` mask.
+    ``_key`` mask. ``held_out_seeds`` are seeds it refuses (a benchmark family's held-out layouts).
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
     def __init__(self, num_envs: int = 1, config: ScenarioConfig | None = None, seed: int = 0,
-                 **overrides: Any) -> None:
+                 held_out_seeds: tuple[int, ...] = (), **overrides: Any) -> None:
         if not (isinstance(num_envs, int) and not isinstance(num_envs, bool) and num_envs >= 1):
             raise ValueError(f"num_envs={num_envs!r} is invalid: must be an integer >= 1")
         base = scenario_config(config)
         self.config = base.replace(**overrides) if overrides else base
+        self._held_out = frozenset(held_out_seeds)
         self.num_envs = num_envs
         self.action_branches = ActionBranches.from_config(self.config)
         self.single_action_space = gym.spaces.MultiDiscrete(np.array(self.action_branches.nvec, dtype=np.int64))
@@ -70,7 +71,7 @@ class RsmaMecVectorEnv(gym.vector.VectorEnv):
         self._generator = torch.Generator()
         self._state: UavState | None = None
         self._autoreset = torch.zeros(num_envs, dtype=torch.bool)
-        self._seed(check_seed(seed))
+        self._seed(check_training_seed(seed, self._held_out))
 
     def _seed(self, seed: int) -> None:
         self._generator.manual_seed(seed)
@@ -85,7 +86,7 @@ class RsmaMecVectorEnv(gym.vector.VectorEnv):
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         if seed is not None:
-            seed = check_seed(seed)
+            seed = check_training_seed(seed, self._held_out)
         check_options(options, RESET_OPTIONS)
         super().reset(seed=seed)
         mask = None if options is None else options.get("reset_mask")

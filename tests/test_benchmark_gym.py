@@ -1,0 +1,117 @@
+"""The benchmark as outsiders use it: a gymnasium id per family that never shows a held-out layout, and
+score_gym, which judges any stack's agent on the family's held-out layouts as score judges a torchrl module."""
+
+import os
+import re
+import subprocess
+import sys
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+from conftest import ROOT
+from tensordict.nn import TensorDictModuleBase
+
+from rsma_torchrl.benchmark import FAMILIES, family, gym_id, score, score_gym, training_scenario
+from rsma_torchrl.envs.action_space import ActionBranches
+from rsma_torchrl.envs.observation import observation_size
+
+SOLVED = [name for name in FAMILIES if (ROOT / "rsma_torchrl" / "benchmark_keys" / f"{name}.json").is_file()]
+
+
+@pytest.mark.parametrize("name", sorted(FAMILIES))
+def test_every_family_has_a_gym_id_whose_env_is_its_scenario_with_new_layouts(name):
+    scenario = training_scenario(name)
+    assert scenario.random_layouts and scenario.observe_tasks
+    assert scenario.replace(layout="fixed", observe_tasks=False) == family(name).scenario
+    env = gym.make(gym_id(name))
+    obs, _ = env.reset(seed=1)
+    assert obs.shape == (observation_size(scenario),) and env.observation_space.contains(obs)
+    assert list(env.action_space.nvec) == list(ActionBranches.from_config(scenario).nvec)
+    vector = gym.make_vec(gym_id(name), num_envs=3, vectorization_mode="vector_entry_point")
+    assert vector.reset(seed=1)[0].shape == (3, observation_size(scenario))
+
+
+def test_a_family_env_refuses_its_held_out_seeds_and_scenario_overrides():
+    held_out = family("scarce").layout_seeds
+    env = gym.make(gym_id("scarce"))
+    with pytest.raises(ValueError, match=f"seed={held_out[3]} is invalid: its layout is one of this family's held-out"):
+        env.reset(seed=held_out[3])
+    with pytest.raises(ValueError, match="held-out layouts"):
+        gym.make(gym_id("scarce"), seed=held_out[0])
+    with pytest.raises(ValueError, match="held-out layouts"):
+        gym.make_vec(gym_id("scarce"), num_envs=2, vectorization_mode="vector_entry_point").reset(seed=held_out[0])
+    with pytest.raises(ValueError, match=r"\['num_slots'\] are invalid for RsmaMec-scarce-v0"):
+        gym.make(gym_id("scarce"), num_slots=5)
+
+
+def test_training_on_a_family_id_never_meets_a_held_out_layout():
+    """Fifty episodes of new layouts from the first non-held-out seed: none is a held-out layout of the family."""
+    name = "default"
+    held_out = [family(name).env(seed).terminals.gt_position[0] for seed in family(name).layout_seeds]
+    env = gym.make(gym_id(name)).unwrapped
+    env.reset(seed=0)
+    for _ in range(50):
+        env.reset()
+        assert not any(torch.allclose(env.terminals.gt_position, layout) for layout in held_out)
+
+
+class ConstantAction(TensorDictModuleBase):
+    """The same MultiDiscrete action in every slot, as a module of RsmaMecEnv's one-hot actions."""
+
+    in_keys, out_keys = ["observation"], ["action"]
+
+    def __init__(self, action: np.ndarray, branches: ActionBranches) -> None:
+        super().__init__()
+        self.onehot = branches.encode(torch.as_tensor(action))
+
+    def forward(self, tensordict):
+        return tensordict.set("action", self.onehot.expand(*tensordict.batch_size, -1).clone())
+
+
+@pytest.mark.parametrize("name", ["default", "strict_rate"])
+def test_score_gym_gives_score_s_rows_for_the_same_actions(name):
+    assert name in SOLVED
+    branches = ActionBranches.from_config(family(name).scenario)
+    action = np.array([min(2, n - 1) for n in branches.nvec])
+    through_gym = score_gym(lambda obs: action, name)
+    through_torchrl = score(ConstantAction(action, branches), name)
+    assert [r["layout"] for r in through_gym] == list(family(name).layout_seeds)
+    for mine, theirs in zip(through_gym, through_torchrl):
+        assert mine.keys() == theirs.keys() and mine["optimum"] == theirs["optimum"]
+        for key in ("return", "eta", "optimality"):
+            assert mine[key] == pytest.approx(theirs[key], rel=1e-5, abs=1e-6), key
+
+
+@pytest.mark.long(60)
+def test_an_sb3_agent_trains_on_a_family_id_and_is_scored_through_score_gym():
+    """Stable-Baselines3's PPO, 12k steps on RsmaMec-default-v0 (about 20 s): one row per held-out layout, and
+    well above its untrained policy."""
+    from stable_baselines3 import PPO
+
+    torch.set_num_threads(1)
+    model = PPO("MlpPolicy", gym.make(gym_id("default")), n_steps=400, batch_size=100, n_epochs=4, seed=0,
+                device="cpu")
+    def predict(obs):
+        return model.predict(obs, deterministic=True)[0]
+
+    before = np.mean([row["optimality"] for row in score_gym(predict, "default")])
+    model.learn(total_timesteps=12_000)
+    rows = score_gym(predict, "default")
+    assert [row["layout"] for row in rows] == list(family("default").layout_seeds)
+    assert all(0 < row["optimality"] <= 1 + 1e-6 for row in rows)
+    assert np.mean([row["optimality"] for row in rows]) > before + 0.2
+
+
+@pytest.mark.long(30)
+def test_the_cleanrl_style_example_trains_on_a_family_id_and_is_scored():
+    """examples/ppo_vector_env.py --family default, 40k steps: its greedy policy well above uniform random actions
+    (0.20 of the optimum on these layouts)."""
+    cmd = [sys.executable, str(ROOT / "examples" / "ppo_vector_env.py"), "--family", "default", "--total-timesteps",
+           "40000", "--num-steps", "40"]
+    proc = subprocess.run(cmd, cwd=ROOT, env={**os.environ, "OMP_NUM_THREADS": "1"}, capture_output=True, text=True,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    found = re.search(r"default: mean optimality (\S+) on 10 held-out layouts", proc.stdout)
+    assert found and float(found.group(1)) > 0.4, proc.stdout[-500:]
