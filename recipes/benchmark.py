@@ -4,6 +4,9 @@
     python recipes/benchmark.py --add-heuristics default    # the heuristics a committed key lacks, scored into it
     python recipes/benchmark.py --table                     # -> results/benchmark/suite.csv, suite_summary.csv
     python recipes/benchmark.py --learners scarce           # -> results/benchmark/learning_scarce{,_summary}.csv
+    python recipes/benchmark.py --score scarce --policy centroid-exact      # any policy, scored on a family
+    python recipes/benchmark.py --score default --policy results/demonstrations/imitation-mlp-500/seed_0/policy.pt \
+        --exact-allocation --out /tmp/scores.csv
 
 ``--solve`` solves the exact DP optimum of each held-out layout of the family (cached on disk, about 3 s a layout
 for K = 3, 4 s for K = 5 and 4 min for K = 20 at one thread) and scores the training-free heuristics (centroid,
@@ -11,6 +14,10 @@ centroid-exact, hover, one-step greedy) against it; the key records the family's
 ``--add-heuristics`` scores into a committed key the heuristics it lacks, with the commit that scored them.
 ``--table`` reads every key into one row per (family, method, layout) with ``optimality``, and its summary (mean,
 95 % t interval, worst layout).
+``--score`` scores one policy on a family's held-out layouts: a reference policy by name, a training checkpoint or
+an imitation run's policy file (trained on the family's scenario), with ``--exact-allocation`` its motions with the
+exact allocation; it prints each layout's optimality, the mean with its 95 % t interval and the difference from
+``centroid-exact``, paired by layout (from the answer key), and writes them with ``--out``.
 ``--learners`` puts the per-layout agents trained on a family (``figure=study profile=final family=<name>``, in
 ``results/benchmark/learning/<name>/``) beside the heuristics and the optimum on the same layouts, paired by layout.
 """
@@ -26,9 +33,9 @@ import torch
 
 from rsma_torchrl.analysis.stats import group_rows, mean_ci, paired_difference
 from rsma_torchrl.analysis.study import member_evaluations, row_names
-from rsma_torchrl.benchmark import ANSWER_KEYS_DIR, FAMILIES, answer_key, score, solve_answer_key
+from rsma_torchrl.benchmark import ANSWER_KEYS_DIR, FAMILIES, answer_key, score, scored_policy, solve_answer_key
 from rsma_torchrl.experiments.aggregate import read_csv, write_csv
-from rsma_torchrl.solvers import reference_policy
+from rsma_torchrl.solvers import REFERENCE_POLICIES, reference_policy
 from rsma_torchrl.trainers.provenance import git_state
 from rsma_torchrl.trainers.run_result import RunResult
 
@@ -163,16 +170,46 @@ def cross_layout_rows(name: str, layouts: dict[int, dict], trained: list[int]) -
             for (method, seed), values in returns.items() if seed in trained]
 
 
+def score_one(name: str, spec: str, exact_allocation: bool, out: str | None) -> str:
+    """``--score``: the policy ``spec`` on family ``name``, one line per layout and the summary."""
+    policy, observe = scored_policy(spec, name, exact_allocation)
+    rows = score(policy, name, observe)
+    baseline = answer_key(name)["heuristics"]["centroid-exact"]
+    for row, value in zip(rows, baseline):
+        row |= {"policy": spec + (" + exact allocation" if exact_allocation else ""),
+                "minus_centroid_exact": row["optimality"] - value / row["optimum"]}
+    if out:
+        write_csv(rows, out)
+    stats, diff = mean_ci([r["optimality"] for r in rows]), mean_ci([r["minus_centroid_exact"] for r in rows])
+    lines = [f"{r['layout']}: {100 * r['optimality']:.1f} % of the optimum" for r in rows]
+    lines.append(f"{name}: {100 * stats['mean']:.1f} % [{100 * stats['ci_low']:.1f}, {100 * stats['ci_high']:.1f}] "
+                 f"on {stats['n']} layouts, worst {100 * min(r['optimality'] for r in rows):.1f}; minus centroid-exact "
+                 f"{100 * diff['mean']:+.1f} [{100 * diff['ci_low']:+.1f}, {100 * diff['ci_high']:+.1f}] points")
+    return "\n".join(lines)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--solve", nargs="+", choices=sorted(FAMILIES), default=[])
     parser.add_argument("--add-heuristics", nargs="+", choices=sorted(FAMILIES), default=[])
     parser.add_argument("--table", action="store_true")
     parser.add_argument("--learners", nargs="+", choices=sorted(FAMILIES), default=[])
+    parser.add_argument("--score", choices=sorted(FAMILIES), help="score --policy on this family's held-out layouts")
+    parser.add_argument("--policy", help=f"a reference policy {REFERENCE_POLICIES}, a checkpoint or a policy file")
+    parser.add_argument("--exact-allocation", action="store_true", help="the policy's motions, the exact allocation")
+    parser.add_argument("--out", help="--score: write its rows to this CSV")
     args = parser.parse_args()
-    if not args.solve and not args.add_heuristics and not args.table and not args.learners:
-        parser.error("give --solve FAMILY ..., --add-heuristics FAMILY ..., --table and/or --learners FAMILY ...")
+    if not args.solve and not args.add_heuristics and not args.table and not args.learners and not args.score:
+        parser.error("give --solve FAMILY ..., --add-heuristics FAMILY ..., --table, --learners FAMILY ... and/or "
+                     "--score FAMILY --policy POLICY")
+    if args.score and not args.policy:
+        parser.error("--score needs --policy: a reference policy's name, a checkpoint or a policy file")
     torch.set_num_threads(1)
+    if args.score:
+        try:
+            print(score_one(args.score, args.policy, args.exact_allocation, args.out))
+        except ValueError as err:  # an invalid policy, or one trained on another scenario
+            parser.exit(2, f"error: {err}\n")
     for name in args.solve:
         print(f"{name}: {solve(name)}")
     if args.add_heuristics:

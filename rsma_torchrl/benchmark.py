@@ -28,13 +28,19 @@ import numpy as np
 import torch
 from tensordict.nn import TensorDictModuleBase
 
-from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.config import OBSERVATION_FIELDS, ScenarioConfig
 from rsma_torchrl.envs.gym_env import RsmaMecGymEnv
 from rsma_torchrl.envs.gym_vector_env import RsmaMecVectorEnv
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.objectives.policy_file import acting_policy, is_policy_file, read_policy
 from rsma_torchrl.solvers.optimum import OPTIMUM_VERSION, dp_optimum, solving
+from rsma_torchrl.solvers.policies import ExactAllocationPolicy
+from rsma_torchrl.solvers.references import REFERENCE_POLICIES, reference_policy
+from rsma_torchrl.trainers.builders import make_agent
+from rsma_torchrl.trainers.checkpoint import read_checkpoint
 from rsma_torchrl.trainers.evaluation import evaluate
+from rsma_torchrl.trainers.training_config import TrainingConfig
 
 ANSWER_KEYS_DIR = Path(__file__).resolve().parent / "benchmark_keys"
 HELD_OUT_SEEDS = tuple(range(5000, 5010))  # no committed training run or study layout uses them (tested)
@@ -55,11 +61,12 @@ class Family:
         definition = {"scenario": dataclasses.asdict(self.scenario), "layout_seeds": list(self.layout_seeds)}
         return hashlib.sha256(json.dumps(definition, sort_keys=True, default=list).encode()).hexdigest()
 
-    def env(self, seed: int) -> RsmaMecEnv:
-        """One copy of the scenario on the held-out layout of ``seed``."""
+    def env(self, seed: int, observe_tasks: bool = False) -> RsmaMecEnv:
+        """One copy of the scenario on the held-out layout of ``seed`` (observing each GT's task with
+        ``observe_tasks``, which no optimum depends on)."""
         if seed not in self.layout_seeds:
             raise ValueError(f"seed={seed!r} is invalid for family {self.name!r}: its layouts are {self.layout_seeds}")
-        return RsmaMecEnv(self.scenario, batch_size=1, seed=seed)
+        return RsmaMecEnv(self.scenario.replace(observe_tasks=observe_tasks), batch_size=1, seed=seed)
 
 
 _SCARCE = {"bandwidth_hz": 1e5, "f_uav": 100.0}
@@ -149,15 +156,16 @@ for _name in FAMILIES:
                            kwargs={"family_name": _name})
 
 
-def score(policy: Policy, name: str) -> list[dict]:
+def score(policy: Policy, name: str, observe_tasks: bool = False) -> list[dict]:
     """A deterministic episode of ``policy`` on each held-out layout of family ``name``: one row per layout with
     its return, eta, the answer key's optimum and optimality = return / optimum. ``policy`` is a module acting
-    on RsmaMecEnv's tensordicts, or a function of the layout's env that builds one (a heuristic, a DP policy)."""
+    on RsmaMecEnv's tensordicts, or a function of the layout's env that builds one (a heuristic, a DP policy);
+    ``observe_tasks`` for a policy that observes each GT's task."""
     fam, key = family(name), answer_key(name)
     optima = {layout["seed"]: layout["return"] for layout in key["layouts"]}
     rows = []
     for seed in fam.layout_seeds:
-        env = fam.env(seed)
+        env = fam.env(seed, observe_tasks)
         module = policy if isinstance(policy, TensorDictModuleBase) else policy(env)
         metrics, _ = evaluate(module, env, optima=torch.tensor([optima[seed]], dtype=torch.float64))
         rows.append({"family": name, "layout": seed, "return": metrics["return"], "eta": metrics["eta"],
@@ -189,3 +197,44 @@ def score_gym(predict: Callable[[np.ndarray], np.ndarray], name: str) -> list[di
         rows.append({"family": name, "layout": seed, "return": total, "eta": processed / energy,
                      "optimum": optima[seed], "optimality": total / optima[seed]})
     return rows
+
+
+def _check_scenario(name: str, scenario: ScenarioConfig, source: str) -> None:
+    """A ValueError naming the fields where ``scenario`` (what ``source`` was trained on) is not family ``name``'s,
+    up to the layout and what the policy observes."""
+    ignored = {"layout", "gt_positions", "task_cycles", "task_data", *OBSERVATION_FIELDS}
+    mine, theirs = dataclasses.asdict(scenario), dataclasses.asdict(family(name).scenario)
+    differ = sorted(k for k in mine if k not in ignored and mine[k] != theirs[k])
+    if differ:
+        raise ValueError(f"{source} is invalid for family {name!r}: it was trained on another scenario "
+                         f"({', '.join(f'{k}={mine[k]!r}, the family {theirs[k]!r}' for k in differ)})")
+
+
+def scored_policy(spec: str, name: str, exact_allocation: bool = False) -> tuple[Policy, bool]:
+    """What ``score`` takes for ``spec`` on family ``name``, and whether it observes the tasks: a reference policy
+    by name (``REFERENCE_POLICIES``), an imitation run's policy file or a training checkpoint (its scenario must be
+    the family's); with ``exact_allocation`` its motions with each slot's exact allocation. A checkpoint trained
+    with ``allocation=exact`` acts so always, as it was trained."""
+    if spec in REFERENCE_POLICIES:
+        def build(env: RsmaMecEnv) -> TensorDictModuleBase:
+            return reference_policy(spec, env)
+        observe = False
+    elif is_policy_file(spec):
+        stored = read_policy(spec)
+        _check_scenario(name, stored["scenario"], f"policy file {spec!r}")
+        def build(env: RsmaMecEnv) -> TensorDictModuleBase:
+            return acting_policy(stored, env)
+        observe = stored["scenario"].observe_tasks
+    else:
+        state = read_checkpoint(spec)
+        trained = TrainingConfig.of(state["config"])
+        _check_scenario(name, trained.env, f"checkpoint {spec!r}")
+        exact_allocation = exact_allocation or trained.allocation == "exact"
+        def build(env: RsmaMecEnv) -> TensorDictModuleBase:
+            agent = make_agent(trained, env)
+            agent.load_weights(state["agent_state"])
+            return agent.eval_policy
+        observe = trained.env.observe_tasks
+    if not exact_allocation:
+        return build, observe
+    return (lambda env: ExactAllocationPolicy(env.config, build(env))), observe

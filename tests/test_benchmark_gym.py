@@ -115,3 +115,32 @@ def test_the_cleanrl_style_example_trains_on_a_family_id_and_is_scored():
     assert proc.returncode == 0, proc.stderr[-2000:]
     found = re.search(r"default: mean optimality (\S+) on 10 held-out layouts", proc.stdout)
     assert found and float(found.group(1)) > 0.4, proc.stdout[-500:]
+
+
+def _score_cli(*args):
+    cmd = [sys.executable, str(ROOT / "recipes" / "benchmark.py"), "--score", *args]
+    return subprocess.run(cmd, cwd=ROOT, env={**os.environ, "OMP_NUM_THREADS": "1"}, capture_output=True, text=True,
+                          timeout=600)
+
+
+@pytest.mark.long(30)
+def test_the_score_command_scores_a_named_policy_a_policy_file_and_a_checkpoint(tmp_path, recipe_config):
+    """--score: centroid-exact matches its own key (minus itself: 0), the committed cloned policy is scored as a
+    policy file, a checkpoint trained on the family's scenario as an agent; another scenario's policy is refused."""
+    from rsma_torchrl.experiments.aggregate import read_csv
+    from rsma_torchrl.trainers.loops import train
+
+    proc = _score_cli("default", "--policy", "centroid-exact", "--out", str(tmp_path / "centroid.csv"))
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    rows = read_csv(tmp_path / "centroid.csv")
+    assert len(rows) == 10 and all(abs(r["minus_centroid_exact"]) < 1e-6 for r in rows)
+    assert "minus centroid-exact +0.0 [+0.0, +0.0] points" in proc.stdout
+    policy = ROOT / "results" / "demonstrations" / "imitation-mlp-500" / "seed_0" / "policy.pt"
+    proc = _score_cli("default", "--policy", str(policy), "--exact-allocation")
+    assert proc.returncode == 0 and re.search(r"default: \d+\.\d % \[", proc.stdout), proc.stderr[-2000:]
+    proc = _score_cli("scarce", "--policy", str(policy))
+    assert proc.returncode == 2 and "is invalid for family 'scarce': it was trained on another scenario" in proc.stderr
+    train(recipe_config("actor=mlp", "episodes=2", "env.num_slots=100", "eval.episodes=1", "eval.optimality=false",
+                        "logger.mode=disabled"), tmp_path / "run")
+    proc = _score_cli("default", "--policy", str(tmp_path / "run" / "checkpoint.pt"))
+    assert proc.returncode == 0 and "on 10 layouts" in proc.stdout, proc.stderr[-2000:]
