@@ -348,10 +348,12 @@ def test_a_scenarios_comparison_puts_the_centroid_beside_its_imitation_runs(tmp_
     run = tmp_path / "imitation-mlp" / "seed_0"
     run.mkdir(parents=True)
     result.result("imitation-mlp").write(run / "eval.json")
+    save_policy(run / "policy.pt", result.policy, MlpActorConfig(), SMALL, {})
     (run / "config.yaml").write_text(yaml.safe_dump({"config": {"env": dataclasses.asdict(SMALL)}}))
     paths = write_scenario_comparison(tmp_path, {"imitation-mlp": [run]}, "test")
     rows = read_csv(paths["layouts"])
-    assert sorted({row["method"] for row in rows}) == ["centroid", "imitation-mlp-bc", "imitation-mlp-dagger"]
+    assert sorted({row["method"] for row in rows}) == ["centroid", "centroid-exact", "imitation-mlp-bc",
+                                                       "imitation-mlp-dagger", "imitation-mlp-dagger-exact"]
     held_out = layouts_env(SMALL, config.held_out_seeds)
     _, rollout = evaluate(layout_policies("centroid", SMALL, config.held_out_seeds), held_out)
     centroid = [row["return"] for row in rows if row["method"] == "centroid"]

@@ -2,9 +2,11 @@
 held-out layouts, paired by layout: ``results/demonstrations/``'s tables and figure.
 
 An imitation run's directory (``recipes/imitate.py``) has ``eval.json`` with ``stages``: the held-out evaluation per
-layout after cloning (``<name>-bc``) and after every DAgger round (the last: ``<name>-dagger``). The other methods'
-rows are read from the generalisation part's ``layouts.csv`` (``results/generalisation/<part>/``), whose held-out
-layouts are the same fixed layouts of seeds 0-19. The tables are those of ``experiments.generalisation``.
+layout after cloning (``<name>-bc``) and after every DAgger round (the last: ``<name>-dagger``); where its policy.pt
+is committed, that policy's motions with the exact allocation are ``<name>-dagger-exact``, beside the training-free
+``centroid-exact``. The other methods' rows are read from the generalisation part's ``layouts.csv``
+(``results/generalisation/<part>/``), whose held-out layouts are the same fixed layouts of seeds 0-19. The tables are
+those of ``experiments.generalisation``.
 """
 
 from __future__ import annotations
@@ -21,6 +23,8 @@ from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.experiments.aggregate import read_csv
 from rsma_torchrl.experiments.generalisation import write_held_out_tables
 from rsma_torchrl.imitation.demonstrations import layout_policies, layouts_env
+from rsma_torchrl.objectives.policy_file import acting_policy, read_policy
+from rsma_torchrl.solvers.policies import ExactAllocationPolicy
 from rsma_torchrl.trainers.curves import curve
 from rsma_torchrl.trainers.evaluation import evaluate, per_episode
 from rsma_torchrl.trainers.run_result import RunResult
@@ -42,6 +46,27 @@ def imitation_rows(name: str, seed_dirs: Sequence[Path]) -> list[dict]:
                              "optimum": held.values["optimum"][i], "optimality": held.values["optimality"][i],
                              "episodes": 0, "gradient_steps": held.steps, "dp_solves": imitation.dp_solves,
                              "wall_s": result.wall_s})
+    return rows
+
+
+def exact_allocation_rows(name: str, seed_dirs: Sequence[Path]) -> list[dict]:
+    """Each imitation run's kept policy (its policy.pt, where committed) with the exact allocation, method
+    ``<name>-dagger-exact``: the policy's motions, each slot's offloading and powers solved exactly where they lead,
+    on the run's held-out layouts against the same optima."""
+    rows = []
+    for seed, run in enumerate(seed_dirs):
+        if not (run / "policy.pt").is_file():
+            continue
+        result, stored = RunResult.read(run / "eval.json"), read_policy(run / "policy.pt")
+        env = layouts_env(stored["scenario"], result.held_out.seeds)
+        optimum = torch.tensor(result.held_out["optimum"], dtype=torch.float64)
+        _, rollout = evaluate(ExactAllocationPolicy(env.config, acting_policy(stored, env)), env, optima=optimum)
+        held = per_episode(rollout, optimum)
+        rows += [{"method": f"{name}-dagger-exact", "seed": seed, "layout_seed": layout, "return": held["return"][i],
+                  "eta": held["eta"][i], "optimum": held["optimum"][i], "optimality": held["optimality"][i],
+                  "episodes": 0, "gradient_steps": result.imitation.gradient_steps,
+                  "dp_solves": result.imitation.dp_solves, "wall_s": result.wall_s}
+                 for i, layout in enumerate(result.held_out.seeds)]
     return rows
 
 
@@ -67,7 +92,9 @@ def write_scenario_comparison(out_dir: Path, imitation: Mapping[str, Sequence[Pa
     scenario = ScenarioConfig.from_dict(config["config"]["env"])
     if any(row["layout_seed"] not in result.held_out.seeds for row in rows):
         raise ValueError(f"the imitation runs {sorted(imitation)} of {out_dir} are not judged on the same layouts")
-    rows += reference_rows("centroid", scenario, result.held_out.seeds, result.held_out["optimum"])
+    rows += [row for name, runs in imitation.items() for row in exact_allocation_rows(name, runs)]
+    for reference in ("centroid", "centroid-exact"):
+        rows += reference_rows(reference, scenario, result.held_out.seeds, result.held_out["optimum"])
     out_dir.mkdir(parents=True, exist_ok=True)
     return write_held_out_tables(rows, out_dir, title)
 
@@ -77,7 +104,12 @@ def write_comparison(out_dir: Path, imitation: Mapping[str, Sequence[Path]], gen
     """``out_dir``'s layouts.csv, summary.csv, comparisons.csv, summary.md and held_out.png: the imitation methods
     (name -> its runs, one per training seed) beside ``methods`` of the generalisation part ``generalisation``."""
     rows = [row for name, runs in imitation.items() for row in imitation_rows(name, runs)]
+    rows += [row for name, runs in imitation.items() for row in exact_allocation_rows(name, runs)]
     rows += [row for row in read_csv(generalisation / "layouts.csv") if row["method"] in methods]
+    run = next(iter(imitation.values()))[0]
+    first = RunResult.read(run / "eval.json").held_out
+    scenario = ScenarioConfig.from_dict(yaml.safe_load((run / "config.yaml").read_text())["config"]["env"])
+    rows += reference_rows("centroid-exact", scenario, first.seeds, first["optimum"])
     shared = {row["layout_seed"] for row in rows if row["method"] == "centroid"}
     if any(row["layout_seed"] not in shared for row in rows):
         raise ValueError(f"the held-out layouts of {sorted(imitation)} are not those of {generalisation}'s centroid")
