@@ -6,7 +6,8 @@
     python recipes/benchmark.py --learners scarce           # -> results/benchmark/learning_scarce{,_summary}.csv
     python recipes/benchmark.py --score scarce --policy centroid-exact      # any policy, scored on a family
     python recipes/benchmark.py --score default --policy results/demonstrations/imitation-mlp-500/seed_0/policy.pt \
-        --exact-allocation --out /tmp/scores.csv
+        --exact-allocation --save cloned-mlp-500-exact      # -> results/benchmark/scores/default/<name>.csv
+    python recipes/benchmark.py --leaderboard               # -> results/benchmark/leaderboard.{csv,md}
 
 ``--solve`` solves the exact DP optimum of each held-out layout of the family (cached on disk, about 3 s a layout
 for K = 3, 4 s for K = 5 and 4 min for K = 20 at one thread) and scores the training-free heuristics (centroid,
@@ -18,6 +19,12 @@ centroid-exact, hover, one-step greedy) against it; the key records the family's
 an imitation run's policy file (trained on the family's scenario), with ``--exact-allocation`` its motions with the
 exact allocation; it prints each layout's optimality, the mean with its 95 % t interval and the difference from
 ``centroid-exact``, paired by layout (from the answer key), and writes them with ``--out``.
+``--save NAME`` writes them as a leaderboard entry (from a clean checkout: the rows name its commit).
+``--leaderboard`` puts every method on every family into one table: the answer keys' optimum and training-free
+baselines, the per-layout agents of ``results/benchmark/learning/<family>/``, the cross-layout policies of
+``results/benchmark/cross_layout/<family>/`` and the saved scores of ``results/benchmark/scores/<family>/``: mean
+optimality, 95 % t interval, worst layout, the difference from centroid-exact paired by layout, the training cost
+and the commit.
 ``--learners`` puts the per-layout agents trained on a family (``figure=study profile=final family=<name>``, in
 ``results/benchmark/learning/<name>/``) beside the heuristics and the optimum on the same layouts, paired by layout.
 """
@@ -30,17 +37,29 @@ import math
 from pathlib import Path
 
 import torch
+import yaml
 
 from rsma_torchrl.analysis.stats import group_rows, mean_ci, paired_difference
 from rsma_torchrl.analysis.study import member_evaluations, row_names
-from rsma_torchrl.benchmark import ANSWER_KEYS_DIR, FAMILIES, answer_key, score, scored_policy, solve_answer_key
+from rsma_torchrl.benchmark import (
+    ANSWER_KEYS_DIR,
+    FAMILIES,
+    answer_key,
+    family,
+    score,
+    scored_policy,
+    solve_answer_key,
+)
 from rsma_torchrl.experiments.aggregate import read_csv, write_csv
+from rsma_torchrl.path_names import check_path_name
 from rsma_torchrl.solvers import REFERENCE_POLICIES, reference_policy
 from rsma_torchrl.trainers.provenance import git_state
 from rsma_torchrl.trainers.run_result import RunResult
 
 HEURISTICS = ("centroid", "centroid-exact", "hover", "greedy")  # scored into each key solved from now on
 RESULTS = Path(__file__).resolve().parents[1] / "results" / "benchmark"
+SCORES = RESULTS / "scores"  # <family>/<method>.csv: policies scored with --score ... --save <method>
+LEADERBOARD_BASELINES = ("greedy", "centroid-exact", "centroid", "hover")  # beside dp, from every answer key
 HEADLINE_CSV = RESULTS.parent / "learning" / "headline.csv"  # the same rows at the default scenario, layouts 0-4
 
 
@@ -151,6 +170,87 @@ def learners(name: str) -> dict[str, Path]:
     return paths
 
 
+def _commit_of(config_yaml: Path) -> str | None:
+    """The commit the run recorded in its config.yaml (its first process's)."""
+    return yaml.safe_load(config_yaml.read_text())["processes"][0]["commit"] if config_yaml.is_file() else None
+
+
+def leaderboard_rows(name: str) -> list[dict]:
+    """Every method's rows on family ``name``, one per (method, layout): the key's optimum and baselines, the
+    per-layout agents, the cross-layout policies and the saved scores, each with its kind, cost and commit."""
+    key = answer_key(name)
+    layouts = {layout["seed"]: layout for layout in key["layouts"]}
+    commits = key.get("heuristics_commit", {})
+    rows = [{"family": name, "method": "dp", "kind": "exact optimum", "layout": seed, "optimality": 1.0,
+             "training_min": layout["solve_s"] / 60, "commit": key["commit"]} for seed, layout in layouts.items()]
+    for method in LEADERBOARD_BASELINES:
+        rows += [{"family": name, "method": method, "kind": "training-free", "layout": seed,
+                  "optimality": value / layouts[seed]["return"], "training_min": 0.0,
+                  "commit": commits.get(method, key["commit"])}
+                 for seed, value in zip(layouts, key["heuristics"][method])]
+    part = RESULTS / "learning" / name
+    if part.is_dir():
+        for run in member_evaluations(part, row_names(part)):
+            if run["method"].endswith(("-online", "-kept-policy")):
+                continue
+            member = part / run["method"] / f"member_{family(name).layout_seeds.index(run['layout_seed'])}"
+            rows.append({"family": name, "method": run["method"], "kind": "per-layout RL", "layout": run["layout_seed"],
+                         "optimality": run["return"] / layouts[run["layout_seed"]]["return"],
+                         "training_min": run["wall_s"] / 60, "commit": _commit_of(member / "config.yaml")})
+    for path in sorted((RESULTS / "cross_layout" / name).glob("*/seed_*/eval.json")):
+        result = RunResult.read(path)
+        for seed, value in zip(result.held_out.seeds, result.held_out["return"]):
+            rows.append({"family": name, "method": f"cross-{path.parent.parent.name}", "kind": "one policy (cloned)",
+                         "layout": seed, "optimality": value / layouts[seed]["return"],
+                         "training_min": result.wall_s / 60, "commit": _commit_of(path.parent / "config.yaml")})
+    for path in sorted((SCORES / name).glob("*.csv")):
+        rows += [{"family": name, "method": row["method"], "kind": "one policy (cloned)", "layout": row["layout"],
+                  "optimality": row["optimality"], "training_min": row["training_min"], "commit": row["commit"]}
+                 for row in read_csv(path)]
+    return rows
+
+
+def leaderboard() -> dict[str, Path]:
+    """``results/benchmark/leaderboard.csv`` and ``.md``: per family and method, on the method's layouts, the mean
+    optimality with its 95 % t interval, the worst layout, the difference from centroid-exact paired by layout
+    (points), the training cost (minutes: a DP solve for dp, the training run's wall time for a learner, a
+    seed's mean where several) and the commit."""
+    table = []
+    for name in FAMILIES:
+        if not (ANSWER_KEYS_DIR / f"{name}.json").is_file():
+            continue
+        rows = leaderboard_rows(name)
+        for (method,), group in group_rows(rows, ["method"]).items():
+            stats = mean_ci([100 * r["optimality"] for r in group])
+            diff = paired_difference(rows, "optimality", {"method": method}, {"method": "centroid-exact"},
+                                     pair_on=("layout",)) if method != "centroid-exact" else None
+            minus = {"minus_centroid_exact": 100 * diff["mean"], "minus_centroid_exact_low": 100 * diff["ci_low"],
+                     "minus_centroid_exact_high": 100 * diff["ci_high"]} if diff else {}
+            table.append({"family": name, "method": method, "kind": group[0]["kind"], "layouts": stats["n"],
+                          "mean": stats["mean"], "ci_low": stats["ci_low"], "ci_high": stats["ci_high"],
+                          "worst": min(100 * r["optimality"] for r in group), **minus,
+                          "training_min": sum(r["training_min"] for r in group) / len(group),
+                          "commit": ",".join(sorted({str(r["commit"])[:7] for r in group}))})
+    paths = {"table": RESULTS / "leaderboard.csv", "markdown": RESULTS / "leaderboard.md"}
+    write_csv(table, paths["table"])
+    paths["markdown"].write_text(leaderboard_markdown(table))
+    return paths
+
+
+def leaderboard_markdown(table: list[dict]) -> str:
+    """The leaderboard as RESULTS.md shows it: one line per (family, method), best first within a family."""
+    lines = ["| family | method | kind | layouts | % of the optimum [95 % CI] | worst | minus centroid-exact | "
+             "training |", "|---|---|---|---|---|---|---|---|"]
+    for name in dict.fromkeys(r["family"] for r in table):
+        for r in sorted((r for r in table if r["family"] == name), key=lambda r: -r["mean"]):
+            diff = (f"{r['minus_centroid_exact']:+.1f} [{r['minus_centroid_exact_low']:+.1f}, "
+                    f"{r['minus_centroid_exact_high']:+.1f}]") if "minus_centroid_exact" in r else ""
+            cost = "" if r["kind"] == "training-free" else f"{r['training_min']:.{1 if r['training_min'] < 10 else 0}f} min"
+            lines.append(f"| {name} | {r['method']} | {r['kind']} | {r['layouts']} | **{r['mean']:.1f}** "
+                         f"[{r['ci_low']:.1f}, {r['ci_high']:.1f}] | {r['worst']:.1f} | {diff} | {cost} |")
+    return "\n".join(lines) + "\n"
+
+
 def cross_layout_rows(name: str, layouts: dict[int, dict], trained: list[int]) -> list[dict]:
     """The cross-layout policies of family ``name`` (recipes/imitate.py's runs,
     ``results/benchmark/cross_layout/<name>/<run>/seed_<i>/eval.json``: one policy for every layout, never trained
@@ -170,14 +270,29 @@ def cross_layout_rows(name: str, layouts: dict[int, dict], trained: list[int]) -
             for (method, seed), values in returns.items() if seed in trained]
 
 
-def score_one(name: str, spec: str, exact_allocation: bool, out: str | None) -> str:
+def training_minutes(spec: str) -> float:
+    """What the policy ``spec`` cost to train, from the run that wrote it (its eval.json beside it): 0 for a
+    reference policy, NaN where the run left no result."""
+    if spec in REFERENCE_POLICIES:
+        return 0.0
+    result = Path(spec).parent / "eval.json"
+    return RunResult.read(result).wall_s / 60 if result.is_file() else math.nan
+
+
+def score_one(name: str, spec: str, exact_allocation: bool, out: str | None, save: str | None) -> str:
     """``--score``: the policy ``spec`` on family ``name``, one line per layout and the summary."""
+    commit = clean_commit("saving a leaderboard entry") if save else git_state()["commit"]
     policy, observe = scored_policy(spec, name, exact_allocation)
     rows = score(policy, name, observe)
     baseline = answer_key(name)["heuristics"]["centroid-exact"]
+    cost = training_minutes(spec)
     for row, value in zip(rows, baseline):
-        row |= {"policy": spec + (" + exact allocation" if exact_allocation else ""),
-                "minus_centroid_exact": row["optimality"] - value / row["optimum"]}
+        row |= {"method": save or spec, "policy": spec + (" + exact allocation" if exact_allocation else ""),
+                "minus_centroid_exact": row["optimality"] - value / row["optimum"], "training_min": cost,
+                "commit": commit}
+    if save:
+        (SCORES / name).mkdir(parents=True, exist_ok=True)
+        out = str(SCORES / name / f"{check_path_name('--save', save)}.csv")
     if out:
         write_csv(rows, out)
     stats, diff = mean_ci([r["optimality"] for r in rows]), mean_ci([r["minus_centroid_exact"] for r in rows])
@@ -198,8 +313,10 @@ def main() -> None:
     parser.add_argument("--policy", help=f"a reference policy {REFERENCE_POLICIES}, a checkpoint or a policy file")
     parser.add_argument("--exact-allocation", action="store_true", help="the policy's motions, the exact allocation")
     parser.add_argument("--out", help="--score: write its rows to this CSV")
+    parser.add_argument("--save", metavar="NAME", help="--score: save its rows as leaderboard entry NAME")
+    parser.add_argument("--leaderboard", action="store_true", help="write results/benchmark/leaderboard.{csv,md}")
     args = parser.parse_args()
-    if not args.solve and not args.add_heuristics and not args.table and not args.learners and not args.score:
+    if not (args.solve or args.add_heuristics or args.table or args.learners or args.score or args.leaderboard):
         parser.error("give --solve FAMILY ..., --add-heuristics FAMILY ..., --table, --learners FAMILY ... and/or "
                      "--score FAMILY --policy POLICY")
     if args.score and not args.policy:
@@ -207,7 +324,7 @@ def main() -> None:
     torch.set_num_threads(1)
     if args.score:
         try:
-            print(score_one(args.score, args.policy, args.exact_allocation, args.out))
+            print(score_one(args.score, args.policy, args.exact_allocation, args.out, args.save))
         except ValueError as err:  # an invalid policy, or one trained on another scenario
             parser.exit(2, f"error: {err}\n")
     for name in args.solve:
@@ -220,6 +337,8 @@ def main() -> None:
         print(table())
     for name in args.learners:
         print(f"{name}: {learners(name)}")
+    if args.leaderboard:
+        print(leaderboard())
 
 
 if __name__ == "__main__":
