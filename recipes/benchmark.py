@@ -245,7 +245,8 @@ def leaderboard_markdown(table: list[dict]) -> str:
         for r in sorted((r for r in table if r["family"] == name), key=lambda r: -r["mean"]):
             diff = (f"{r['minus_centroid_exact']:+.1f} [{r['minus_centroid_exact_low']:+.1f}, "
                     f"{r['minus_centroid_exact_high']:+.1f}]") if "minus_centroid_exact" in r else ""
-            cost = "" if r["kind"] == "training-free" else f"{r['training_min']:.{1 if r['training_min'] < 10 else 0}f} min"
+            digits = 1 if r["training_min"] < 10 else 0
+            cost = "" if r["kind"] == "training-free" else f"{r['training_min']:.{digits}f} min"
             lines.append(f"| {name} | {r['method']} | {r['kind']} | {r['layouts']} | **{r['mean']:.1f}** "
                          f"[{r['ci_low']:.1f}, {r['ci_high']:.1f}] | {r['worst']:.1f} | {diff} | {cost} |")
     return "\n".join(lines) + "\n"
