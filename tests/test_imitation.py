@@ -377,3 +377,47 @@ def test_warm_start_comparisons_pair_by_layout_at_each_budget_both_reached():
     assert row["difference"] == pytest.approx(float(differences.mean()))
     assert (row["ci_low"], row["ci_high"]) == pytest.approx((float(differences.mean() - half),
                                                              float(differences.mean() + half)))
+
+
+@pytest.mark.long(20)
+def test_a_familys_dataset_is_one_command_and_a_failed_write_leaves_nothing(tmp_path, monkeypatch):
+    """demonstrations.py family=strict_rate: dataset rsma-torchrl/strict_rate-optimal-v0 on the family's scenario,
+    its env the family's gym id; the same command again is refused before any solve; a write that fails leaves no
+    directory behind."""
+    import os
+    import subprocess
+    import sys
+
+    import minari
+    from conftest import ROOT
+
+    from rsma_torchrl.imitation import minari_dataset
+
+    env = {**os.environ, "MINARI_DATASETS_PATH": str(tmp_path / "minari"), "OMP_NUM_THREADS": "1"}
+    cmd = [sys.executable, str(ROOT / "recipes" / "demonstrations.py"), f"hydra.run.dir={tmp_path / 'run'}",
+           "family=strict_rate", "layouts=1", "policies=[dp]"]
+    done = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    check = ("from rsma_torchrl.imitation.minari_dataset import read_dataset; "
+             "d, m = read_dataset('rsma-torchrl/strict_rate-optimal-v0'); "
+             "print(d.spec.env_spec.id, m['scenario']['r_min'], m['family'])")
+    read = subprocess.run([sys.executable, "-c", check], env=env, capture_output=True, text=True, timeout=300)
+    assert read.stdout.split()[-3:] == ["RsmaMec-strict_rate-v0", "1.0", "strict_rate"], read.stderr[-2000:]
+    again = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+    assert again.returncode == 2 and "a local dataset of that id exists" in again.stderr
+    assert "DP optima" not in again.stderr  # refused before any solve
+    refused = subprocess.run([*cmd, "env.num_gts=4", "dataset_id=rsma-torchrl/other-v0"], cwd=ROOT, env=env,
+                             capture_output=True, text=True, timeout=600)
+    assert refused.returncode == 2 and "family='strict_rate' is invalid with env.* overrides" in refused.stderr
+
+    def half_written(**kwargs):
+        minari_dataset.dataset_path(kwargs["dataset_id"]).mkdir(parents=True)
+        raise OSError("disk full")
+
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
+    monkeypatch.setattr(minari, "create_dataset_from_buffers", half_written)
+    cfg = SMALL
+    rollout = episodes(layouts_env(cfg, [100_000]), layout_policies("centroid", cfg, [100_000]))
+    with pytest.raises(OSError, match="disk full"):
+        minari_dataset.write_dataset("rsma-torchrl/broken-v0", cfg, {"centroid": rollout}, [100_000], [1.0], {})
+    assert not minari_dataset.dataset_path("rsma-torchrl/broken-v0").exists()

@@ -5,10 +5,12 @@
 defaults:
   - env: default
   - _self_
+  - family: null       # family=<name> (conf/family/): a benchmark family's scenario, its dataset's id by default
 
 env:
   observe_tasks: true  # the observation of a policy for every layout: each GT's task (C_k, D_k) too
-dataset_id: rsma-torchrl/default-optimal-v0  # namespace/name-version, as minari names datasets
+dataset_id: null       # namespace/name-version, as minari names datasets; null: rsma-torchrl/<family>-optimal-v0
+                       # (rsma-torchrl/default-optimal-v0 without a family)
 layouts: 100           # the fixed layouts of env seeds first_seed .. first_seed + layouts - 1
 first_seed: 100000     # rsma_torchrl.imitation.config.FIRST_DEMONSTRATION_SEED: no held-out or study layout's seed
 policies: [dp, centroid, random]  # one episode of each per layout: the optimum, the heuristic, uniform random actions

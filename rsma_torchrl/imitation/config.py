@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 from hydra.core.config_store import ConfigStore
 
+from rsma_torchrl.benchmark import FAMILIES
 from rsma_torchrl.checked import MAX_SEED, Checked
 from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
 from rsma_torchrl.trainers.hydra_config import checked_node
@@ -100,11 +101,13 @@ class ImitationRunOptions(Checked):
 
 @dataclass(frozen=True)
 class DemonstrationsConfig(Checked):
-    """recipes/demonstrations.py's options: the Minari dataset id (``namespace/name-v<version>``, checked before
-    any solve), the fixed layouts of env seeds first_seed .. first_seed + layouts - 1, the policies recorded on
-    each, the random policy's seed and torch's CPU threads."""
+    """recipes/demonstrations.py's options: the benchmark family whose scenario it records (None: the recipe's env),
+    the Minari dataset id (``namespace/name-v<version>``, checked before any solve; None: the family's,
+    ``rsma-torchrl/<family>-optimal-v0``), the fixed layouts of env seeds first_seed .. first_seed + layouts - 1,
+    the policies recorded on each, the random policy's seed and torch's CPU threads."""
 
-    dataset_id: str
+    family: str | None = None
+    dataset_id: str | None = None
     layouts: int = 100
     first_seed: int = FIRST_DEMONSTRATION_SEED
     policies: tuple[str, ...] = ("dp", "centroid", "random")
@@ -114,6 +117,10 @@ class DemonstrationsConfig(Checked):
     def __post_init__(self) -> None:
         from minari.dataset.minari_dataset import DATASET_ID_RE  # minari's own rule (the minari extra)
 
+        if self.family is not None and self.family not in FAMILIES:
+            self._fail("family", f"must be null or one of {sorted(FAMILIES)}")
+        if self.dataset_id is None:
+            object.__setattr__(self, "dataset_id", f"rsma-torchrl/{self.family or 'default'}-optimal-v0")
         match = DATASET_ID_RE.fullmatch(self.dataset_id) if isinstance(self.dataset_id, str) else None
         if match is None or not match.group("namespace") or match.group("version") is None:
             self._fail("dataset_id", "must be namespace/name-v<version>, as minari names datasets (e.g. "
@@ -126,6 +133,11 @@ class DemonstrationsConfig(Checked):
         self._integer("seed", 0, MAX_SEED)
         if self.threads is not None:
             self._integer("threads", 1, MAX_THREADS)
+        if self.family is not None:
+            held_out = sorted(set(self.seeds) & set(FAMILIES[self.family].layout_seeds))
+            if held_out:
+                self._fail("first_seed", f"its layouts share seeds {held_out[:5]} with family {self.family!r}'s "
+                           "held-out layouts: a dataset to learn from must not hold them")
 
     @property
     def seeds(self) -> range:

@@ -13,7 +13,9 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import shutil
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -40,12 +42,30 @@ def spaces(cfg: ScenarioConfig) -> tuple[gym.spaces.Box, gym.spaces.Dict]:
     return observation, action
 
 
+def dataset_path(dataset_id: str) -> Path:
+    """Where minari keeps the local dataset ``dataset_id`` (``$MINARI_DATASETS_PATH``, else ~/.minari/datasets)."""
+    from minari.storage import get_dataset_path
+
+    return Path(get_dataset_path(dataset_id))
+
+
+def check_new_dataset(dataset_id: str) -> None:
+    """A ValueError naming ``dataset_id`` if a local dataset of that id exists: minari never overwrites one, and the
+    solves before the write would be lost."""
+    if dataset_path(dataset_id).exists():
+        raise ValueError(f"dataset_id={dataset_id!r} is invalid: a local dataset of that id exists at "
+                         f"{str(dataset_path(dataset_id))!r}; delete it or choose another id")
+
+
 def write_dataset(dataset_id: str, cfg: ScenarioConfig, rollouts: Mapping[str, TensorDictBase],
-                  layout_seeds: Sequence[int], optima: Sequence[float], provenance: dict):
+                  layout_seeds: Sequence[int], optima: Sequence[float], provenance: dict, env_id: str = GYM_ID):
     """Write ``rollouts`` (policy name -> [L, N] rollout on the layouts of ``layout_seeds``) as Minari dataset
-    ``dataset_id`` in minari's local datasets directory; returns the MinariDataset."""
+    ``dataset_id`` in minari's local datasets directory, its env the gym id ``env_id``; returns the MinariDataset.
+    A write that fails leaves no directory of ``dataset_id`` behind, so the same command can run again."""
     import minari
     from minari.data_collector import EpisodeBuffer
+
+    check_new_dataset(dataset_id)
 
     branches = ActionBranches.from_config(cfg)
     observation_space, action_space = spaces(cfg)
@@ -65,10 +85,14 @@ def write_dataset(dataset_id: str, cfg: ScenarioConfig, rollouts: Mapping[str, T
                              "return": float(episode["next", "reward"].sum())})
     metadata = {"format": FORMAT, "scenario": dataclasses.asdict(cfg), "branches": list(branches.names),
                 "episodes": episodes, **provenance}
-    return minari.create_dataset_from_buffers(
-        dataset_id=dataset_id, buffer=buffers, env=gym.spec(GYM_ID), observation_space=observation_space,
-        action_space=action_space, algorithm_name="exact DP optimum (rsma_torchrl.solvers), centroid, random",
-        author="rsma-torchrl", description=json.dumps(metadata, default=list), data_format="hdf5")
+    try:
+        return minari.create_dataset_from_buffers(
+            dataset_id=dataset_id, buffer=buffers, env=gym.spec(env_id), observation_space=observation_space,
+            action_space=action_space, algorithm_name="exact DP optimum (rsma_torchrl.solvers), centroid, random",
+            author="rsma-torchrl", description=json.dumps(metadata, default=list), data_format="hdf5")
+    except BaseException:
+        shutil.rmtree(dataset_path(dataset_id), ignore_errors=True)
+        raise
 
 
 def read_dataset(dataset_id: str) -> tuple[object, dict]:
