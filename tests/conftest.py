@@ -55,10 +55,10 @@ def pytest_collection_modifyitems(items):
 @pytest.fixture
 def recipe_config():
     """Compose recipes/conf/<name>.yaml with overrides, as the recipe's command line would; with ``actor=mlp``,
-    which has no chain, TINY's chain option is left out (the typed actor config refuses it)."""
+    which has no chain (nor has actor=set), TINY's chain option is left out (the typed actor config refuses it)."""
 
     def make(*overrides: str, name: str = "gdrs"):
-        if "actor=mlp" in overrides:
+        if "actor=mlp" in overrides or "actor=set" in overrides:
             overrides = tuple(o for o in overrides if o != TINY_CHAIN)
         with initialize_config_dir(config_dir=str(ROOT / "recipes" / "conf"), version_base=None):
             return compose(config_name=name, overrides=list(overrides))

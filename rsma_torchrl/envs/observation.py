@@ -14,6 +14,30 @@ def observation_size(cfg: ScenarioConfig) -> int:
     return (5 if cfg.observe_tasks else 3) * cfg.num_gts + 5
 
 
+CONTEXT_SIZE = 5  # the observation's features of the UAV and the slot: x, y, h, last duration, slot
+
+
+def gt_feature_size(observe_tasks: bool) -> int:
+    """Each GT's features in ``observation_parts``: its x, y, task progress, and with ``observe_tasks`` C_k, D_k."""
+    return 5 if observe_tasks else 3
+
+
+def observation_parts(observation: torch.Tensor, num_gts: int, observe_tasks: bool
+                      ) -> tuple[torch.Tensor, torch.Tensor]:
+    """The flat observation [..., 3K + 5] (or [..., 5K + 5]) as each GT's features [..., K, F] (``gt_feature_size``)
+    and the UAV's and slot's [..., 5]: the one place that reads the per-terminal structure of the flat vector, so
+    that an actor over GTs (``modules.set_actor``) and the flat vector stay one layout."""
+    k = num_gts
+    expected = (5 if observe_tasks else 3) * k + CONTEXT_SIZE
+    if observation.shape[-1] != expected:
+        raise ValueError(f"observation of size {observation.shape[-1]} is invalid for K = {k} GTs "
+                         f"(observe_tasks={observe_tasks}): expected {expected}")
+    positions = observation[..., :2 * k].unflatten(-1, (k, 2))
+    context = observation[..., 2 * k:2 * k + CONTEXT_SIZE]
+    rest = observation[..., 2 * k + CONTEXT_SIZE:].unflatten(-1, (-1, k)).transpose(-1, -2)  # progress, C, D
+    return torch.cat([positions, rest], dim=-1), context
+
+
 def scaled(value: torch.Tensor, low: float, high: float) -> torch.Tensor:
     """(value - low) / (high - low): a task size in its range's [0, 1]; 0 for a range of one value."""
     return (value - low) / (high - low) if high > low else torch.zeros_like(value)

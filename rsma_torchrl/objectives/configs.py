@@ -72,6 +72,22 @@ class MlpActorConfig(Checked):
 
 
 @dataclass(frozen=True)
+class SetActorConfig(Checked):
+    """A permutation-equivariant actor over the GTs (``modules.set_actor``): one shared network per GT, mean
+    pooled, so one set of weights acts at any K; with loss=sac, loss=ppo and the imitation recipe."""
+
+    SECTION = "actor"
+    name: str = "set"
+    width: int = 128  # the GT embedding's and every head's hidden width
+    logit_bound: float | None = None  # c > 0: logits c tanh(x / c); None: unbounded
+
+    def __post_init__(self) -> None:
+        self._choice("name", ("set",))
+        self._integer("width", 1, 65536)
+        self._optional_number("logit_bound", 0.0, 1e3)
+
+
+@dataclass(frozen=True)
 class SacLossConfig(Checked):
     """TorchRL's DiscreteSACLoss (GDRS): the critics and the temperature."""
 
@@ -171,9 +187,9 @@ class OptimConfig(Checked):
         self._integer("actor_delay", 0)
 
 
-ACTOR_CONFIGS = {"diffusion": DiffusionActorConfig, "mlp": MlpActorConfig}
+ACTOR_CONFIGS = {"diffusion": DiffusionActorConfig, "mlp": MlpActorConfig, "set": SetActorConfig}
 LOSS_CONFIGS = {"sac": SacLossConfig, "dqn": DqnLossConfig, "ppo": PpoLossConfig}
-ActorConfig = DiffusionActorConfig | MlpActorConfig
+ActorConfig = DiffusionActorConfig | MlpActorConfig | SetActorConfig
 LossConfig = SacLossConfig | DqnLossConfig | PpoLossConfig
 
 

@@ -1,16 +1,19 @@
-"""Probabilistic policies over the factorised one-hot action: the diffusion actor or a plain MLP."""
+"""Probabilistic policies over the factorised one-hot action: the diffusion actor, a plain MLP or the
+permutation-equivariant set actor; the one place where an actor config becomes the network that writes logits."""
 
 from __future__ import annotations
 
 from tensordict.nn import TensorDictModule, TensorDictModuleBase
+from torch import nn
 from torchrl.envs.utils import ExplorationType
 from torchrl.modules import ProbabilisticActor
 
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.diffusion import ChainNoise, DiffusionActor, NoiseMarginalLogits, ReverseDiffusion
 from rsma_torchrl.modules.distribution import FactorizedCategorical
-from rsma_torchrl.modules.networks import mlp_logits
-from rsma_torchrl.objectives.configs import ActorConfig, DiffusionActorConfig
+from rsma_torchrl.modules.networks import SoftBound, mlp_logits
+from rsma_torchrl.modules.set_actor import SetLogits
+from rsma_torchrl.objectives.configs import ActorConfig, DiffusionActorConfig, SetActorConfig
 
 SATURATION_KEY = "saturation"  # where the loss's diffusion actor writes its chain's saturation term
 
@@ -22,7 +25,9 @@ def make_policy(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), re
     (``modules.population``)."""
     obs_dim = env.observation_spec["observation"].shape[-1]
     nvec = env.action_branches.nvec
-    if isinstance(actor, DiffusionActorConfig):
+    if isinstance(actor, SetActorConfig):
+        logits = set_logits(env, actor, mish, population)
+    elif isinstance(actor, DiffusionActorConfig):
         chain = ReverseDiffusion(obs_dim, sum(nvec), actor.denoising_steps, actor.beta_min, actor.beta_max,
                                  mish=mish, population=population, x0_bound=actor.logit_bound,
                                  logit_scale=actor.logit_scale, learn_logit_scale=actor.learn_logit_scale,
@@ -32,6 +37,20 @@ def make_policy(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), re
     else:
         logits = mlp_logits(obs_dim, nvec, mish=mish, population=population, logit_bound=actor.logit_bound)
     return _categorical_actor(env, logits, return_log_prob)
+
+
+def set_logits(env: RsmaMecEnv, actor: SetActorConfig, mish: str, population: int) -> TensorDictModule:
+    """observation -> logits by ``SetLogits`` for the env's branches; one actor only (``population`` 1)."""
+    if population != 1:
+        raise ValueError(f"population={population} is invalid with actor=set: the set actor trains one member at a "
+                         "time (population=1)")
+    branches = env.action_branches
+    k = env.config.num_gts
+    net = SetLogits(env.config.observe_tasks, branches.nvec[:3], branches.nvec[3], branches.nvec[3 + k],
+                    width=actor.width, mish=mish)
+    if actor.logit_bound is not None:
+        net = nn.Sequential(net, SoftBound(actor.logit_bound))
+    return TensorDictModule(net, in_keys=["observation"], out_keys=["logits"])
 
 
 def diffusion_chain(policy: TensorDictModuleBase) -> ReverseDiffusion | None:

@@ -1,0 +1,84 @@
+"""The permutation-equivariant set actor (actor=set): relabelling the GTs permutes its per-GT logits and leaves the
+motion's, one set of weights acts at any K, and SAC, PPO and imitation train it."""
+
+import pytest
+import torch
+from conftest import TINY
+
+from rsma_torchrl.envs import RsmaMecEnv, ScenarioConfig
+from rsma_torchrl.imitation.cloning import imitate
+from rsma_torchrl.imitation.config import ImitationConfig
+from rsma_torchrl.imitation.demonstrations import layouts_env
+from rsma_torchrl.objectives.configs import SetActorConfig
+from rsma_torchrl.objectives.policies import make_policy
+from rsma_torchrl.trainers.evaluation import eval_optima, evaluate
+from rsma_torchrl.trainers.loops import train
+
+
+def permuted(observation: torch.Tensor, order: torch.Tensor, k: int, observe_tasks: bool) -> torch.Tensor:
+    """The flat observation of the same state with the GTs relabelled: GT i is the old GT order[i]."""
+    positions = observation[..., :2 * k].unflatten(-1, (k, 2))[..., order, :].flatten(-2)
+    context = observation[..., 2 * k:2 * k + 5]
+    blocks = observation[..., 2 * k + 5:].unflatten(-1, (-1, k))[..., order].flatten(-2)
+    return torch.cat([positions, context, blocks], dim=-1)
+
+
+@pytest.mark.parametrize("observe_tasks", [False, True])
+def test_relabelling_the_gts_permutes_their_logits_and_leaves_the_motion(observe_tasks):
+    torch.manual_seed(0)
+    k = 4
+    env = RsmaMecEnv(ScenarioConfig(num_gts=k, observe_tasks=observe_tasks), batch_size=6, seed=1)
+    net = make_policy(env, SetActorConfig()).module[0].module
+    observation = torch.rand(6, env.observation_spec["observation"].shape[-1])
+    order = torch.tensor([2, 0, 3, 1])
+    logits, relabelled = net(observation), net(permuted(observation, order, k, observe_tasks))
+    motion = sum(env.action_branches.nvec[:3])
+    torch.testing.assert_close(relabelled[..., :motion], logits[..., :motion], rtol=1e-5, atol=1e-6)
+    offload = logits[..., motion:motion + 2 * k].unflatten(-1, (k, 2))
+    power = logits[..., motion + 2 * k:].unflatten(-1, (k, -1))
+    torch.testing.assert_close(relabelled[..., motion:motion + 2 * k].unflatten(-1, (k, 2)), offload[..., order, :],
+                               rtol=1e-5, atol=1e-6)
+    torch.testing.assert_close(relabelled[..., motion + 2 * k:].unflatten(-1, (k, -1)), power[..., order, :],
+                               rtol=1e-5, atol=1e-6)
+
+
+def test_weights_trained_at_one_k_act_at_another():
+    """The policy built at K = 3 loads into the one built at K = 7 (every weight's shape is K's alike) and acts there:
+    one valid action per copy, each GT's branches filled."""
+    small = make_policy(RsmaMecEnv(ScenarioConfig(num_gts=3), batch_size=1), SetActorConfig(width=32))
+    env = RsmaMecEnv(ScenarioConfig(num_gts=7), batch_size=4, seed=2)
+    large = make_policy(env, SetActorConfig(width=32))
+    large.load_state_dict(small.state_dict())
+    action = large(env.reset())["action"]
+    assert action.shape == (4, sum(env.action_branches.nvec))
+    assert env.action_spec.is_in(action)
+    assert (env.action_branches.decode(action) < torch.tensor(env.action_branches.nvec)).all()
+
+
+def test_the_set_actor_trains_one_member_only():
+    with pytest.raises(ValueError, match="population=2 is invalid with actor=set"):
+        make_policy(RsmaMecEnv(ScenarioConfig(), batch_size=2), SetActorConfig(), population=2)
+
+
+@pytest.mark.long(20)
+@pytest.mark.parametrize("loss", [["loss=sac"], ["loss=ppo", "loss.steps_per_batch=5", "loss.minibatch_size=5"]])
+def test_sac_and_ppo_train_the_set_actor(tmp_path, recipe_config, loss):
+    result = train(recipe_config(*TINY, "actor=set", "episodes=4", *loss), tmp_path)
+    assert result.updates > 0 and result.episodes == 4 and torch.isfinite(torch.tensor(result["return"]))
+
+
+@pytest.mark.long(30)
+def test_cloning_the_optimum_teaches_the_set_actor_and_it_acts_at_a_k_it_never_saw():
+    """Cloned at K = 3 on 4 layouts it beats its untrained self on held-out layouts, and the same weights act at
+    K = 5 with a finite return."""
+    scenario = ScenarioConfig(num_slots=8, observe_tasks=True)
+    config = ImitationConfig(layouts=4, bc_steps=150, dagger_rounds=1, dagger_steps=50, held_out=2, batch_size=64)
+    learned = imitate(scenario, SetActorConfig(width=64), config, seed=0, log=lambda row: None)
+    held_out = layouts_env(scenario, config.held_out_seeds)
+    before, _ = evaluate(make_policy(held_out, SetActorConfig(width=64)), held_out, optima=eval_optima(held_out))
+    assert learned.curve[-1]["optimality"] > before["optimality"] + 0.1
+    other = RsmaMecEnv(scenario.replace(num_gts=5), batch_size=2, seed=3)
+    policy = make_policy(other, SetActorConfig(width=64))
+    policy.load_state_dict(learned.policy.state_dict())
+    metrics, _ = evaluate(policy, other)
+    assert torch.isfinite(torch.tensor(metrics["return"]))
