@@ -264,9 +264,12 @@ def test_a_fresh_run_refuses_a_used_directory_and_a_resume_there_removes_a_kille
 
 
 @pytest.mark.parametrize("argument", ["actor.ema_decay=0.9", "+actor.ema_decay=0.9", "++actor.ema_decay=0.9"])
-def test_an_override_of_a_moved_key_names_its_new_key(argument):
-    with pytest.raises(SystemExit, match=re.escape("moved to 'eval.ema_decay'; write eval.ema_decay=0.9")):
+def test_an_override_of_a_moved_key_names_its_new_key(argument, capsys):
+    with pytest.raises(SystemExit) as stopped:
         refuse_moved_keys(["-m", "episodes=2", argument])
+    assert stopped.value.code == 2
+    line = capsys.readouterr().err.strip()
+    assert line.startswith("error: ") and line.endswith("moved to 'eval.ema_decay'; write eval.ema_decay=0.9")
     refuse_moved_keys(["-m", "eval.ema_decay=0.9", "hydra.run.dir=x"])
     for name in ("gdrs", "dqn", "ppo", "experiments"):
         assert "    refuse_moved_keys(sys.argv[1:])\n    main()" in (ROOT / "recipes" / f"{name}.py").read_text(), name
