@@ -148,3 +148,52 @@ def test_add_heuristics_scores_what_a_key_lacks_and_rewrites_nothing(tmp_path, m
         "centroid-exact": "abc123"}
     for new, old in zip(key["heuristics"]["centroid-exact"], committed["heuristics"]["centroid-exact"]):
         assert math.isclose(new, old, rel_tol=1e-5)
+
+
+def test_every_saved_score_is_of_a_policy_that_never_saw_the_familys_held_out_layouts():
+    """results/benchmark/scores/<family>/<method>.csv: one row per held-out layout of the family; a policy file's
+    imitation run learned on layouts (demonstrations, validation) none of which is held out, on the family's
+    scenario."""
+    from rsma_torchrl.experiments.aggregate import read_csv
+
+    saved = sorted((ROOT / "results" / "benchmark" / "scores").glob("*/*.csv"))
+    assert saved
+    for path in saved:
+        rows = read_csv(path)
+        name = path.parent.name
+        assert [r["layout"] for r in rows] == list(FAMILIES[name].layout_seeds), path
+        assert len({r["policy"] for r in rows}) == 1 and len({r["commit"] for r in rows}) == 1, path
+        policy = ROOT / rows[0]["policy"].removesuffix(" + exact allocation")
+        record = yaml.safe_load((policy.parent / "config.yaml").read_text())["config"]
+        imitation = record["imitation"]
+        learned = set(range(imitation["first_seed"], imitation["first_seed"] + imitation["layouts"]))
+        learned |= set(range(imitation.get("validation_seed", 0),
+                             imitation.get("validation_seed", 0) + imitation.get("validation", 0)))
+        assert not learned & set(HELD_OUT_SEEDS), path
+        observed = ScenarioConfig.from_dict(record["env"]).replace(observe_tasks=False, layout="fixed")
+        assert observed == FAMILIES[name].scenario, path
+
+
+def test_the_committed_leaderboard_comes_out_of_the_committed_results(tmp_path, monkeypatch):
+    """recipes/benchmark.py --leaderboard from the committed keys, learners and scores (read through links, written
+    to a temporary directory): the committed leaderboard.csv and .md, byte for byte; every family with a key is on
+    it, centroid-exact among its rows."""
+    import importlib.util
+
+    from rsma_torchrl.experiments.aggregate import read_csv
+
+    spec = importlib.util.spec_from_file_location("benchmark_recipe", ROOT / "recipes" / "benchmark.py")
+    recipe = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(recipe)
+    committed = ROOT / "results" / "benchmark"
+    for name in ("learning", "cross_layout", "scores"):
+        (tmp_path / name).symlink_to(committed / name)
+    monkeypatch.setattr(recipe, "RESULTS", tmp_path)
+    monkeypatch.setattr(recipe, "SCORES", tmp_path / "scores")
+    recipe.leaderboard()
+    for name in ("leaderboard.csv", "leaderboard.md"):
+        assert (tmp_path / name).read_bytes() == (committed / name).read_bytes(), name
+    rows = read_csv(committed / "leaderboard.csv")
+    solved = {name for name in FAMILIES if (ANSWER_KEYS_DIR / f"{name}.json").is_file()}
+    assert {r["family"] for r in rows} == solved
+    assert all(any(r["family"] == name and r["method"] == "centroid-exact" for r in rows) for name in solved)
