@@ -136,8 +136,8 @@ def test_the_score_command_scores_a_named_policy_a_policy_file_and_a_checkpoint(
     assert len(rows) == 10 and all(abs(r["minus_centroid_exact"]) < 1e-6 for r in rows)
     assert "minus centroid-exact +0.0 [+0.0, +0.0] points" in proc.stdout
     policy = ROOT / "results" / "demonstrations" / "imitation-mlp-500" / "seed_0" / "policy.pt"
-    proc = _score_cli("default", "--policy", str(policy), "--exact-allocation")
-    assert proc.returncode == 0 and re.search(r"default: \d+\.\d % \[", proc.stdout), proc.stderr[-2000:]
+    proc = _score_cli("default", "--policy", str(policy))
+    assert proc.returncode == 0 and "default: 97.6 % [96.1, 99.1] on 10 layouts" in proc.stdout, proc.stderr[-2000:]
     proc = _score_cli("scarce", "--policy", str(policy))
     assert proc.returncode == 2 and "is invalid for family 'scarce': it was trained on another scenario" in proc.stderr
     train(recipe_config("actor=mlp", "episodes=2", "env.num_slots=100", "eval.episodes=1", "eval.optimality=false",
