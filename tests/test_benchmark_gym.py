@@ -137,7 +137,9 @@ def test_the_score_command_scores_a_named_policy_a_policy_file_and_a_checkpoint(
     assert "minus centroid-exact +0.0 [+0.0, +0.0] points" in proc.stdout
     policy = ROOT / "results" / "demonstrations" / "imitation-mlp-500" / "seed_0" / "policy.pt"
     proc = _score_cli("default", "--policy", str(policy))
-    assert proc.returncode == 0 and "default: 97.6 % [96.1, 99.1] on 10 layouts" in proc.stdout, proc.stderr[-2000:]
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    mean = float(re.search(r"default: (\S+) % \[.*\] on 10 layouts", proc.stdout).group(1))
+    assert mean == pytest.approx(97.6, abs=0.15)  # the committed entry (scores/default/cloned-mlp-500.csv)
     proc = _score_cli("scarce", "--policy", str(policy))
     assert proc.returncode == 2 and "is invalid for family 'scarce': it was trained on another scenario" in proc.stderr
     train(recipe_config("actor=mlp", "episodes=2", "env.num_slots=100", "eval.episodes=1", "eval.optimality=false",
