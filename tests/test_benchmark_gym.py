@@ -13,7 +13,7 @@ import torch
 from conftest import ROOT
 from tensordict.nn import TensorDictModuleBase
 
-from rsma_torchrl.benchmark import FAMILIES, family, gym_id, score, score_gym, training_scenario
+from rsma_torchrl.benchmark import FAMILIES, family, gym_id, score, score_gym, scored_policy, training_scenario
 from rsma_torchrl.envs.action_space import ActionBranches
 from rsma_torchrl.envs.observation import observation_size
 
@@ -126,7 +126,8 @@ def _score_cli(*args):
 @pytest.mark.long(30)
 def test_the_score_command_scores_a_named_policy_a_policy_file_and_a_checkpoint(tmp_path, recipe_config):
     """--score: centroid-exact matches its own key (minus itself: 0), the committed cloned policy is scored as a
-    policy file, a checkpoint trained on the family's scenario as an agent; another scenario's policy is refused."""
+    policy file; scored_policy takes a checkpoint trained on the family's scenario as an agent and refuses another
+    scenario's policy."""
     from rsma_torchrl.experiments.aggregate import read_csv
     from rsma_torchrl.trainers.loops import train
 
@@ -140,9 +141,10 @@ def test_the_score_command_scores_a_named_policy_a_policy_file_and_a_checkpoint(
     assert proc.returncode == 0, proc.stderr[-2000:]
     mean = float(re.search(r"default: (\S+) % \[.*\] on 10 layouts", proc.stdout).group(1))
     assert mean == pytest.approx(97.6, abs=0.15)  # the committed entry (scores/default/cloned-mlp-500.csv)
-    proc = _score_cli("scarce", "--policy", str(policy))
-    assert proc.returncode == 2 and "is invalid for family 'scarce': it was trained on another scenario" in proc.stderr
+    with pytest.raises(ValueError, match="is invalid for family 'scarce': it was trained on another scenario"):
+        scored_policy(str(policy), "scarce")
     train(recipe_config("actor=mlp", "episodes=2", "env.num_slots=100", "eval.episodes=1", "eval.optimality=false",
                         "logger.mode=disabled"), tmp_path / "run")
-    proc = _score_cli("default", "--policy", str(tmp_path / "run" / "checkpoint.pt"))
-    assert proc.returncode == 0 and "on 10 layouts" in proc.stdout, proc.stderr[-2000:]
+    policy, observe = scored_policy(str(tmp_path / "run" / "checkpoint.pt"), "default")
+    rows = score(policy, "default", observe)
+    assert len(rows) == 10 and all(np.isfinite(row["optimality"]) for row in rows)
