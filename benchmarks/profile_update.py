@@ -1,6 +1,6 @@
 """Where a GDRS update's time goes: torch.profiler over many updates of the main job's agent, op self times
-summed by kind (matmuls, elementwise math, reductions and the distribution, copies and allocation, the optimizer),
-and the rest of the wall time, which no torch op accounts for: Python, TensorDict plumbing, the autograd engine.
+summed by kind (matmuls, elementwise math with Adam's per-parameter updates, reductions and the distribution,
+copies and allocation), and the rest of the wall time, which no torch op accounts for: Python, TensorDict plumbing, the autograd engine.
 
     python benchmarks/profile_update.py [--updates 200] [--top 15]
 
@@ -41,10 +41,6 @@ KINDS = {  # op kind -> the aten op names (without "aten::") counted in it by se
                               "index_put_", "masked_fill", "to", "_to_copy", "resize_", "randn", "normal_",
                               "uniform_", "randint", "random_", "split_with_sizes", "narrow", "unbind", "repeat",
                               "expand_as", "select_backward", "slice_backward", "embedding"),
-    "optimizer": ("_foreach_mul_", "_foreach_add_", "_foreach_addcmul_", "_foreach_addcdiv_", "_foreach_sqrt",
-                  "_foreach_div_", "_foreach_lerp_", "_foreach_sub_", "_foreach_maximum_", "_foreach_mul",
-                  "_foreach_add", "_foreach_div", "_foreach_sqrt_", "_foreach_neg", "_foreach_reciprocal_",
-                  "_foreach_copy_", "_fused_adam_"),
 }
 
 
@@ -81,7 +77,7 @@ def main() -> None:
     ops = sum(by_kind.values())
     print(f"GDRS update (recipes/gdrs.py defaults, P = 1, one thread): {1e3 * plain:.1f} ms unprofiled, "
           f"{1e3 * profiled:.1f} ms profiled, {sum(calls.values())} aten ops an update")
-    print(f"| part | ms an update (profiled) | share of the wall | aten calls an update |\n|---|---|---|---|")
+    print("| part | ms an update (profiled) | share of the wall | aten calls an update |\n|---|---|---|---|")
     for kind, seconds in sorted(by_kind.items(), key=lambda item: -item[1]):
         print(f"| {kind} | {1e3 * seconds:.2f} | {100 * seconds / profiled:.1f} % | {calls[kind]} |")
     rest = profiled - ops
