@@ -1,6 +1,7 @@
 """Where a GDRS update's time goes: torch.profiler over many updates of the main job's agent, op self times
 summed by kind (matmuls, elementwise math with Adam's per-parameter updates, reductions and the distribution,
-copies and allocation), and the rest of the wall time, which no torch op accounts for: Python, TensorDict plumbing, the autograd engine.
+copies and allocation), and the rest of the wall time, which no torch op accounts for: Python, TensorDict
+plumbing, the autograd engine.
 
     python benchmarks/profile_update.py [--updates 200] [--top 15]
 
