@@ -315,16 +315,25 @@ def test_prior_weight_holds_a_warm_started_actor_near_its_starting_policy(tmp_pa
         make_agent(recipe_config("loss=sac", "actor=mlp", "env.num_slots=8", "loss.prior_weight=1.0"), env)
 
 
-def test_the_demonstrations_recipe_writes_a_dataset_that_reads_back(tmp_path):
+def demonstrations_recipe(tmp_path, *overrides: str):
+    """``python recipes/demonstrations.py`` into a temporary minari directory: its environment and command."""
     import os
-    import subprocess
     import sys
 
     from conftest import ROOT
 
     env = {**os.environ, "MINARI_DATASETS_PATH": str(tmp_path / "minari"), "OMP_NUM_THREADS": "1"}
-    cmd = [sys.executable, str(ROOT / "recipes" / "demonstrations.py"), f"hydra.run.dir={tmp_path / 'run'}",
-           "layouts=2", "env.num_slots=5", "dataset_id=rsma-torchrl/recipe-test-v0"]
+    return env, [sys.executable, str(ROOT / "recipes" / "demonstrations.py"), f"hydra.run.dir={tmp_path / 'run'}",
+                 *overrides]
+
+
+def test_the_demonstrations_recipe_writes_a_dataset_that_reads_back(tmp_path):
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+
+    env, cmd = demonstrations_recipe(tmp_path, "layouts=2", "env.num_slots=5", "dataset_id=rsma-torchrl/recipe-test-v0")
     done = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
     check = ("from rsma_torchrl.imitation.minari_dataset import read_dataset; "
@@ -384,7 +393,6 @@ def test_a_familys_dataset_is_one_command_and_a_failed_write_leaves_nothing(tmp_
     """demonstrations.py family=strict_rate: dataset rsma-torchrl/strict_rate-optimal-v0 on the family's scenario,
     its env the family's gym id; the same command again is refused before any solve; a write that fails leaves no
     directory behind."""
-    import os
     import subprocess
     import sys
 
@@ -393,9 +401,7 @@ def test_a_familys_dataset_is_one_command_and_a_failed_write_leaves_nothing(tmp_
 
     from rsma_torchrl.imitation import minari_dataset
 
-    env = {**os.environ, "MINARI_DATASETS_PATH": str(tmp_path / "minari"), "OMP_NUM_THREADS": "1"}
-    cmd = [sys.executable, str(ROOT / "recipes" / "demonstrations.py"), f"hydra.run.dir={tmp_path / 'run'}",
-           "family=strict_rate", "layouts=1", "policies=[dp]"]
+    env, cmd = demonstrations_recipe(tmp_path, "family=strict_rate", "layouts=1", "policies=[dp]")
     done = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
     check = ("from rsma_torchrl.imitation.minari_dataset import read_dataset; "

@@ -38,7 +38,7 @@ SUMMARY_FIELDS = ("method", "n", "optimality_mean", "optimality_min", "last3_ran
 SEED_FIELDS = ("method", "layout_seed", "seeds", "optimality_mean", "optimality_min", "optimality_max",
                "minus_centroid")
 ROW_SUFFIX = {"": "", "online_": "-online", "kept_": "-kept-policy"}  # member_evaluations' rows of one run
-POLICY_SUFFIX = {None: "", "kept": "-kept-policy"}  # a headline entry's policy -> its rows' suffix
+POLICY_SUFFIX = {None: "", "kept": ROW_SUFFIX["kept_"]}  # a headline entry's policy -> its rows' suffix
 
 
 def headline_fields(baseline: str) -> tuple[str, ...]:
