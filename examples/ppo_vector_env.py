@@ -2,6 +2,7 @@
 
     python examples/ppo_vector_env.py --num-envs 64 --total-timesteps 200000
     python examples/ppo_vector_env.py --family scarce        # RsmaMec-scarce-v0, then scored on its held-out layouts
+    python examples/ppo_vector_env.py --family scarce --save cleanrl-ppo-1m --total-timesteps 1000000
 
 The vector env steps all copies in one batched call, so a rollout of 64 x 100 steps costs about as
 much as a handful of single-env steps. The policy is one categorical per action branch
@@ -10,7 +11,8 @@ autoresets on the next step (gymnasium's NEXT_STEP mode): that step's action is 
 left out of the update. Prints the mean
 episode return every iteration and, at the end, the mean return of the last iteration's episodes. With
 ``--family`` it trains on that benchmark family's env (``RsmaMec-<family>-v0``, new layouts every episode) and
-then scores its greedy policy on the family's held-out layouts (``rsma_torchrl.benchmark.score_gym``).
+then scores its greedy policy on the family's held-out layouts (``rsma_torchrl.benchmark.score_gym``); ``--save
+NAME`` writes those scores as a leaderboard entry (from a clean checkout), its training cost the training's wall time.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from rsma_torchrl.benchmark import gym_id, score_gym
+from rsma_torchrl.benchmark import SCORE_KINDS, gym_id, save_scores, score_gym
 from rsma_torchrl.envs import GYM_ID
 
 
@@ -34,6 +36,7 @@ def parse_args() -> argparse.Namespace:
     p.add_argument("--total-timesteps", type=int, default=200_000)
     p.add_argument("--num-slots", type=int, default=100, help="episode length of the scenario (not with --family)")
     p.add_argument("--family", help="a benchmark family: train on RsmaMec-<family>-v0, score on its held-out layouts")
+    p.add_argument("--save", metavar="NAME", help="with --family: save the scores as leaderboard entry NAME")
     p.add_argument("--lr", type=float, default=3e-4)
     p.add_argument("--gamma", type=float, default=0.95)
     p.add_argument("--gae-lambda", type=float, default=0.95)
@@ -77,6 +80,8 @@ class Agent(nn.Module):
 
 def main() -> float:
     args = parse_args()
+    if args.save and not args.family:
+        raise SystemExit("error: --save needs --family: the family whose held-out layouts are scored")
     torch.manual_seed(args.seed)
     if args.family:
         envs = gym.make_vec(gym_id(args.family), num_envs=args.num_envs, vectorization_mode="vector_entry_point")
@@ -135,11 +140,17 @@ def main() -> float:
         steps = (iteration + 1) * n * e
         print(f"iteration {iteration + 1}/{iterations}: {steps} steps, mean episode return {mean:.1f}, "
               f"{steps / (time.perf_counter() - start):.0f} steps/s")
+    training_s = time.perf_counter() - start
     print(f"final mean episode return {mean:.2f}")
     if args.family:
         rows = score_gym(agent.greedy, args.family)
         print(f"{args.family}: mean optimality {np.mean([r['optimality'] for r in rows]):.4f} on "
               f"{len(rows)} held-out layouts")
+        if args.save:
+            policy = (f"examples/ppo_vector_env.py on {gym_id(args.family)}, {steps} steps, {args.num_envs} envs, "
+                      f"seed {args.seed}")
+            print(save_scores([r | {"policy": policy} for r in rows], args.family, args.save, SCORE_KINDS[1],
+                              training_s / 60))
     return mean
 
 

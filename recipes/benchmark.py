@@ -44,32 +44,25 @@ from rsma_torchrl.analysis.study import member_evaluations, row_names
 from rsma_torchrl.benchmark import (
     ANSWER_KEYS_DIR,
     FAMILIES,
+    SCORE_KINDS,
+    SCORES_DIR,
     answer_key,
+    entry_rows,
     family,
+    save_scores,
     score,
     scored_policy,
     solve_answer_key,
 )
 from rsma_torchrl.experiments.aggregate import read_csv, write_csv
-from rsma_torchrl.path_names import check_path_name
 from rsma_torchrl.solvers import REFERENCE_POLICIES, reference_policy
-from rsma_torchrl.trainers.provenance import git_state
+from rsma_torchrl.trainers.provenance import clean_commit, git_state
 from rsma_torchrl.trainers.run_result import RunResult
 
 HEURISTICS = ("centroid", "centroid-exact", "hover", "greedy")  # scored into each key solved from now on
 RESULTS = Path(__file__).resolve().parents[1] / "results" / "benchmark"
-SCORES = RESULTS / "scores"  # <family>/<method>.csv: policies scored with --score ... --save <method>
 LEADERBOARD_BASELINES = ("greedy", "centroid-exact", "centroid", "hover")  # beside dp, from every answer key
 HEADLINE_CSV = RESULTS.parent / "learning" / "headline.csv"  # the same rows at the default scenario, layouts 0-4
-
-
-def clean_commit(action: str) -> str:
-    """The checkout's commit, refused while tracked files differ from it: what ``action`` writes names that commit."""
-    state = git_state()
-    if state["dirty"]:
-        raise SystemExit(f"error: the checkout has uncommitted changes: commit before {action}, so that its commit "
-                         "says what made it")
-    return state["commit"]
 
 
 def heuristic_returns(method: str, name: str) -> list[float]:
@@ -203,8 +196,8 @@ def leaderboard_rows(name: str) -> list[dict]:
             rows.append({"family": name, "method": f"cross-{path.parent.parent.name}", "kind": "one policy (cloned)",
                          "layout": seed, "optimality": value / layouts[seed]["return"],
                          "training_min": result.wall_s / 60, "commit": _commit_of(path.parent / "config.yaml")})
-    for path in sorted((SCORES / name).glob("*.csv")):
-        rows += [{"family": name, "method": row["method"], "kind": "one policy (cloned)", "layout": row["layout"],
+    for path in sorted((SCORES_DIR / name).glob("*.csv")):
+        rows += [{"family": name, "method": row["method"], "kind": row["kind"], "layout": row["layout"],
                   "optimality": row["optimality"], "training_min": row["training_min"], "commit": row["commit"]}
                  for row in read_csv(path)]
     return rows
@@ -282,20 +275,15 @@ def training_minutes(spec: str) -> float:
 
 def score_one(name: str, spec: str, exact_allocation: bool, out: str | None, save: str | None) -> str:
     """``--score``: the policy ``spec`` on family ``name``, one line per layout and the summary."""
-    commit = clean_commit("saving a leaderboard entry") if save else git_state()["commit"]
     policy, observe = scored_policy(spec, name, exact_allocation)
-    rows = score(policy, name, observe)
-    baseline = answer_key(name)["heuristics"]["centroid-exact"]
-    cost = training_minutes(spec)
-    for row, value in zip(rows, baseline):
-        row |= {"method": save or spec, "policy": spec + (" + exact allocation" if exact_allocation else ""),
-                "minus_centroid_exact": row["optimality"] - value / row["optimum"], "training_min": cost,
-                "commit": commit}
+    scored = [row | {"policy": spec + (" + exact allocation" if exact_allocation else "")}
+              for row in score(policy, name, observe)]
     if save:
-        (SCORES / name).mkdir(parents=True, exist_ok=True)
-        out = str(SCORES / name / f"{check_path_name('--save', save)}.csv")
-    if out:
-        write_csv(rows, out)
+        rows = read_csv(save_scores(scored, name, save, SCORE_KINDS[0], training_minutes(spec)))
+    else:
+        rows = entry_rows(scored, name, spec, SCORE_KINDS[0], training_minutes(spec), git_state()["commit"])
+        if out:
+            write_csv(rows, out)
     stats, diff = mean_ci([r["optimality"] for r in rows]), mean_ci([r["minus_centroid_exact"] for r in rows])
     lines = [f"{r['layout']}: {100 * r['optimality']:.1f} % of the optimum" for r in rows]
     lines.append(f"{name}: {100 * stats['mean']:.1f} % [{100 * stats['ci_low']:.1f}, {100 * stats['ci_high']:.1f}] "

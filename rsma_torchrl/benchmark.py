@@ -33,16 +33,21 @@ from rsma_torchrl.envs.gym_env import RsmaMecGymEnv
 from rsma_torchrl.envs.gym_vector_env import RsmaMecVectorEnv
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
+from rsma_torchrl.experiments.aggregate import write_csv
 from rsma_torchrl.objectives.policy_file import acting_policy, is_policy_file, read_policy
+from rsma_torchrl.path_names import check_path_name
 from rsma_torchrl.solvers.optimum import OPTIMUM_VERSION, dp_optimum, solving
 from rsma_torchrl.solvers.policies import ExactAllocationPolicy
 from rsma_torchrl.solvers.references import REFERENCE_POLICIES, reference_policy
 from rsma_torchrl.trainers.builders import make_agent
 from rsma_torchrl.trainers.checkpoint import read_checkpoint
 from rsma_torchrl.trainers.evaluation import evaluate
+from rsma_torchrl.trainers.provenance import REPOSITORY, clean_commit
 from rsma_torchrl.trainers.training_config import TrainingConfig
 
 ANSWER_KEYS_DIR = Path(__file__).resolve().parent / "benchmark_keys"
+SCORES_DIR = REPOSITORY / "results" / "benchmark" / "scores"  # <family>/<method>.csv: saved leaderboard entries
+SCORE_KINDS = ("one policy (cloned)", "one policy (RL)")  # what a saved entry's policy is: how it was trained
 HELD_OUT_SEEDS = tuple(range(5000, 5010))  # no committed training run or study layout uses them (tested)
 Policy = TensorDictModuleBase | Callable[[RsmaMecEnv], TensorDictModuleBase]
 
@@ -238,3 +243,27 @@ def scored_policy(spec: str, name: str, exact_allocation: bool = False) -> tuple
     if not exact_allocation:
         return build, observe
     return (lambda env: ExactAllocationPolicy(env.config, build(env))), observe
+
+
+def entry_rows(rows: list[dict], name: str, method: str, kind: str, training_min: float, commit: str | None
+               ) -> list[dict]:
+    """``score``'s or ``score_gym``'s rows on family ``name`` as leaderboard entry ``method``: each with the
+    ``kind`` of policy (``SCORE_KINDS``), its difference from centroid-exact (paired by layout), the training cost
+    (minutes) and the commit."""
+    if kind not in SCORE_KINDS:
+        raise ValueError(f"kind={kind!r} is invalid: one of {SCORE_KINDS}")
+    baseline = dict(zip(family(name).layout_seeds, answer_key(name)["heuristics"]["centroid-exact"]))
+    return [row | {"method": method, "kind": kind,
+                   "minus_centroid_exact": row["optimality"] - baseline[row["layout"]] / row["optimum"],
+                   "training_min": training_min, "commit": commit} for row in rows]
+
+
+def save_scores(rows: list[dict], name: str, method: str, kind: str, training_min: float,
+                scores_dir: Path = SCORES_DIR) -> Path:
+    """``entry_rows`` written as ``<scores_dir>/<name>/<method>.csv``, the leaderboard's saved entry: refused from
+    a dirty checkout, since the rows name its commit."""
+    table = entry_rows(rows, name, method, kind, training_min, clean_commit("saving a leaderboard entry"))
+    path = scores_dir / name / f"{check_path_name('method', method)}.csv"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_csv(table, path)
+    return path

@@ -11,7 +11,16 @@ from conftest import ROOT
 from test_committed_runs import FAMILY_RESULTS, recorded_runs
 
 from rsma_torchrl import benchmark
-from rsma_torchrl.benchmark import ANSWER_KEYS_DIR, FAMILIES, HELD_OUT_SEEDS, answer_key, family, score
+from rsma_torchrl.benchmark import (
+    ANSWER_KEYS_DIR,
+    FAMILIES,
+    HELD_OUT_SEEDS,
+    SCORE_KINDS,
+    answer_key,
+    family,
+    gym_id,
+    score,
+)
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.solvers import reference_policy
@@ -151,9 +160,10 @@ def test_add_heuristics_scores_what_a_key_lacks_and_rewrites_nothing(tmp_path, m
 
 
 def test_every_saved_score_is_of_a_policy_that_never_saw_the_familys_held_out_layouts():
-    """results/benchmark/scores/<family>/<method>.csv: one row per held-out layout of the family; a policy file's
-    imitation run learned on layouts (demonstrations, validation) none of which is held out, on the family's
-    scenario."""
+    """results/benchmark/scores/<family>/<method>.csv: one row per held-out layout of the family; a cloned
+    policy's imitation run learned on layouts (demonstrations, validation) none of which is held out, on the
+    family's scenario; an RL policy trained on the family's gym id, which refuses the held-out layouts
+    (tests/test_benchmark_gym.py)."""
     from rsma_torchrl.experiments.aggregate import read_csv
 
     saved = sorted((ROOT / "results" / "benchmark" / "scores").glob("*/*.csv"))
@@ -163,6 +173,10 @@ def test_every_saved_score_is_of_a_policy_that_never_saw_the_familys_held_out_la
         name = path.parent.name
         assert [r["layout"] for r in rows] == list(FAMILIES[name].layout_seeds), path
         assert len({r["policy"] for r in rows}) == 1 and len({r["commit"] for r in rows}) == 1, path
+        assert len({r["kind"] for r in rows}) == 1 and rows[0]["kind"] in SCORE_KINDS, path
+        if rows[0]["kind"] == "one policy (RL)":
+            assert f"on {gym_id(name)}," in rows[0]["policy"], path
+            continue
         policy = ROOT / rows[0]["policy"].removesuffix(" + exact allocation")
         record = yaml.safe_load((policy.parent / "config.yaml").read_text())["config"]
         imitation = record["imitation"]
@@ -189,7 +203,7 @@ def test_the_committed_leaderboard_comes_out_of_the_committed_results(tmp_path, 
     for name in ("learning", "cross_layout", "scores"):
         (tmp_path / name).symlink_to(committed / name)
     monkeypatch.setattr(recipe, "RESULTS", tmp_path)
-    monkeypatch.setattr(recipe, "SCORES", tmp_path / "scores")
+    monkeypatch.setattr(recipe, "SCORES_DIR", tmp_path / "scores")
     recipe.leaderboard()
     for name in ("leaderboard.csv", "leaderboard.md"):
         assert (tmp_path / name).read_bytes() == (committed / name).read_bytes(), name

@@ -117,6 +117,32 @@ def test_the_cleanrl_style_example_trains_on_a_family_id_and_is_scored():
     assert found and float(found.group(1)) > 0.4, proc.stdout[-500:]
 
 
+def test_saved_scores_carry_kind_cost_commit_and_the_paired_difference(tmp_path, monkeypatch):
+    """save_scores: one row per held-out layout with the kind, cost, commit and minus centroid-exact (centroid-exact's
+    own rows: 0); an unknown kind is refused by name, and a dirty checkout refused before anything is written."""
+    from rsma_torchrl import benchmark
+    from rsma_torchrl.experiments.aggregate import read_csv
+
+    key = benchmark.answer_key("default")
+    rows = [{"layout": layout["seed"], "optimum": layout["return"], "optimality": value / layout["return"]}
+            for layout, value in zip(key["layouts"], key["heuristics"]["centroid-exact"])]
+    monkeypatch.setattr(benchmark, "clean_commit", lambda action: "c0ffee")
+    path = benchmark.save_scores(rows, "default", "mine", "one policy (RL)", 1.5, tmp_path)
+    saved = read_csv(path)
+    assert path == tmp_path / "default" / "mine.csv" and len(saved) == 10
+    assert all(r["kind"] == "one policy (RL)" and r["training_min"] == 1.5 and r["commit"] == "c0ffee"
+               and abs(r["minus_centroid_exact"]) < 1e-12 for r in saved)
+    with pytest.raises(ValueError, match="kind='trained' is invalid"):
+        benchmark.save_scores(rows, "default", "other", "trained", 1.5, tmp_path)
+
+    def dirty(action):
+        raise SystemExit(f"error: the checkout has uncommitted changes: commit before {action}")
+    monkeypatch.setattr(benchmark, "clean_commit", dirty)
+    with pytest.raises(SystemExit, match="uncommitted changes"):
+        benchmark.save_scores(rows, "default", "other", "one policy (RL)", 1.5, tmp_path)
+    assert not (tmp_path / "default" / "other.csv").exists()
+
+
 def _score_cli(*args):
     cmd = [sys.executable, str(ROOT / "recipes" / "benchmark.py"), "--score", *args]
     return subprocess.run(cmd, cwd=ROOT, env={**os.environ, "OMP_NUM_THREADS": "1"}, capture_output=True, text=True,

@@ -28,6 +28,15 @@ def git_state(repository: Path = REPOSITORY) -> dict[str, Any]:
     return {"commit": commit, "dirty": bool(status.strip())}
 
 
+def clean_commit(action: str, repository: Path = REPOSITORY) -> str:
+    """The checkout's commit, refused while tracked files differ from it: what ``action`` writes names that commit."""
+    state = git_state(repository)
+    if state["dirty"]:
+        raise SystemExit(f"error: the checkout has uncommitted changes: commit before {action}, so that its commit "
+                         "says what made it")
+    return state["commit"]
+
+
 def process_record(episode: int) -> dict[str, Any]:
     """One training process: the episode it started at, its command line, commit and library versions."""
     return {"start_episode": int(episode), **git_state(), "command": [Path(sys.argv[0]).name, *sys.argv[1:]],
