@@ -25,7 +25,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from rsma_torchrl.benchmark import SCORE_KINDS, gym_id, save_scores, score_gym
+from rsma_torchrl.benchmark import gym_id, save_scores, score_gym
 from rsma_torchrl.envs import GYM_ID
 
 
@@ -149,7 +149,7 @@ def main() -> float:
         if args.save:
             policy = (f"examples/ppo_vector_env.py on {gym_id(args.family)}, {steps} steps, {args.num_envs} envs, "
                       f"seed {args.seed}")
-            print(save_scores([r | {"policy": policy} for r in rows], args.family, args.save, SCORE_KINDS[1],
+            print(save_scores([r | {"policy": policy} for r in rows], args.family, args.save, "one policy (RL)",
                               training_s / 60))
     return mean
 

@@ -20,7 +20,7 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
 
-from rsma_torchrl.benchmark import FAMILIES, SCORE_KINDS, gym_id, save_scores, score_gym
+from rsma_torchrl.benchmark import FAMILIES, gym_id, save_scores, score_gym
 
 
 def parse_args() -> argparse.Namespace:
@@ -49,7 +49,7 @@ def main() -> list[dict]:
           f"held-out layouts after {args.total_timesteps} steps ({minutes:.1f} min)")
     if args.save:
         policy = f"SB3 PPO MlpPolicy on {gym_id(args.family)}, {args.total_timesteps} steps, seed {args.seed}"
-        print(save_scores([r | {"policy": policy} for r in rows], args.family, args.save, SCORE_KINDS[1], minutes))
+        print(save_scores([r | {"policy": policy} for r in rows], args.family, args.save, "one policy (RL)", minutes))
     return rows
 
 

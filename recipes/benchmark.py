@@ -44,13 +44,13 @@ from rsma_torchrl.analysis.study import member_evaluations, row_names
 from rsma_torchrl.benchmark import (
     ANSWER_KEYS_DIR,
     FAMILIES,
-    SCORE_KINDS,
     SCORES_DIR,
     answer_key,
     entry_rows,
     family,
     save_scores,
     score,
+    score_kind,
     scored_policy,
     solve_answer_key,
 )
@@ -279,9 +279,9 @@ def score_one(name: str, spec: str, exact_allocation: bool, out: str | None, sav
     scored = [row | {"policy": spec + (" + exact allocation" if exact_allocation else "")}
               for row in score(policy, name, observe)]
     if save:
-        rows = read_csv(save_scores(scored, name, save, SCORE_KINDS[0], training_minutes(spec)))
+        rows = read_csv(save_scores(scored, name, save, score_kind(spec), training_minutes(spec)))
     else:
-        rows = entry_rows(scored, name, spec, SCORE_KINDS[0], training_minutes(spec), git_state()["commit"])
+        rows = entry_rows(scored, name, spec, score_kind(spec), training_minutes(spec), git_state()["commit"])
         if out:
             write_csv(rows, out)
     stats, diff = mean_ci([r["optimality"] for r in rows]), mean_ci([r["minus_centroid_exact"] for r in rows])

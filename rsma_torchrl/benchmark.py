@@ -47,7 +47,7 @@ from rsma_torchrl.trainers.training_config import TrainingConfig
 
 ANSWER_KEYS_DIR = Path(__file__).resolve().parent / "benchmark_keys"
 SCORES_DIR = REPOSITORY / "results" / "benchmark" / "scores"  # <family>/<method>.csv: saved leaderboard entries
-SCORE_KINDS = ("one policy (cloned)", "one policy (RL)")  # what a saved entry's policy is: how it was trained
+SCORE_KINDS = ("one policy (cloned)", "one policy (RL)", "training-free")  # how a scored policy was made
 HELD_OUT_SEEDS = tuple(range(5000, 5010))  # no committed training run or study layout uses them (tested)
 Policy = TensorDictModuleBase | Callable[[RsmaMecEnv], TensorDictModuleBase]
 
@@ -213,6 +213,14 @@ def _check_scenario(name: str, scenario: ScenarioConfig, source: str) -> None:
     if differ:
         raise ValueError(f"{source} is invalid for family {name!r}: it was trained on another scenario "
                          f"({', '.join(f'{k}={mine[k]!r}, the family {theirs[k]!r}' for k in differ)})")
+
+
+def score_kind(spec: str) -> str:
+    """The ``SCORE_KINDS`` entry of ``scored_policy``'s ``spec``: a reference policy is training-free, a policy file
+    cloned (recipes/imitate.py writes them), a checkpoint an RL agent's."""
+    if spec in REFERENCE_POLICIES:
+        return "training-free"
+    return "one policy (cloned)" if is_policy_file(spec) else "one policy (RL)"
 
 
 def scored_policy(spec: str, name: str, exact_allocation: bool = False) -> tuple[Policy, bool]:

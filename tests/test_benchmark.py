@@ -23,7 +23,7 @@ from rsma_torchrl.benchmark import (
 )
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.physics.slot import GroundTerminals
-from rsma_torchrl.solvers import reference_policy
+from rsma_torchrl.solvers import REFERENCE_POLICIES, reference_policy
 from rsma_torchrl.solvers.optimum import dp_optimum
 from rsma_torchrl.trainers.checkpoint import upgrade_config
 from rsma_torchrl.trainers.hydra_config import scenario
@@ -174,6 +174,9 @@ def test_every_saved_score_is_of_a_policy_that_never_saw_the_familys_held_out_la
         assert [r["layout"] for r in rows] == list(FAMILIES[name].layout_seeds), path
         assert len({r["policy"] for r in rows}) == 1 and len({r["commit"] for r in rows}) == 1, path
         assert len({r["kind"] for r in rows}) == 1 and rows[0]["kind"] in SCORE_KINDS, path
+        if rows[0]["kind"] == "training-free":
+            assert rows[0]["policy"].removesuffix(" + exact allocation") in REFERENCE_POLICIES, path
+            continue
         if rows[0]["kind"] == "one policy (RL)":
             assert f"on {gym_id(name)}," in rows[0]["policy"], path
             continue
