@@ -34,6 +34,7 @@ from rsma_torchrl.envs.gym_vector_env import RsmaMecVectorEnv
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.experiments.aggregate import write_csv
+from rsma_torchrl.objectives.configs import SetActorConfig
 from rsma_torchrl.objectives.policy_file import acting_policy, is_policy_file, read_policy
 from rsma_torchrl.path_names import check_path_name
 from rsma_torchrl.solvers.optimum import OPTIMUM_VERSION, dp_optimum, solving
@@ -204,10 +205,10 @@ def score_gym(predict: Callable[[np.ndarray], np.ndarray], name: str) -> list[di
     return rows
 
 
-def _check_scenario(name: str, scenario: ScenarioConfig, source: str) -> None:
+def _check_scenario(name: str, scenario: ScenarioConfig, source: str, any_k: bool = False) -> None:
     """A ValueError naming the fields where ``scenario`` (what ``source`` was trained on) is not family ``name``'s,
-    up to the layout and what the policy observes."""
-    ignored = {"layout", "gt_positions", "task_cycles", "task_data", *OBSERVATION_FIELDS}
+    up to the layout and what the policy observes (and ``num_gts``, for a policy that acts at ``any_k``)."""
+    ignored = {"layout", "gt_positions", "task_cycles", "task_data", *OBSERVATION_FIELDS, *(["num_gts"] * any_k)}
     mine, theirs = dataclasses.asdict(scenario), dataclasses.asdict(family(name).scenario)
     differ = sorted(k for k in mine if k not in ignored and mine[k] != theirs[k])
     if differ:
@@ -226,15 +227,16 @@ def score_kind(spec: str) -> str:
 def scored_policy(spec: str, name: str, exact_allocation: bool = False) -> tuple[Policy, bool]:
     """What ``score`` takes for ``spec`` on family ``name``, and whether it observes the tasks: a reference policy
     by name (``REFERENCE_POLICIES``), an imitation run's policy file or a training checkpoint (its scenario must be
-    the family's); with ``exact_allocation`` its motions with each slot's exact allocation. A checkpoint trained
-    with ``allocation=exact`` acts so always, as it was trained."""
+    the family's, up to num_gts for the set actor, which acts at any K); with ``exact_allocation`` its motions with
+    each slot's exact allocation. A checkpoint trained with ``allocation=exact`` acts so always, as it was trained."""
     if spec in REFERENCE_POLICIES:
         def build(env: RsmaMecEnv) -> TensorDictModuleBase:
             return reference_policy(spec, env)
         observe = False
     elif is_policy_file(spec):
         stored = read_policy(spec)
-        _check_scenario(name, stored["scenario"], f"policy file {spec!r}")
+        any_k = isinstance(stored["actor"], SetActorConfig)
+        _check_scenario(name, stored["scenario"], f"policy file {spec!r}", any_k)
         def build(env: RsmaMecEnv) -> TensorDictModuleBase:
             return acting_policy(stored, env)
         observe = stored["scenario"].observe_tasks

@@ -82,3 +82,38 @@ def test_cloning_the_optimum_teaches_the_set_actor_and_it_acts_at_a_k_it_never_s
     policy.load_state_dict(learned.policy.state_dict())
     metrics, _ = evaluate(policy, other)
     assert torch.isfinite(torch.tensor(metrics["return"]))
+
+
+@pytest.mark.long(40)
+def test_a_mix_of_k_clones_one_set_actor_which_is_scored_on_a_family_of_another_k(tmp_path):
+    """imitation.num_gts=[2, 3]: one set of weights learns from both K's optima (a batch of each per step), the
+    curve has each K's held-out score and their mean, and its policy file is scored on crowded (K = 5)."""
+    from rsma_torchrl.benchmark import score, scored_policy
+    from rsma_torchrl.objectives.policy_file import save_policy
+
+    scenario = ScenarioConfig(observe_tasks=True)
+    config = ImitationConfig(layouts=2, bc_steps=60, dagger_rounds=1, dagger_steps=20, held_out=1, batch_size=32,
+                             num_gts=(2, 3))
+    actor = SetActorConfig(width=32)
+    learned = imitate(scenario, actor, config, seed=0, log=lambda row: None)
+    last = learned.curve[-1]
+    assert last["optimality"] == pytest.approx((last["optimality_k2"] + last["optimality_k3"]) / 2)
+    assert last["samples"] == 2 * 2 * 100 * 2  # two K, two layouts, 100 slots, the demonstrations and one round
+    result = learned.result("imitation-set")
+    assert result.held_out.seeds == (0, 0) and len(result.held_out["optimality"]) == 2
+    save_policy(tmp_path / "policy.pt", learned.policy, actor, scenario, {"seed": 0})
+    policy, observe = scored_policy(str(tmp_path / "policy.pt"), "crowded")
+    rows = score(policy, "crowded", observe)
+    assert len(rows) == 10 and all(0 < row["optimality"] <= 1 + 1e-6 for row in rows)
+
+
+def test_a_mix_of_k_refuses_a_fixed_size_actor_before_any_solve(monkeypatch):
+    from rsma_torchrl.imitation import cloning
+    from rsma_torchrl.objectives.configs import MlpActorConfig
+
+    monkeypatch.setattr(cloning, "layout_policies", lambda *args: pytest.fail("solved before refusing"))
+    config = ImitationConfig(layouts=2, held_out=1, num_gts=(2, 3))
+    with pytest.raises(ValueError, match="actor=mlp is invalid for a mix of 2 scenarios: only actor=set"):
+        imitate(ScenarioConfig(observe_tasks=True), MlpActorConfig(), config, seed=0, log=lambda row: None)
+    with pytest.raises(ValueError, match=r"imitation.num_gts=\(2, 2\) is invalid: must be a list of distinct"):
+        ImitationConfig(num_gts=(2, 2))

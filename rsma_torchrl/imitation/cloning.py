@@ -20,12 +20,13 @@ from tensordict.nn import TensorDictModule, TensorDictModuleBase
 from torchrl.data import LazyTensorStorage, ReplayBuffer
 
 from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.imitation.config import ImitationConfig
 from rsma_torchrl.imitation.demonstrations import episodes, expert_labels, layout_policies, layouts_env
 from rsma_torchrl.objectives.configs import ActorConfig, DiffusionActorConfig
 from rsma_torchrl.objectives.evaluation_policy import EvaluationPolicy
 from rsma_torchrl.objectives.imitation import FactorizedBCLoss
-from rsma_torchrl.objectives.policies import make_policy
+from rsma_torchrl.objectives.policies import check_shared, shared_policies
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, per_episode
 from rsma_torchrl.trainers.run_result import ImitationCosts, ImitationStage, LayoutValues, RunResult
 
@@ -53,37 +54,66 @@ class Imitation:
                          held_out=LayoutValues(self.held_out_seeds, self.costs.kept.values), imitation=self.costs)
 
 
+@dataclass
+class _Part:
+    """One scenario of the run (one K of a mix): its demonstration layouts' env and expert, its held-out and
+    validation layouts with their optima, its buffer, and the shared policy acting at its K."""
+
+    env: RsmaMecEnv
+    expert: TensorDictModuleBase
+    demonstrations: TensorDictBase
+    held_out: RsmaMecEnv
+    optima: torch.Tensor
+    validation: RsmaMecEnv | None
+    validation_optima: torch.Tensor | None
+    buffer: ReplayBuffer | None = None
+    policy: TensorDictModule | None = None
+    acting: TensorDictModuleBase | None = None
+
+
 def imitate(scenario: ScenarioConfig, actor: ActorConfig, config: ImitationConfig, seed: int, mish: str = "fast",
             log: Callable[[dict], None] = print) -> Imitation:
     """Clone the DP's episodes, then run DAgger's rounds; keeps the last stage, or the best on the validation
-    layouts."""
+    layouts. With ``config.num_gts`` (a mix of K, the set actor) every K is a part with its own layouts, expert
+    and buffer; a gradient step averages one batch of each part's, and the held-out score is the parts' mean."""
     torch.manual_seed(seed)
     start = time.perf_counter()
-    env = layouts_env(scenario, config.demonstration_seeds)
-    expert = layout_policies("dp", scenario, config.demonstration_seeds)
-    solve_s = time.perf_counter() - start
-    demonstrations = episodes(env, expert)
-    held_out = layouts_env(scenario, config.held_out_seeds)
-    optima = eval_optima(held_out)
-    validation = layouts_env(scenario, config.validation_seeds) if config.validation else None
-    validation_optima = eval_optima(validation) if validation is not None else None
+    scenarios = [scenario.replace(num_gts=k) for k in config.num_gts] or [scenario]
+    envs = [layouts_env(cfg, config.demonstration_seeds) for cfg in scenarios]
+    check_shared(envs, actor)
+    parts, solve_s = [], 0.0
+    for cfg, env in zip(scenarios, envs):
+        solving = time.perf_counter()
+        expert = layout_policies("dp", cfg, config.demonstration_seeds)
+        solve_s += time.perf_counter() - solving
+        demonstrations = episodes(env, expert)
+        held_out = layouts_env(cfg, config.held_out_seeds)
+        optima = eval_optima(held_out)
+        validation = layouts_env(cfg, config.validation_seeds) if config.validation else None
+        parts.append(_Part(env, expert, demonstrations, held_out, optima, validation,
+                           eval_optima(validation) if validation is not None else None))
     best = None  # (validation optimality, stage index, weights) of the best stage so far
-    policy = make_policy(env, actor, mish=mish)
-    acting = EvaluationPolicy(env, policy, noise_seed=actor.eval_seed if isinstance(actor, DiffusionActorConfig)
-                              else 0).policy
-    loss = FactorizedBCLoss(policy)
-    optimizer = torch.optim.Adam(loss.parameters(), lr=config.lr)
-    rows = demonstrations.numel() * (config.dagger_rounds + 1)
-    buffer = ReplayBuffer(storage=LazyTensorStorage(rows), batch_size=config.batch_size,
-                          generator=torch.Generator().manual_seed(seed))
-    buffer.extend(demonstrations.reshape(-1).select(*DEMONSTRATION_KEYS))
+    policies = shared_policies([part.env for part in parts], actor, mish=mish)
+    losses = []
+    for index, (part, policy) in enumerate(zip(parts, policies)):
+        part.policy = policy
+        part.acting = EvaluationPolicy(part.env, policy, noise_seed=actor.eval_seed
+                                       if isinstance(actor, DiffusionActorConfig) else 0).policy
+        losses.append(FactorizedBCLoss(policy))
+        rows = part.demonstrations.numel() * (config.dagger_rounds + 1)
+        part.buffer = ReplayBuffer(storage=LazyTensorStorage(rows), batch_size=config.batch_size,
+                                   generator=torch.Generator().manual_seed(seed + index))
+        part.buffer.extend(part.demonstrations.reshape(-1).select(*DEMONSTRATION_KEYS))
+    policy = policies[0]
+    optimizer = torch.optim.Adam(losses[0].parameters(), lr=config.lr)
     steps = 0
 
     def train(count: int) -> float:
         nonlocal steps
         value = float("nan")
         for _ in range(count):
-            bc = loss(buffer.sample())["loss_bc"]
+            each = [loss(part.buffer.sample())["loss_bc"] for loss, part in zip(losses, parts)]
+            bc = each[0] if len(each) == 1 else torch.stack(each).mean()
             optimizer.zero_grad(set_to_none=True)
             bc.backward()
             optimizer.step()
@@ -93,32 +123,40 @@ def imitate(scenario: ScenarioConfig, actor: ActorConfig, config: ImitationConfi
 
     def judge(stage: str, round_index: int, bc: float) -> None:
         nonlocal best
-        metrics, rollout = evaluate(acting, held_out, optima=optima)
-        row = {"stage": stage, "round": round_index, "steps": steps, "samples": len(buffer), "loss_bc": bc,
-               "optimality": metrics["optimality"], "optimality_worst": metrics["optimality_worst"],
-               "wall_s": time.perf_counter() - start}
-        if validation is not None:
-            row["validation"] = evaluate(acting, validation, optima=validation_optima)[0]["optimality"]
+        judged = [evaluate(part.acting, part.held_out, optima=part.optima) for part in parts]
+        row = {"stage": stage, "round": round_index, "steps": steps,
+               "samples": sum(len(part.buffer) for part in parts), "loss_bc": bc,
+               "optimality": sum(m["optimality"] for m, _ in judged) / len(parts),
+               "optimality_worst": min(m["optimality_worst"] for m, _ in judged), "wall_s": time.perf_counter() - start}
+        if len(parts) > 1:
+            row |= {f"optimality_k{cfg.num_gts}": m["optimality"] for cfg, (m, _) in zip(scenarios, judged)}
+        if config.validation:
+            row["validation"] = sum(evaluate(part.acting, part.validation, optima=part.validation_optima)[0]
+                                    ["optimality"] for part in parts) / len(parts)
             if best is None or row["validation"] > best[0]:
                 best = (row["validation"], len(curve), copy.deepcopy(policy.state_dict()))
         curve.append(row)
-        values = {k: tuple(v) for k, v in per_episode(rollout, optima).items()}
-        stages.append(ImitationStage(stage, round_index, steps, values))
+        values = [per_episode(rollout, part.optima) for part, (_, rollout) in zip(parts, judged)]
+        stages.append(ImitationStage(stage, round_index, steps,
+                                     {k: tuple(v for each in values for v in each[k]) for k in values[0]}))
         log(row)
 
     curve, stages = [], []
     judge("clone", 0, train(config.bc_steps))
     for round_index in range(config.dagger_rounds):
-        visited = episodes(env, acting if config.deterministic_round(round_index) else policy,
-                           deterministic=config.deterministic_round(round_index))
-        buffer.extend(_labelled(visited, expert_labels(expert, visited)))
+        deterministic = config.deterministic_round(round_index)
+        for part in parts:
+            visited = episodes(part.env, part.acting if deterministic else part.policy, deterministic=deterministic)
+            part.buffer.extend(_labelled(visited, expert_labels(part.expert, visited)))
         judge("dagger", round_index + 1, train(config.dagger_steps))
     kept = len(curve) - 1
     if best is not None:
         kept = best[1]
         policy.load_state_dict(best[2])
-    costs = ImitationCosts(tuple(stages), kept, config.layouts + config.validation, solve_s, steps, len(buffer))
-    return Imitation(policy, acting, curve, tuple(config.held_out_seeds), costs, time.perf_counter() - start)
+    costs = ImitationCosts(tuple(stages), kept, (config.layouts + config.validation) * len(parts), solve_s, steps,
+                           sum(len(part.buffer) for part in parts))
+    return Imitation(policy, parts[0].acting, curve, tuple(config.held_out_seeds) * len(parts), costs,
+                     time.perf_counter() - start)
 
 
 def _labelled(rollout: TensorDictBase, labels: torch.Tensor) -> TensorDictBase:

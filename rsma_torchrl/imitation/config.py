@@ -41,8 +41,15 @@ class ImitationConfig(Checked):
     validation: int = 0  # validation layouts (env seeds validation_seed ..); > 0: the run keeps the stage (cloning
     #                      or a round) with the best mean optimality there, instead of the last one
     validation_seed: int = FIRST_VALIDATION_SEED
+    num_gts: tuple[int, ...] = ()  # a mix of K (actor=set, whose weights act at any K): the scenario at each K,
+    #                                each with these layouts, held-out and validation seeds; () is env.num_gts alone
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "num_gts", tuple(self.num_gts))
+        if any(not isinstance(k, int) or isinstance(k, bool) or not 1 <= k <= 100 for k in self.num_gts) or \
+                len(set(self.num_gts)) != len(self.num_gts):
+            self._fail("num_gts", "must be a list of distinct integers in [1, 100] (the scenario's num_gts range), "
+                       "or empty for env.num_gts alone")
         self._integer("layouts", 1, 100_000)
         self._integer("first_seed", 0, MAX_SEED - self.layouts)
         self._integer("bc_steps", 0)

@@ -3,6 +3,8 @@ permutation-equivariant set actor; the one place where an actor config becomes t
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from tensordict.nn import TensorDictModule, TensorDictModuleBase
 from torch import nn
 from torchrl.envs.utils import ExplorationType
@@ -37,6 +39,32 @@ def make_policy(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), re
     else:
         logits = mlp_logits(obs_dim, nvec, mish=mish, population=population, logit_bound=actor.logit_bound)
     return _categorical_actor(env, logits, return_log_prob)
+
+
+def check_shared(envs: Sequence[RsmaMecEnv], actor: ActorConfig) -> None:
+    """Refuse, before any work, a mix of envs that one actor cannot act on: only the set actor's weights fit every
+    K, and the envs must agree on everything but K that its shapes depend on (the motion's branches, each GT's
+    options, what it observes)."""
+    if len(envs) > 1 and not isinstance(actor, SetActorConfig):
+        raise ValueError(f"actor={actor.name} is invalid for a mix of {len(envs)} scenarios: only actor=set acts at "
+                         "any number of GTs")
+
+    def shapes(env: RsmaMecEnv) -> tuple:
+        k, nvec = env.config.num_gts, env.action_branches.nvec
+        return tuple(nvec[:3]), nvec[3], nvec[3 + k], env.config.observe_tasks
+
+    differ = [env.config.num_gts for env in envs[1:] if shapes(env) != shapes(envs[0])]
+    if differ:
+        raise ValueError(f"num_gts={differ} is invalid beside num_gts={envs[0].config.num_gts} for one set actor: "
+                         "their motion branches, GT options or observed tasks differ")
+
+
+def shared_policies(envs: Sequence[RsmaMecEnv], actor: ActorConfig, mish: str = "torch") -> list[ProbabilisticActor]:
+    """One actor's policy on each of ``envs`` (a mix of K, ``check_shared``), all sharing its weights."""
+    check_shared(envs, actor)
+    first = make_policy(envs[0], actor, mish=mish)
+    logits = first.module[0]
+    return [first, *(_categorical_actor(env, logits, False) for env in envs[1:])]
 
 
 def set_logits(env: RsmaMecEnv, actor: SetActorConfig, mish: str, population: int) -> TensorDictModule:
