@@ -3,6 +3,7 @@
     python recipes/imitate.py                                   # MLP actor, 200 demonstration layouts, K = 3
     python recipes/imitate.py actor=diffusion                   # the diffusion actor (GDRS's), cloned the same way
     python recipes/imitate.py env.num_gts=5 imitation.layouts=30
+    python recipes/imitate.py actor=set 'imitation.num_gts=[3,5,8]' processes=2   # one set actor over a mix of K
 
 The demonstrations are the DP's optimal episodes on the fixed layouts of env seeds imitation.first_seed ..; each
 DAgger round runs the policy there and labels every state it visits with the DP's optimal action. Writes to the
@@ -37,11 +38,12 @@ def main(cfg: DictConfig) -> None:
     run_dir = Path(HydraConfig.get().runtime.output_dir)
     config = ImitationConfig.from_dict(OmegaConf.to_container(cfg.imitation, resolve=True))
     actor, env = actor_config(OmegaConf.to_container(cfg.actor, resolve=True)), scenario(cfg)
-    options = ImitationRunOptions(cfg.seed, cfg.mish, cfg.threads)
+    options = ImitationRunOptions(cfg.seed, cfg.mish, cfg.threads, cfg.processes, cfg.ray_address)
     if options.threads is not None:
         torch.set_num_threads(options.threads)
     write_run_config(run_dir, OmegaConf.to_container(cfg, resolve=True), 0)
-    learned = imitate(env, actor, config, options.seed, options.mish)
+    learned = imitate(env, actor, config, options.seed, options.mish, processes=options.processes,
+                      ray_address=options.ray_address)
     save_policy(run_dir / "policy.pt", learned.policy, actor, env, {**git_state(), "seed": options.seed})
     with (run_dir / "curve.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(learned.curve[0]))

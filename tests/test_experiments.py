@@ -303,7 +303,8 @@ def free_port() -> int:
                     reason="needs the ray extra: pip install -e '.[ray]'")
 def test_micro_profile_on_a_two_node_ray_cluster(tmp_path):
     """A head and a worker node (one CPU each) on this machine: the four jobs land on both nodes, the
-    aggregation finds every run, and the numbers equal the local launcher's."""
+    aggregation finds every run, and the numbers equal the local launcher's; the cluster also solves allocation
+    tables into the DP cache (solvers.parallel)."""
     ray = str(Path(sys.executable).parent / "ray")
     port = free_port()
     ray_tmp = tempfile.mkdtemp(prefix="ray", dir="/tmp")      # Ray's socket paths must stay under 107 bytes
@@ -321,6 +322,16 @@ def test_micro_profile_on_a_two_node_ray_cluster(tmp_path):
         table = assert_micro_results(out, "fig3_methods", {"gdrs", "hover"}, {0, 1})
         records = [json.loads((tmp_path / row["run"] / "experiment.json").read_text()) for row in table]
         assert len({record["node"] for record in records}) == 2, records
+        cache = tmp_path / "dp-cache"  # the cluster solves allocation tables into the one DP cache, as Ray tasks
+        solve = ("from rsma_torchrl.envs import ScenarioConfig\n"
+                 "from rsma_torchrl.imitation.demonstrations import expert_placements\n"
+                 "from rsma_torchrl.solvers.parallel import solve_tables\n"
+                 "jobs = expert_placements(ScenarioConfig(num_gts=2), [21, 22])\n"
+                 f"print(solve_tables(jobs, ray_address='127.0.0.1:{port}'))")
+        proc = subprocess.run([sys.executable, "-c", solve], env={**env, "RSMA_TORCHRL_CACHE": str(cache)},
+                              capture_output=True, text=True, timeout=300)
+        assert proc.returncode == 0 and proc.stdout.strip().endswith("2"), proc.stderr[-3000:]
+        assert len(list((cache / "table").glob("*.pt"))) == 2
     finally:
         subprocess.run([ray, "stop", "--force"], env=env, capture_output=True, timeout=120)
         shutil.rmtree(ray_tmp, ignore_errors=True)

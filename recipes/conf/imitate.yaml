@@ -12,6 +12,8 @@ env:
 seed: 0                # the policy's initial weights, the minibatches and the sampled DAgger rounds
 mish: fast             # the actor's Mish: fast (closed form) or torch
 threads: 1             # torch's CPU threads; null: torch's default
+processes: 1           # > 1: every layout's allocation table solved first in this many worker processes
+ray_address: null      # or as Ray tasks on this cluster ('local' starts one; the ray extra), into the one DP cache
 
 hydra:
   run:

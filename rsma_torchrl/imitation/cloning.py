@@ -22,11 +22,19 @@ from torchrl.data import LazyTensorStorage, ReplayBuffer
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.imitation.config import ImitationConfig
-from rsma_torchrl.imitation.demonstrations import episodes, expert_labels, layout_policies, layouts_env
+from rsma_torchrl.imitation.demonstrations import (
+    episodes,
+    expert_labels,
+    expert_placements,
+    layout_policies,
+    layouts_env,
+    layouts_placements,
+)
 from rsma_torchrl.objectives.configs import ActorConfig, DiffusionActorConfig
 from rsma_torchrl.objectives.evaluation_policy import EvaluationPolicy
 from rsma_torchrl.objectives.imitation import FactorizedBCLoss
 from rsma_torchrl.objectives.policies import check_shared, shared_policies
+from rsma_torchrl.solvers.parallel import solve_tables
 from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, per_episode
 from rsma_torchrl.trainers.run_result import ImitationCosts, ImitationStage, LayoutValues, RunResult
 
@@ -72,16 +80,23 @@ class _Part:
 
 
 def imitate(scenario: ScenarioConfig, actor: ActorConfig, config: ImitationConfig, seed: int, mish: str = "fast",
-            log: Callable[[dict], None] = print) -> Imitation:
+            log: Callable[[dict], None] = print, processes: int = 1, ray_address: str | None = None) -> Imitation:
     """Clone the DP's episodes, then run DAgger's rounds; keeps the last stage, or the best on the validation
     layouts. With ``config.num_gts`` (a mix of K, the set actor) every K is a part with its own layouts, expert
-    and buffer; a gradient step averages one batch of each part's, and the held-out score is the parts' mean."""
+    and buffer; a gradient step averages one batch of each part's, and the held-out score is the parts' mean.
+    With ``processes`` > 1 (or a Ray cluster's ``ray_address``) every layout's allocation table is solved first,
+    side by side, into the DP cache (``solvers.parallel``); the results are the same."""
     torch.manual_seed(seed)
     start = time.perf_counter()
     scenarios = [scenario.replace(num_gts=k) for k in config.num_gts] or [scenario]
     envs = [layouts_env(cfg, config.demonstration_seeds) for cfg in scenarios]
     check_shared(envs, actor)
-    parts, solve_s = [], 0.0
+    if processes > 1 or ray_address is not None:
+        solve_tables([job for cfg in scenarios for seeds, jobs in
+                      ((config.demonstration_seeds, expert_placements), (config.held_out_seeds, layouts_placements),
+                       (config.validation_seeds, layouts_placements)) for job in jobs(cfg, seeds)],
+                     processes, ray_address)
+    parts, solve_s = [], time.perf_counter() - start
     for cfg, env in zip(scenarios, envs):
         solving = time.perf_counter()
         expert = layout_policies("dp", cfg, config.demonstration_seeds)

@@ -93,17 +93,22 @@ class ImitationConfig(Checked):
 @dataclass(frozen=True)
 class ImitationRunOptions(Checked):
     """recipes/imitate.py's options beside its sections: the seed (initial weights, minibatches, sampled rounds),
-    the actor's Mish and torch's CPU threads (None: torch's default)."""
+    the actor's Mish, torch's CPU threads (None: torch's default), and where the layouts' allocation tables are
+    solved first: ``processes`` worker processes, or the Ray cluster at ``ray_address`` (none: as they are met)."""
 
     seed: int = 0
     mish: str = "fast"
     threads: int | None = 1
+    processes: int = 1
+    ray_address: str | None = None
 
     def __post_init__(self) -> None:
         self._integer("seed", 0, MAX_SEED)
         self._choice("mish", MISH_IMPLEMENTATIONS)
         if self.threads is not None:
             self._integer("threads", 1, MAX_THREADS)
+        self._integer("processes", 1, 1024)
+        self._optional_string("ray_address")
 
 
 @dataclass(frozen=True)

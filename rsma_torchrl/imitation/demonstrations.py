@@ -20,17 +20,28 @@ from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.envs.terminals import fixed_layouts
 from rsma_torchrl.solvers.allocation import AllocationTable
 from rsma_torchrl.solvers.dynamic_programming import MotionModel
-from rsma_torchrl.solvers.optimum import solving
+from rsma_torchrl.solvers.optimum import placements, solving
+from rsma_torchrl.solvers.parallel import PlacementJob
 from rsma_torchrl.solvers.policies import TablePolicy
 from rsma_torchrl.solvers.references import SOLVED_POLICIES, reference_policy
 
 
 def layouts_env(cfg: ScenarioConfig, seeds: Sequence[int]) -> RsmaMecEnv:
     """One env copy per seed, pinned to that seed's fixed layout for every episode."""
-    env = RsmaMecEnv(cfg.replace(layout="random", gt_positions=None, task_cycles=None, task_data=None),
-                     batch_size=len(seeds))
+    env = RsmaMecEnv(_pinned(cfg), batch_size=len(seeds))
     env.pin_terminals(fixed_layouts(cfg, list(seeds), env.device))
     return env
+
+
+def _pinned(cfg: ScenarioConfig) -> ScenarioConfig:
+    """The scenario of ``layouts_env``: random layouts, which it pins to the seeds' fixed ones."""
+    return cfg.replace(layout="random", gt_positions=None, task_cycles=None, task_data=None)
+
+
+def layouts_placements(cfg: ScenarioConfig, seeds: Sequence[int]) -> list[PlacementJob]:
+    """The (scenario, placement) whose allocation table ``eval_optima`` of ``layouts_env(cfg, seeds)`` reads for
+    each seed, without building the env."""
+    return [(_pinned(cfg), one) for one in placements(fixed_layouts(cfg, list(seeds), "cpu"))]
 
 
 class PerLayout(TensorDictModuleBase):
@@ -53,12 +64,23 @@ class PerLayout(TensorDictModuleBase):
         return tensordict.set("action", torch.stack(actions))
 
 
+def _fixed(cfg: ScenarioConfig) -> ScenarioConfig:
+    """The scenario of one layout's expert env (each seed's fixed layout)."""
+    return cfg.replace(layout="fixed", gt_positions=None, task_cycles=None, task_data=None)
+
+
+def expert_placements(cfg: ScenarioConfig, seeds: Sequence[int]) -> list[PlacementJob]:
+    """The (scenario, placement) whose allocation table ``layout_policies``' DP expert of each seed reads."""
+    envs = [RsmaMecEnv(_fixed(cfg), batch_size=1, seed=seed) for seed in seeds]
+    return [(env.config, placements(env.terminals)[0]) for env in envs]
+
+
 def layout_policies(name: str, cfg: ScenarioConfig, seeds: Sequence[int]) -> TensorDictModuleBase:
     """The reference policy ``name`` ('dp', 'greedy', 'centroid', 'random', ...) of the fixed layout of each seed,
     the DP's solved for each layout (its allocation table cached on disk), as one module over ``layouts_env``."""
     if name == "random":  # one policy for every layout: uniform over the batched env's whole action space
         return RandomPolicy(layouts_env(cfg, seeds).action_spec)
-    fixed = cfg.replace(layout="fixed", gt_positions=None, task_cycles=None, task_data=None)
+    fixed = _fixed(cfg)
     policies, next_state = [], None
     for seed in solving(seeds, f"{name} experts") if name in SOLVED_POLICIES else seeds:
         policies.append(compact(reference_policy(name, RsmaMecEnv(fixed, batch_size=1, seed=seed)), next_state))

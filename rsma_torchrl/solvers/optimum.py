@@ -75,13 +75,21 @@ def optimum_key(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float
     return hashlib.sha256(json.dumps(_inputs(cfg, terminals, discount), sort_keys=True).encode()).hexdigest()
 
 
+def _table_inputs(cfg: ScenarioConfig, terminals: GroundTerminals) -> dict:
+    return {k: v for k, v in _inputs(cfg, terminals, 0.0).items() if k != "discount"} | {"kind": "allocation_table"}
+
+
+def table_path(cfg: ScenarioConfig, terminals: GroundTerminals, directory: Path | None = None) -> Path:
+    """The cache file of one placement's allocation table (``cached_allocation_table``)."""
+    key = hashlib.sha256(json.dumps(_table_inputs(cfg, terminals), sort_keys=True).encode()).hexdigest()
+    return (directory or cache_dir()) / "table" / f"{key}.pt"
+
+
 def cached_allocation_table(cfg: ScenarioConfig, terminals: GroundTerminals,
                             directory: Path | None = None) -> AllocationTable:
     """The per-position best choices of one placement (seconds for the default area), cached on disk
     under the same key rules as the optimum (``table/<key>.pt``, its inputs checked on every read)."""
-    inputs = {k: v for k, v in _inputs(cfg, terminals, 0.0).items() if k != "discount"} | {"kind": "allocation_table"}
-    key = hashlib.sha256(json.dumps(inputs, sort_keys=True).encode()).hexdigest()
-    path = (directory or cache_dir()) / "table" / f"{key}.pt"
+    inputs, path = _table_inputs(cfg, terminals), table_path(cfg, terminals, directory)
     stored = _read_cache(path, _load_table)
     if stored is not None and stored["inputs"] == inputs:
         return AllocationTable(**stored["table"])
@@ -170,10 +178,15 @@ def dp_optimum(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float 
     return optimum
 
 
+def placements(terminals: GroundTerminals) -> list[GroundTerminals]:
+    """Each env copy's terminals of a batch [B, ...], as the one placement [K, ...] a solve takes."""
+    return [GroundTerminals(*(value[i] for value in terminals)) for i in range(terminals.gt_position.shape[0])]
+
+
 def episode_optima(cfg: ScenarioConfig, terminals: GroundTerminals, discount: float = 1.0) -> torch.Tensor:
     """The DP optimum's return for each env copy of a batch of terminals [B, ...] (each distinct placement
     solved once, with a progress bar where more than one is not yet cached), as a [B] tensor."""
-    layouts = [GroundTerminals(*(value[i] for value in terminals)) for i in range(terminals.gt_position.shape[0])]
+    layouts = placements(terminals)
     keys = [optimum_key(cfg, one, discount) for one in layouts]
     unique = dict(zip(keys, layouts))
     unsolved = sum(not _optimum_path(key).is_file() for key in unique)
