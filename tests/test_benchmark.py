@@ -188,6 +188,8 @@ def test_every_saved_score_is_of_a_policy_that_never_saw_the_familys_held_out_la
                              imitation.get("validation_seed", 0) + imitation.get("validation", 0)))
         assert not learned & set(HELD_OUT_SEEDS), path
         observed = ScenarioConfig.from_dict(record["env"]).replace(observe_tasks=False, layout="fixed")
+        if record["actor"]["name"] == "set":  # one set actor for any K: cloned on a mix of K, of a family's rest
+            observed = observed.replace(num_gts=FAMILIES[name].scenario.num_gts)
         assert observed == FAMILIES[name].scenario, path
 
 
