@@ -230,14 +230,21 @@ def leaderboard() -> dict[str, Path]:
     return paths
 
 
+def verdict(row: dict) -> str:
+    """A leaderboard row against centroid-exact by its paired 95 % interval: above, level or **below**."""
+    if row["minus_centroid_exact_low"] > 0:
+        return "above"
+    return "**below**" if row["minus_centroid_exact_high"] < 0 else "level"
+
+
 def leaderboard_markdown(table: list[dict]) -> str:
     """The leaderboard as RESULTS.md shows it: one line per (family, method), best first within a family."""
-    lines = ["| family | method | kind | layouts | % of the optimum [95 % CI] | worst | minus centroid-exact | "
-             "training |", "|---|---|---|---|---|---|---|---|"]
+    lines = ["| family | method | kind | layouts | % of the optimum [95 % CI] | worst | minus centroid-exact (paired) "
+             "| training |", "|---|---|---|---|---|---|---|---|"]
     for name in dict.fromkeys(r["family"] for r in table):
         for r in sorted((r for r in table if r["family"] == name), key=lambda r: -r["mean"]):
             diff = (f"{r['minus_centroid_exact']:+.1f} [{r['minus_centroid_exact_low']:+.1f}, "
-                    f"{r['minus_centroid_exact_high']:+.1f}]") if "minus_centroid_exact" in r else ""
+                    f"{r['minus_centroid_exact_high']:+.1f}] {verdict(r)}") if "minus_centroid_exact" in r else ""
             digits = 1 if r["training_min"] < 10 else 0
             cost = "" if r["kind"] == "training-free" else f"{r['training_min']:.{digits}f} min"
             lines.append(f"| {name} | {r['method']} | {r['kind']} | {r['layouts']} | **{r['mean']:.1f}** "
