@@ -324,9 +324,9 @@ def test_micro_profile_on_a_two_node_ray_cluster(tmp_path):
         assert len({record["node"] for record in records}) == 2, records
         cache = tmp_path / "dp-cache"  # the cluster solves allocation tables into the one DP cache, as Ray tasks
         solve = ("from rsma_torchrl.envs import ScenarioConfig\n"
-                 "from rsma_torchrl.imitation.demonstrations import expert_placements\n"
+                 "from rsma_torchrl.imitation.demonstrations import layouts_placements\n"
                  "from rsma_torchrl.solvers.parallel import solve_tables\n"
-                 "jobs = expert_placements(ScenarioConfig(num_gts=2), [21, 22])\n"
+                 "jobs = layouts_placements(ScenarioConfig(num_gts=2), [21, 22])\n"
                  f"print(solve_tables(jobs, ray_address='127.0.0.1:{port}'))")
         proc = subprocess.run([sys.executable, "-c", solve], env={**env, "RSMA_TORCHRL_CACHE": str(cache)},
                               capture_output=True, text=True, timeout=300)

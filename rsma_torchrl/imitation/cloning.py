@@ -25,7 +25,6 @@ from rsma_torchrl.imitation.config import ImitationConfig
 from rsma_torchrl.imitation.demonstrations import (
     episodes,
     expert_labels,
-    expert_placements,
     layout_policies,
     layouts_env,
     layouts_placements,
@@ -91,15 +90,13 @@ def imitate(scenario: ScenarioConfig, actor: ActorConfig, config: ImitationConfi
     scenarios = [scenario.replace(num_gts=k) for k in config.num_gts] or [scenario]
     envs = [layouts_env(cfg, config.demonstration_seeds) for cfg in scenarios]
     check_shared(envs, actor)
-    if processes > 1 or ray_address is not None:
-        solve_tables([job for cfg in scenarios for seeds, jobs in
-                      ((config.demonstration_seeds, expert_placements), (config.held_out_seeds, layouts_placements),
-                       (config.validation_seeds, layouts_placements)) for job in jobs(cfg, seeds)],
-                     processes, ray_address)
+    if processes > 1 or ray_address is not None:  # the optima's tables, side by side (the experts' come below)
+        solve_tables([job for cfg in scenarios for seeds in (config.held_out_seeds, config.validation_seeds)
+                      for job in layouts_placements(cfg, seeds)], processes, ray_address)
     parts, solve_s = [], time.perf_counter() - start
     for cfg, env in zip(scenarios, envs):
         solving = time.perf_counter()
-        expert = layout_policies("dp", cfg, config.demonstration_seeds)
+        expert = layout_policies("dp", cfg, config.demonstration_seeds, processes, ray_address)
         solve_s += time.perf_counter() - solving
         demonstrations = episodes(env, expert)
         held_out = layouts_env(cfg, config.held_out_seeds)

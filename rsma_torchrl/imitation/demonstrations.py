@@ -20,8 +20,8 @@ from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.envs.terminals import fixed_layouts
 from rsma_torchrl.solvers.allocation import AllocationTable
 from rsma_torchrl.solvers.dynamic_programming import MotionModel
-from rsma_torchrl.solvers.optimum import placements, solving
-from rsma_torchrl.solvers.parallel import PlacementJob
+from rsma_torchrl.solvers.optimum import placements
+from rsma_torchrl.solvers.parallel import PlacementJob, pool_map
 from rsma_torchrl.solvers.policies import TablePolicy
 from rsma_torchrl.solvers.references import SOLVED_POLICIES, reference_policy
 
@@ -69,23 +69,28 @@ def _fixed(cfg: ScenarioConfig) -> ScenarioConfig:
     return cfg.replace(layout="fixed", gt_positions=None, task_cycles=None, task_data=None)
 
 
-def expert_placements(cfg: ScenarioConfig, seeds: Sequence[int]) -> list[PlacementJob]:
-    """The (scenario, placement) whose allocation table ``layout_policies``' DP expert of each seed reads."""
-    envs = [RsmaMecEnv(_fixed(cfg), batch_size=1, seed=seed) for seed in seeds]
-    return [(env.config, placements(env.terminals)[0]) for env in envs]
-
-
-def layout_policies(name: str, cfg: ScenarioConfig, seeds: Sequence[int]) -> TensorDictModuleBase:
+def layout_policies(name: str, cfg: ScenarioConfig, seeds: Sequence[int], processes: int = 1,
+                    ray_address: str | None = None) -> TensorDictModuleBase:
     """The reference policy ``name`` ('dp', 'greedy', 'centroid', 'random', ...) of the fixed layout of each seed,
-    the DP's solved for each layout (its allocation table cached on disk), as one module over ``layouts_env``."""
+    the DP's solved for each layout (its allocation table cached on disk), as one module over ``layouts_env``; the
+    solved ones side by side with ``processes`` > 1 or a Ray cluster's ``ray_address`` (``solvers.parallel``)."""
     if name == "random":  # one policy for every layout: uniform over the batched env's whole action space
         return RandomPolicy(layouts_env(cfg, seeds).action_spec)
     fixed = _fixed(cfg)
+    if name not in SOLVED_POLICIES:
+        return PerLayout([layout_policy(name, fixed, seed) for seed in seeds])
+    solved = pool_map(layout_policy, [(name, fixed, seed) for seed in seeds], processes, ray_address,
+                      f"{name} experts")
     policies, next_state = [], None
-    for seed in solving(seeds, f"{name} experts") if name in SOLVED_POLICIES else seeds:
-        policies.append(compact(reference_policy(name, RsmaMecEnv(fixed, batch_size=1, seed=seed)), next_state))
-        next_state = policies[-1].model.next_state if isinstance(policies[-1], TablePolicy) else None
+    for policy in solved:  # the grid's next states, equal for every layout, held once
+        policies.append(compact(policy, next_state))
+        next_state = policies[-1].model.next_state
     return PerLayout(policies)
+
+
+def layout_policy(name: str, fixed: ScenarioConfig, seed: int) -> TensorDictModuleBase:
+    """The reference policy ``name`` of the fixed layout of ``seed``, compacted (a worker's task for a DP expert)."""
+    return compact(reference_policy(name, RsmaMecEnv(fixed, batch_size=1, seed=seed)))
 
 
 def compact(policy: TensorDictModuleBase, next_state: torch.Tensor | None = None) -> TensorDictModuleBase:

@@ -1,7 +1,7 @@
-"""Wall time of many layouts' DP experts with their allocation tables solved in one process, then in N worker
-processes first (``solvers.parallel.solve_tables``), each from an empty DP cache, in the same run.
+"""Wall time of many layouts' DP experts (allocation table and induction) solved in one process, then in N worker
+processes (``layout_policies(..., processes=N)``, ``solvers.parallel``), each from an empty DP cache, in one run.
 
-    python benchmarks/parallel_tables.py --num-gts 5 --layouts 8 --processes 2
+    python benchmarks/parallel_experts.py --num-gts 5 --layouts 8 --processes 2
 
 The experts (``layout_policies('dp', ...)``) come out the same either way (checked: every layout's motions);
 the ratio is the speed-up of the labels an imitation run with ``processes=N`` waits for.
@@ -17,18 +17,15 @@ import time
 import torch
 
 from rsma_torchrl.envs import ScenarioConfig
-from rsma_torchrl.imitation.demonstrations import expert_placements, layout_policies
+from rsma_torchrl.imitation.demonstrations import layout_policies
 from rsma_torchrl.solvers.optimum import CACHE_ENV
-from rsma_torchrl.solvers.parallel import solve_tables
 
 
 def experts(cfg: ScenarioConfig, seeds: list[int], processes: int) -> tuple[float, list[torch.Tensor]]:
     """Seconds to build the layouts' DP experts from an empty cache, and each expert's motions."""
     os.environ[CACHE_ENV] = tempfile.mkdtemp(prefix="rsma-parallel-")
     start = time.perf_counter()
-    if processes > 1:
-        solve_tables(expert_placements(cfg, seeds), processes)
-    policies = layout_policies("dp", cfg, seeds).policies
+    policies = layout_policies("dp", cfg, seeds, processes).policies
     return time.perf_counter() - start, [policy.motions for policy in policies]
 
 
