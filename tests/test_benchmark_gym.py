@@ -86,7 +86,7 @@ def test_score_gym_gives_score_s_rows_for_the_same_actions(name):
 
 @pytest.mark.long(60)
 def test_an_sb3_agent_trains_on_a_family_id_and_is_scored_through_score_gym():
-    """Stable-Baselines3's PPO, 12k steps on RsmaMec-default-v0 (about 20 s): one row per held-out layout, and
+    """Stable-Baselines3's PPO, 8k steps on RsmaMec-default-v0 (about 15 s): one row per held-out layout, and
     well above its untrained policy."""
     from stable_baselines3 import PPO
 
@@ -97,7 +97,7 @@ def test_an_sb3_agent_trains_on_a_family_id_and_is_scored_through_score_gym():
         return model.predict(obs, deterministic=True)[0]
 
     before = np.mean([row["optimality"] for row in score_gym(predict, "default")])
-    model.learn(total_timesteps=12_000)
+    model.learn(total_timesteps=8_000)
     rows = score_gym(predict, "default")
     assert [row["layout"] for row in rows] == list(family("default").layout_seeds)
     assert all(0 < row["optimality"] <= 1 + 1e-6 for row in rows)

@@ -461,7 +461,7 @@ def test_the_main_job_samples_the_chain_in_the_loss_as_collection_does(recipe_co
 
 def test_the_hidden_width_option_sets_the_denoisers_width_and_a_narrow_chain_trains(tmp_path, recipe_config):
     """actor.hidden_width = H: the denoiser's two hidden layers have H units (the paper's 256 by default)."""
-    cfg = recipe_config(*TINY, "actor.hidden_width=32")
+    cfg = recipe_config(*TINY, "actor.hidden_width=32", "episodes=6")
     chain = next(m for m in make_agent(cfg, make_env(cfg, 2, 0)).collect_policy.modules()
                  if isinstance(m, ReverseDiffusion))
     assert chain.denoiser.inp.weight.shape[0] == 32 and chain.denoiser.out[1].weight.shape == (32, 32)
