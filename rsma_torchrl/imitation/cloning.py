@@ -83,8 +83,8 @@ def imitate(scenario: ScenarioConfig, actor: ActorConfig, config: ImitationConfi
     """Clone the DP's episodes, then run DAgger's rounds; keeps the last stage, or the best on the validation
     layouts. With ``config.num_gts`` (a mix of K, the set actor) every K is a part with its own layouts, expert
     and buffer; a gradient step averages one batch of each part's, and the held-out score is the parts' mean.
-    With ``processes`` > 1 (or a Ray cluster's ``ray_address``) every layout's allocation table is solved first,
-    side by side, into the DP cache (``solvers.parallel``); the results are the same."""
+    With ``processes`` > 1 (or a Ray cluster's ``ray_address``) the DP experts and the held-out and validation
+    layouts' allocation tables are solved side by side (``solvers.parallel``); the results are the same."""
     torch.manual_seed(seed)
     start = time.perf_counter()
     scenarios = [scenario.replace(num_gts=k) for k in config.num_gts] or [scenario]
