@@ -49,14 +49,13 @@ def pool_map(function: Callable, jobs: Sequence[tuple], processes: int = 1, ray_
             ray.init(address=None if ray_address == "local" else ray_address, include_dashboard=False,
                      log_to_driver=False)
         task = ray.remote(num_cpus=1)(_one_thread)
-        pending = {task.remote(function, *job): index for index, job in enumerate(jobs)}
-        results: dict[int, Any] = {}
-        while len(results) < len(jobs):
-            done, _ = ray.wait([ref for ref in pending if pending[ref] not in results], num_returns=1)
-            results[pending[done[0]]] = ray.get(done[0])
+        refs = [task.remote(function, *job) for job in jobs]
+        remaining = list(refs)
+        while remaining:
+            _, remaining = ray.wait(remaining, num_returns=1)
             bar.update(1)
         bar.close()
-        return [results[index] for index in range(len(jobs))]
+        return ray.get(refs)
     if processes == 1:
         out = []
         for job in jobs:
