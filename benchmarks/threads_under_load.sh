@@ -11,7 +11,7 @@ P=.venv/bin/python
 OUT=$(mktemp -d)
 SMOKE="episodes=30 env.num_slots=20 env.num_gts=2 env.area_x=200 env.area_y=200 actor.denoising_steps=5 eval.every_episodes=10 logger.mode=disabled"
 GDRS="episodes=20 eval.optimality=false logger.mode=disabled"
-PPO="loss=ppo episodes=20 eval.optimality=false logger.mode=disabled"
+PPO="loss=ppo actor=mlp episodes=20 eval.optimality=false logger.mode=disabled"
 wall() {  # threads args... -> seconds
   local threads=$1; shift
   rm -rf "$OUT/run"

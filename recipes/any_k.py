@@ -30,7 +30,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from rsma_torchrl.analysis.stats import group_rows, mean_ci, paired_difference  # noqa: E402
 from rsma_torchrl.benchmark import FAMILIES, HELD_OUT_SEEDS, SCORES_DIR, answer_key  # noqa: E402
-from rsma_torchrl.envs.config import ScenarioConfig  # noqa: E402
+from rsma_torchrl.envs.config import OBSERVATION_FIELDS, ScenarioConfig  # noqa: E402
 from rsma_torchrl.experiments.aggregate import read_csv, write_csv  # noqa: E402
 from rsma_torchrl.imitation.demonstrations import layouts_env  # noqa: E402
 from rsma_torchrl.objectives.policy_file import acting_policy, read_policy  # noqa: E402
@@ -59,7 +59,7 @@ def trained_k(seed_dir: Path) -> tuple[int, ...]:
 
 def scenario_label(scenario: ScenarioConfig) -> str:
     """The name of the benchmark family at K = 3 whose scenario this is, whatever its K (e.g. 'default')."""
-    plain = scenario.replace(observe_tasks=False, layout="fixed", num_gts=3)
+    plain = scenario.replace(layout="fixed", num_gts=3, **dict.fromkeys(OBSERVATION_FIELDS, False))
     return next(name for name, fam in FAMILIES.items() if fam.scenario == plain)
 
 
@@ -75,7 +75,7 @@ def judge(names: list[str], ks: list[int], commit: str) -> Path:
                 scenario = stored["scenario"].replace(num_gts=k)
                 family_name = f"{scenario_label(scenario)} K = {k}"
                 env = layouts_env(scenario, HELD_OUT_SEEDS)
-                plain = layouts_env(scenario.replace(observe_tasks=False), HELD_OUT_SEEDS)
+                plain = layouts_env(scenario.replace(**dict.fromkeys(OBSERVATION_FIELDS, False)), HELD_OUT_SEEDS)
                 optima = eval_optima(env)
                 policy = acting_policy(stored, env)
                 methods = {(f"any-k-{run}", index): (policy, env),

@@ -284,7 +284,7 @@ def score_one(name: str, spec: str, exact_allocation: bool, out: str | None, sav
     """``--score``: the policy ``spec`` on family ``name``, one line per layout and the summary."""
     policy, observe = scored_policy(spec, name, exact_allocation)
     scored = [row | {"policy": spec + (" + exact allocation" if exact_allocation else "")}
-              for row in score(policy, name, observe)]
+              for row in score(policy, name, **observe)]
     if save:
         rows = read_csv(save_scores(scored, name, save, score_kind(spec), training_minutes(spec)))
     else:

@@ -4,7 +4,7 @@
     python recipes/gdrs.py actor=mlp                        # SAC ablation without diffusion
     python recipes/gdrs.py env.decoding=random              # GDRS-Random (also env.access=fdma|noma)
     python recipes/gdrs.py loss=dqn                         # DQNRS (same as recipes/dqn.py)
-    python recipes/gdrs.py loss=ppo                         # PPORS (the on-policy loop of recipes/ppo.py)
+    python recipes/gdrs.py loss=ppo actor=mlp               # PPORS (the on-policy loop of recipes/ppo.py)
 
 Algorithm 1 of the paper (``rsma_torchrl.trainers.loops``): a torchrl Collector steps the batched env,
 transitions go to a LazyTensorStorage replay buffer, and every collected transition is followed by

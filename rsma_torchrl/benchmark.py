@@ -31,6 +31,7 @@ from tensordict.nn import TensorDictModuleBase
 from rsma_torchrl.envs.config import OBSERVATION_FIELDS, ScenarioConfig
 from rsma_torchrl.envs.gym_env import RsmaMecGymEnv
 from rsma_torchrl.envs.gym_vector_env import RsmaMecVectorEnv
+from rsma_torchrl.envs.observation import SCENARIO_FEATURES
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.experiments.aggregate import write_csv
@@ -63,16 +64,19 @@ class Family:
     layout_seeds: tuple[int, ...] = HELD_OUT_SEEDS
 
     def fingerprint(self) -> str:
-        """SHA-256 of what the family's answers depend on: every scenario field and the layout seeds."""
-        definition = {"scenario": dataclasses.asdict(self.scenario), "layout_seeds": list(self.layout_seeds)}
+        """SHA-256 of what the family's answers depend on: every scenario field but what an agent observes
+        (``OBSERVATION_FIELDS``), and the layout seeds."""
+        scenario = {k: v for k, v in dataclasses.asdict(self.scenario).items() if k not in OBSERVATION_FIELDS}
+        definition = {"scenario": scenario, "layout_seeds": list(self.layout_seeds)}
         return hashlib.sha256(json.dumps(definition, sort_keys=True, default=list).encode()).hexdigest()
 
-    def env(self, seed: int, observe_tasks: bool = False) -> RsmaMecEnv:
+    def env(self, seed: int, observe_tasks: bool = False, observe_scenario: bool = False) -> RsmaMecEnv:
         """One copy of the scenario on the held-out layout of ``seed`` (observing each GT's task with
-        ``observe_tasks``, which no optimum depends on)."""
+        ``observe_tasks``, the scenario's parameters with ``observe_scenario``: no optimum depends on them)."""
         if seed not in self.layout_seeds:
             raise ValueError(f"seed={seed!r} is invalid for family {self.name!r}: its layouts are {self.layout_seeds}")
-        return RsmaMecEnv(self.scenario.replace(observe_tasks=observe_tasks), batch_size=1, seed=seed)
+        return RsmaMecEnv(self.scenario.replace(observe_tasks=observe_tasks, observe_scenario=observe_scenario),
+                          batch_size=1, seed=seed)
 
 
 _SCARCE = {"bandwidth_hz": 1e5, "f_uav": 100.0}
@@ -162,16 +166,16 @@ for _name in FAMILIES:
                            kwargs={"family_name": _name})
 
 
-def score(policy: Policy, name: str, observe_tasks: bool = False) -> list[dict]:
+def score(policy: Policy, name: str, observe_tasks: bool = False, observe_scenario: bool = False) -> list[dict]:
     """A deterministic episode of ``policy`` on each held-out layout of family ``name``: one row per layout with
     its return, eta, the answer key's optimum and optimality = return / optimum. ``policy`` is a module acting
     on RsmaMecEnv's tensordicts, or a function of the layout's env that builds one (a heuristic, a DP policy);
-    ``observe_tasks`` for a policy that observes each GT's task."""
+    ``observe_tasks`` and ``observe_scenario`` for a policy that observes each GT's task or the scenario."""
     fam, key = family(name), answer_key(name)
     optima = {layout["seed"]: layout["return"] for layout in key["layouts"]}
     rows = []
     for seed in fam.layout_seeds:
-        env = fam.env(seed, observe_tasks)
+        env = fam.env(seed, observe_tasks, observe_scenario)
         module = policy if isinstance(policy, TensorDictModuleBase) else policy(env)
         metrics, _ = evaluate(module, env, optima=torch.tensor([optima[seed]], dtype=torch.float64))
         rows.append({"family": name, "layout": seed, "return": metrics["return"], "eta": metrics["eta"],
@@ -207,8 +211,10 @@ def score_gym(predict: Callable[[np.ndarray], np.ndarray], name: str) -> list[di
 
 def _check_scenario(name: str, scenario: ScenarioConfig, source: str, any_k: bool = False) -> None:
     """A ValueError naming the fields where ``scenario`` (what ``source`` was trained on) is not family ``name``'s,
-    up to the layout and what the policy observes (and ``num_gts``, for a policy that acts at ``any_k``)."""
-    ignored = {"layout", "gt_positions", "task_cycles", "task_data", *OBSERVATION_FIELDS, *(["num_gts"] * any_k)}
+    up to the layout and what the policy observes (and ``num_gts``, for a policy that acts at ``any_k``; the
+    ``SCENARIO_FEATURES``, for one that observes them)."""
+    ignored = {"layout", "gt_positions", "task_cycles", "task_data", *OBSERVATION_FIELDS, *(["num_gts"] * any_k),
+               *(SCENARIO_FEATURES if scenario.observe_scenario else ())}
     mine, theirs = dataclasses.asdict(scenario), dataclasses.asdict(family(name).scenario)
     differ = sorted(k for k in mine if k not in ignored and mine[k] != theirs[k])
     if differ:
@@ -224,22 +230,23 @@ def score_kind(spec: str) -> str:
     return "one policy (cloned)" if is_policy_file(spec) else "one policy (RL)"
 
 
-def scored_policy(spec: str, name: str, exact_allocation: bool = False) -> tuple[Policy, bool]:
-    """What ``score`` takes for ``spec`` on family ``name``, and whether it observes the tasks: a reference policy
+def scored_policy(spec: str, name: str, exact_allocation: bool = False) -> tuple[Policy, dict[str, bool]]:
+    """What ``score`` takes for ``spec`` on family ``name``, and what it observes (``score``'s observe_tasks and
+    observe_scenario, as keywords): a reference policy
     by name (``REFERENCE_POLICIES``), an imitation run's policy file or a training checkpoint (its scenario must be
     the family's, up to num_gts for the set actor, which acts at any K); with ``exact_allocation`` its motions with
     each slot's exact allocation. A checkpoint trained with ``allocation=exact`` acts so always, as it was trained."""
     if spec in REFERENCE_POLICIES:
         def build(env: RsmaMecEnv) -> TensorDictModuleBase:
             return reference_policy(spec, env)
-        observe = False
+        observe = {}
     elif is_policy_file(spec):
         stored = read_policy(spec)
         any_k = isinstance(stored["actor"], SetActorConfig)
         _check_scenario(name, stored["scenario"], f"policy file {spec!r}", any_k)
         def build(env: RsmaMecEnv) -> TensorDictModuleBase:
             return acting_policy(stored, env)
-        observe = stored["scenario"].observe_tasks
+        observe = observed(stored["scenario"])
     else:
         state = read_checkpoint(spec)
         trained = TrainingConfig.of(state["config"])
@@ -249,10 +256,15 @@ def scored_policy(spec: str, name: str, exact_allocation: bool = False) -> tuple
             agent = make_agent(trained, env)
             agent.load_weights(state["agent_state"])
             return agent.eval_policy
-        observe = trained.env.observe_tasks
+        observe = observed(trained.env)
     if not exact_allocation:
         return build, observe
     return (lambda env: ExactAllocationPolicy(env.config, build(env))), observe
+
+
+def observed(scenario: ScenarioConfig) -> dict[str, bool]:
+    """What a policy trained on ``scenario`` observes: its ``OBSERVATION_FIELDS``."""
+    return {name: getattr(scenario, name) for name in OBSERVATION_FIELDS}
 
 
 def entry_rows(rows: list[dict], name: str, method: str, kind: str, training_min: float, commit: str | None

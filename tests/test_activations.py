@@ -106,7 +106,7 @@ def test_gdrs_losses_agree_between_implementations():
         torch.testing.assert_close(fast, ref, rtol=1e-3, atol=1e-5)
 
 
-@pytest.mark.parametrize("agent", [[], ["loss=ppo", "loss.steps_per_batch=5", "loss.minibatch_size=5"]])
+@pytest.mark.parametrize("agent", [[], ["loss=ppo", "actor=mlp", "loss.steps_per_batch=5", "loss.minibatch_size=5"]])
 def test_training_runs_with_the_fast_mish(tmp_path, recipe_config, agent):
     result = train(recipe_config(*TINY, "episodes=2", "mish=fast", *agent), tmp_path)
     assert result.updates > 0 and result.episodes == 2

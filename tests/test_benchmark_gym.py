@@ -172,5 +172,5 @@ def test_the_score_command_scores_a_named_policy_a_policy_file_and_a_checkpoint(
     train(recipe_config("actor=mlp", "episodes=2", "env.num_slots=100", "eval.episodes=1", "eval.optimality=false",
                         "logger.mode=disabled"), tmp_path / "run")
     policy, observe = scored_policy(str(tmp_path / "run" / "checkpoint.pt"), "default")
-    rows = score(policy, "default", observe)
+    rows = score(policy, "default", **observe)
     assert len(rows) == 10 and all(np.isfinite(row["optimality"]) for row in rows)

@@ -33,9 +33,9 @@ AGENTS = {
     "gdrs-mlp-2envs": ["actor=mlp", "num_envs=2"],
     "dqnrs": ["loss=dqn", "loss.double_dqn=true", "loss.eps_steps=30"],
     # 3-step batches of 5-slot episodes: the checkpoint falls inside an episode
-    "ppors": ["loss=ppo", "loss.steps_per_batch=3", "loss.epochs=2", "loss.minibatch_size=2"],
+    "ppors": ["loss=ppo", "actor=mlp", "loss.steps_per_batch=3", "loss.epochs=2", "loss.minibatch_size=2"],
     "gdrs-population": ["population=2", "env.decoding=random", "optim.updates_per_transition=0.5"],
-    "ppors-population": ["population=3", "loss=ppo", "loss.steps_per_batch=3", "loss.minibatch_size=2"],
+    "ppors-population": ["population=3", "loss=ppo", "actor=mlp", "loss.steps_per_batch=3", "loss.minibatch_size=2"],
     # the checkpoint falls while the n-step transform holds the last 3 steps back
     "gdrs-n-step-bounded": ["population=2", "optim.n_steps=3", "actor.logit_bound=3"],
     # the moving average of the actor's weights, evaluated by the policy's mode, with its online figures
@@ -77,7 +77,7 @@ def test_resume_equals_the_uninterrupted_run_byte_for_byte(tmp_path, recipe_conf
 def test_a_resume_keeps_the_evaluation_schedule_of_batches_of_several_episodes(tmp_path, recipe_config):
     """PPO batches of 2 episodes, evaluations every 3: the uninterrupted run evaluates at 4, 6, 10 and 12
     (each multiple's first batch end), and so does 6 + a resume to 12, whose end at 6 is one of them."""
-    overrides = [*TINY, "loss=ppo", "loss.steps_per_batch=10", "loss.minibatch_size=5", "loss.epochs=1",
+    overrides = [*TINY, "loss=ppo", "actor=mlp", "loss.steps_per_batch=10", "loss.minibatch_size=5", "loss.epochs=1",
                  "eval.every_episodes=3", "checkpoint.every_episodes=3"]
     assert_resume_is_exact(tmp_path, recipe_config, overrides, 6, 12)
     evaluated = [step for step, _ in curve(tmp_path / "full", "eval", "return")]

@@ -141,7 +141,10 @@ def test_a_pairwise_critics_greedy_option_is_its_best_with_the_other_branches_at
         greedy[seed] = critic_greedy(agent, states, nvec, others)
         assert torch.equal(greedy[seed], expected)
     assert not torch.equal(greedy[0], greedy[1])
-@pytest.mark.parametrize("agent", [[], ["loss=dqn"], ["loss=ppo", "loss.steps_per_batch=5", "loss.minibatch_size=4"]])
+
+
+@pytest.mark.parametrize("agent", [[], ["loss=dqn"],
+                                   ["loss=ppo", "actor=mlp", "loss.steps_per_batch=5", "loss.minibatch_size=4"]])
 def test_every_agent_of_a_population_is_diagnosed_over_its_snapshots(tmp_path, recipe_config, agent):
     train(recipe_config(*TINY, *SMALL_AREA, *agent, "episodes=4", "population=2", "checkpoint.snapshots=true"),
           tmp_path)

@@ -41,13 +41,36 @@ def test_observe_tasks_with_a_range_of_one_value_observes_zero():
     assert torch.isfinite(obs).all() and obs[:, -6:-3].eq(0).all()
 
 
-def test_observe_tasks_is_validated_and_leaves_the_dp_optimum_key_alone():
-    with pytest.raises(ValueError, match="observe_tasks"):
-        ScenarioConfig(observe_tasks=1)
+@pytest.mark.parametrize("field", ["observe_tasks", "observe_scenario"])
+def test_an_observation_field_is_validated_and_leaves_the_dp_optimum_key_alone(field):
+    with pytest.raises(ValueError, match=f"{field}=1 is invalid: must be true or false"):
+        ScenarioConfig(**{field: 1})
     cfg = ScenarioConfig()
     terminals = fixed_layouts(cfg, [0], "cpu")
     one = type(terminals)(*(x[0] for x in terminals))
-    assert optimum_key(cfg, one) == optimum_key(cfg.replace(observe_tasks=True), one)
+    assert optimum_key(cfg, one) == optimum_key(cfg.replace(**{field: True}), one)
+
+
+def test_observe_scenario_adds_each_family_parameter_over_itself_plus_the_papers_value():
+    """B, f_u, f_gt, P_max, r_min as x / (x + x_paper), after the UAV's and the slot's features: 0.5 each at the
+    paper's values; B = 0.1 MHz -> 1/11, f_u = 100 -> 1/4, r_min = 1 -> 5/6 (by hand). The flat layout is otherwise
+    the plain one's, observation_parts reads the 10 context features, and the gym front observes the same vector."""
+    from rsma_torchrl.envs.gym_env import RsmaMecGymEnv
+    from rsma_torchrl.envs.observation import observation_parts
+
+    k = 3
+    for changes, expected in (({}, [0.5] * 5), ({"bandwidth_hz": 1e5, "f_uav": 100.0, "r_min": 1.0},
+                                                [1 / 11, 0.25, 0.5, 0.5, 5 / 6])):
+        cfg = ScenarioConfig(observe_scenario=True, observe_tasks=True, **changes)
+        obs = RsmaMecEnv(cfg, seed=4).reset()["observation"][0]
+        assert obs.shape == (5 * k + 10,) == (observation_size(cfg),)
+        torch.testing.assert_close(obs[2 * k + 5:2 * k + 10], torch.tensor(expected), rtol=0, atol=1e-7)
+        plain = RsmaMecEnv(cfg.replace(observe_scenario=False), seed=4).reset()["observation"][0]
+        assert torch.equal(torch.cat([obs[:2 * k + 5], obs[2 * k + 10:]]), plain)
+        gts, context = observation_parts(obs, k, True, True)
+        assert gts.shape == (k, 5) and torch.equal(context[5:], obs[2 * k + 5:2 * k + 10])
+        gym_obs, _ = RsmaMecGymEnv(cfg, seed=4).reset()
+        assert gym_obs.shape == (5 * k + 10,) and torch.equal(torch.as_tensor(gym_obs), obs)
 
 
 def test_fixed_held_out_layouts_are_the_per_layout_runs_layouts(recipe_config):

@@ -13,7 +13,7 @@ from rsma_torchrl import RsmaMecEnv, ScenarioConfig
 from rsma_torchrl.trainers.loops import train
 
 AGENTS = {"gdrs": [], "sac-mlp": ["actor=mlp"], "dqnrs": ["loss=dqn"],
-          "ppors": ["loss=ppo", "loss.steps_per_batch=5", "loss.minibatch_size=5"]}
+          "ppors": ["loss=ppo", "actor=mlp", "loss.steps_per_batch=5", "loss.minibatch_size=5"]}
 
 
 @pytest.mark.parametrize("agent", AGENTS, ids=list(AGENTS))

@@ -30,7 +30,7 @@ AGENTS = {
     "gdrs-mlp": ["actor=mlp"],
     "gdrs-mlp-learned-alpha": ["actor=mlp", "loss.learn_alpha=true"],  # one temperature per member
     "dqnrs": ["loss=dqn"],
-    "ppors": ["loss=ppo", "loss.max_grad_norm=0.05"],  # a small clip: every member's gradient is clipped
+    "ppors": ["loss=ppo", "actor=mlp", "loss.max_grad_norm=0.05"],  # a small clip: every member's gradient is clipped
 }
 
 

@@ -51,12 +51,13 @@ def assert_run_artefacts(run_dir: Path, exp_name: str) -> dict:
         ("gdrs.py", ["env.decoding=random"], "gdrs-mlp", "gdrs-mlp"),
         ("dqn.py", ["loss.double_dqn=true"], "dqnrs", "dqnrs"),
         ("ppo.py", ["loss.steps_per_batch=5", "loss.epochs=2", "loss.minibatch_size=5"], "ppors", "ppors"),
-        ("gdrs.py", ["loss=ppo", "loss.steps_per_batch=5", "loss.epochs=1", "loss.minibatch_size=5",
+        ("gdrs.py", ["loss=ppo", "actor=mlp", "loss.steps_per_batch=5", "loss.epochs=1", "loss.minibatch_size=5",
                      "env.access=fdma"], "ppors", "ppors"),
     ],
 )
 def test_recipe_runs_end_to_end(tmp_path, recipe, overrides, exp_name, agent):
-    run(recipe, tmp_path, *(TINY_MLP if agent == "gdrs-mlp" or recipe == "ppo.py" else TINY), *overrides)
+    mlp = agent == "gdrs-mlp" or recipe == "ppo.py" or "actor=mlp" in overrides
+    run(recipe, tmp_path, *(TINY_MLP if mlp else TINY), *overrides)
     result = assert_run_artefacts(tmp_path, exp_name)
     assert result["agent"] == agent and result["episodes"] == 2 and result["frames"] == 10
     assert result["updates"] > 0 and "eta" in result

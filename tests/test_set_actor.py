@@ -15,23 +15,26 @@ from rsma_torchrl.trainers.evaluation import eval_optima, evaluate
 from rsma_torchrl.trainers.loops import train
 
 
-def permuted(observation: torch.Tensor, order: torch.Tensor, k: int, observe_tasks: bool) -> torch.Tensor:
-    """The flat observation of the same state with the GTs relabelled: GT i is the old GT order[i]."""
+def permuted(observation: torch.Tensor, order: torch.Tensor, k: int, context: int) -> torch.Tensor:
+    """The flat observation of the same state with the GTs relabelled: GT i is the old GT order[i] (``context``: the
+    features after the positions that are no GT's, 5 or 10 with the scenario's)."""
     positions = observation[..., :2 * k].unflatten(-1, (k, 2))[..., order, :].flatten(-2)
-    context = observation[..., 2 * k:2 * k + 5]
-    blocks = observation[..., 2 * k + 5:].unflatten(-1, (-1, k))[..., order].flatten(-2)
-    return torch.cat([positions, context, blocks], dim=-1)
+    shared = observation[..., 2 * k:2 * k + context]
+    blocks = observation[..., 2 * k + context:].unflatten(-1, (-1, k))[..., order].flatten(-2)
+    return torch.cat([positions, shared, blocks], dim=-1)
 
 
-@pytest.mark.parametrize("observe_tasks", [False, True])
-def test_relabelling_the_gts_permutes_their_logits_and_leaves_the_motion(observe_tasks):
+@pytest.mark.parametrize(("observe_tasks", "observe_scenario"), [(False, False), (True, False), (True, True)])
+def test_relabelling_the_gts_permutes_their_logits_and_leaves_the_motion(observe_tasks, observe_scenario):
     torch.manual_seed(0)
     k = 4
-    env = RsmaMecEnv(ScenarioConfig(num_gts=k, observe_tasks=observe_tasks), batch_size=6, seed=1)
+    env = RsmaMecEnv(ScenarioConfig(num_gts=k, observe_tasks=observe_tasks, observe_scenario=observe_scenario),
+                     batch_size=6, seed=1)
     net = make_policy(env, SetActorConfig()).module[0].module
     observation = torch.rand(6, env.observation_spec["observation"].shape[-1])
     order = torch.tensor([2, 0, 3, 1])
-    logits, relabelled = net(observation), net(permuted(observation, order, k, observe_tasks))
+    context = 10 if observe_scenario else 5
+    logits, relabelled = net(observation), net(permuted(observation, order, k, context))
     motion = sum(env.action_branches.nvec[:3])
     torch.testing.assert_close(relabelled[..., :motion], logits[..., :motion], rtol=1e-5, atol=1e-6)
     offload = logits[..., motion:motion + 2 * k].unflatten(-1, (k, 2))
@@ -103,8 +106,33 @@ def test_a_mix_of_k_clones_one_set_actor_which_is_scored_on_a_family_of_another_
     assert result.held_out.seeds == (0, 0) and len(result.held_out["optimality"]) == 2
     save_policy(tmp_path / "policy.pt", learned.policy, actor, scenario, {"seed": 0})
     policy, observe = scored_policy(str(tmp_path / "policy.pt"), "crowded")
-    rows = score(policy, "crowded", observe)
+    rows = score(policy, "crowded", **observe)
     assert len(rows) == 10 and all(0 < row["optimality"] <= 1 + 1e-6 for row in rows)
+
+
+@pytest.mark.long(25)
+def test_a_mix_of_families_clones_one_policy_that_observes_and_is_scored_on_each(tmp_path):
+    """imitation.families=[default, strict_rate] with env.observe_scenario: one set actor learns both scenarios'
+    optima, the curve has each part's score, and its policy file is scored on strict_rate (r_min = 1, which it
+    observes); the same policy without the scenario in its observation is refused there, naming r_min."""
+    from rsma_torchrl.benchmark import score, scored_policy
+    from rsma_torchrl.objectives.policy_file import save_policy
+
+    scenario = ScenarioConfig(observe_tasks=True, observe_scenario=True)
+    config = ImitationConfig(layouts=2, bc_steps=40, dagger_rounds=1, dagger_steps=10, held_out=1, batch_size=32,
+                             num_gts=(2,), families=("default", "strict_rate"))
+    actor = SetActorConfig(width=32)
+    learned = imitate(scenario, actor, config, seed=0, log=lambda row: None)
+    last = learned.curve[-1]
+    assert last["optimality"] == pytest.approx((last["optimality_default_k2"] + last["optimality_strict_rate_k2"]) / 2)
+    save_policy(tmp_path / "policy.pt", learned.policy, actor, scenario, {"seed": 0})
+    policy, observe = scored_policy(str(tmp_path / "policy.pt"), "strict_rate")
+    assert observe == {"observe_tasks": True, "observe_scenario": True}
+    rows = score(policy, "strict_rate", **observe)  # a return below 0 is possible: C10's penalties
+    assert len(rows) == 10 and all(-10 < row["optimality"] <= 1 + 1e-6 for row in rows)
+    save_policy(tmp_path / "blind.pt", learned.policy, actor, scenario.replace(observe_scenario=False), {"seed": 0})
+    with pytest.raises(ValueError, match="r_min=0.2, the family 1.0"):
+        scored_policy(str(tmp_path / "blind.pt"), "strict_rate")
 
 
 def test_a_mix_of_k_refuses_a_fixed_size_actor_before_any_solve(monkeypatch):
@@ -117,3 +145,5 @@ def test_a_mix_of_k_refuses_a_fixed_size_actor_before_any_solve(monkeypatch):
         imitate(ScenarioConfig(observe_tasks=True), MlpActorConfig(), config, seed=0, log=lambda row: None)
     with pytest.raises(ValueError, match=r"imitation.num_gts=\(2, 2\) is invalid: must be a list of distinct"):
         ImitationConfig(num_gts=(2, 2))
+    with pytest.raises(ValueError, match=r"imitation.families=\('nowhere',\) is invalid: must be a list of distinct"):
+        ImitationConfig(families=("nowhere",))

@@ -76,16 +76,18 @@ def same_parameters(a, b) -> bool:
         (["loss=dqn", "loss.eps_init=2"], "loss.eps_init=2"),
         (["loss=dqn", "loss.eps_steps=0"], "loss.eps_steps=0"),
         (["loss=dqn", "loss.double_dqn=maybe"], "loss.double_dqn='maybe'"),
-        (["loss=ppo", "loss.epochs=0"], "loss.epochs=0"),
-        (["loss=ppo", "loss.clip_epsilon=0"], "loss.clip_epsilon=0"),
-        (["loss=ppo", "loss.gae_lambda=-0.1"], "loss.gae_lambda=-0.1"),
-        (["loss=ppo", "loss.max_grad_norm=0"], "loss.max_grad_norm=0"),
-        (["loss=ppo", "loss.minibatch_size=abc"], "loss.minibatch_size='abc'"),
+        (["loss=ppo", "actor=mlp", "loss.epochs=0"], "loss.epochs=0"),
+        (["loss=ppo", "actor=mlp", "loss.clip_epsilon=0"], "loss.clip_epsilon=0"),
+        (["loss=ppo", "actor=mlp", "loss.gae_lambda=-0.1"], "loss.gae_lambda=-0.1"),
+        (["loss=ppo", "actor=mlp", "loss.max_grad_norm=0"], "loss.max_grad_norm=0"),
+        (["loss=ppo", "actor=mlp", "loss.minibatch_size=abc"], "loss.minibatch_size='abc'"),
         (["optim.n_steps=0"], "optim.n_steps=0"),
         (["loss.num_critics=0"], "loss.num_critics=0"),
         (["loss.critic_pairs=some"], "loss.critic_pairs='some' is invalid: must be one of ('none', 'flight', 'all')"),
         (["loss.critic_combine=max"], "loss.critic_combine='max' is invalid: must be one of ('min', 'mean')"),
-        (["loss=ppo", "optim.n_steps=3"], "optim.n_steps=3 is invalid: must be 1 with loss=ppo"),
+        (["loss=ppo", "actor=mlp", "optim.n_steps=3"], "optim.n_steps=3 is invalid: must be 1 with loss=ppo"),
+        (["loss=ppo"], "actor=diffusion is invalid: must be one of ('mlp', 'set') with loss=ppo: PPORS's policy"),
+        (["loss=dqn", "actor=set"], "actor=set is invalid: must be one of ('diffusion', 'mlp') with loss=dqn"),
         (["actor.logit_bound=0"], "actor.logit_bound=0"),
         (["actor=mlp", "actor.logit_bound=-2"], "actor.logit_bound=-2"),
         (["actor.logit_scale=0"], "actor.logit_scale=0"),
@@ -345,7 +347,7 @@ def test_the_saturation_penalty_is_a_loss_term_of_every_sample_only_when_set(rec
 
 @pytest.mark.parametrize("name, paper", [
     ("gdrs_tuned", []), ("dqnrs_tuned", ["loss=dqn"]),
-    ("ppors_tuned", ["loss=ppo", "actor=mlp"]),
+    ("ppors_tuned", ["loss=ppo", "actor=mlp", "actor=mlp"]),
 ])
 def test_a_named_tuned_agent_is_its_paper_agent_with_other_options(recipe_config, name, paper):
     tuned, reference = recipe_config(f"agent={name}"), recipe_config(*paper)

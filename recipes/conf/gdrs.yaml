@@ -1,5 +1,5 @@
 # GDRS: discrete SAC with the diffusion actor on the default scenario, the paper's hyperparameters.
-# Swap the agent from the command line: loss=dqn, loss=ppo, actor=mlp (SAC ablation).
+# Swap the agent from the command line: loss=dqn, loss=ppo actor=mlp, actor=mlp (SAC ablation).
 # GDRS-Random / GDFD / GDNO: env.decoding=random / env.access=fdma / env.access=noma.
 # Every section below the run's own fields is a typed config, each field documented where it is defined:
 # envs/config.py (ScenarioConfig), objectives/configs.py (DiffusionActorConfig, MlpActorConfig, SacLossConfig,

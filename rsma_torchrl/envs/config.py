@@ -69,7 +69,7 @@ TASK_RANGE = (1e-3, 1e9)
 SPLIT_RATIO_MIN = 1e-3
 MAX_POWER_LEVELS = 21
 # fields that change what the agent observes and nothing of the system: the DP optimum does not depend on them
-OBSERVATION_FIELDS = ("observe_tasks",)
+OBSERVATION_FIELDS = ("observe_tasks", "observe_scenario")
 
 _TUPLE_FIELDS = (
     "split_ratios",
@@ -113,7 +113,7 @@ def _ranges_doc() -> str:
         f"{MAX_OPTIMAL_MESSAGES} messages); layout: one of {LAYOUTS}",
         "    gt_positions, task_cycles, task_data: layout='explicit' only; num_gts finite (x, y) points in "
         "the area and num_gts values in the task ranges' bounds",
-        "    observe_tasks: true or false",
+        "    observe_tasks, observe_scenario: true or false",
     ]
     return "\n".join(rows)
 
@@ -183,6 +183,8 @@ class ScenarioConfig(Checked):
     task_cycles: tuple[float, ...] | None = None
     task_data: tuple[float, ...] | None = None
     observe_tasks: bool = False  # observation: also C_k and D_k, scaled by their ranges (cross-layout policies)
+    observe_scenario: bool = False  # observation: also B, f_u, f_gt, P_max and r_min, each x / (x + its default)
+    #                                 (envs/observation.py: one policy across the benchmark families' scenarios)
 
     SECTION = "ScenarioConfig"
 
@@ -215,7 +217,8 @@ class ScenarioConfig(Checked):
             self._set(name, float(value))
         for name, allowed in _STRING_FIELDS.items():
             self._require(isinstance(getattr(self, name), str), name, f"must be one of {allowed}")
-        self._require(isinstance(self.observe_tasks, bool), "observe_tasks", "must be true or false")
+        for name in OBSERVATION_FIELDS:
+            self._require(isinstance(getattr(self, name), bool), name, "must be true or false")
         for name in ("split_ratios", "power_levels", "task_cycles_range", "task_data_range"):
             self._set(name, self._numbers(name, getattr(self, name), "must be a sequence of numbers"))
         for name in ("task_cycles", "task_data"):

@@ -81,13 +81,15 @@ class _Part:
 def imitate(scenario: ScenarioConfig, actor: ActorConfig, config: ImitationConfig, seed: int, mish: str = "fast",
             log: Callable[[dict], None] = print, processes: int = 1, ray_address: str | None = None) -> Imitation:
     """Clone the DP's episodes, then run DAgger's rounds; keeps the last stage, or the best on the validation
-    layouts. With ``config.num_gts`` (a mix of K, the set actor) every K is a part with its own layouts, expert
-    and buffer; a gradient step averages one batch of each part's, and the held-out score is the parts' mean.
+    layouts. With ``config.num_gts`` or ``config.families`` (a mix of K or of scenarios, the set actor) every
+    scenario is a part with its own layouts, expert and buffer; a gradient step averages one batch of each part's,
+    and the held-out score is the parts' mean.
     With ``processes`` > 1 (or a Ray cluster's ``ray_address``) the DP experts and the held-out and validation
     layouts' allocation tables are solved side by side (``solvers.parallel``); the results are the same."""
     torch.manual_seed(seed)
     start = time.perf_counter()
-    scenarios = [scenario.replace(num_gts=k) for k in config.num_gts] or [scenario]
+    labelled = config.scenarios(scenario)
+    scenarios = list(labelled.values())
     envs = [layouts_env(cfg, config.demonstration_seeds) for cfg in scenarios]
     check_shared(envs, actor)
     if processes > 1 or ray_address is not None:  # the optima's tables, side by side (the experts' come below)
@@ -141,7 +143,7 @@ def imitate(scenario: ScenarioConfig, actor: ActorConfig, config: ImitationConfi
                "optimality": sum(m["optimality"] for m, _ in judged) / len(parts),
                "optimality_worst": min(m["optimality_worst"] for m, _ in judged), "wall_s": time.perf_counter() - start}
         if len(parts) > 1:
-            row |= {f"optimality_k{cfg.num_gts}": m["optimality"] for cfg, (m, _) in zip(scenarios, judged)}
+            row |= {f"optimality_{label}": m["optimality"] for label, (m, _) in zip(labelled, judged)}
         if config.validation:
             row["validation"] = sum(evaluate(part.acting, part.validation, optima=part.validation_optima)[0]
                                     ["optimality"] for part in parts) / len(parts)

@@ -9,6 +9,7 @@ from hydra.core.config_store import ConfigStore
 
 from rsma_torchrl.benchmark import FAMILIES
 from rsma_torchrl.checked import MAX_SEED, Checked
+from rsma_torchrl.envs.config import OBSERVATION_FIELDS, ScenarioConfig
 from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
 from rsma_torchrl.trainers.hydra_config import checked_node
 from rsma_torchrl.trainers.training_config import MAX_THREADS
@@ -43,6 +44,9 @@ class ImitationConfig(Checked):
     validation_seed: int = FIRST_VALIDATION_SEED
     num_gts: tuple[int, ...] = ()  # a mix of K (actor=set, whose weights act at any K): the scenario at each K,
     #                                each with these layouts, held-out and validation seeds; () is env.num_gts alone
+    families: tuple[str, ...] = ()  # a mix of the benchmark families' scenarios (actor=set): each family's scenario
+    #                                 (at each K of num_gts, or its own K) in place of env's, bar what env observes
+    #                                 (env.observe_scenario=true lets the policy tell them apart); () is env alone
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "num_gts", tuple(self.num_gts))
@@ -50,6 +54,10 @@ class ImitationConfig(Checked):
                 len(set(self.num_gts)) != len(self.num_gts):
             self._fail("num_gts", "must be a list of distinct integers in [1, 100] (the scenario's num_gts range), "
                        "or empty for env.num_gts alone")
+        object.__setattr__(self, "families", tuple(self.families))
+        if any(f not in FAMILIES for f in self.families) or len(set(self.families)) != len(self.families):
+            self._fail("families", f"must be a list of distinct benchmark families ({sorted(FAMILIES)}), or empty "
+                       "for env alone")
         self._integer("layouts", 1, 100_000)
         self._integer("first_seed", 0, MAX_SEED - self.layouts)
         self._integer("bc_steps", 0)
@@ -84,6 +92,14 @@ class ImitationConfig(Checked):
     @property
     def validation_seeds(self) -> range:
         return range(self.validation_seed, self.validation_seed + self.validation)
+
+    def scenarios(self, env: ScenarioConfig) -> dict[str, ScenarioConfig]:
+        """The run's parts by label: ``env`` (or each of ``families``' scenarios, observing what env observes) at
+        each K of ``num_gts`` (or its own K); the label ``k<K>``, or ``<family>_k<K>`` in a mix of families."""
+        bases = {name: FAMILIES[name].scenario.replace(**{f: getattr(env, f) for f in OBSERVATION_FIELDS})
+                 for name in self.families} or {"": env}
+        return {f"{name}_k{k}" if name else f"k{k}": base.replace(num_gts=k)
+                for name, base in bases.items() for k in (self.num_gts or (base.num_gts,))}
 
     def deterministic_round(self, round_index: int) -> bool:
         """Whether DAgger round ``round_index`` (0-based) runs the policy's deterministic action."""

@@ -190,6 +190,8 @@ class OptimConfig(Checked):
 ACTOR_CONFIGS = {"diffusion": DiffusionActorConfig, "mlp": MlpActorConfig, "set": SetActorConfig}
 LOSS_CONFIGS = {"sac": SacLossConfig, "dqn": DqnLossConfig, "ppo": PpoLossConfig}
 ActorConfig = DiffusionActorConfig | MlpActorConfig | SetActorConfig
+# the actors each loss can train; DQN has no actor (its Q-network is an MLP) and leaves the actor section unread
+LOSS_ACTORS = {"sac": ("diffusion", "mlp", "set"), "ppo": ("mlp", "set"), "dqn": ("diffusion", "mlp")}
 LossConfig = SacLossConfig | DqnLossConfig | PpoLossConfig
 
 
@@ -199,6 +201,14 @@ def actor_config(values: dict[str, Any]) -> ActorConfig:
     if name not in ACTOR_CONFIGS:
         raise ValueError(f"actor.name={name!r} is invalid: must be one of {tuple(ACTOR_CONFIGS)}")
     return ACTOR_CONFIGS[name].from_dict(values)
+
+
+def check_loss_actor(loss: str, actor: str) -> None:
+    """Refuse, naming actor, an actor that ``loss`` cannot train (``LOSS_ACTORS``)."""
+    if actor not in LOSS_ACTORS[loss]:
+        hint = {"ppo": ": PPORS's policy is an MLP (python recipes/ppo.py, or actor=mlp)",
+                "dqn": ": DQNRS's Q-network is an MLP over the flat observation"}[loss]
+        raise ValueError(f"actor={actor} is invalid: must be one of {LOSS_ACTORS[loss]} with loss={loss}{hint}")
 
 
 def loss_config(values: dict[str, Any]) -> LossConfig:

@@ -15,30 +15,48 @@ from rsma_torchrl.modules.diffusion import ChainNoise, DiffusionActor, NoiseMarg
 from rsma_torchrl.modules.distribution import FactorizedCategorical
 from rsma_torchrl.modules.networks import SoftBound, mlp_logits
 from rsma_torchrl.modules.set_actor import SetLogits
-from rsma_torchrl.objectives.configs import ActorConfig, DiffusionActorConfig, SetActorConfig
+from rsma_torchrl.objectives.configs import ActorConfig, DiffusionActorConfig, MlpActorConfig, SetActorConfig
 
 SATURATION_KEY = "saturation"  # where the loss's diffusion actor writes its chain's saturation term
 
 
 def make_policy(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), return_log_prob: bool = False,
                 mish: str = "torch", population: int = 1) -> ProbabilisticActor:
-    """ProbabilisticActor: logits from the DiffusionActor (GDRS, fresh chain noise: collection's) or an MLP, as
-    ``actor`` says, then FactorizedCategorical; ``population`` independent actors on member-major batches
-    (``modules.population``)."""
-    obs_dim = env.observation_spec["observation"].shape[-1]
-    nvec = env.action_branches.nvec
-    if isinstance(actor, SetActorConfig):
-        logits = set_logits(env, actor, mish, population)
-    elif isinstance(actor, DiffusionActorConfig):
-        chain = ReverseDiffusion(obs_dim, sum(nvec), actor.denoising_steps, actor.beta_min, actor.beta_max,
-                                 mish=mish, population=population, x0_bound=actor.logit_bound,
-                                 logit_scale=actor.logit_scale, learn_logit_scale=actor.learn_logit_scale,
-                                 eps_tanh=actor.eps_tanh, saturation_penalty=actor.saturation_penalty,
-                                 hidden=actor.hidden_width)
-        logits = DiffusionActor(chain, ChainNoise())
-    else:
-        logits = mlp_logits(obs_dim, nvec, mish=mish, population=population, logit_bound=actor.logit_bound)
-    return _categorical_actor(env, logits, return_log_prob)
+    """ProbabilisticActor: logits from the network ``actor`` names (``ACTOR_LOGITS``: the DiffusionActor of GDRS,
+    fresh chain noise: collection's; an MLP; the set actor), then FactorizedCategorical; ``population``
+    independent actors on member-major batches (``modules.population``)."""
+    return _categorical_actor(env, ACTOR_LOGITS[actor.name](env, actor, mish, population), return_log_prob)
+
+
+def diffusion_logits(env: RsmaMecEnv, actor: DiffusionActorConfig, mish: str, population: int) -> TensorDictModule:
+    """observation -> logits by GDRS's reverse diffusion chain (``DiffusionActor``), fresh noise at every call."""
+    chain = ReverseDiffusion(env.observation_spec["observation"].shape[-1], sum(env.action_branches.nvec),
+                             actor.denoising_steps, actor.beta_min, actor.beta_max,
+                             mish=mish, population=population, x0_bound=actor.logit_bound,
+                             logit_scale=actor.logit_scale, learn_logit_scale=actor.learn_logit_scale,
+                             eps_tanh=actor.eps_tanh, saturation_penalty=actor.saturation_penalty,
+                             hidden=actor.hidden_width)
+    return DiffusionActor(chain, ChainNoise())
+
+
+def set_logits(env: RsmaMecEnv, actor: SetActorConfig, mish: str, population: int) -> TensorDictModule:
+    """observation -> logits by ``SetLogits`` for the env's branches; one actor only (``population`` 1)."""
+    if population != 1:
+        raise ValueError(f"population={population} is invalid with actor=set: the set actor trains one member at a "
+                         "time (population=1)")
+    branches = env.action_branches
+    k = env.config.num_gts
+    net = SetLogits(env.config.observe_tasks, branches.nvec[:3], branches.nvec[3], branches.nvec[3 + k],
+                    width=actor.width, mish=mish, observe_scenario=env.config.observe_scenario)
+    if actor.logit_bound is not None:
+        net = nn.Sequential(net, SoftBound(actor.logit_bound))
+    return TensorDictModule(net, in_keys=["observation"], out_keys=["logits"])
+
+
+def flat_mlp_logits(env: RsmaMecEnv, actor: MlpActorConfig, mish: str, population: int) -> TensorDictModule:
+    """observation -> logits by an MLP over the flat observation (PPORS's policy, the SAC ablation's actor)."""
+    return mlp_logits(env.observation_spec["observation"].shape[-1], env.action_branches.nvec, mish=mish,
+                      population=population, logit_bound=actor.logit_bound)
 
 
 def check_shared(envs: Sequence[RsmaMecEnv], actor: ActorConfig) -> None:
@@ -51,12 +69,13 @@ def check_shared(envs: Sequence[RsmaMecEnv], actor: ActorConfig) -> None:
 
     def shapes(env: RsmaMecEnv) -> tuple:
         k, nvec = env.config.num_gts, env.action_branches.nvec
-        return tuple(nvec[:3]), nvec[3], nvec[3 + k], env.config.observe_tasks
+        return tuple(nvec[:3]), nvec[3], nvec[3 + k], env.config.observe_tasks, env.config.observe_scenario
 
     differ = [env.config.num_gts for env in envs[1:] if shapes(env) != shapes(envs[0])]
     if differ:
         raise ValueError(f"num_gts={differ} is invalid beside num_gts={envs[0].config.num_gts} for one set actor: "
-                         "their motion branches, GT options or observed tasks differ")
+                         "their motion branches, GT options or observation fields (observe_tasks, observe_scenario) "
+                         "differ")
 
 
 def shared_policies(envs: Sequence[RsmaMecEnv], actor: ActorConfig, mish: str = "torch") -> list[ProbabilisticActor]:
@@ -67,18 +86,8 @@ def shared_policies(envs: Sequence[RsmaMecEnv], actor: ActorConfig, mish: str = 
     return [first, *(_categorical_actor(env, logits, False) for env in envs[1:])]
 
 
-def set_logits(env: RsmaMecEnv, actor: SetActorConfig, mish: str, population: int) -> TensorDictModule:
-    """observation -> logits by ``SetLogits`` for the env's branches; one actor only (``population`` 1)."""
-    if population != 1:
-        raise ValueError(f"population={population} is invalid with actor=set: the set actor trains one member at a "
-                         "time (population=1)")
-    branches = env.action_branches
-    k = env.config.num_gts
-    net = SetLogits(env.config.observe_tasks, branches.nvec[:3], branches.nvec[3], branches.nvec[3 + k],
-                    width=actor.width, mish=mish)
-    if actor.logit_bound is not None:
-        net = nn.Sequential(net, SoftBound(actor.logit_bound))
-    return TensorDictModule(net, in_keys=["observation"], out_keys=["logits"])
+# an actor kind: its config in objectives.configs.ACTOR_CONFIGS, its network here, the losses it fits in LOSS_ACTORS
+ACTOR_LOGITS = {"diffusion": diffusion_logits, "mlp": flat_mlp_logits, "set": set_logits}
 
 
 def diffusion_chain(policy: TensorDictModuleBase) -> ReverseDiffusion | None:

@@ -1,4 +1,4 @@
-"""PPORS: TorchRL's stock ClipPPOLoss + GAE with an MLP policy over the factorised action."""
+"""PPORS: TorchRL's stock ClipPPOLoss + GAE with an MLP (or the set actor's) policy over the factorised action."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from torchrl.objectives.value import GAE
 from rsma_torchrl.envs.rsma_mec import RsmaMecEnv
 from rsma_torchrl.modules.networks import state_value
 from rsma_torchrl.objectives.agent import Agent
-from rsma_torchrl.objectives.configs import ActorConfig, MlpActorConfig, OptimConfig, PpoLossConfig, SetActorConfig
+from rsma_torchrl.objectives.configs import ActorConfig, MlpActorConfig, OptimConfig, PpoLossConfig, check_loss_actor
 from rsma_torchrl.objectives.critics import StateValueCritic
 from rsma_torchrl.objectives.evaluation_policy import EvaluationPolicy
 from rsma_torchrl.objectives.policies import make_policy
@@ -20,12 +20,11 @@ def make_ppo(env: RsmaMecEnv, actor: ActorConfig = MlpActorConfig(), loss: PpoLo
     """Clipped PPO; the GAE module is returned in ``extras['advantage']`` for the recipe to apply per batch.
 
     A population's minibatches are [P, B] (P = ``population``); advantages are normalised over each
-    member's row (``normalize_advantage_exclude_dims=(0,)``), never across members. The policy is the set actor
-    with ``actor=set``, else an MLP (also for actor=diffusion, which PPORS has always read as an MLP with the
-    diffusion config's ``logit_bound``: its committed runs did so, and a name never changes meaning).
+    member's row (``normalize_advantage_exclude_dims=(0,)``), never across members. The policy is ``actor``: the
+    MLP or the set actor (``LOSS_ACTORS``; the diffusion actor is refused by name).
     """
-    policy_actor = actor if isinstance(actor, SetActorConfig) else MlpActorConfig(logit_bound=actor.logit_bound)
-    policy = make_policy(env, policy_actor, return_log_prob=True, mish=mish, population=population)
+    check_loss_actor("ppo", actor.name)
+    policy = make_policy(env, actor, return_log_prob=True, mish=mish, population=population)
     value = state_value(env.observation_spec["observation"].shape[-1], mish=mish, population=population).to(env.device)
     ppo = ClipPPOLoss(policy, value, clip_epsilon=loss.clip_epsilon, entropy_coeff=loss.entropy_coeff,
                       critic_coeff=loss.critic_coeff, normalize_advantage=True,

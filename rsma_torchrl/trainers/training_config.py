@@ -13,7 +13,14 @@ from omegaconf import DictConfig, OmegaConf
 from rsma_torchrl.checked import MAX_SEED, Checked, fail
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
-from rsma_torchrl.objectives.configs import ActorConfig, LossConfig, OptimConfig, actor_config, loss_config
+from rsma_torchrl.objectives.configs import (
+    ActorConfig,
+    LossConfig,
+    OptimConfig,
+    actor_config,
+    check_loss_actor,
+    loss_config,
+)
 from rsma_torchrl.path_names import check_path_name
 from rsma_torchrl.solvers.solvability import DETERMINISTIC_DECODINGS
 from rsma_torchrl.trainers.sections import (
@@ -85,6 +92,7 @@ class TrainingConfig(Checked):
 
     def _check_sections(self) -> None:
         evaluation, loss = self.eval, self.loss
+        check_loss_actor(loss.name, self.actor.name)
         if evaluation.ema_decay and loss.name != "sac":
             fail("eval.ema_decay", evaluation.ema_decay, "must be 0 unless loss=sac (the SAC actor's "
                  "weights are averaged for evaluation)")
