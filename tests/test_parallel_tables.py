@@ -31,6 +31,7 @@ def test_experts_and_tables_solved_in_two_processes_are_those_solved_here(tmp_pa
 
 def test_pool_map_keeps_order_and_refuses_a_bad_process_count():
     assert pool_map(divmod, [(7, 2), (9, 4)]) == [(3, 1), (2, 1)]
+    assert layouts_placements(ScenarioConfig(), range(0)) == []  # imitate's validation layouts, when there are none
     with pytest.raises(ValueError, match="processes=0 is invalid: must be an integer >= 1"):
         pool_map(divmod, [], processes=0)
     with pytest.raises(ValueError, match="processes=0 is invalid: must be an integer >= 1"):

@@ -40,7 +40,9 @@ def _pinned(cfg: ScenarioConfig) -> ScenarioConfig:
 
 def layouts_placements(cfg: ScenarioConfig, seeds: Sequence[int]) -> list[PlacementJob]:
     """The (scenario, placement) whose allocation table ``eval_optima`` of ``layouts_env(cfg, seeds)`` reads for
-    each seed, without building the env."""
+    each seed, without building the env; none for no seeds (a run without validation layouts)."""
+    if not seeds:
+        return []
     return [(_pinned(cfg), one) for one in placements(fixed_layouts(cfg, list(seeds), "cpu"))]
 
 
