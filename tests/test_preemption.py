@@ -19,7 +19,7 @@ EXIT_BOUND_S = 30  # one collector batch of a tiny run, its checkpoint and the i
 RUNS = {
     "sac": ["episodes=12", "optim.updates_per_transition=10"],
     "population": ["episodes=12", "optim.updates_per_transition=10", "population=2"],
-    "ppo": ["episodes=24", "loss=ppo", "loss.steps_per_batch=10", "loss.minibatch_size=5"],
+    "ppo": ["episodes=24", "loss=ppo", "actor=mlp", "loss.steps_per_batch=10", "loss.minibatch_size=5"],
 }
 
 
