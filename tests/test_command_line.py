@@ -27,18 +27,39 @@ REFUSALS = [
 ]
 
 
-@pytest.mark.long(60)
-@pytest.mark.parametrize("recipe, option, line", REFUSALS, ids=[r[0] for r in REFUSALS])
-def test_every_recipe_refuses_an_invalid_option_in_one_line(tmp_path, recipe, option, line):
+# runs each recipe as ``python recipes/<name> ...`` would, one after another in one interpreter (one import of torch
+# for all nine, not nine): its exit code and what it printed on stderr
+EACH_RECIPE = """
+import contextlib, io, json, runpy, sys
+from hydra.core.global_hydra import GlobalHydra
+results = []
+for recipe, arguments in json.loads(sys.argv[1]):
+    sys.argv, stderr, code = [recipe, *arguments], io.StringIO(), None
+    with contextlib.redirect_stderr(stderr):
+        try:
+            runpy.run_path(recipe, run_name="__main__")
+        except SystemExit as exit:
+            code = exit.code
+    GlobalHydra.instance().clear()
+    results.append([code, stderr.getvalue()])
+print(json.dumps(results))
+"""
+
+
+@pytest.mark.long(30)
+def test_every_recipe_refuses_an_invalid_option_in_one_line(tmp_path):
     env = {**os.environ, "OMP_NUM_THREADS": "1", "MINARI_DATASETS_PATH": str(tmp_path / "minari"),
            "RSMA_TORCHRL_CACHE": str(tmp_path / "cache")}
     env.pop("HYDRA_FULL_ERROR", None)
-    cmd = [sys.executable, str(ROOT / "recipes" / recipe), f"hydra.run.dir={tmp_path / 'run'}",
-           f"hydra.sweep.dir={tmp_path / 'sweep'}", *option.split()]
-    proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 2, proc.stderr[-2000:]
-    assert proc.stderr.strip().startswith(line) and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
-    assert "Traceback" not in proc.stderr
+    where = [f"hydra.run.dir={tmp_path / 'run'}", f"hydra.sweep.dir={tmp_path / 'sweep'}"]
+    runs = [[str(ROOT / "recipes" / recipe), [*where, *option.split()]] for recipe, option, _ in REFUSALS]
+    proc = subprocess.run([sys.executable, "-c", EACH_RECIPE, json.dumps(runs)], cwd=ROOT, env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    for (recipe, _, line), (code, stderr) in zip(REFUSALS, json.loads(proc.stdout.strip().splitlines()[-1])):
+        assert code == 2, (recipe, stderr[-2000:])
+        assert stderr.strip().startswith(line) and len(stderr.strip().splitlines()) == 1, (recipe, stderr)
+        assert "Traceback" not in stderr, recipe
     assert not (tmp_path / "minari").exists() and not (tmp_path / "cache").exists()  # refused before any solve
 
 
