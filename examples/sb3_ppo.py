@@ -19,6 +19,7 @@ import numpy as np
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.logger import Logger
 
 from rsma_torchrl.benchmark import FAMILIES, gym_id, save_scores, score_gym
 
@@ -39,6 +40,7 @@ def main() -> list[dict]:
     torch.set_num_threads(1)
     envs = make_vec_env(lambda: gym.make(gym_id(args.family)), n_envs=args.num_envs, seed=args.seed)
     model = PPO("MlpPolicy", envs, gamma=args.gamma, seed=args.seed, device="cpu", verbose=0)
+    model.set_logger(Logger(None, []))  # SB3's own would leave an empty SB3-<date> folder in the temp dir each run
     start = time.perf_counter()
     model.learn(args.total_timesteps)
     minutes = (time.perf_counter() - start) / 60
