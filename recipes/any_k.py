@@ -1,7 +1,7 @@
 """One policy for any number of terminals, judged against the optimum across K: results/any_k/'s tables and plot.
 
     python recipes/any_k.py --judge 4 6 --runs set-k3-5-8 set-k3   # at K no family uses -> results/any_k/extra_k.csv
-    python recipes/any_k.py --table             # -> results/any_k/layouts.csv, summary.csv, optimality_vs_k.png
+    python recipes/any_k.py --table    # -> results/any_k/layouts.csv, summary.csv, comparisons.csv, optimality_vs_k.png
 
 Every run under ``results/any_k/<run>/seed_<i>/`` is a set actor cloned by recipes/imitate.py (``actor=set``, its
 ``imitation.num_gts`` the trained K). ``--judge K ...`` scores each run's policy file, alone and with each slot's
@@ -11,8 +11,8 @@ layouts (env seeds 5000-5009) of the run's scenario at each K, each against its 
 (``results/benchmark/scores/<family>/any-k-<run>[-exact].csv``), the families' keys' ``centroid`` and
 ``centroid-exact`` and the per-K MLP clones where they exist: one row per (method, training seed, family, K,
 layout) with its optimality; the summary per (method, family) has the mean with its 95 % t interval, the worst
-layout and the difference from ``centroid-exact`` paired by layout; the plot is optimality against K with the
-trained K marked.
+layout and the difference from ``centroid-exact`` paired by layout; comparisons.csv has the ``COMPARISONS``, paired
+by layout; the plot is optimality against K with the trained K marked.
 """
 
 from __future__ import annotations
@@ -41,6 +41,15 @@ from rsma_torchrl.trainers.provenance import clean_commit  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parents[1] / "results" / "any_k"
 PER_K_CLONES = {"default": "cloned-mlp-500", "crowded": "cloned-mlp-500-k5"}  # the MLP cloned at the family's K
+# (a method, the one it is set against): comparisons.csv has a - b paired by layout on every family both were judged
+# on, alone and with the exact allocation (each name + "-exact")
+COMPARISONS = (
+    ("any-k-families-set-k3-5-8", "any-k-set-k3-5-8"),  # one policy for three scenarios - the one for each scenario
+    ("any-k-set-k3-5-8", "any-k-set-k3"),  # the mix of K - K = 3 alone
+    ("any-k-set-k3-5-8", "cloned-mlp-500"),  # the set actor - the MLP cloned at K = 3 (500 layouts)
+    ("any-k-set-k3-5-8", "cloned-mlp-500-k5"),  # the set actor - the MLP cloned at K = 5 (500 layouts)
+    ("any-k-families-set-k3-5-8", "centroid-exact"),
+)
 
 
 def runs() -> dict[str, list[Path]]:
@@ -146,6 +155,24 @@ def summary(rows: list[dict]) -> list[dict]:
     return out
 
 
+def comparisons(rows: list[dict]) -> list[dict]:
+    """``COMPARISONS``' paired differences (points of each layout's optimum) on every family where both were judged,
+    alone and with the exact allocation (centroid-exact is set against both)."""
+    out = []
+    for first, second in COMPARISONS:
+        for suffix in ("", "-exact"):
+            a, b = first + suffix, second if second == "centroid-exact" else second + suffix
+            for family_name, group in group_rows(rows, ["family"]).items():
+                methods = {r["method"] for r in group}
+                if a not in methods or b not in methods:
+                    continue
+                diff = paired_difference(group, "optimality", {"method": a}, {"method": b}, pair_on=("layout_seed",))
+                out.append({"method": a, "against": b, "family": family_name[0], "num_gts": group[0]["num_gts"],
+                            "layouts": diff["n"], "difference": 100 * diff["mean"], "ci_low": 100 * diff["ci_low"],
+                            "ci_high": 100 * diff["ci_high"]})
+    return out
+
+
 def plot(table: list[dict], path: Path) -> None:
     """Mean optimality (95 % CI bars) against K per method, default-scenario families and judged K only, the
     trained K of each any-K run marked."""
@@ -188,6 +215,7 @@ def main() -> None:
         write_csv(rows, RESULTS / "layouts.csv")
         table = summary(rows)
         write_csv(table, RESULTS / "summary.csv")
+        write_csv(comparisons(rows), RESULTS / "comparisons.csv")
         plot(table, RESULTS / "optimality_vs_k.png")
         print(RESULTS / "summary.csv")
 

@@ -17,7 +17,8 @@ def any_k_recipe():
 
 def test_the_committed_any_k_tables_come_out_of_the_committed_results(tmp_path, monkeypatch):
     """recipes/any_k.py --table from the committed runs, saved scores and extra_k.csv (read through links, written
-    to a temporary directory): layouts.csv and summary.csv byte for byte, centroid-exact on every family."""
+    to a temporary directory): layouts.csv, summary.csv and comparisons.csv byte for byte, centroid-exact on every
+    family."""
     recipe = any_k_recipe()
     committed = ROOT / "results" / "any_k"
     for entry in committed.iterdir():
@@ -27,7 +28,8 @@ def test_the_committed_any_k_tables_come_out_of_the_committed_results(tmp_path, 
     rows = recipe.table_rows()
     recipe.write_csv(rows, tmp_path / "layouts.csv")
     recipe.write_csv(recipe.summary(rows), tmp_path / "summary.csv")
-    for name in ("layouts.csv", "summary.csv"):
+    recipe.write_csv(recipe.comparisons(rows), tmp_path / "comparisons.csv")
+    for name in ("layouts.csv", "summary.csv", "comparisons.csv"):
         assert (tmp_path / name).read_bytes() == (committed / name).read_bytes(), name
     summary = read_csv(committed / "summary.csv")
     families = {r["family"] for r in summary}
