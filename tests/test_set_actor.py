@@ -45,6 +45,26 @@ def test_relabelling_the_gts_permutes_their_logits_and_leaves_the_motion(observe
                                rtol=1e-5, atol=1e-6)
 
 
+def test_the_per_gt_view_is_the_flat_observations_parts_under_their_own_specs():
+    """PerGtObservation: gt_features [K, 5] hold each GT's position / area, its task progress, C_k and D_k scaled;
+    context [10] the UAV's and slot's five and the scenario's five (0.5 each at the paper's values); the specs
+    check with torchrl's check_env_specs."""
+    from torchrl.envs.utils import check_env_specs
+
+    from rsma_torchrl.envs.per_gt import with_per_gt_observation
+
+    cfg = ScenarioConfig(num_gts=4, observe_tasks=True, observe_scenario=True)
+    env = with_per_gt_observation(RsmaMecEnv(cfg, batch_size=3, seed=0))
+    check_env_specs(env)
+    step = env.rollout(3)["next"]
+    gts, context = step["gt_features"], step["context"]
+    assert gts.shape == (3, 3, 4, 5) and context.shape == (3, 3, 10)
+    torch.testing.assert_close(gts[..., :2], step["gt_position"] / cfg.area_x)
+    torch.testing.assert_close(gts[..., 2], step["task_progress"])
+    torch.testing.assert_close(gts[..., 4], (step["task_data"] - 1000.0) / 500.0)
+    assert context[..., 5:].eq(0.5).all() and torch.equal(context[..., :5], step["observation"][..., 8:13])
+
+
 def test_weights_trained_at_one_k_act_at_another():
     """The policy built at K = 3 loads into the one built at K = 7 (every weight's shape is K's alike) and acts there:
     one valid action per copy, each GT's branches filled."""
