@@ -9,10 +9,10 @@ exact allocation (``-exact``: its motions only), with ``centroid`` and ``centroi
 layouts (env seeds 5000-5009) of the run's scenario at each K, each against its DP optimum (solved and cached).
 ``--table`` puts those beside the benchmark families' saved scores of the same runs
 (``results/benchmark/scores/<family>/any-k-<run>[-exact].csv``), the families' keys' ``centroid`` and
-``centroid-exact`` and the per-K MLP clones where they exist: one row per (method, training seed, family, K,
-layout) with its optimality; the summary per (method, family) has the mean with its 95 % t interval, the worst
-layout and the difference from ``centroid-exact`` paired by layout; comparisons.csv has the ``COMPARISONS``, paired
-by layout; the plot is optimality against K with the trained K marked.
+``centroid-exact`` and the MLP cloned on the family's own scenario and K where one exists: one row per (method,
+training seed, family, K, layout) with its optimality; the summary per (method, family) has the mean with its 95 % t
+interval, the worst layout and the difference from ``centroid-exact`` paired by layout; comparisons.csv has the
+``COMPARISONS``, paired by layout; the plot is optimality against K with the trained K marked.
 """
 
 from __future__ import annotations
@@ -40,7 +40,8 @@ from rsma_torchrl.trainers.evaluation import eval_optima, evaluate, per_episode 
 from rsma_torchrl.trainers.provenance import clean_commit  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parents[1] / "results" / "any_k"
-PER_K_CLONES = {"default": "cloned-mlp-500", "crowded": "cloned-mlp-500-k5"}  # the MLP cloned at the family's K
+# the MLP cloned on the family's own scenario and K (strict_rate's: 200 layouts of it, saved with the exact allocation)
+PER_FAMILY_CLONES = {"default": "cloned-mlp-500", "crowded": "cloned-mlp-500-k5", "strict_rate": "cross-imitation-mlp"}
 # (a method, the one it is set against): comparisons.csv has a - b paired by layout on every family both were judged
 # on, alone and with the exact allocation (each name + "-exact")
 COMPARISONS = (
@@ -48,7 +49,7 @@ COMPARISONS = (
     ("any-k-set-k3-5-8", "any-k-set-k3"),  # the mix of K - K = 3 alone
     ("any-k-set-k3-5-8", "cloned-mlp-500"),  # the set actor - the MLP cloned at K = 3 (500 layouts)
     ("any-k-set-k3-5-8", "cloned-mlp-500-k5"),  # the set actor - the MLP cloned at K = 5 (500 layouts)
-    ("any-k-families-set-k3-5-8", "centroid-exact"),
+    ("any-k-families-set-k3-5-8", "cross-imitation-mlp"),  # - the MLP cloned on strict_rate alone
 )
 
 
@@ -109,15 +110,15 @@ def judge(names: list[str], ks: list[int], commit: str) -> Path:
 
 def table_rows() -> list[dict]:
     """The any-K runs' saved family scores (every saved score of a policy file under results/any_k/), the families'
-    centroid and centroid-exact, the per-K MLP clones, and the ``--judge`` rows: one row per (method, training
-    seed, family, K, layout)."""
+    centroid and centroid-exact, the MLPs cloned on a family's own scenario and K, and the ``--judge`` rows: one
+    row per (method, training seed, family, K, layout)."""
     rows = []
     for family_name, fam in FAMILIES.items():
         saved = []
         for path in sorted((SCORES_DIR / family_name).glob("*.csv")):
             scored = read_csv(path)
             if scored[0]["policy"].startswith("results/any_k/") or scored[0]["method"].removesuffix("-exact") == \
-                    PER_K_CLONES.get(family_name):
+                    PER_FAMILY_CLONES.get(family_name):
                 saved.append(scored)
         if not saved:
             continue
