@@ -21,7 +21,7 @@ from rsma_torchrl.benchmark import (
     gym_id,
     score,
 )
-from rsma_torchrl.envs.config import ScenarioConfig
+from rsma_torchrl.envs.config import OBSERVATION_FIELDS, ScenarioConfig
 from rsma_torchrl.envs.physics.slot import GroundTerminals
 from rsma_torchrl.solvers import REFERENCE_POLICIES, reference_policy
 from rsma_torchrl.solvers.optimum import dp_optimum
@@ -187,10 +187,13 @@ def test_every_saved_score_is_of_a_policy_that_never_saw_the_familys_held_out_la
         learned |= set(range(imitation.get("validation_seed", 0),
                              imitation.get("validation_seed", 0) + imitation.get("validation", 0)))
         assert not learned & set(HELD_OUT_SEEDS), path
-        observed = ScenarioConfig.from_dict(record["env"]).replace(observe_tasks=False, layout="fixed")
+        # what it was cloned on: env's scenario, or each of imitation.families' (a mix of scenarios), unobserved
+        learned_on = [FAMILIES[f].scenario for f in imitation.get("families", ())] or [
+            ScenarioConfig.from_dict(record["env"]).replace(layout="fixed")]
+        learned_on = [s.replace(**dict.fromkeys(OBSERVATION_FIELDS, False)) for s in learned_on]
         if record["actor"]["name"] == "set":  # one set actor for any K: cloned on a mix of K, of a family's rest
-            observed = observed.replace(num_gts=FAMILIES[name].scenario.num_gts)
-        assert observed == FAMILIES[name].scenario, path
+            learned_on = [s.replace(num_gts=FAMILIES[name].scenario.num_gts) for s in learned_on]
+        assert FAMILIES[name].scenario in learned_on, path
 
 
 def test_the_committed_leaderboard_comes_out_of_the_committed_results(tmp_path, monkeypatch):
