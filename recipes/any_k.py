@@ -50,6 +50,8 @@ COMPARISONS = (
     ("any-k-set-k3-5-8", "cloned-mlp-500"),  # the set actor - the MLP cloned at K = 3 (500 layouts)
     ("any-k-set-k3-5-8", "cloned-mlp-500-k5"),  # the set actor - the MLP cloned at K = 5 (500 layouts)
     ("any-k-families-set-k3-5-8", "cross-imitation-mlp"),  # - the MLP cloned on strict_rate alone
+    ("any-k-families-set-k3-5-8", "cloned-mlp-500"),
+    ("any-k-families-set-k3-5-8", "cloned-mlp-500-k5"),
 )
 
 
