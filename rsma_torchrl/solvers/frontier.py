@@ -37,6 +37,7 @@ CANDIDATE_BUDGET = 1 << 19  # positions x candidates a group holds at once (~50 
 CANDIDATE_BYTES = 128  # working bytes a candidate costs at one step, an upper estimate (the refusal's)
 MAX_FRONT_BYTES = 1 << 30  # one position's front above this is refused (K = 20 needs at most ~0.05 GB)
 SAFE, BORDERLINE, VIOLATING = 0, 1, 2
+CHECK_ROUND = 8  # compliant candidates a row checks at once against the env's rates (borderline ones fail there)
 
 
 @dataclass(frozen=True)
@@ -291,7 +292,8 @@ class _Search:
 
     def _finish(self, group: _Group, out: FrontierPicks, reached_all, reached_safe, violates) -> None:
         """The best complete choices of a group at the last step; a borderline compliant one is taken only once
-        the env's rates pass it, else the next best."""
+        the env's rates pass it, else the next best (checked ``CHECK_ROUND`` at a time: the same picks as one by
+        one, in fewer rounds where many borderline choices fail)."""
         value, tier, alive_all, alive_ok, _ = self._candidates(group)
         minus = torch.full_like(value, -float("inf"))
         rows, every = group.rows, torch.arange(len(group.rows))
@@ -301,18 +303,34 @@ class _Search:
         reached_safe[rows] = torch.where(alive_ok & (tier == SAFE), value, minus).max(-1).values
         out.width[rows] = group.width
         score = torch.where(alive_ok, value, minus)
-        pending = every
+        # the compliant candidates best first, ties by index (as max picks them), taken CHECK_ROUND at a time: each
+        # row's first one that is SAFE or passes the env's rates; a row with none left picks index 0, as max would
+        order = torch.sort(score, dim=-1, descending=True, stable=True).indices
+        pending, start = every, 0
         while len(pending):
-            top = score[pending].max(-1)
-            has_ok = top.values > -float("inf")
-            ok = self.backtrack(group, pending, top.indices)
-            out.ok[rows[pending]], out.has_ok[rows[pending]] = ok, has_ok
-            doubtful = has_ok & (tier[pending].gather(-1, top.indices[:, None])[:, 0] == BORDERLINE)
+            columns = order[pending, start:start + CHECK_ROUND]  # [n, m]
+            if columns.shape[1] == 0:  # every candidate failed: as max, index 0, which is not compliant now
+                columns = torch.zeros(len(pending), 1, dtype=torch.long)
+                out.ok[rows[pending]] = self.backtrack(group, pending, columns[:, 0])
+                out.has_ok[rows[pending]] = False
+                break
+            n, m = columns.shape
+            values = score[pending[:, None], columns]
+            has_ok = values > -float("inf")
+            columns = torch.where(has_ok, columns, 0)
+            flat_rows = pending.repeat_interleave(m)
+            ok = self.backtrack(group, flat_rows, columns.flatten()).view(n, m, -1)
+            doubtful = has_ok & (tier[pending[:, None], columns] == BORDERLINE)
             failing = torch.zeros_like(doubtful)
             if bool(doubtful.any()):
-                failing[doubtful] = violates(rows[pending[doubtful]], ok[doubtful])
-            score[pending[failing], top.indices[failing]] = -float("inf")
-            pending = pending[failing]
+                failing[doubtful] = violates(rows[flat_rows.view(n, m)[doubtful]], ok[doubtful])
+            accepted = ~failing
+            done = accepted.any(-1)
+            first = accepted.int().argmax(-1)  # the first accepted column of each row
+            chosen = torch.arange(n)[done]
+            out.ok[rows[pending[done]]] = ok[chosen, first[done]]
+            out.has_ok[rows[pending[done]]] = has_ok[chosen, first[done]]
+            pending, start = pending[~done], start + m
 
 
 def frontier_search(cfg: ScenarioConfig, gain: torch.Tensor, cycles: torch.Tensor, data: torch.Tensor,
