@@ -89,10 +89,12 @@ def test_an_sb3_agent_trains_on_a_family_id_and_is_scored_through_score_gym():
     """Stable-Baselines3's PPO, 8k steps on RsmaMec-default-v0 (about 15 s): one row per held-out layout, and
     well above its untrained policy."""
     from stable_baselines3 import PPO
+    from stable_baselines3.common.logger import Logger
 
     torch.set_num_threads(1)
     model = PPO("MlpPolicy", gym.make(gym_id("default")), n_steps=400, batch_size=100, n_epochs=4, seed=0,
                 device="cpu")
+    model.set_logger(Logger(None, []))  # SB3's own leaves an empty SB3-<date> folder in the temp dir
     def predict(obs):
         return model.predict(obs, deterministic=True)[0]
 
