@@ -6,7 +6,7 @@ whose nodes share the cache directory. Each result is the same whichever process
 from __future__ import annotations
 
 import multiprocessing
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -57,19 +57,19 @@ def pool_map(function: Callable, jobs: Sequence[tuple], processes: int = 1, ray_
         bar.close()
         return ray.get(refs)
     if processes == 1:
-        out = []
-        for job in jobs:
-            out.append(function(*job))
-            bar.update(1)
-        bar.close()
-        return out
+        return _counted((function(*job) for job in jobs), bar)
     context = multiprocessing.get_context("spawn")  # no forked torch state
     with ProcessPoolExecutor(max_workers=min(processes, max(len(jobs), 1)), mp_context=context) as pool:
         futures = [pool.submit(_one_thread, function, *job) for job in jobs]
-        out = []
-        for future in futures:
-            out.append(future.result())
-            bar.update(1)
+        return _counted((future.result() for future in futures), bar)
+
+
+def _counted(results: Iterable, bar) -> list:
+    """``results`` as a list, the progress bar advanced at each and closed after the last."""
+    out = []
+    for result in results:
+        out.append(result)
+        bar.update(1)
     bar.close()
     return out
 
