@@ -71,6 +71,9 @@ def same_parameters(a, b) -> bool:
         (["actor.beta_max=0.05"], "actor.beta_max=0.05"),
         (["device=tpu"], "device='tpu'"),
         (["mish=relu"], "mish='relu'"),
+        (["chain=jit"], "chain='jit' is invalid: must be one of ('autograd', 'fused')"),
+        (["chain=fused", "actor=mlp"],
+         "chain='fused' is invalid: must be 'autograd' unless loss=sac and actor=diffusion"),
         (["flush_denormals=maybe"], "flush_denormals='maybe'"),
         (["exp_name=3"], "exp_name=3"),
         (["loss=dqn", "loss.eps_init=2"], "loss.eps_init=2"),
@@ -459,6 +462,18 @@ def test_the_main_job_samples_the_chain_in_the_loss_as_collection_does(recipe_co
     torch.manual_seed(7)
     torch.testing.assert_close(loss_logits(), collected, rtol=0, atol=0)
     assert not torch.equal(loss_logits(), loss_logits())  # and a new draw at every evaluation
+
+
+def test_the_fused_chain_option_reaches_the_actor_and_a_short_run_trains(tmp_path, recipe_config):
+    """chain=fused: the agent's diffusion chains are ``modules.fused_chain``'s and a run with it trains; a chain form
+    it does not fuse is refused by name (its logits and gradients against autograd's: tests/test_fused_chain.py)."""
+    cfg = recipe_config(*TINY, "chain=fused", "mish=fast", "episodes=4")
+    policy = make_agent(cfg, make_env(cfg, 2, 0)).collect_policy
+    chains = [m for m in policy.modules() if isinstance(m, ReverseDiffusion)]
+    assert chains and all(chain.fused for chain in chains)
+    assert train(cfg, tmp_path).updates > 0
+    with pytest.raises(ValueError, match="chain='fused' is invalid with actor.logit_bound"):
+        make_agent(recipe_config(*TINY, "chain=fused", "actor.logit_bound=3"), make_env(cfg, 2, 0))
 
 
 def test_the_hidden_width_option_sets_the_denoisers_width_and_a_narrow_chain_trains(tmp_path, recipe_config):

@@ -27,6 +27,9 @@ threads: 1             # torch's intra-op CPU threads; null: torch's default (on
                        # networks, alone and on a shared machine (README); 2+ pays only for large batched env rollouts
 flush_denormals: true  # flush denormal floats to zero during training (about 20 % of a trained GDRS update)
 mish: torch            # torch: nn.Mish | fast: the same function in closed form with its own backward (modules/activations.py)
+chain: autograd        # how the diffusion actor's chain takes its gradient: autograd (torch's, step by step) | fused: one
+                       # hand-written backward over the T steps (modules/fused_chain.py), the same gradient up to float
+                       # rounding, so not the autograd run to the bit; actor=diffusion with loss=sac only
 episodes: 500          # training episodes in total (over all num_envs copies)
 num_envs: 1            # copies of the scenario stepped together by the collector
 resume: null           # path of a checkpoint.pt to continue from

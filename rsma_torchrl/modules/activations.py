@@ -25,8 +25,10 @@ CLOSED_FORM_MIN_NUMEL = 8192
 _EXP_CLAMP = 20.0
 
 
-def _closed_form(x: torch.Tensor, derivative: bool) -> tuple[torch.Tensor, torch.Tensor | None]:
-    """mish(x) in 7 elementwise kernels and, if asked, its derivative in 4 more.
+def closed_form_mish(x: torch.Tensor, derivative: bool, out: tuple[torch.Tensor, torch.Tensor] | None = None
+                     ) -> tuple[torch.Tensor, torch.Tensor | None]:
+    """mish(x) in 7 elementwise kernels and, if asked, its derivative in 4 more; written into ``out`` (mish, its
+    derivative) where given.
 
     With d = q + 2 and n (n + 1) = q - n, the derivative is t + 4 x (q - n) / d^2 (one addcdiv).
     """
@@ -35,10 +37,11 @@ def _closed_form(x: torch.Tensor, derivative: bool) -> tuple[torch.Tensor, torch
     q = (n + 2).mul_(n)
     d = q + 2
     t = q / d
-    y = x * t
+    y = torch.mul(x, t, out=None if out is None else out[0])
     if not derivative:
         return y, None
-    return y, torch.addcdiv(t, q.sub_(n).mul_(clamped), d.mul_(d), value=4)  # beyond the clamp 4 x e^-2x is 0
+    # beyond the clamp 4 x e^-2x is 0
+    return y, torch.addcdiv(t, q.sub_(n).mul_(clamped), d.mul_(d), value=4, out=None if out is None else out[1])
 
 
 class _Mish(torch.autograd.Function):
@@ -50,7 +53,7 @@ class _Mish(torch.autograd.Function):
 
     @staticmethod
     def forward(ctx, x: torch.Tensor) -> torch.Tensor:
-        y, derivative = _closed_form(x, derivative=True)
+        y, derivative = closed_form_mish(x, derivative=True)
         ctx.save_for_backward(derivative)
         return y
 
@@ -74,7 +77,7 @@ def fast_mish(x: torch.Tensor) -> torch.Tensor:
     if x.numel() < CLOSED_FORM_MIN_NUMEL:
         return F.mish(x)
     if not torch.is_grad_enabled() or not (x.requires_grad or torch._C._functorch.is_functorch_wrapped_tensor(x)):
-        return _closed_form(x, derivative=False)[0]
+        return closed_form_mish(x, derivative=False)[0]
     if torch._C._functorch.is_functorch_wrapped_tensor(x):
         return F.mish(x)
     return _Mish.apply(x)

@@ -17,6 +17,7 @@ from tensordict.nn import TensorDictModuleBase
 from torch import nn
 
 from rsma_torchrl.modules.activations import mish_class
+from rsma_torchrl.modules.fused_chain import CHAIN_IMPLEMENTATIONS, FusedChain, run_chain
 from rsma_torchrl.modules.population import linear, linear_layer, member_blocks
 
 # The paper's chain: T = 20 denoising steps over the VP schedule beta in [0.1, 10]; the one home of these defaults.
@@ -173,8 +174,13 @@ class ReverseDiffusion(nn.Module):
                  beta_max: float = BETA_MAX, mish: str = "torch", population: int = 1,
                  x0_bound: float | None = None, logit_scale: float | None = None,
                  learn_logit_scale: bool = True, eps_tanh: bool = True, saturation_penalty: float = 0.0,
-                 hidden: int = 256) -> None:
+                 hidden: int = 256, chain: str = "autograd") -> None:
         super().__init__()
+        if chain not in CHAIN_IMPLEMENTATIONS:
+            raise ValueError(f"chain={chain!r} is invalid: must be one of {CHAIN_IMPLEMENTATIONS}")
+        if chain == "fused" and (x0_bound is not None or saturation_penalty > 0):
+            raise ValueError("chain='fused' is invalid with actor.logit_bound or actor.saturation_penalty set: only "
+                             "the paper's form of the chain is fused (modules/fused_chain.py); use chain=autograd")
         if x0_bound is not None and not x0_bound > 0:
             raise ValueError(f"x0_bound={x0_bound} is invalid: must be null or a number > 0")
         if logit_scale is not None and not logit_scale > 0:
@@ -183,6 +189,7 @@ class ReverseDiffusion(nn.Module):
             raise ValueError(f"saturation_penalty={saturation_penalty} is invalid: must be a number >= 0, and 0 "
                              "without eps_tanh (it penalises the saturation of the chain's tanh)")
         self.steps, self.z_dim, self.population = steps, z_dim, population
+        self.mish, self.fused = mish, chain == "fused"
         self.x0_bound, self.eps_tanh, self.saturation_penalty = x0_bound, eps_tanh, saturation_penalty
         shape = (population, z_dim) if population > 1 else (z_dim,)
         initial = None if logit_scale is None else torch.full(shape, math.log(logit_scale))
@@ -213,6 +220,8 @@ class ReverseDiffusion(nn.Module):
         obs = member_blocks(obs, self.population) if self.population > 1 else obs.reshape(-1, obs.shape[-1])
         shape = (*obs.shape[:-1], self.z_dim)
         noise = self._noise(shape, generator, obs)
+        if self.fused:
+            return self._scaled(self._fused(obs, noise)).reshape(*batch_shape, self.z_dim), None
         conditions = self.denoiser.condition(obs, self.steps).unbind(0)  # unbind: one gradient op for all rows
         z = noise[0]
         penalise = self.saturation_penalty > 0 and torch.is_grad_enabled()
@@ -229,13 +238,27 @@ class ReverseDiffusion(nn.Module):
                 z = torch.add(z * a, x0, alpha=x0_weight)
             if noise_weight:
                 z = torch.add(z, noise[k + 1], alpha=noise_weight)
-        if self.log_logit_scale is not None:
-            gain = self.log_logit_scale.exp()
-            z = z * (gain.unsqueeze(1) if self.population > 1 else gain)
         saturation = None
         if penalise:
             saturation = (excess * (self.saturation_penalty / self.steps)).reshape(batch_shape)
-        return z.reshape(*batch_shape, self.z_dim), saturation
+        return self._scaled(z).reshape(*batch_shape, self.z_dim), saturation
+
+    def _fused(self, obs: torch.Tensor, noise: torch.Tensor) -> torch.Tensor:
+        """z_0 by ``modules.fused_chain``: one forward, and with gradients one hand-written backward."""
+        denoiser = self.denoiser
+        conditions = denoiser.condition(obs, self.steps)
+        w_z = denoiser.inp.weight[..., :self.z_dim]
+        hidden = (denoiser.out[1].weight, denoiser.out[1].bias, denoiser.out[3].weight, denoiser.out[3].bias)
+        if torch.is_grad_enabled():
+            return FusedChain.apply(conditions, noise, w_z, *hidden, self.step_weights, self.eps_tanh, self.mish)
+        return run_chain(conditions, noise, w_z, hidden, self.step_weights, self.eps_tanh, self.mish)
+
+    def _scaled(self, z: torch.Tensor) -> torch.Tensor:
+        """z_0 times the learned (or fixed) per-logit gain, where there is one."""
+        if self.log_logit_scale is None:
+            return z
+        gain = self.log_logit_scale.exp()
+        return z * (gain.unsqueeze(1) if self.population > 1 else gain)
 
 
 class NoiseMarginalLogits(nn.Module):

@@ -134,14 +134,16 @@ def loss_chain_noise(actor: ActorConfig) -> ChainNoise:
 
 
 def make_gdrs(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), loss: SacLossConfig = SacLossConfig(),
-              optim: OptimConfig = OptimConfig(), mish: str = "torch", population: int = 1) -> Agent:
+              optim: OptimConfig = OptimConfig(), mish: str = "torch", population: int = 1, chain: str = "autograd"
+              ) -> Agent:
     """Discrete SAC on the factorised action (docs/system_model.md section 6): ``GdrsSACLoss`` with the
     diffusion (or MLP) actor of ``objectives.policies.make_policy``, ``num_critics`` per-option critics
     (``modules.networks.option_values``, with ``critic_pairs`` their pair tables) and a fixed or learned
     temperature; each option is documented in docs/options.md. Collection runs the chain on fresh noise, the loss
     on fresh noise or (``loss_noise`` 'fixed') the evaluation noise, evaluation on the noise seeded
-    ``actor.eval_seed``; the three share the chain's parameters."""
-    policy = make_policy(env, actor, mish=mish, population=population)
+    ``actor.eval_seed``; the three share the chain's parameters. ``chain`` 'fused' runs the diffusion chain by
+    ``modules.fused_chain``."""
+    policy = make_policy(env, actor, mish=mish, population=population, chain=chain)
     diffusion = isinstance(actor, DiffusionActorConfig)
     loss_actor = with_chain_noise(env, policy, loss_chain_noise(actor),
                                   saturation=diffusion and actor.saturation_penalty > 0)

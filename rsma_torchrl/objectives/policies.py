@@ -21,22 +21,30 @@ SATURATION_KEY = "saturation"  # where the loss's diffusion actor writes its cha
 
 
 def make_policy(env: RsmaMecEnv, actor: ActorConfig = DiffusionActorConfig(), return_log_prob: bool = False,
-                mish: str = "torch", population: int = 1) -> ProbabilisticActor:
+                mish: str = "torch", population: int = 1, chain: str = "autograd") -> ProbabilisticActor:
     """ProbabilisticActor: logits from the network ``actor`` names (``ACTOR_LOGITS``: the DiffusionActor of GDRS,
     fresh chain noise: collection's; an MLP; the set actor), then FactorizedCategorical; ``population``
-    independent actors on member-major batches (``modules.population``)."""
-    return _categorical_actor(env, ACTOR_LOGITS[actor.name](env, actor, mish, population), return_log_prob)
+    independent actors on member-major batches (``modules.population``); ``chain`` 'fused': the diffusion chain
+    by ``modules.fused_chain`` (refused for the other actors, which have no chain)."""
+    if chain == "fused":
+        if not isinstance(actor, DiffusionActorConfig):
+            raise ValueError(f"chain='fused' is invalid with actor={actor.name}: only the diffusion actor has a chain")
+        logits = diffusion_logits(env, actor, mish, population, chain)
+    else:
+        logits = ACTOR_LOGITS[actor.name](env, actor, mish, population)
+    return _categorical_actor(env, logits, return_log_prob)
 
 
-def diffusion_logits(env: RsmaMecEnv, actor: DiffusionActorConfig, mish: str, population: int) -> TensorDictModule:
+def diffusion_logits(env: RsmaMecEnv, actor: DiffusionActorConfig, mish: str, population: int,
+                     chain: str = "autograd") -> TensorDictModule:
     """observation -> logits by GDRS's reverse diffusion chain (``DiffusionActor``), fresh noise at every call."""
-    chain = ReverseDiffusion(env.observation_spec["observation"].shape[-1], sum(env.action_branches.nvec),
-                             actor.denoising_steps, actor.beta_min, actor.beta_max,
-                             mish=mish, population=population, x0_bound=actor.logit_bound,
-                             logit_scale=actor.logit_scale, learn_logit_scale=actor.learn_logit_scale,
-                             eps_tanh=actor.eps_tanh, saturation_penalty=actor.saturation_penalty,
-                             hidden=actor.hidden_width)
-    return DiffusionActor(chain, ChainNoise())
+    network = ReverseDiffusion(env.observation_spec["observation"].shape[-1], sum(env.action_branches.nvec),
+                               actor.denoising_steps, actor.beta_min, actor.beta_max,
+                               mish=mish, population=population, x0_bound=actor.logit_bound,
+                               logit_scale=actor.logit_scale, learn_logit_scale=actor.learn_logit_scale,
+                               eps_tanh=actor.eps_tanh, saturation_penalty=actor.saturation_penalty,
+                               hidden=actor.hidden_width, chain=chain)
+    return DiffusionActor(network, ChainNoise())
 
 
 def set_logits(env: RsmaMecEnv, actor: SetActorConfig, mish: str, population: int) -> TensorDictModule:

@@ -150,7 +150,7 @@ def load_actor(loss: LossModule, weights: dict, source: str) -> None:
 def _build_agent(config: TrainingConfig, env: RsmaMecEnv, population: int) -> Agent:
     actor, loss, optim = config.actor, config.loss, config.optim
     if loss.name == "sac":
-        return make_gdrs(env, actor, loss, optim, mish=config.mish, population=population)
+        return make_gdrs(env, actor, loss, optim, mish=config.mish, population=population, chain=config.chain)
     if loss.name == "dqn":
         return make_dqn(env, loss, optim, mish=config.mish, population=population)
     return make_ppo(env, actor, loss, optim, mish=config.mish, population=population)

@@ -16,7 +16,7 @@ CHECKPOINT_FORMAT = 4
 # field is what runs did before it existed. The exceptions, fields whose default is not what runs did before them,
 # are ADDED_FIELDS, each with the value that does.
 ADDED_FIELDS = {"actor.loss_noise": "fixed", "env_seed": None, "threads": None, "init": None,
-                "optim.actor_delay": 0, "allocation": "agent"}
+                "optim.actor_delay": 0, "allocation": "agent", "chain": "autograd"}
 # Config fields that moved (format 4: the weight average is the evaluation's), old key -> new key.
 MOVED_FIELDS = {"actor.ema_decay": "eval.ema_decay"}
 

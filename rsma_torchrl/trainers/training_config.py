@@ -13,6 +13,7 @@ from omegaconf import DictConfig, OmegaConf
 from rsma_torchrl.checked import MAX_SEED, Checked, fail
 from rsma_torchrl.envs.config import ScenarioConfig
 from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
+from rsma_torchrl.modules.fused_chain import CHAIN_IMPLEMENTATIONS
 from rsma_torchrl.objectives.configs import (
     ActorConfig,
     LossConfig,
@@ -60,6 +61,7 @@ class TrainingConfig(Checked):
     threads: int | None
     flush_denormals: bool
     mish: str
+    chain: str
     episodes: int
     num_envs: int
     resume: str | None
@@ -80,6 +82,7 @@ class TrainingConfig(Checked):
             self._integer("threads", 1, MAX_THREADS)
         self._boolean("flush_denormals")
         self._choice("mish", MISH_IMPLEMENTATIONS)
+        self._choice("chain", CHAIN_IMPLEMENTATIONS)
         self._integer("episodes", 1)
         self._integer("num_envs", 1)
         for name in ("resume", "exp_name", "init"):
@@ -93,6 +96,9 @@ class TrainingConfig(Checked):
     def _check_sections(self) -> None:
         evaluation, loss = self.eval, self.loss
         check_loss_actor(loss.name, self.actor.name)
+        if self.chain == "fused" and not (loss.name == "sac" and self.actor.name == "diffusion"):
+            fail("chain", self.chain, "must be 'autograd' unless loss=sac and actor=diffusion: only the diffusion "
+                 "actor has a chain to fuse")
         if evaluation.ema_decay and loss.name != "sac":
             fail("eval.ema_decay", evaluation.ema_decay, "must be 0 unless loss=sac (the SAC actor's "
                  "weights are averaged for evaluation)")
