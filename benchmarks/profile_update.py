@@ -3,11 +3,12 @@ summed by kind (matmuls, elementwise math with Adam's per-parameter updates, red
 copies and allocation), and the rest of the wall time, which no torch op accounts for: Python, TensorDict
 plumbing, the autograd engine.
 
-    python benchmarks/profile_update.py [--updates 200] [--top 15]
+    python benchmarks/profile_update.py [--updates 200] [--top 15] [--mish fast] [--chain fused]
 
 The agent is recipes/gdrs.py's defaults (T = 20, fresh chain noise in every loss evaluation, two critics, P = 1,
-one thread), stepped on batches of 64 sampled from a buffer of its own rollouts, as benchmarks/train_throughput.py
-steps it. Profiling slows every op alike; the shares, not the absolute times, are the result.
+one thread; ``--mish`` and ``--chain`` as the recipe's options), stepped on batches of 64 sampled from a buffer of
+its own rollouts, as benchmarks/train_throughput.py steps it. Profiling slows every op alike; the shares, not the
+absolute times, are the result.
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ from torch.profiler import ProfilerActivity, profile
 from train_throughput import update_step
 
 from rsma_torchrl import RsmaMecEnv, ScenarioConfig
+from rsma_torchrl.modules.activations import MISH_IMPLEMENTATIONS
+from rsma_torchrl.modules.fused_chain import CHAIN_IMPLEMENTATIONS
 from rsma_torchrl.objectives import make_gdrs
 from rsma_torchrl.objectives.configs import DiffusionActorConfig
 from rsma_torchrl.trainers.builders import seed_everything
@@ -54,10 +57,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--updates", type=int, default=200)
     parser.add_argument("--top", type=int, default=15, help="the ops with the largest self time to list")
+    parser.add_argument("--mish", choices=MISH_IMPLEMENTATIONS, default="torch", help="recipes/gdrs.py's mish=")
+    parser.add_argument("--chain", choices=CHAIN_IMPLEMENTATIONS, default="autograd", help="recipes/gdrs.py's chain=")
     args = parser.parse_args()
     torch.set_num_threads(1)
     seed_everything(0)
-    agent = make_gdrs(RsmaMecEnv(ScenarioConfig()), DiffusionActorConfig())
+    agent = make_gdrs(RsmaMecEnv(ScenarioConfig()), DiffusionActorConfig(), mish=args.mish, chain=args.chain)
     step = update_step(agent)
     for _ in range(20):  # warm-up
         step()
@@ -76,7 +81,8 @@ def main() -> None:
         by_kind[kind_of(event.key)] += event.self_cpu_time_total / 1e6 / args.updates
         calls[kind_of(event.key)] += event.count // args.updates
     ops = sum(by_kind.values())
-    print(f"GDRS update (recipes/gdrs.py defaults, P = 1, one thread): {1e3 * plain:.1f} ms unprofiled, "
+    print(f"GDRS update (recipes/gdrs.py defaults, mish={args.mish} chain={args.chain}, P = 1, one thread): "
+          f"{1e3 * plain:.1f} ms unprofiled, "
           f"{1e3 * profiled:.1f} ms profiled, {sum(calls.values())} aten ops an update")
     print("| part | ms an update (profiled) | share of the wall | aten calls an update |\n|---|---|---|---|")
     for kind, seconds in sorted(by_kind.items(), key=lambda item: -item[1]):

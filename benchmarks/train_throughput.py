@@ -3,17 +3,19 @@ and the projected paper-schedule GDRS run.
 
     python benchmarks/train_throughput.py [--seconds 6] [--rounds 3] [--populations 1 2 5 10 20] [--processes 2]
 
-Each agent's stock TorchRL loss is stepped on [P, 64] batches sampled from a replay buffer of its own
-rollouts (PPO: minibatches of 64 per member with GAE), for every population size P; a step updates all
-P members, so member-updates/s = P x steps/s. P = 1 with torch's ``nn.Mish`` is the configuration of a
-single run (the default); GDRS is also timed with the closed-form Mish of ``rsma_torchrl.modules.
-activations`` (mish=fast). The configurations are timed in interleaved rounds and the median round is
-reported, so a noisy machine slows every configuration alike. The roofline divides the matmul FLOPs of
-one GDRS update (counted by ``torch.utils.flop_counter``: the reverse chain with gradients and the target
-chain, the critics, forward and backward) by its time, next to a 2048^3 sgemm measured in the same run.
-The projection of a full GDRS run (500 episodes x 100 slots, T = 20, K = 3, one update per transition,
-recipes/gdrs.py defaults) adds the measured cost of one collection step (policy forward + env step,
-through the torchrl Collector) to the cost of one update, times 50,000 transitions, per member.
+Each agent's stock TorchRL loss is stepped on [P, 64] batches sampled from a replay buffer of its own rollouts
+(PPO: minibatches of 64 per member with GAE), for every population size P; a step updates all P members, so
+member-updates/s = P x steps/s. The main job (recipes/gdrs.py defaults: P = 1, torch's ``nn.Mish``, fresh chain
+noise in every loss evaluation) comes first, then with the closed-form Mish of
+``rsma_torchrl.modules.activations`` (mish=fast) and with the fused chain of ``modules.fused_chain``
+(chain=fused); the rows named "GDRS T=20" keep the fixed loss noise they were first measured with. The
+configurations are timed in interleaved rounds and the median round is reported, so a noisy machine slows every
+configuration alike. The roofline divides the matmul FLOPs of one GDRS update (counted by
+``torch.utils.flop_counter``: the reverse chain with gradients and the target chain, the critics, forward and
+backward) by its time, next to a 2048^3 sgemm measured in the same run. The projection of a full GDRS run (500
+episodes x 100 slots, T = 20, K = 3, one update per transition, recipes/gdrs.py defaults) adds the measured cost
+of one collection step (policy forward + env step, through the torchrl Collector) to the cost of one update,
+times 50,000 transitions, per member.
 
 With ``--processes`` N > 1 (default: the CPUs this process may use), the GDRS populations are also timed
 as N single-threaded processes stepping at the same time, as the experiments pipeline runs its jobs
@@ -46,6 +48,10 @@ from rsma_torchrl.trainers.loops import member_batch, member_rows
 BATCH = 64
 PAPER_CHAIN = DiffusionActorConfig(denoising_steps=20, loss_noise="fixed")  # as these rows were first measured
 BUILDERS = {  # agent -> (env, P) -> its population
+    "GDRS, the main job": lambda env, p: make_gdrs(env, DiffusionActorConfig(), population=p),  # recipes/gdrs.py
+    "GDRS, the main job, mish=fast": lambda env, p: make_gdrs(env, DiffusionActorConfig(), mish="fast", population=p),
+    "GDRS, the main job, chain=fused mish=fast": lambda env, p: make_gdrs(env, DiffusionActorConfig(), mish="fast",
+                                                                          population=p, chain="fused"),
     "GDRS T=20": lambda env, p: make_gdrs(env, PAPER_CHAIN, population=p),
     "GDRS T=20, mish=fast": lambda env, p: make_gdrs(env, PAPER_CHAIN, mish="fast", population=p),
     "GDRS T=20, mish=fast, critic_pairs=flight": lambda env, p: make_gdrs(
@@ -56,7 +62,8 @@ BUILDERS = {  # agent -> (env, P) -> its population
     "PPORS": lambda env, p: make_ppo(env, population=p),
     "DQNRS": lambda env, p: make_dqn(env, population=p),
 }
-GDRS_ROWS = ("GDRS T=20", "GDRS T=20, mish=fast")
+GDRS_ROWS = ("GDRS, the main job", "GDRS, the main job, mish=fast", "GDRS, the main job, chain=fused mish=fast")
+BASE = "GDRS, the main job"  # what the other GDRS rows are divided by
 
 
 def timed(fn, seconds: float) -> float:
@@ -188,7 +195,7 @@ def main() -> None:
     agents = {(name, p): build(spec_env, p) for name, build in BUILDERS.items() for p in args.populations}
     steps = {key: update_step(agent) for key, agent in agents.items()}
     rates = {key: rate * key[1] for key, rate in interleaved_rates(steps, args.seconds, args.rounds).items()}
-    base = rates[("GDRS T=20", 1)] if 1 in args.populations else None
+    base = rates[(BASE, 1)] if 1 in args.populations else None
     print("\nmember-updates/s (P x updates/s); in brackets: the gain over P = 1 of the same agent")
     print("| agent | " + " | ".join(f"P={p}" for p in args.populations) + " |")
     print("|---|" + "---|" * len(args.populations))
@@ -198,7 +205,7 @@ def main() -> None:
                  for p in args.populations]
         print(f"| {name} | " + " | ".join(cells) + " |")
     if base is not None:
-        print(f"\nGDRS against a single run (P=1, mish=torch, {base:.1f} updates/s):")
+        print(f"\nGDRS against a single run of the main job (P=1, {base:.1f} updates/s):")
         for name in GDRS_ROWS:
             best = max(args.populations, key=lambda p: rates[(name, p)])
             print(f"  {name}: " + ", ".join(f"P={p} {rates[(name, p)] / base:.2f}x" for p in args.populations)
@@ -215,16 +222,16 @@ def main() -> None:
 
     if args.processes > 1 and base is not None:
         print(f"\n{args.processes} single-threaded processes at once, each updating its own population of P, "
-              "timed in turn with the single run (P=1, mish=torch, all threads): member-updates/s summed over "
+              "timed in turn with the main job's single run (P=1, all threads): member-updates/s summed over "
               "the processes, x the single run of the same rounds, and matmul GFLOP/s against the sgemm")
         for (name, p), update_flops in flops.items():
             together, single = concurrent_rates(name, p, args.processes, args.seconds, args.rounds,
-                                                steps[("GDRS T=20", 1)])
+                                                steps[(BASE, 1)])
             achieved = update_flops / p * together / 1e9
             print(f"  {name}, {args.processes} x P={p}: {together:.1f} ({together / single:.2f}x the single run "
                   f"at {single:.1f}), {achieved:.1f} GFLOP/s, {100 * achieved / peak:.0f} % of the sgemm")
 
-    for name, p in itertools.product(GDRS_ROWS, args.populations):
+    for name, p in itertools.product((*GDRS_ROWS, "GDRS T=20"), args.populations):
         collect = collection_rate(agents[(name, p)], args.seconds / 4)
         transitions = 500 * 100
         seconds = transitions * (1 / (rates[(name, p)] / p) + 1 / collect)

@@ -34,15 +34,24 @@ def _back(grad: torch.Tensor, weight: torch.Tensor, out: torch.Tensor) -> torch.
 
 
 def _weight_gradient(grads: torch.Tensor, inputs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """The gradients of W and b summed over every step and row: grads [T, (P,) m, out], inputs [T, (P,) m, in]
-    -> ([(P,) out, in], [(P,) out]), one matrix product."""
+    """The gradients of W and b summed over every step and row: grads [(P,) T, m, out], inputs [(P,) T, m, in]
+    (member-major, so each member's rows are one block) -> ([(P,) out, in], [(P,) out]), one matrix product."""
     if grads.dim() == 3:
         g, x = grads.reshape(-1, grads.shape[-1]), inputs.reshape(-1, inputs.shape[-1])
         return torch.mm(g.t(), x), g.sum(0)
-    p = grads.shape[1]
-    g = grads.transpose(0, 1).reshape(p, -1, grads.shape[-1])
-    x = inputs.transpose(0, 1).reshape(p, -1, inputs.shape[-1])
+    g, x = grads.flatten(1, 2), inputs.flatten(1, 2)
     return torch.bmm(g.transpose(1, 2), x), g.sum(1)
+
+
+def _step_buffer(like: torch.Tensor, steps: int) -> torch.Tensor:
+    """An empty [T, m, dim] buffer for one network's ``like`` [m, dim], [P, T, m, dim] for a population's [P, m,
+    dim]: a member's T x m rows in one block."""
+    return like.new_empty((steps, *like.shape) if like.dim() == 2 else (like.shape[0], steps, *like.shape[1:]))
+
+
+def _at(buffer: torch.Tensor, row: int) -> torch.Tensor:
+    """Step row ``row`` of a ``_step_buffer``: [m, dim] or [P, m, dim]."""
+    return buffer[row] if buffer.dim() == 3 else buffer[:, row]
 
 
 def _member_bias(bias: torch.Tensor) -> torch.Tensor:
@@ -76,7 +85,7 @@ class _Mish:
 
 def _rows(saved: dict[str, torch.Tensor] | None, row: int, *names: str) -> tuple[torch.Tensor, ...] | None:
     """Row ``row`` of each saved buffer ``names``, where ``run_chain`` keeps them."""
-    return None if saved is None else tuple(saved[name][row] for name in names)
+    return None if saved is None else tuple(_at(saved[name], row) for name in names)
 
 
 SAVED = ("z", "a1", "k1", "a2", "k2", "tanh")  # per step: its z, each Mish's output and kept value, tanh's derivative
@@ -87,8 +96,8 @@ def run_chain(conditions: torch.Tensor, noise: torch.Tensor, w_z: torch.Tensor, 
     """z_0 of the reverse chain, steps t = T..1: eps = tanh(denoiser(z_t, t)), z <- a z - b eps + noise_weight
     noise (``ReverseDiffusion.forward``'s update). ``conditions`` [T, (P,) m, H] is the denoiser's
     ``condition`` (row t - 1 for step t), ``noise`` [T, (P,) m, dim] the chain's draws, ``hidden`` (W2, b2, W3,
-    b3). With ``keep``, also what ``FusedChain.backward`` reads (``SAVED``), each [T, ...] with row t - 1 for step
-    t, as the conditions."""
+    b3). With ``keep``, also what ``FusedChain.backward`` reads (``SAVED``), each a ``_step_buffer`` with row t - 1
+    for step t, as the conditions."""
     w2, b2, w3, b3 = hidden
     b2, b3 = _member_bias(b2), _member_bias(b3)
     activation = _Mish(mish)
@@ -96,9 +105,9 @@ def run_chain(conditions: torch.Tensor, noise: torch.Tensor, w_z: torch.Tensor, 
     z = noise[0]
     saved = None
     if keep:
-        first, latent = conditions.shape, noise.shape
-        saved = {name: conditions.new_empty(first if name in ("a1", "k1", "a2", "k2") else latent) for name in SAVED}
-        saved["z"][steps - 1] = z
+        saved = {name: _step_buffer(conditions[0] if name in ("a1", "k1", "a2", "k2") else z, steps)
+                 for name in SAVED}
+        _at(saved["z"], steps - 1).copy_(z)
         ones = torch.ones_like(z)
     for k, (a, b, _scale, _x0_weight, noise_weight) in enumerate(step_weights):
         row = steps - 1 - k
@@ -108,8 +117,8 @@ def run_chain(conditions: torch.Tensor, noise: torch.Tensor, w_z: torch.Tensor, 
         if eps_tanh:
             eps = torch.tanh(eps)
             if keep:
-                torch.addcmul(ones, eps, eps, value=-1, out=saved["tanh"][row])
-        z = torch.mul(z, a, out=saved["z"][row - 1] if keep and row else None).add_(eps, alpha=-b)
+                torch.addcmul(ones, eps, eps, value=-1, out=_at(saved["tanh"], row))
+        z = torch.mul(z, a, out=_at(saved["z"], row - 1) if keep and row else None).add_(eps, alpha=-b)
         if noise_weight:
             z.add_(noise[k + 1], alpha=noise_weight)
     return (z, saved) if keep else z
@@ -121,29 +130,32 @@ class FusedChain(torch.autograd.Function):
     @staticmethod
     def forward(ctx, conditions, noise, w_z, w2, b2, w3, b3, step_weights, eps_tanh, mish):
         z, saved = run_chain(conditions, noise, w_z, (w2, b2, w3, b3), step_weights, eps_tanh, mish, keep=True)
-        ctx.save_for_backward(w_z, w2, w3, *(saved[name] for name in SAVED))
+        ctx.save_for_backward(w_z, w2, w3, *(saved[name] for name in SAVED[:-1]),
+                              *((saved["tanh"],) if eps_tanh else ()))
         ctx.step_weights, ctx.eps_tanh, ctx.mish = step_weights, eps_tanh, mish
         return z
 
     @staticmethod
     def backward(ctx, grad):
-        w_z, w2, w3, zs, a1s, k1s, a2s, k2s, tanh = ctx.saved_tensors
+        w_z, w2, w3, zs, a1s, k1s, a2s, k2s, *tanh = ctx.saved_tensors
         activation = _Mish(ctx.mish)
-        steps = zs.shape[0]
+        steps = len(ctx.step_weights)
         g_out, g_hidden, g_first = torch.empty_like(zs), torch.empty_like(a2s), torch.empty_like(a1s)
         g_z = grad
         for k in reversed(range(steps)):
             row = steps - 1 - k
             a, b = ctx.step_weights[k][:2]
+            out, hidden, first = _at(g_out, row), _at(g_hidden, row), _at(g_first, row)
             if ctx.eps_tanh:
-                torch.mul(g_z, tanh[row], out=g_out[row]).mul_(-b)
+                torch.mul(g_z, _at(tanh[0], row), out=out).mul_(-b)
             else:
-                torch.mul(g_z, -b, out=g_out[row])
-            activation.backward(_back(g_out[row], w3, g_hidden[row]), k2s[row], g_hidden[row])
-            activation.backward(_back(g_hidden[row], w2, g_first[row]), k1s[row], g_first[row])
+                torch.mul(g_z, -b, out=out)
+            activation.backward(_back(out, w3, hidden), _at(k2s, row), hidden)
+            activation.backward(_back(hidden, w2, first), _at(k1s, row), first)
             if k:
-                g_z = torch.add(g_z * a, _back(g_first[row], w_z, torch.empty_like(g_z)))
+                g_z = torch.add(g_z * a, _back(first, w_z, torch.empty_like(g_z)))
         g_w3, g_b3 = _weight_gradient(g_out, a2s)
         g_w2, g_b2 = _weight_gradient(g_hidden, a1s)
         g_wz = _weight_gradient(g_first, zs)[0]
-        return g_first, None, g_wz, g_w2, g_b2, g_w3, g_b3, None, None, None
+        g_conditions = g_first if g_first.dim() == 3 else g_first.transpose(0, 1)
+        return g_conditions, None, g_wz, g_w2, g_b2, g_w3, g_b3, None, None, None
