@@ -96,8 +96,8 @@ def run_chain(conditions: torch.Tensor, noise: torch.Tensor, w_z: torch.Tensor, 
     """z_0 of the reverse chain, steps t = T..1: eps = tanh(denoiser(z_t, t)), z <- a z - b eps + noise_weight
     noise (``ReverseDiffusion.forward``'s update). ``conditions`` [T, (P,) m, H] is the denoiser's
     ``condition`` (row t - 1 for step t), ``noise`` [T, (P,) m, dim] the chain's draws, ``hidden`` (W2, b2, W3,
-    b3). With ``keep``, also what ``FusedChain.backward`` reads (``SAVED``), each a ``_step_buffer`` with row t - 1
-    for step t, as the conditions."""
+    b3). With ``keep``, also what ``FusedChain.backward`` reads (``SAVED``, the tanh's derivative only with
+    ``eps_tanh``), each a ``_step_buffer`` with row t - 1 for step t, as the conditions."""
     w2, b2, w3, b3 = hidden
     b2, b3 = _member_bias(b2), _member_bias(b3)
     activation = _Mish(mish)
@@ -106,7 +106,7 @@ def run_chain(conditions: torch.Tensor, noise: torch.Tensor, w_z: torch.Tensor, 
     saved = None
     if keep:
         saved = {name: _step_buffer(conditions[0] if name in ("a1", "k1", "a2", "k2") else z, steps)
-                 for name in SAVED}
+                 for name in (SAVED if eps_tanh else SAVED[:-1])}
         _at(saved["z"], steps - 1).copy_(z)
         ones = torch.ones_like(z)
     for k, (a, b, _scale, _x0_weight, noise_weight) in enumerate(step_weights):
@@ -130,8 +130,7 @@ class FusedChain(torch.autograd.Function):
     @staticmethod
     def forward(ctx, conditions, noise, w_z, w2, b2, w3, b3, step_weights, eps_tanh, mish):
         z, saved = run_chain(conditions, noise, w_z, (w2, b2, w3, b3), step_weights, eps_tanh, mish, keep=True)
-        ctx.save_for_backward(w_z, w2, w3, *(saved[name] for name in SAVED[:-1]),
-                              *((saved["tanh"],) if eps_tanh else ()))
+        ctx.save_for_backward(w_z, w2, w3, *saved.values())
         ctx.step_weights, ctx.eps_tanh, ctx.mish = step_weights, eps_tanh, mish
         return z
 
